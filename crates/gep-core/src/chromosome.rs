@@ -1,0 +1,242 @@
+//! Chromosomes: equal-length genes, an optional linker symbol (mgGEP-LE) and each gene's
+//! random constants.
+
+use rand::RngExt;
+use serde::{Deserialize, Serialize};
+
+use crate::alphabet::Symbol;
+use crate::error::GepError;
+use crate::gene::Region;
+use crate::genome::Genome;
+use crate::rng::Prng;
+
+/// A chromosome: the genotype every operator works on.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Chromosome {
+    /// Gene symbols, gene after gene; each gene is head, tail, then its Dc domain (Dc symbols
+    /// are indices into the gene's constants).
+    pub symbols: Vec<Symbol>,
+    /// The linking symbol (index into the linking set) of mgGEP-LE, else `None`.
+    pub linker: Option<u16>,
+    /// Each gene's random constants, gene after gene (empty without RNC).
+    pub constants: Vec<f64>,
+}
+
+impl Chromosome {
+    /// A random chromosome: heads from the head set, tails from the tail set.
+    pub fn random(genome: &Genome, rng: &mut Prng) -> Self {
+        let a = genome.alphabet();
+        let layout = genome.gene();
+        let mut symbols = Vec::with_capacity(genome.len());
+        for _ in 0..genome.genes() {
+            for pos in 0..layout.len() {
+                symbols.push(match layout.region(pos) {
+                    Region::Head => pick(a.head_set(), rng),
+                    Region::Tail => pick(a.tail_set(), rng),
+                    Region::Dc => Symbol(rng.random_range(0..genome.constants_per_gene()) as u16),
+                });
+            }
+        }
+        let linker = match genome.linking().linking_set_len() {
+            0 => None,
+            n => Some(rng.random_range(0..n) as u16),
+        };
+        let constants = match genome.rnc() {
+            Some(c) => (0..genome.genes() * c.count).map(|_| c.draw(rng)).collect(),
+            None => Vec::new(),
+        };
+        Chromosome {
+            symbols,
+            linker,
+            constants,
+        }
+    }
+
+    /// The symbols of gene `i` (head, tail and Dc domain).
+    pub fn gene(&self, genome: &Genome, i: usize) -> &[Symbol] {
+        let l = genome.gene().len();
+        &self.symbols[i * l..(i + 1) * l]
+    }
+
+    /// The random constants of gene `i`.
+    pub fn gene_constants(&self, genome: &Genome, i: usize) -> &[f64] {
+        let c = genome.constants_per_gene();
+        &self.constants[i * c..(i + 1) * c]
+    }
+
+    /// Checks that every symbol stands where the genome allows it.
+    pub fn validate(&self, genome: &Genome) -> Result<(), GepError> {
+        let a = genome.alphabet();
+        let layout = genome.gene();
+        let err = |m: String| Err(GepError::Chromosome(m));
+        if self.symbols.len() != genome.len() {
+            return err(format!(
+                "{} symbols, the genome needs {}",
+                self.symbols.len(),
+                genome.len()
+            ));
+        }
+        if self.constants.len() != genome.genes() * genome.constants_per_gene() {
+            return err(format!("{} random constants", self.constants.len()));
+        }
+        for (i, &s) in self.symbols.iter().enumerate() {
+            let (g, pos) = (i / layout.len(), i % layout.len());
+            let ok = match layout.region(pos) {
+                Region::Head => a.in_head(s),
+                Region::Tail => a.in_tail(s),
+                Region::Dc => (s.0 as usize) < genome.constants_per_gene(),
+            };
+            if !ok {
+                return err(format!(
+                    "gene {} position {pos}: symbol {} may not stand in its {:?}",
+                    g + 1,
+                    s.0,
+                    layout.region(pos)
+                ));
+            }
+        }
+        let n = genome.linking().linking_set_len();
+        match (self.linker, n) {
+            (None, 0) => Ok(()),
+            (Some(l), n) if (l as usize) < n => Ok(()),
+            (l, n) => err(format!("linker {l:?} for a linking set of {n}")),
+        }
+    }
+
+    /// The genes as Karva strings (Ferreira's notation), joined by ` | `; the linking symbol
+    /// follows ` @ ` in mgGEP-LE.
+    ///
+    /// Names are written without separators when all are one character (`+*ab2abc2`),
+    /// else separated by spaces; Dc domains follow `:` as digits.
+    pub fn to_karva(&self, genome: &Genome) -> String {
+        let a = genome.alphabet();
+        let layout = genome.gene();
+        let sep = if a.single_char_names() { "" } else { " " };
+        let mut genes = Vec::with_capacity(genome.genes());
+        for g in 0..genome.genes() {
+            let s = self.gene(genome, g);
+            let coding: Vec<&str> = s[..layout.coding_len()]
+                .iter()
+                .map(|&x| a.name(x))
+                .collect();
+            let mut text = coding.join(sep);
+            if layout.dc > 0 {
+                let dc: Vec<String> = s[layout.coding_len()..]
+                    .iter()
+                    .map(|d| d.0.to_string())
+                    .collect();
+                text.push_str(" : ");
+                text.push_str(&dc.join(" "));
+            }
+            genes.push(text);
+        }
+        let mut out = genes.join(" | ");
+        if let (Some(l), crate::linking::Linking::Evolved(set)) = (self.linker, genome.linking()) {
+            out.push_str(" @ ");
+            out.push_str(&set[l as usize].name);
+        }
+        out
+    }
+
+    /// Parses the notation of [`Chromosome::to_karva`] (constants, if any, are given apart).
+    ///
+    /// ```
+    /// use gep_core::{Alphabet, Chromosome, Genome, Linking, TerminalKind};
+    /// let a = Alphabet::builder().function("+", 2).function("*", 2)
+    ///     .terminal("a", TerminalKind::Input).terminal("b", TerminalKind::Input)
+    ///     .terminal("c", TerminalKind::Input).terminal("2", TerminalKind::Constant(2.0))
+    ///     .build()?;
+    /// let genome = Genome::new(a, 4, 1, Linking::Independent)?;
+    /// let c = Chromosome::parse("+*ab2abc2", &genome, Vec::new())?;
+    /// assert_eq!(c.to_karva(&genome), "+*ab2abc2");
+    /// # Ok::<(), gep_core::GepError>(())
+    /// ```
+    pub fn parse(text: &str, genome: &Genome, constants: Vec<f64>) -> Result<Self, GepError> {
+        let a = genome.alphabet();
+        let layout = genome.gene();
+        let (genes_text, linker_text) = match text.split_once('@') {
+            Some((g, l)) => (g, Some(l.trim())),
+            None => (text, None),
+        };
+        let mut symbols = Vec::with_capacity(genome.len());
+        let parts: Vec<&str> = genes_text.split('|').collect();
+        if parts.len() != genome.genes() {
+            return Err(GepError::Chromosome(format!(
+                "{} genes in {text:?}, the genome has {}",
+                parts.len(),
+                genome.genes()
+            )));
+        }
+        for part in parts {
+            let (coding, dc) = match part.split_once(':') {
+                Some((c, d)) => (c, Some(d)),
+                None => (part, None),
+            };
+            let tokens: Vec<String> = if coding.trim().contains(' ') || !a.single_char_names() {
+                coding.split_whitespace().map(str::to_string).collect()
+            } else {
+                coding.trim().chars().map(|c| c.to_string()).collect()
+            };
+            if tokens.len() != layout.coding_len() {
+                return Err(GepError::Chromosome(format!(
+                    "gene {part:?} has {} symbols, head + tail is {}",
+                    tokens.len(),
+                    layout.coding_len()
+                )));
+            }
+            for t in &tokens {
+                let s = a
+                    .symbol(t)
+                    .ok_or_else(|| GepError::Chromosome(format!("unknown symbol {t:?}")))?;
+                symbols.push(s);
+            }
+            let dc: Vec<&str> = dc
+                .map(|d| d.split_whitespace().collect())
+                .unwrap_or_default();
+            if dc.len() != layout.dc {
+                return Err(GepError::Chromosome(format!(
+                    "gene {part:?} has a Dc domain of {}, the genome needs {}",
+                    dc.len(),
+                    layout.dc
+                )));
+            }
+            for d in dc {
+                let v: u16 = d
+                    .parse()
+                    .map_err(|_| GepError::Chromosome(format!("Dc symbol {d:?} is no index")))?;
+                symbols.push(Symbol(v));
+            }
+        }
+        let linker = match (linker_text, genome.linking()) {
+            (Some(name), crate::linking::Linking::Evolved(set)) => Some(
+                set.iter()
+                    .position(|t| t.name == name)
+                    .ok_or_else(|| GepError::Chromosome(format!("unknown linker {name:?}")))?
+                    as u16,
+            ),
+            (None, crate::linking::Linking::Evolved(_)) => {
+                return Err(GepError::Chromosome(format!(
+                    "{text:?} needs a linking symbol after '@'"
+                )));
+            }
+            (Some(_), _) => {
+                return Err(GepError::Chromosome(
+                    "a linking symbol is given but the genome does not evolve linkers".into(),
+                ));
+            }
+            (None, _) => None,
+        };
+        let c = Chromosome {
+            symbols,
+            linker,
+            constants,
+        };
+        c.validate(genome)?;
+        Ok(c)
+    }
+}
+
+#[inline]
+fn pick(set: &[Symbol], rng: &mut Prng) -> Symbol {
+    set[rng.random_range(0..set.len())]
+}

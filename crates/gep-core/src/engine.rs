@@ -1,0 +1,499 @@
+//! The generational engine: random population, evaluation (parallel, cached), selection with
+//! elitism, reproduction with modification, one record per generation.
+
+use std::collections::HashMap;
+
+use rand::RngExt;
+use serde::{Deserialize, Serialize};
+
+use crate::chromosome::Chromosome;
+use crate::error::GepError;
+use crate::fitness::{EvalContext, Problem};
+use crate::genome::Genome;
+use crate::operators::{self, Rates};
+use crate::phenotype::{LinkerPrograms, Phenotype};
+use crate::rng::{Purpose, stream};
+use crate::selection::{Selection, elite, rank};
+use crate::stats::{GenerationRecord, MutationEffect, quantile_sorted};
+
+/// Parameters of a run.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct EngineConfig {
+    /// Individuals per generation. Default 50.
+    pub population: usize,
+    /// Generations evaluated, the initial population included. Default 100.
+    pub generations: usize,
+    /// Operator rates. Default: [`Rates::default`].
+    pub rates: Rates,
+    /// Parent selection. Default roulette wheel.
+    pub selection: Selection,
+    /// Best individuals replicated unchanged. Default 1.
+    pub elitism: usize,
+    /// Stop once the best fitness reaches this value. Default none (all generations run).
+    pub target: Option<f64>,
+    /// Fitness at or above which an individual counts as a success. Default none.
+    pub success: Option<f64>,
+    /// Score mutants just before and after mutation (not counted as evaluations).
+    pub mutation_effect: bool,
+    /// Reuse the fitness of identical phenotypes when the problem is deterministic. Default on.
+    pub cache: bool,
+}
+
+impl Default for EngineConfig {
+    fn default() -> Self {
+        EngineConfig {
+            population: 50,
+            generations: 100,
+            rates: Rates::default(),
+            selection: Selection::Roulette,
+            elitism: 1,
+            target: None,
+            success: None,
+            mutation_effect: false,
+            cache: true,
+        }
+    }
+}
+
+impl EngineConfig {
+    /// Checks every parameter.
+    pub fn check(&self) -> Result<(), GepError> {
+        let bad = |key, reason: String| Err(GepError::Parameter { key, reason });
+        if self.population < 2 {
+            return bad(
+                "population",
+                format!("{} must be at least 2", self.population),
+            );
+        }
+        if self.generations == 0 {
+            return bad("generations", "must be at least 1".into());
+        }
+        if self.elitism >= self.population {
+            return bad(
+                "elitism",
+                format!(
+                    "{} must be below the population {}",
+                    self.elitism, self.population
+                ),
+            );
+        }
+        for (key, v) in [("target", self.target), ("success", self.success)] {
+            if let Some(v) = v
+                && !v.is_finite()
+            {
+                return bad(key, format!("{v} must be finite"));
+            }
+        }
+        self.rates.check()?;
+        self.selection.check()
+    }
+}
+
+/// Runs GEP on a problem, one generation per [`Engine::step`].
+pub struct Engine<P: Problem> {
+    genome: Genome,
+    linkers: LinkerPrograms,
+    problem: P,
+    config: EngineConfig,
+    seed: u64,
+    generation: usize,
+    population: Vec<Chromosome>,
+    fitness: Vec<f64>,
+    evaluated: bool,
+    cache: HashMap<Vec<u64>, f64>,
+    evaluations: u64,
+    computed: u64,
+    effect: Option<MutationEffect>,
+    finished: bool,
+}
+
+impl<P: Problem> Engine<P> {
+    /// An engine whose first step evaluates a random initial population.
+    pub fn new(
+        genome: Genome,
+        problem: P,
+        config: EngineConfig,
+        seed: u64,
+    ) -> Result<Self, GepError> {
+        config.check()?;
+        let population = (0..config.population)
+            .map(|i| Chromosome::random(&genome, &mut stream(seed, 0, i as u64, Purpose::Init)))
+            .collect();
+        Ok(Self::with_population(
+            genome, problem, config, seed, 0, population,
+        ))
+    }
+
+    /// An engine resumed at a generation boundary: `population` is generation `generation`
+    /// of a run with the same genome, config and seed; the next step re-evaluates it and the
+    /// run continues exactly as the original did.
+    pub fn resume(
+        genome: Genome,
+        problem: P,
+        config: EngineConfig,
+        seed: u64,
+        generation: usize,
+        population: Vec<Chromosome>,
+    ) -> Result<Self, GepError> {
+        config.check()?;
+        if population.len() != config.population {
+            return Err(GepError::Parameter {
+                key: "population",
+                reason: format!(
+                    "{} chromosomes given, the config says {}",
+                    population.len(),
+                    config.population
+                ),
+            });
+        }
+        for c in &population {
+            c.validate(&genome)?;
+        }
+        let mut e = Self::with_population(genome, problem, config, seed, generation, population);
+        e.evaluations = (generation * e.config.population) as u64;
+        Ok(e)
+    }
+
+    fn with_population(
+        genome: Genome,
+        problem: P,
+        config: EngineConfig,
+        seed: u64,
+        generation: usize,
+        population: Vec<Chromosome>,
+    ) -> Self {
+        Engine {
+            linkers: LinkerPrograms::new(&genome),
+            genome,
+            problem,
+            config,
+            seed,
+            generation,
+            population,
+            fitness: Vec::new(),
+            evaluated: false,
+            cache: HashMap::new(),
+            evaluations: 0,
+            computed: 0,
+            effect: None,
+            finished: false,
+        }
+    }
+
+    /// The genome.
+    pub fn genome(&self) -> &Genome {
+        &self.genome
+    }
+
+    /// The problem.
+    pub fn problem(&self) -> &P {
+        &self.problem
+    }
+
+    /// The run's parameters.
+    pub fn config(&self) -> &EngineConfig {
+        &self.config
+    }
+
+    /// The current population (after the last step, the generation it recorded).
+    pub fn population(&self) -> &[Chromosome] {
+        &self.population
+    }
+
+    /// Fitness of the current population (empty before the first step).
+    pub fn fitness(&self) -> &[f64] {
+        &self.fitness
+    }
+
+    /// Expresses a chromosome of this engine's genome.
+    pub fn express(&self, c: &Chromosome) -> Phenotype {
+        Phenotype::express(&self.genome, &self.linkers, c)
+    }
+
+    /// The generation the next step will record.
+    pub fn next_generation(&self) -> usize {
+        if self.evaluated {
+            self.generation + 1
+        } else {
+            self.generation
+        }
+    }
+
+    /// Whether the run is over (all generations run, or the target reached).
+    pub fn is_finished(&self) -> bool {
+        self.finished || self.next_generation() >= self.config.generations
+    }
+
+    /// Produces and evaluates the next generation; `None` once the run is over.
+    pub fn step(&mut self) -> Option<GenerationRecord> {
+        if self.is_finished() {
+            return None;
+        }
+        if self.evaluated {
+            self.generation += 1;
+            self.reproduce();
+        }
+        let (fitness, phenotypes) = self.evaluate_population();
+        self.fitness = fitness;
+        self.evaluated = true;
+        let record = self.record(&phenotypes);
+        if let Some(t) = self.config.target
+            && record.best >= t
+        {
+            self.finished = true;
+        }
+        Some(record)
+    }
+
+    /// Runs to the end, calling `observer` with every generation's record; returns the last.
+    pub fn run(&mut self, mut observer: impl FnMut(&GenerationRecord)) -> Option<GenerationRecord> {
+        let mut last = None;
+        while let Some(r) = self.step() {
+            observer(&r);
+            last = Some(r);
+        }
+        last
+    }
+
+    fn reproduce(&mut self) {
+        let (g, n) = (self.generation as u64, self.config.population);
+        let e = self.config.elitism;
+        let mut parents = elite(&self.fitness, e);
+        let mut rng = stream(self.seed, g, 0, Purpose::Selection);
+        parents.extend(self.config.selection.select(&self.fitness, n - e, &mut rng));
+        let mut next: Vec<Chromosome> = parents
+            .iter()
+            .map(|&p| self.population[p].clone())
+            .collect();
+        let before: Vec<f64> = parents.iter().map(|&p| self.fitness[p]).collect();
+        let mutants = self.mutate(&mut next);
+        self.effect = self
+            .config
+            .mutation_effect
+            .then(|| self.mutation_effect(&before, &mutants));
+        self.transpose(&mut next);
+        self.recombine(&mut next);
+        self.population = next;
+    }
+
+    /// Point mutation (and the constant operators). With the effect protocol on, returns each
+    /// changed individual as (index, before mutation, after mutation).
+    fn mutate(&self, pop: &mut [Chromosome]) -> Vec<(usize, Chromosome, Chromosome)> {
+        let (g, seed, rates) = (self.generation as u64, self.seed, &self.config.rates);
+        let p = rates.mutation.per_position(self.genome.len());
+        let mut mutants = Vec::new();
+        for (i, c) in pop.iter_mut().enumerate().skip(self.config.elitism) {
+            let before = self.config.mutation_effect.then(|| c.clone());
+            let mut rng = stream(seed, g, i as u64, Purpose::Mutation);
+            let mut changed = operators::mutate(&self.genome, c, p, &mut rng);
+            if self.genome.rnc().is_some() {
+                let mut rng = stream(seed, g, i as u64, Purpose::Constants);
+                let pc = rates.constant_mutation;
+                changed |= operators::mutate_constants(&self.genome, c, pc, &mut rng);
+                if rng.random_bool(rates.dc_transposition) {
+                    let lengths = &rates.transposon_lengths;
+                    changed |= operators::dc_transposition(&self.genome, c, lengths, &mut rng);
+                }
+            }
+            if let (true, Some(b)) = (changed, before) {
+                mutants.push((i, b, c.clone()));
+            }
+        }
+        mutants
+    }
+
+    fn transpose(&self, pop: &mut [Chromosome]) {
+        let (g, seed, rates) = (self.generation as u64, self.seed, &self.config.rates);
+        let lengths = &rates.transposon_lengths;
+        for (i, c) in pop.iter_mut().enumerate().skip(self.config.elitism) {
+            let i = i as u64;
+            let mut rng = stream(seed, g, i, Purpose::Is);
+            if rng.random_bool(rates.is) {
+                operators::is_transposition(&self.genome, c, lengths, &mut rng);
+            }
+            let mut rng = stream(seed, g, i, Purpose::Ris);
+            if rng.random_bool(rates.ris) {
+                operators::ris_transposition(&self.genome, c, lengths, &mut rng);
+            }
+            let mut rng = stream(seed, g, i, Purpose::GeneTransposition);
+            if rng.random_bool(rates.gene_transposition) {
+                operators::gene_transposition(&self.genome, c, &mut rng);
+            }
+        }
+    }
+
+    fn recombine(&self, pop: &mut [Chromosome]) {
+        type Cross = fn(&Genome, &mut Chromosome, &mut Chromosome, &mut crate::rng::Prng);
+        let rates = &self.config.rates;
+        let ops: [(Purpose, f64, Cross); 3] = [
+            (Purpose::OnePoint, rates.one_point, operators::one_point),
+            (Purpose::TwoPoint, rates.two_point, operators::two_point),
+            (
+                Purpose::GeneRecombination,
+                rates.gene_recombination,
+                operators::gene_recombination,
+            ),
+        ];
+        let (g, n) = (self.generation as u64, pop.len());
+        for (purpose, rate, cross) in ops {
+            let chosen: Vec<usize> = (self.config.elitism..n)
+                .filter(|&i| stream(self.seed, g, i as u64, purpose).random_bool(rate))
+                .collect();
+            for pair in chosen.chunks_exact(2) {
+                let (a, b) = (pair[0], pair[1]);
+                let mut rng = stream(self.seed, g, (n + a) as u64, purpose);
+                let (left, right) = pop.split_at_mut(b);
+                cross(&self.genome, &mut left[a], &mut right[0], &mut rng);
+            }
+        }
+    }
+
+    fn mutation_effect(
+        &self,
+        parent_fitness: &[f64],
+        mutants: &[(usize, Chromosome, Chromosome)],
+    ) -> MutationEffect {
+        let after: Vec<Chromosome> = mutants.iter().map(|m| m.2.clone()).collect();
+        let after = self.score(&after, Purpose::MutationEffect).0;
+        let before: Vec<f64> = if self.problem.is_deterministic() {
+            mutants.iter().map(|m| parent_fitness[m.0]).collect()
+        } else {
+            let pre: Vec<Chromosome> = mutants.iter().map(|m| m.1.clone()).collect();
+            self.score(&pre, Purpose::MutationEffect).0
+        };
+        let mut effect = MutationEffect::default();
+        for (b, a) in before.iter().zip(&after) {
+            effect.add(rank(*b), rank(*a));
+        }
+        effect
+    }
+
+    fn evaluate_population(&mut self) -> (Vec<f64>, Vec<Phenotype>) {
+        let pop = std::mem::take(&mut self.population);
+        let (fitness, phenotypes, computed) = self.score(&pop, Purpose::Evaluation);
+        self.population = pop;
+        self.evaluations += self.population.len() as u64;
+        self.computed += computed;
+        if self.config.cache && self.problem.is_deterministic() {
+            self.cache = phenotypes
+                .iter()
+                .map(Phenotype::key)
+                .zip(fitness.iter().copied())
+                .collect();
+        }
+        (fitness, phenotypes)
+    }
+
+    /// Scores chromosomes; returns fitness, phenotypes and the number actually computed.
+    fn score(
+        &self,
+        chromosomes: &[Chromosome],
+        purpose: Purpose,
+    ) -> (Vec<f64>, Vec<Phenotype>, u64) {
+        let g = self.generation;
+        let phenotypes = par_map(chromosomes, |_, c| self.express(c));
+        let use_cache = self.config.cache && self.problem.is_deterministic();
+        let mut fitness = vec![f64::NAN; chromosomes.len()];
+        let mut todo: Vec<usize> = Vec::new();
+        let mut alias: Vec<(usize, usize)> = Vec::new();
+        if use_cache {
+            let mut first: HashMap<Vec<u64>, usize> = HashMap::new();
+            for (i, ph) in phenotypes.iter().enumerate() {
+                let key = ph.key();
+                if let Some(&f) = self.cache.get(&key) {
+                    fitness[i] = f;
+                } else if let Some(&j) = first.get(&key) {
+                    alias.push((i, j));
+                } else {
+                    first.insert(key, i);
+                    todo.push(i);
+                }
+            }
+        } else {
+            todo = (0..chromosomes.len()).collect();
+        }
+        let results = par_map(&todo, |_, &i| {
+            let mut ctx = EvalContext {
+                rng: stream(self.seed, g as u64, i as u64, purpose),
+                generation: g,
+                individual: i,
+            };
+            self.problem.evaluate(&phenotypes[i], &mut ctx)
+        });
+        for (&i, f) in todo.iter().zip(results) {
+            fitness[i] = f;
+        }
+        for (i, j) in alias {
+            fitness[i] = fitness[j];
+        }
+        (fitness, phenotypes, todo.len() as u64)
+    }
+
+    fn record(&mut self, phenotypes: &[Phenotype]) -> GenerationRecord {
+        let best = elite(&self.fitness, 1)[0];
+        let mut finite: Vec<f64> = self
+            .fitness
+            .iter()
+            .copied()
+            .filter(|f| f.is_finite())
+            .collect();
+        finite.sort_by(f64::total_cmp);
+        let mean = crate::stats::mean(&finite);
+        let success = |f: f64| self.config.success.is_some_and(|s| f >= s);
+        let links = self.genome.linking().linking_set_len();
+        let mut linker_usage = vec![0; links];
+        let mut linker_usage_successful = vec![0; links];
+        for (c, &f) in self.population.iter().zip(&self.fitness) {
+            if let Some(l) = c.linker {
+                linker_usage[l as usize] += 1;
+                if success(f) {
+                    linker_usage_successful[l as usize] += 1;
+                }
+            }
+        }
+        let sizes: Vec<f64> = phenotypes.iter().map(|p| p.size() as f64).collect();
+        let best_c = self.population[best].clone();
+        GenerationRecord {
+            generation: self.generation,
+            best: self.fitness[best],
+            mean,
+            median: quantile_sorted(&finite, 0.5),
+            worst: finite.first().copied().unwrap_or(f64::NAN),
+            best_index: best,
+            best_karva: best_c.to_karva(&self.genome),
+            best_expression: phenotypes[best].expression(self.genome.alphabet()),
+            best_orf_lengths: phenotypes[best].orf_lens(),
+            best_chromosome: best_c,
+            mean_size: crate::stats::mean(&sizes),
+            terminal_roots: phenotypes
+                .iter()
+                .filter(|p| (0..p.genes()).any(|i| p.terminal_root(i)))
+                .count(),
+            evaluations: self.evaluations,
+            computed: self.computed,
+            successes: self.fitness.iter().filter(|&&f| success(f)).count(),
+            linker_usage,
+            linker_usage_successful,
+            mutation_effect: self.effect.take(),
+        }
+    }
+}
+
+impl<P: Problem> Iterator for Engine<P> {
+    type Item = GenerationRecord;
+    fn next(&mut self) -> Option<GenerationRecord> {
+        self.step()
+    }
+}
+
+#[cfg(feature = "parallel")]
+fn par_map<T: Sync, U: Send>(items: &[T], f: impl Fn(usize, &T) -> U + Sync + Send) -> Vec<U> {
+    use rayon::prelude::*;
+    items.par_iter().enumerate().map(|(i, t)| f(i, t)).collect()
+}
+
+#[cfg(not(feature = "parallel"))]
+fn par_map<T: Sync, U: Send>(items: &[T], f: impl Fn(usize, &T) -> U + Sync + Send) -> Vec<U> {
+    items.iter().enumerate().map(|(i, t)| f(i, t)).collect()
+}

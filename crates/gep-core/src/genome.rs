@@ -1,0 +1,139 @@
+//! The genome: what every chromosome of a population shares (alphabet, gene layout, number of
+//! genes, linking, random constants).
+
+use std::sync::Arc;
+
+use crate::alphabet::{Alphabet, Symbol, SymbolKind, TerminalKind};
+use crate::constants::RncConfig;
+use crate::error::GepError;
+use crate::gene::GeneLayout;
+use crate::linking::Linking;
+
+/// The shape shared by every chromosome of a population.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Genome {
+    alphabet: Arc<Alphabet>,
+    gene: GeneLayout,
+    genes: usize,
+    linking: Linking,
+    rnc: Option<RncConfig>,
+    head_ok: Vec<bool>,
+}
+
+impl Genome {
+    /// A genome of `genes` genes of head length `head`, combined by `linking`.
+    pub fn new(
+        alphabet: impl Into<Arc<Alphabet>>,
+        head: usize,
+        genes: usize,
+        linking: Linking,
+    ) -> Result<Self, GepError> {
+        Self::with_constants(alphabet, head, genes, linking, None)
+    }
+
+    /// As [`Genome::new`], with random numerical constants (the alphabet needs a `?` terminal).
+    pub fn with_constants(
+        alphabet: impl Into<Arc<Alphabet>>,
+        head: usize,
+        genes: usize,
+        linking: Linking,
+        rnc: Option<RncConfig>,
+    ) -> Result<Self, GepError> {
+        let alphabet = alphabet.into();
+        if genes == 0 {
+            return Err(GepError::Genome(
+                "a chromosome needs at least one gene".into(),
+            ));
+        }
+        let has_q = alphabet.head_set().iter().any(|&s| is_rnc(&alphabet, s));
+        match (&rnc, has_q) {
+            (Some(c), true) => c.check()?,
+            (Some(_), false) => {
+                return Err(GepError::Genome(
+                    "random constants are on but the alphabet has no '?' terminal in genes".into(),
+                ));
+            }
+            (None, true) => {
+                return Err(GepError::Genome(
+                    "the alphabet has a '?' terminal but random constants are off".into(),
+                ));
+            }
+            (None, false) => {}
+        }
+        linking.check(genes)?;
+        let gene = GeneLayout::new(head, alphabet.max_arity(), rnc.is_some())?;
+        let head_ok = (0..alphabet.len() as u16)
+            .map(|s| alphabet.in_head(Symbol(s)))
+            .collect();
+        Ok(Genome {
+            alphabet,
+            gene,
+            genes,
+            linking,
+            rnc,
+            head_ok,
+        })
+    }
+
+    /// The alphabet.
+    pub fn alphabet(&self) -> &Alphabet {
+        &self.alphabet
+    }
+
+    /// The alphabet, shared.
+    pub fn alphabet_arc(&self) -> &Arc<Alphabet> {
+        &self.alphabet
+    }
+
+    /// The layout of every gene.
+    pub fn gene(&self) -> GeneLayout {
+        self.gene
+    }
+
+    /// Number of genes.
+    pub fn genes(&self) -> usize {
+        self.genes
+    }
+
+    /// How the genes combine.
+    pub fn linking(&self) -> &Linking {
+        &self.linking
+    }
+
+    /// Random numerical constants, when on.
+    pub fn rnc(&self) -> Option<&RncConfig> {
+        self.rnc.as_ref()
+    }
+
+    /// Constants per gene (0 without RNC).
+    pub fn constants_per_gene(&self) -> usize {
+        self.rnc.map_or(0, |c| c.count)
+    }
+
+    /// Gene symbols in a chromosome (genes × gene length, the linker not included): the
+    /// length that "k mutations per chromosome" divides by.
+    pub fn len(&self) -> usize {
+        self.genes * self.gene.len()
+    }
+
+    /// Whether the chromosome would have no gene symbol (never for a built genome).
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Whether a symbol may stand in a head (fast look-up).
+    #[inline]
+    pub(crate) fn head_allows(&self, s: Symbol) -> bool {
+        self.head_ok.get(s.0 as usize).copied().unwrap_or(false)
+    }
+}
+
+/// Whether `s` is the random-constant terminal `?`.
+pub(crate) fn is_rnc(alphabet: &Alphabet, s: Symbol) -> bool {
+    match alphabet.kind(s) {
+        SymbolKind::Terminal(t) => {
+            alphabet.terminals()[t.0 as usize].kind == TerminalKind::RandomConstant
+        }
+        SymbolKind::Function(_) => false,
+    }
+}

@@ -1,0 +1,223 @@
+//! Karva decoding: a gene read breadth-first into its ORF, laid out as a compact program in
+//! which every function's children are contiguous.
+
+use crate::alphabet::{Alphabet, FunctionId, Symbol, SymbolKind, TerminalId};
+use crate::gene::GeneLayout;
+use crate::genome::is_rnc;
+use crate::linking::{LinkerTemplate, TemplateNode};
+
+/// One node of a decoded program.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Op {
+    /// A function; its `arity` children start at node index `children`.
+    Function {
+        /// The function.
+        id: FunctionId,
+        /// Number of children.
+        arity: u16,
+        /// Index of the first child in the program.
+        children: u32,
+    },
+    /// A terminal of the alphabet.
+    Terminal(TerminalId),
+    /// A random numerical constant, taken from the gene's constants via its Dc domain.
+    Constant(f64),
+    /// The result of gene `i` (in linker programs only).
+    Gene(u16),
+}
+
+/// Length of the ORF (open reading frame) of a gene's coding part.
+#[inline]
+pub fn orf_len(alphabet: &Alphabet, coding: &[Symbol]) -> usize {
+    let mut end = 1;
+    let mut k = 0;
+    while k < end {
+        end += alphabet.arity(coding[k]);
+        k += 1;
+    }
+    end
+}
+
+/// Decodes one gene and appends its ORF to `ops`; returns the ORF length.
+///
+/// The j-th `?` of the ORF takes the constant indexed by the j-th Dc symbol (Ferreira).
+pub fn decode_gene(
+    alphabet: &Alphabet,
+    layout: GeneLayout,
+    gene: &[Symbol],
+    constants: &[f64],
+    ops: &mut Vec<Op>,
+) -> usize {
+    let base = ops.len();
+    let end = orf_len(alphabet, &gene[..layout.coding_len()]);
+    let mut next_child = base + 1;
+    let mut dc = layout.coding_len();
+    for &s in &gene[..end] {
+        match alphabet.kind(s) {
+            SymbolKind::Function(f) => {
+                let arity = alphabet.functions()[f.0 as usize].arity;
+                ops.push(Op::Function {
+                    id: f,
+                    arity: arity as u16,
+                    children: next_child as u32,
+                });
+                next_child += arity;
+            }
+            SymbolKind::Terminal(_) if is_rnc(alphabet, s) => {
+                let c = constants
+                    .get(gene.get(dc).map_or(0, |d| d.0 as usize))
+                    .copied()
+                    .unwrap_or(0.0);
+                dc += 1;
+                ops.push(Op::Constant(c));
+            }
+            SymbolKind::Terminal(t) => ops.push(Op::Terminal(t)),
+        }
+    }
+    end
+}
+
+/// Lays a linker template out as a program fragment whose child indices are relative to the
+/// fragment's start.
+pub fn template_ops(alphabet: &Alphabet, template: &LinkerTemplate) -> Vec<Op> {
+    // children of each prefix node, found by walking the prefix order
+    let nodes = &template.nodes;
+    let arity = |n: &TemplateNode| match n {
+        TemplateNode::Symbol(s) => alphabet.arity(*s),
+        TemplateNode::Gene(_) => 0,
+    };
+    let mut children: Vec<Vec<usize>> = vec![Vec::new(); nodes.len()];
+    let mut stack: Vec<(usize, usize)> = Vec::new(); // (node, children still to read)
+    for (i, n) in nodes.iter().enumerate() {
+        if let Some((parent, left)) = stack.last_mut() {
+            children[*parent].push(i);
+            *left -= 1;
+        }
+        while matches!(stack.last(), Some((_, 0))) {
+            stack.pop();
+        }
+        if arity(n) > 0 {
+            stack.push((i, arity(n)));
+        }
+    }
+    // breadth-first layout makes every node's children contiguous
+    let mut order = vec![0usize];
+    let mut k = 0;
+    while k < order.len() {
+        order.extend(children[order[k]].iter().copied());
+        k += 1;
+    }
+    let mut ops = Vec::with_capacity(order.len());
+    let mut next_child = 1;
+    for &i in &order {
+        ops.push(match nodes[i] {
+            TemplateNode::Gene(g) => Op::Gene(g),
+            TemplateNode::Symbol(s) => match alphabet.kind(s) {
+                SymbolKind::Function(f) => {
+                    let a = children[i].len();
+                    let op = Op::Function {
+                        id: f,
+                        arity: a as u16,
+                        children: next_child as u32,
+                    };
+                    next_child += a;
+                    op
+                }
+                SymbolKind::Terminal(t) => Op::Terminal(t),
+            },
+        });
+    }
+    ops
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::alphabet::TerminalKind;
+
+    fn abc() -> Alphabet {
+        Alphabet::builder()
+            .function("+", 2)
+            .function("*", 2)
+            .terminal("a", TerminalKind::Input)
+            .terminal("b", TerminalKind::Input)
+            .terminal("c", TerminalKind::Input)
+            .terminal("2", TerminalKind::Constant(2.0))
+            .build()
+            .unwrap()
+    }
+
+    #[test]
+    fn spec_example_decodes_breadth_first() {
+        // gene +*ab2abc2 → ORF +*ab2 → (b·2)+a
+        let a = abc();
+        let gene: Vec<Symbol> = "+*ab2abc2"
+            .chars()
+            .map(|c| a.symbol(&c.to_string()).unwrap())
+            .collect();
+        let layout = GeneLayout::new(4, 2, false).unwrap();
+        let mut ops = Vec::new();
+        let n = decode_gene(&a, layout, &gene, &[], &mut ops);
+        assert_eq!(n, 5);
+        let t = |name: &str| Op::Terminal(a.terminal(name).unwrap());
+        assert_eq!(
+            ops,
+            vec![
+                Op::Function {
+                    id: FunctionId(0),
+                    arity: 2,
+                    children: 1
+                },
+                Op::Function {
+                    id: FunctionId(1),
+                    arity: 2,
+                    children: 3
+                },
+                t("a"),
+                t("b"),
+                t("2"),
+            ]
+        );
+    }
+
+    #[test]
+    fn terminal_root_is_a_one_node_program() {
+        let a = abc();
+        let gene: Vec<Symbol> = "a+*bcabc2"
+            .chars()
+            .map(|c| a.symbol(&c.to_string()).unwrap())
+            .collect();
+        assert_eq!(orf_len(&a, &gene), 1);
+    }
+
+    #[test]
+    fn templates_get_contiguous_children() {
+        let a = Alphabet::builder()
+            .function("If", 3)
+            .function("Or", 2)
+            .terminal("F", TerminalKind::Input)
+            .build()
+            .unwrap();
+        let t = LinkerTemplate::parse("x", "Or(If(F, g1, g2), g3)", &a).unwrap();
+        let ops = template_ops(&a, &t);
+        assert_eq!(
+            ops,
+            vec![
+                Op::Function {
+                    id: FunctionId(1),
+                    arity: 2,
+                    children: 1
+                },
+                Op::Function {
+                    id: FunctionId(0),
+                    arity: 3,
+                    children: 3
+                },
+                Op::Gene(2),
+                Op::Terminal(TerminalId(0)),
+                Op::Gene(0),
+                Op::Gene(1),
+            ]
+        );
+    }
+}

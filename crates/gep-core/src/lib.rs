@@ -1,0 +1,125 @@
+//! # gep-core: Gene Expression Programming
+//!
+//! A complete implementation of Ferreira's Gene Expression Programming (GEP): typed
+//! alphabets, genes with head and tail, Karva decoding, multigenic chromosomes with every
+//! kind of linking (independent outputs, a fixed linker, evolved linkers of mgGEP-LE and the
+//! regulator gene of mgGEP-RG), all seven operators, random numerical constants, roulette and
+//! tournament selection with elitism, and a generational engine whose results depend only
+//! on its seed, never on the number of threads.
+//!
+//! ## Brief overview
+//! - [`Alphabet`] types the symbols; [`Genome`] fixes head length, gene count and
+//!   [`Linking`]; [`Chromosome`] is the genotype.
+//! - [`Phenotype::express`] decodes a chromosome once (Karva, breadth-first); evaluation
+//!   goes through the user's [`Primitives`] (lazy arguments) or [`BatchPrimitives`]
+//!   (column-wise over all fitness cases).
+//! - A [`Problem`] scores phenotypes; the [`Engine`] evolves a population and emits one
+//!   [`GenerationRecord`] per generation.
+//!
+//! ## Karva, as in the spec
+//! ```
+//! use gep_core::*;
+//!
+//! // F = {+, *}, T = {a, b, c, 2}, h = 4: gene +*ab2abc2 → ORF +*ab2 → (b·2)+a
+//! let alphabet = Alphabet::builder()
+//!     .function("+", 2).function("*", 2)
+//!     .terminal("a", TerminalKind::Input).terminal("b", TerminalKind::Input)
+//!     .terminal("c", TerminalKind::Input).terminal("2", TerminalKind::Constant(2.0))
+//!     .build()?;
+//! let genome = Genome::new(alphabet, 4, 1, Linking::Independent)?;
+//! let chromosome = Chromosome::parse("+*ab2abc2", &genome, vec![])?;
+//! let phenotype = Phenotype::express(&genome, &LinkerPrograms::new(&genome), &chromosome);
+//! assert_eq!(phenotype.orf_len(0), 5);
+//! assert_eq!(phenotype.expression(genome.alphabet()), "((b * 2) + a)");
+//!
+//! // The meaning of the symbols: f64 arithmetic over (a, b, c).
+//! struct Arith;
+//! impl Primitives for Arith {
+//!     type Value = f64;
+//!     type Env = [f64; 3];
+//!     fn terminal(&self, t: TerminalId, env: &[f64; 3]) -> f64 {
+//!         if t.0 < 3 { env[t.0 as usize] } else { 2.0 }
+//!     }
+//!     fn constant(&self, c: f64) -> f64 { c }
+//!     fn function(&self, f: FunctionId, args: &Args<'_, Self>) -> f64 {
+//!         match f.0 { 0 => args.get(0) + args.get(1), _ => args.get(0) * args.get(1) }
+//!     }
+//! }
+//! assert_eq!(phenotype.eval(&Arith, &[1.0, 3.0, 0.0]), 7.0);
+//! # Ok::<(), gep_core::GepError>(())
+//! ```
+//!
+//! ## Embedding: evolve a solution to your own problem
+//! ```
+//! use gep_core::*;
+//!
+//! // Find f(x) = x² + x from five points, with F = {+, -, *}, T = {x}.
+//! struct Arith;
+//! impl Primitives for Arith {
+//!     type Value = f64;
+//!     type Env = f64;
+//!     fn terminal(&self, _t: TerminalId, x: &f64) -> f64 { *x }
+//!     fn constant(&self, c: f64) -> f64 { c }
+//!     fn function(&self, f: FunctionId, a: &Args<'_, Self>) -> f64 {
+//!         match f.0 { 0 => a.get(0) + a.get(1), 1 => a.get(0) - a.get(1), _ => a.get(0) * a.get(1) }
+//!     }
+//! }
+//! struct Fit;
+//! impl Problem for Fit {
+//!     fn evaluate(&self, p: &Phenotype, _ctx: &mut EvalContext) -> f64 {
+//!         let xs = [-2.0, -1.0, 0.5, 1.0, 3.0];
+//!         xs.iter().map(|&x| {
+//!             let err = (p.eval(&Arith, &x) - (x * x + x)).abs();
+//!             if err < 0.01 { 100.0 } else { (100.0 - err).max(0.0) }
+//!         }).sum()
+//!     }
+//! }
+//! let alphabet = Alphabet::builder()
+//!     .function("+", 2).function("-", 2).function("*", 2)
+//!     .terminal("x", TerminalKind::Input).build()?;
+//! let genome = Genome::new(alphabet, 4, 2, Linking::Fixed(
+//!     LinkerTemplate::fold("+", Symbol(0), 2)))?;
+//! let config = EngineConfig { population: 50, generations: 50, target: Some(500.0),
+//!                             ..EngineConfig::default() };
+//! let mut engine = Engine::new(genome, Fit, config, 42)?;
+//! let last = engine.run(|_record| {}).unwrap();
+//! assert_eq!(last.best, 500.0, "best: {}", last.best_expression);
+//! # Ok::<(), gep_core::GepError>(())
+//! ```
+#![deny(missing_docs)]
+
+pub mod alphabet;
+pub mod chromosome;
+pub mod constants;
+pub mod engine;
+pub mod error;
+pub mod eval;
+pub mod fitness;
+pub mod gene;
+pub mod genome;
+pub mod karva;
+pub mod linking;
+pub mod operators;
+pub mod phenotype;
+pub mod rng;
+pub mod selection;
+pub mod stats;
+
+pub use alphabet::{
+    Alphabet, AlphabetBuilder, FunctionId, Symbol, SymbolKind, TerminalId, TerminalKind,
+};
+pub use chromosome::Chromosome;
+pub use constants::RncConfig;
+pub use engine::{Engine, EngineConfig};
+pub use error::GepError;
+pub use eval::{Args, BatchPrimitives, Primitives};
+pub use fitness::{EvalContext, Problem};
+pub use gene::{GeneLayout, Region};
+pub use genome::Genome;
+pub use karva::Op;
+pub use linking::{LinkerTemplate, Linking, RegulatorRule, TemplateNode};
+pub use operators::{MutationRate, Rates};
+pub use phenotype::{LinkerPrograms, Phenotype};
+pub use rng::{Prng, Purpose};
+pub use selection::{Selection, TournamentSize};
+pub use stats::{GenerationRecord, MutationEffect};

@@ -1,0 +1,142 @@
+//! Point mutation (head → any head symbol, tail → terminals, Dc → another index, linker →
+//! another linking symbol) and random-constant mutation.
+
+use rand::RngExt;
+
+use crate::alphabet::Symbol;
+use crate::chromosome::Chromosome;
+use crate::gene::Region;
+use crate::genome::Genome;
+use crate::rng::Prng;
+
+/// Mutates each position with probability `p`, always to a different symbol of its region;
+/// returns whether any symbol changed.
+pub fn mutate(genome: &Genome, c: &mut Chromosome, p: f64, rng: &mut Prng) -> bool {
+    if p <= 0.0 {
+        return false;
+    }
+    let a = genome.alphabet();
+    let layout = genome.gene();
+    let l = layout.len();
+    let mut changed = false;
+    for i in 0..c.symbols.len() {
+        if rng.random::<f64>() >= p {
+            continue;
+        }
+        let cur = c.symbols[i];
+        let new = match layout.region(i % l) {
+            Region::Head => other(a.head_set(), cur, rng),
+            Region::Tail => other(a.tail_set(), cur, rng),
+            Region::Dc => other_index(genome.constants_per_gene(), cur.0, rng).map(Symbol),
+        };
+        if let Some(s) = new {
+            c.symbols[i] = s;
+            changed = true;
+        }
+    }
+    let n = genome.linking().linking_set_len();
+    if let Some(cur) = c.linker
+        && rng.random::<f64>() < p
+        && let Some(l) = other_index(n, cur, rng)
+    {
+        c.linker = Some(l);
+        changed = true;
+    }
+    changed
+}
+
+/// Replaces each random constant with probability `p` by a new draw; returns whether any
+/// constant changed.
+pub fn mutate_constants(genome: &Genome, c: &mut Chromosome, p: f64, rng: &mut Prng) -> bool {
+    let Some(cfg) = genome.rnc() else {
+        return false;
+    };
+    let mut changed = false;
+    for v in &mut c.constants {
+        if rng.random::<f64>() < p {
+            *v = cfg.draw(rng);
+            changed = true;
+        }
+    }
+    changed
+}
+
+fn other(set: &[Symbol], cur: Symbol, rng: &mut Prng) -> Option<Symbol> {
+    match set.len() {
+        0 => None,
+        1 if set[0] == cur => None,
+        n => {
+            let pos = set.iter().position(|&s| s == cur);
+            let k = rng.random_range(0..n - usize::from(pos.is_some()));
+            Some(match pos {
+                Some(p) if k >= p => set[k + 1],
+                _ => set[k],
+            })
+        }
+    }
+}
+
+fn other_index(n: usize, cur: u16, rng: &mut Prng) -> Option<u16> {
+    if n < 2 {
+        return None;
+    }
+    let k = rng.random_range(0..n as u16 - 1);
+    Some(if k >= cur { k + 1 } else { k })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::alphabet::{Alphabet, TerminalKind};
+    use crate::linking::{LinkerTemplate, Linking};
+    use rand::SeedableRng;
+
+    fn genome(linking: Linking, genes: usize) -> Genome {
+        let a = Alphabet::builder()
+            .function("+", 2)
+            .function("*", 2)
+            .terminal("a", TerminalKind::Input)
+            .terminal("b", TerminalKind::Input)
+            .build()
+            .unwrap();
+        Genome::new(a, 3, genes, linking).unwrap()
+    }
+
+    #[test]
+    fn every_position_changes_at_rate_one_and_stays_typed() {
+        let g = genome(Linking::Independent, 2);
+        let mut rng = Prng::seed_from_u64(5);
+        let mut c = Chromosome::random(&g, &mut rng);
+        let before = c.clone();
+        assert!(mutate(&g, &mut c, 1.0, &mut rng));
+        for (x, y) in before.symbols.iter().zip(&c.symbols) {
+            assert_ne!(x, y);
+        }
+        c.validate(&g).unwrap();
+    }
+
+    #[test]
+    fn rate_zero_changes_nothing() {
+        let g = genome(Linking::Independent, 1);
+        let mut rng = Prng::seed_from_u64(6);
+        let mut c = Chromosome::random(&g, &mut rng);
+        let before = c.clone();
+        assert!(!mutate(&g, &mut c, 0.0, &mut rng));
+        assert_eq!(before, c);
+    }
+
+    #[test]
+    fn linker_mutates_to_another_linking_symbol() {
+        let a = genome(Linking::Independent, 1).alphabet().clone();
+        let set = vec![
+            LinkerTemplate::parse("+", "+(g1, g2)", &a).unwrap(),
+            LinkerTemplate::parse("*", "*(g1, g2)", &a).unwrap(),
+        ];
+        let g = genome(Linking::Evolved(set), 2);
+        let mut rng = Prng::seed_from_u64(7);
+        let mut c = Chromosome::random(&g, &mut rng);
+        let l = c.linker.unwrap();
+        mutate(&g, &mut c, 1.0, &mut rng);
+        assert_eq!(c.linker, Some(1 - l));
+    }
+}

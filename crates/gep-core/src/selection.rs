@@ -1,0 +1,180 @@
+//! Selection: roulette wheel (fitness-proportional) and tournament, with elitism done by the
+//! engine.
+
+use rand::RngExt;
+use serde::{Deserialize, Serialize};
+
+use crate::error::GepError;
+use crate::rng::Prng;
+
+/// Tournament size: a number of individuals or a fraction of the population.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TournamentSize {
+    /// This many contestants.
+    Absolute(usize),
+    /// This fraction of the population (at least 1 contestant).
+    Fraction(f64),
+}
+
+/// How parents are chosen.
+#[derive(Clone, Copy, Debug, PartialEq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Selection {
+    /// Fitness-proportional; fitness is shifted so the worst has weight 0.
+    #[default]
+    Roulette,
+    /// The best of randomly drawn contestants (with replacement).
+    Tournament(TournamentSize),
+}
+
+impl Selection {
+    /// Checks the parameters.
+    pub fn check(&self) -> Result<(), GepError> {
+        match self {
+            Selection::Tournament(TournamentSize::Absolute(0)) => Err(GepError::Parameter {
+                key: "selection.tournament",
+                reason: "size must be at least 1".into(),
+            }),
+            Selection::Tournament(TournamentSize::Fraction(f)) if !(*f > 0.0 && *f <= 1.0) => {
+                Err(GepError::Parameter {
+                    key: "selection.tournament",
+                    reason: format!("fraction {f} must be in (0, 1]"),
+                })
+            }
+            _ => Ok(()),
+        }
+    }
+
+    /// Chooses `count` parents (indices into `fitness`).
+    pub fn select(&self, fitness: &[f64], count: usize, rng: &mut Prng) -> Vec<usize> {
+        match *self {
+            Selection::Roulette => roulette(fitness, count, rng),
+            Selection::Tournament(size) => {
+                let k = match size {
+                    TournamentSize::Absolute(k) => k,
+                    TournamentSize::Fraction(f) => (f * fitness.len() as f64).round() as usize,
+                }
+                .max(1);
+                tournament(fitness, k, count, rng)
+            }
+        }
+    }
+}
+
+/// The best `count` individuals, best first (ties keep population order).
+pub fn elite(fitness: &[f64], count: usize) -> Vec<usize> {
+    let mut idx: Vec<usize> = (0..fitness.len()).collect();
+    idx.sort_by(|&a, &b| {
+        rank(fitness[b])
+            .total_cmp(&rank(fitness[a]))
+            .then(a.cmp(&b))
+    });
+    idx.truncate(count);
+    idx
+}
+
+/// Fitness used for comparisons: non-finite values rank lowest.
+#[inline]
+pub fn rank(f: f64) -> f64 {
+    if f.is_finite() { f } else { f64::MIN }
+}
+
+fn roulette(fitness: &[f64], count: usize, rng: &mut Prng) -> Vec<usize> {
+    let min = fitness
+        .iter()
+        .copied()
+        .filter(|f| f.is_finite())
+        .fold(f64::INFINITY, f64::min);
+    let mut cumulative = Vec::with_capacity(fitness.len());
+    let mut total = 0.0;
+    for &f in fitness {
+        if f.is_finite() {
+            total += f - min;
+        }
+        cumulative.push(total);
+    }
+    (0..count)
+        .map(|_| {
+            if total > 0.0 && total.is_finite() {
+                let u = rng.random::<f64>() * total;
+                cumulative
+                    .partition_point(|&c| c <= u)
+                    .min(fitness.len() - 1)
+            } else {
+                rng.random_range(0..fitness.len())
+            }
+        })
+        .collect()
+}
+
+fn tournament(fitness: &[f64], k: usize, count: usize, rng: &mut Prng) -> Vec<usize> {
+    (0..count)
+        .map(|_| {
+            let mut best = rng.random_range(0..fitness.len());
+            for _ in 1..k {
+                let c = rng.random_range(0..fitness.len());
+                if rank(fitness[c]) > rank(fitness[best]) {
+                    best = c;
+                }
+            }
+            best
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+
+    #[test]
+    fn roulette_is_fitness_proportional() {
+        let mut rng = Prng::seed_from_u64(1);
+        // shifted weights 0, 1, 3
+        let picks = Selection::Roulette.select(&[-1.0, 0.0, 2.0], 40_000, &mut rng);
+        let share = |i| picks.iter().filter(|&&p| p == i).count() as f64 / 40_000.0;
+        assert_eq!(share(0), 0.0);
+        assert!((share(1) - 0.25).abs() < 0.02, "{}", share(1));
+        assert!((share(2) - 0.75).abs() < 0.02);
+    }
+
+    #[test]
+    fn roulette_of_equal_fitness_is_uniform() {
+        let mut rng = Prng::seed_from_u64(2);
+        let picks = Selection::Roulette.select(&[5.0; 4], 8000, &mut rng);
+        for i in 0..4 {
+            let n = picks.iter().filter(|&&p| p == i).count();
+            assert!((1800..2200).contains(&n), "{n}");
+        }
+    }
+
+    #[test]
+    fn tournament_of_whole_population_picks_the_best_mostly() {
+        let mut rng = Prng::seed_from_u64(3);
+        let f = [1.0, 9.0, f64::NAN, 3.0];
+        let picks = Selection::Tournament(TournamentSize::Absolute(8)).select(&f, 200, &mut rng);
+        // the best is among 8 draws with replacement from 4 with probability 1 − (3/4)^8 ≈ 0.9
+        let best = picks.iter().filter(|&&p| p == 1).count();
+        assert!((165..=195).contains(&best), "{best}");
+        assert!(
+            !picks.contains(&2),
+            "NaN wins only if every contestant is NaN"
+        );
+    }
+
+    #[test]
+    fn elite_orders_best_first_and_ranks_nan_last() {
+        assert_eq!(elite(&[1.0, f64::NAN, 4.0, 4.0], 3), vec![2, 3, 0]);
+        assert!(
+            Selection::Tournament(TournamentSize::Fraction(0.0))
+                .check()
+                .is_err()
+        );
+        assert!(
+            Selection::Tournament(TournamentSize::Fraction(0.05))
+                .check()
+                .is_ok()
+        );
+    }
+}
