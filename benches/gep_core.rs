@@ -234,11 +234,17 @@ fn generation(c: &mut Criterion) {
     let mut engine = Engine::new(iflte_genome(), Size, config.clone(), 3).unwrap();
     engine.step();
     let mut g = c.benchmark_group("generation");
+    g.bench_function("breed_population_500_iflte_h8", |b| {
+        b.iter(|| black_box(engine.breed()))
+    });
     g.bench_function("step_population_500_iflte_h8", |b| {
         b.iter(|| black_box(engine.step()))
     });
     let mut engine = Engine::new(arith_genome(), Size, config, 3).unwrap();
     engine.step();
+    g.bench_function("breed_population_500_arith_3x8", |b| {
+        b.iter(|| black_box(engine.breed()))
+    });
     g.bench_function("step_population_500_arith_3x8", |b| {
         b.iter(|| black_box(engine.step()))
     });

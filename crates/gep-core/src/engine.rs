@@ -257,8 +257,36 @@ impl<P: Problem> Engine<P> {
     }
 
     fn reproduce(&mut self) {
-        let (g, n) = (self.generation as u64, self.config.population);
-        let e = self.config.elitism;
+        let (next, before, mutants) = self.offspring(self.generation as u64);
+        self.effect = self
+            .config
+            .mutation_effect
+            .then(|| self.mutation_effect(&before, &mutants));
+        self.population = next;
+    }
+
+    /// The offspring the next step will evaluate (selection with elitism, then every
+    /// operator), computed without changing the engine; the current population if it has not
+    /// been evaluated yet.
+    pub fn breed(&self) -> Vec<Chromosome> {
+        if !self.evaluated {
+            return self.population.clone();
+        }
+        self.offspring(self.generation as u64 + 1).0
+    }
+
+    /// Offspring of generation `g`, the parents' fitness, and the mutants (index, before,
+    /// after mutation) when the effect protocol is on.
+    #[allow(clippy::type_complexity)]
+    fn offspring(
+        &self,
+        g: u64,
+    ) -> (
+        Vec<Chromosome>,
+        Vec<f64>,
+        Vec<(usize, Chromosome, Chromosome)>,
+    ) {
+        let (n, e) = (self.config.population, self.config.elitism);
         let mut parents = elite(&self.fitness, e);
         let mut rng = stream(self.seed, g, 0, Purpose::Selection);
         parents.extend(self.config.selection.select(&self.fitness, n - e, &mut rng));
@@ -267,20 +295,16 @@ impl<P: Problem> Engine<P> {
             .map(|&p| self.population[p].clone())
             .collect();
         let before: Vec<f64> = parents.iter().map(|&p| self.fitness[p]).collect();
-        let mutants = self.mutate(&mut next);
-        self.effect = self
-            .config
-            .mutation_effect
-            .then(|| self.mutation_effect(&before, &mutants));
-        self.transpose(&mut next);
-        self.recombine(&mut next);
-        self.population = next;
+        let mutants = self.mutate(&mut next, g);
+        self.transpose(&mut next, g);
+        self.recombine(&mut next, g);
+        (next, before, mutants)
     }
 
     /// Point mutation (and the constant operators). With the effect protocol on, returns each
     /// changed individual as (index, before mutation, after mutation).
-    fn mutate(&self, pop: &mut [Chromosome]) -> Vec<(usize, Chromosome, Chromosome)> {
-        let (g, seed, rates) = (self.generation as u64, self.seed, &self.config.rates);
+    fn mutate(&self, pop: &mut [Chromosome], g: u64) -> Vec<(usize, Chromosome, Chromosome)> {
+        let (seed, rates) = (self.seed, &self.config.rates);
         let p = rates.mutation.per_position(self.genome.len());
         let mut mutants = Vec::new();
         for (i, c) in pop.iter_mut().enumerate().skip(self.config.elitism) {
@@ -303,8 +327,8 @@ impl<P: Problem> Engine<P> {
         mutants
     }
 
-    fn transpose(&self, pop: &mut [Chromosome]) {
-        let (g, seed, rates) = (self.generation as u64, self.seed, &self.config.rates);
+    fn transpose(&self, pop: &mut [Chromosome], g: u64) {
+        let (seed, rates) = (self.seed, &self.config.rates);
         let lengths = &rates.transposon_lengths;
         for (i, c) in pop.iter_mut().enumerate().skip(self.config.elitism) {
             let i = i as u64;
@@ -323,7 +347,7 @@ impl<P: Problem> Engine<P> {
         }
     }
 
-    fn recombine(&self, pop: &mut [Chromosome]) {
+    fn recombine(&self, pop: &mut [Chromosome], g: u64) {
         type Cross = fn(&Genome, &mut Chromosome, &mut Chromosome, &mut crate::rng::Prng);
         let rates = &self.config.rates;
         let ops: [(Purpose, f64, Cross); 3] = [
@@ -335,7 +359,7 @@ impl<P: Problem> Engine<P> {
                 operators::gene_recombination,
             ),
         ];
-        let (g, n) = (self.generation as u64, pop.len());
+        let n = pop.len();
         for (purpose, rate, cross) in ops {
             let chosen: Vec<usize> = (self.config.elitism..n)
                 .filter(|&i| stream(self.seed, g, i as u64, purpose).random_bool(rate))

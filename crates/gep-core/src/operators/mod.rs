@@ -5,9 +5,12 @@ mod recombination;
 mod transposition;
 
 pub use mutation::{mutate, mutate_constants};
-pub use recombination::{gene_recombination, one_point, two_point};
+pub use recombination::{
+    gene_recombination, gene_recombination_at, one_point, one_point_at, two_point, two_point_at,
+};
 pub use transposition::{
-    dc_transposition, gene_transposition, is_transposition, ris_transposition,
+    dc_transposition, gene_transposition, gene_transposition_at, is_transposition,
+    is_transposition_at, ris_transposition, ris_transposition_at,
 };
 
 use serde::{Deserialize, Serialize};

@@ -18,6 +18,12 @@ pub fn one_point(genome: &Genome, a: &mut Chromosome, b: &mut Chromosome, rng: &
     exchange(genome, a, b, cut, total);
 }
 
+/// One-point recombination at `cut`: positions `cut..` (the linker symbol last) are exchanged.
+pub fn one_point_at(genome: &Genome, a: &mut Chromosome, b: &mut Chromosome, cut: usize) {
+    let total = positions(genome, a);
+    exchange(genome, a, b, cut.min(total), total);
+}
+
 /// Two-point recombination: the segment between two random cut points is exchanged.
 pub fn two_point(genome: &Genome, a: &mut Chromosome, b: &mut Chromosome, rng: &mut Prng) {
     let total = positions(genome, a);
@@ -33,13 +39,24 @@ pub fn two_point(genome: &Genome, a: &mut Chromosome, b: &mut Chromosome, rng: &
     exchange(genome, a, b, lo, hi);
 }
 
+/// Two-point recombination exchanging positions `lo..hi` (the linker symbol is position
+/// genes × gene length).
+pub fn two_point_at(genome: &Genome, a: &mut Chromosome, b: &mut Chromosome, lo: usize, hi: usize) {
+    let total = positions(genome, a);
+    exchange(genome, a, b, lo.min(total), hi.min(total));
+}
+
 /// Gene recombination: the parents exchange one whole gene at the same index.
 pub fn gene_recombination(genome: &Genome, a: &mut Chromosome, b: &mut Chromosome, rng: &mut Prng) {
     let n = genome.genes();
     if n < 2 {
         return;
     }
-    let g = rng.random_range(0..n);
+    gene_recombination_at(genome, a, b, rng.random_range(0..n));
+}
+
+/// Gene recombination exchanging gene `g` and its constants.
+pub fn gene_recombination_at(genome: &Genome, a: &mut Chromosome, b: &mut Chromosome, g: usize) {
     let l = genome.gene().len();
     a.symbols[g * l..(g + 1) * l].swap_with_slice(&mut b.symbols[g * l..(g + 1) * l]);
     let k = genome.constants_per_gene();

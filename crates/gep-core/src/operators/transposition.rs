@@ -7,8 +7,8 @@ use crate::chromosome::Chromosome;
 use crate::genome::Genome;
 use crate::rng::Prng;
 
-/// IS transposition: copies a run of `len` coding symbols starting anywhere into the head of
-/// a random gene at a non-root position; the head shifts right and keeps its length.
+/// IS transposition: copies a run of coding symbols starting anywhere into the head of a
+/// random gene at a non-root position; the head shifts right and keeps its length.
 pub fn is_transposition(
     genome: &Genome,
     c: &mut Chromosome,
@@ -16,48 +16,76 @@ pub fn is_transposition(
     rng: &mut Prng,
 ) -> bool {
     let layout = genome.gene();
-    let (h, coding, l) = (layout.head, layout.coding_len(), layout.len());
     let len = lengths[rng.random_range(0..lengths.len())];
-    let total = genome.genes() * coding;
-    if h < 2 || len > total {
+    let total = genome.genes() * layout.coding_len();
+    if layout.head < 2 || len > total {
         return false;
     }
-    let start = rng.random_range(0..=total - len);
-    let at = |q: usize| (q / coding) * l + q % coding; // logical coding index → position
-    let run: Vec<_> = (start..start + len).map(|q| c.symbols[at(q)]).collect();
-    if !run.iter().all(|&s| genome.head_allows(s)) {
+    let source = rng.random_range(0..=total - len);
+    let gene = rng.random_range(0..genome.genes());
+    let point = rng.random_range(1..layout.head);
+    is_transposition_at(genome, c, source, len, gene, point)
+}
+
+/// IS transposition with every choice given: the run of `len` coding symbols starting at
+/// `source` (counted over the genes' heads and tails, gene after gene) is inserted at
+/// `point` (≥ 1) of `gene`'s head. Returns false, changing nothing, when the run would put
+/// a symbol in a head that may not hold it.
+pub fn is_transposition_at(
+    genome: &Genome,
+    c: &mut Chromosome,
+    source: usize,
+    len: usize,
+    gene: usize,
+    point: usize,
+) -> bool {
+    let layout = genome.gene();
+    let (h, coding, l) = (layout.head, layout.coding_len(), layout.len());
+    let at = |q: usize| (q / coding) * l + q % coding;
+    let run: Vec<_> = (source..source + len).map(|q| c.symbols[at(q)]).collect();
+    if point == 0 || point >= h || !run.iter().all(|&s| genome.head_allows(s)) {
         return false;
     }
-    let g = rng.random_range(0..genome.genes());
-    let ins = rng.random_range(1..h);
-    insert_into_head(&mut c.symbols[g * l..g * l + h], ins, &run);
+    insert_into_head(&mut c.symbols[gene * l..gene * l + h], point, &run);
     true
 }
 
 /// RIS transposition: from a random head point, scans forward to the first function; the run
-/// of `len` symbols starting there is inserted at the root of that gene. Returns false (and
-/// does nothing) when the scan finds no function.
+/// starting there is inserted at the root of that gene. Returns false (and does nothing)
+/// when the scan finds no function.
 pub fn ris_transposition(
     genome: &Genome,
     c: &mut Chromosome,
     lengths: &[usize],
     rng: &mut Prng,
 ) -> bool {
+    let len = lengths[rng.random_range(0..lengths.len())];
+    let gene = rng.random_range(0..genome.genes());
+    let point = rng.random_range(0..genome.gene().head);
+    ris_transposition_at(genome, c, gene, point, len)
+}
+
+/// RIS transposition with every choice given: scanning `gene`'s head from `point`, the run of
+/// `len` symbols from the first function found becomes the start of the head.
+pub fn ris_transposition_at(
+    genome: &Genome,
+    c: &mut Chromosome,
+    gene: usize,
+    point: usize,
+    len: usize,
+) -> bool {
     let layout = genome.gene();
     let (h, coding, l) = (layout.head, layout.coding_len(), layout.len());
     let a = genome.alphabet();
-    let len = lengths[rng.random_range(0..lengths.len())];
-    let g = rng.random_range(0..genome.genes());
-    let gene = &mut c.symbols[g * l..g * l + coding];
-    let point = rng.random_range(0..h);
-    let Some(f) = (point..h).find(|&i| a.arity(gene[i]) > 0) else {
+    let symbols = &mut c.symbols[gene * l..gene * l + coding];
+    let Some(f) = (point..h).find(|&i| a.arity(symbols[i]) > 0) else {
         return false;
     };
-    let run: Vec<_> = gene[f..(f + len).min(coding)].to_vec();
+    let run: Vec<_> = symbols[f..(f + len).min(coding)].to_vec();
     if !run.iter().all(|&s| genome.head_allows(s)) {
         return false;
     }
-    insert_into_head(&mut gene[..h], 0, &run);
+    insert_into_head(&mut symbols[..h], 0, &run);
     true
 }
 
@@ -65,10 +93,14 @@ pub fn ris_transposition(
 /// deleted where it was), as Ferreira describes; its constants move with it.
 pub fn gene_transposition(genome: &Genome, c: &mut Chromosome, rng: &mut Prng) -> bool {
     let n = genome.genes();
-    if n < 2 {
+    n >= 2 && gene_transposition_at(genome, c, rng.random_range(1..n))
+}
+
+/// Gene transposition of gene `j` (≥ 1): genes 0..j shift one place right.
+pub fn gene_transposition_at(genome: &Genome, c: &mut Chromosome, j: usize) -> bool {
+    if j == 0 || j >= genome.genes() {
         return false;
     }
-    let j = rng.random_range(1..n);
     let l = genome.gene().len();
     c.symbols[..(j + 1) * l].rotate_right(l);
     let k = genome.constants_per_gene();

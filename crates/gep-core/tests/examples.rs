@@ -1,0 +1,33 @@
+//! The two embedding examples solve their problems within a modest budget for a fixed seed.
+
+#[path = "../examples/multiplexer.rs"]
+mod multiplexer;
+#[path = "../examples/symbolic_regression.rs"]
+mod symbolic_regression;
+
+#[test]
+fn sextic_polynomial_is_found_exactly() {
+    let mut engine = symbolic_regression::engine(1, 400);
+    let last = engine.run(|_| {}).unwrap();
+    assert_eq!(
+        last.best, 2000.0,
+        "best after {} generations: {}",
+        last.generation, last.best_expression
+    );
+    assert!(last.generation < 399, "stopped at the target");
+    // the expression is exact away from the fitness cases too
+    let ph = engine.express(&last.best_chromosome);
+    for x in [-0.9, -0.31, 0.0, 0.47, 0.999] {
+        let want = f64::powi(x, 6) - 2.0 * f64::powi(x, 4) + x * x;
+        let got = ph.eval(&symbolic_regression::Arith, &x);
+        assert!((got - want).abs() < 1e-9, "{x}: {got} vs {want}");
+    }
+}
+
+#[test]
+fn six_multiplexer_is_solved() {
+    let mut engine = multiplexer::engine(1, 200);
+    let last = engine.run(|_| {}).unwrap();
+    assert_eq!(last.best, 64.0, "{}", last.best_expression);
+    assert_eq!(multiplexer::target().count_ones(), 32);
+}

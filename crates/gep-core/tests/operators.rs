@@ -1,0 +1,154 @@
+//! Each operator on hand-made chromosomes, before → after (Ferreira's semantics).
+
+use gep_core::operators::*;
+use gep_core::*;
+
+/// F = {+, *}, T = {a, b, c, 2}; h = 4, t = 5.
+fn alphabet() -> Alphabet {
+    Alphabet::builder()
+        .function("+", 2)
+        .function("*", 2)
+        .terminal("a", TerminalKind::Input)
+        .terminal("b", TerminalKind::Input)
+        .terminal("c", TerminalKind::Input)
+        .terminal("2", TerminalKind::Constant(2.0))
+        .build()
+        .unwrap()
+}
+
+fn genome(genes: usize, linking: Linking) -> Genome {
+    Genome::new(alphabet(), 4, genes, linking).unwrap()
+}
+
+fn le_genome() -> Genome {
+    let a = alphabet();
+    let set = vec![
+        LinkerTemplate::parse("+", "+(g1, g2)", &a).unwrap(),
+        LinkerTemplate::parse("*", "*(g1, g2)", &a).unwrap(),
+    ];
+    Genome::new(a, 4, 2, Linking::Evolved(set)).unwrap()
+}
+
+fn chrom(g: &Genome, text: &str) -> Chromosome {
+    Chromosome::parse(text, g, vec![]).unwrap()
+}
+
+fn karva(g: &Genome, c: &Chromosome) -> String {
+    c.to_karva(g)
+}
+
+#[test]
+fn is_inserts_into_head_shifts_and_keeps_tails() {
+    let g = genome(2, Linking::Independent);
+    let mut c = chrom(&g, "+*ab2abc2 | *+cba2cab");
+    // run "ab2" = coding symbols 2..5 of gene 1, into gene 2's head at point 1
+    assert!(is_transposition_at(&g, &mut c, 2, 3, 1, 1));
+    // head *+cb → * ab2 +cb, cut back to h = 4; the tail a2cab is untouched
+    assert_eq!(karva(&g, &c), "+*ab2abc2 | *ab2a2cab");
+    // a run crossing from gene 1's tail into gene 2's head: "c2" + "*+", at point 2 of gene 1
+    let mut c = chrom(&g, "+*ab2abc2 | *+cba2cab");
+    assert!(is_transposition_at(&g, &mut c, 7, 4, 0, 2));
+    assert_eq!(karva(&g, &c), "+*c22abc2 | *+cba2cab");
+    // the root is never an insertion point
+    assert!(!is_transposition_at(&g, &mut c, 0, 1, 0, 0));
+}
+
+#[test]
+fn ris_scans_to_a_function_and_inserts_at_the_root() {
+    let g = genome(1, Linking::Independent);
+    let mut c = chrom(&g, "ab*+abc2a");
+    // from point 0 the first function is '*' at 2; run "*+a" goes to the root
+    assert!(ris_transposition_at(&g, &mut c, 0, 0, 3));
+    assert_eq!(karva(&g, &c), "*+aaabc2a");
+    // no function at or after the point: nothing happens
+    let mut c = chrom(&g, "+ab2abc2a");
+    let before = c.clone();
+    assert!(!ris_transposition_at(&g, &mut c, 0, 1, 2));
+    assert_eq!(c, before);
+}
+
+#[test]
+fn gene_transposition_moves_a_gene_to_the_front() {
+    let g = genome(3, Linking::Independent);
+    let mut c = chrom(&g, "+aaaaaaaa | *bbbbbbbb | +cccccccc");
+    assert!(gene_transposition_at(&g, &mut c, 2));
+    // Ferreira: moved and deleted where it was (not swapped as in geppy)
+    assert_eq!(karva(&g, &c), "+cccccccc | +aaaaaaaa | *bbbbbbbb");
+    assert!(!gene_transposition_at(&g, &mut c, 0));
+}
+
+#[test]
+fn one_point_exchanges_the_suffix() {
+    let g = genome(2, Linking::Independent);
+    let mut a = chrom(&g, "+aaaaaaaa | +aaaaaaaa");
+    let mut b = chrom(&g, "*bbbbbbbb | *bbbbbbbb");
+    one_point_at(&g, &mut a, &mut b, 12);
+    assert_eq!(karva(&g, &a), "+aaaaaaaa | +aabbbbbb");
+    assert_eq!(karva(&g, &b), "*bbbbbbbb | *bbaaaaaa");
+}
+
+#[test]
+fn two_point_exchanges_the_middle() {
+    let g = genome(2, Linking::Independent);
+    let mut a = chrom(&g, "+aaaaaaaa | +aaaaaaaa");
+    let mut b = chrom(&g, "*bbbbbbbb | *bbbbbbbb");
+    two_point_at(&g, &mut a, &mut b, 7, 10);
+    assert_eq!(karva(&g, &a), "+aaaaaabb | *aaaaaaaa");
+    assert_eq!(karva(&g, &b), "*bbbbbbaa | +bbbbbbbb");
+}
+
+#[test]
+fn gene_recombination_exchanges_one_whole_gene() {
+    let g = genome(3, Linking::Independent);
+    let mut a = chrom(&g, "+aaaaaaaa | +aaaaaaaa | +aaaaaaaa");
+    let mut b = chrom(&g, "*bbbbbbbb | *bbbbbbbb | *bbbbbbbb");
+    gene_recombination_at(&g, &mut a, &mut b, 1);
+    assert_eq!(karva(&g, &a), "+aaaaaaaa | *bbbbbbbb | +aaaaaaaa");
+    assert_eq!(karva(&g, &b), "*bbbbbbbb | +aaaaaaaa | *bbbbbbbb");
+}
+
+#[test]
+fn linker_symbol_moves_with_one_and_two_point_only() {
+    let g = le_genome();
+    let mut a = chrom(&g, "+aaaaaaaa | +aaaaaaaa @ +");
+    let mut b = chrom(&g, "*bbbbbbbb | *bbbbbbbb @ *");
+    // one-point: the linker is the last position, so it always goes with the suffix
+    one_point_at(&g, &mut a, &mut b, 17);
+    assert_eq!(karva(&g, &a), "+aaaaaaaa | +aaaaaaab @ *");
+    // two-point ending before the linker leaves it in place
+    two_point_at(&g, &mut a, &mut b, 0, 1);
+    assert_eq!(karva(&g, &a), "*aaaaaaaa | +aaaaaaab @ *");
+    // two-point over the linker position (18) exchanges it
+    two_point_at(&g, &mut a, &mut b, 18, 19);
+    assert_eq!(karva(&g, &a), "*aaaaaaaa | +aaaaaaab @ +");
+    // gene operators never touch it
+    gene_recombination_at(&g, &mut a, &mut b, 0);
+    gene_transposition_at(&g, &mut a, 1);
+    assert_eq!(a.linker, Some(0));
+}
+
+#[test]
+fn constants_travel_with_their_genes() {
+    let a = Alphabet::builder()
+        .function("+", 2)
+        .terminal("x", TerminalKind::Input)
+        .terminal("?", TerminalKind::RandomConstant)
+        .build()
+        .unwrap();
+    let rnc = RncConfig {
+        count: 2,
+        ..RncConfig::default()
+    };
+    let g = Genome::with_constants(a, 2, 2, Linking::Independent, Some(rnc)).unwrap();
+    let mut c = Chromosome::parse(
+        "+?xx? : 1 0 1 | +xx?? : 0 0 0",
+        &g,
+        vec![0.1, 0.2, 0.3, 0.4],
+    )
+    .unwrap();
+    assert!(gene_transposition_at(&g, &mut c, 1));
+    assert_eq!(c.constants, vec![0.3, 0.4, 0.1, 0.2]);
+    // the first ? of the ORF reads Dc[0] = 1 → constant 0.2 of (now) gene 2
+    let ph = Phenotype::express(&g, &LinkerPrograms::new(&g), &c);
+    assert_eq!(ph.ops()[ph.ops().len() - 2], Op::Constant(0.2));
+}
