@@ -8,6 +8,7 @@ use crate::alphabet::Symbol;
 use crate::error::GepError;
 use crate::gene::Region;
 use crate::genome::Genome;
+use crate::linking::{LinkerTemplate, Linking, TemplateNode};
 use crate::rng::Prng;
 
 /// A chromosome: the genotype every operator works on.
@@ -131,7 +132,7 @@ impl Chromosome {
             genes.push(text);
         }
         let mut out = genes.join(" | ");
-        if let (Some(l), crate::linking::Linking::Evolved(set)) = (self.linker, genome.linking()) {
+        if let (Some(l), Linking::Evolved(set)) = (self.linker, genome.linking()) {
             out.push_str(" @ ");
             out.push_str(&set[l as usize].name);
         }
@@ -208,13 +209,13 @@ impl Chromosome {
             }
         }
         let linker = match (linker_text, genome.linking()) {
-            (Some(name), crate::linking::Linking::Evolved(set)) => Some(
+            (Some(name), Linking::Evolved(set)) => Some(
                 set.iter()
                     .position(|t| t.name == name)
                     .ok_or_else(|| GepError::Chromosome(format!("unknown linker {name:?}")))?
                     as u16,
             ),
-            (None, crate::linking::Linking::Evolved(_)) => {
+            (None, Linking::Evolved(_)) => {
                 return Err(GepError::Chromosome(format!(
                     "{text:?} needs a linking symbol after '@'"
                 )));
@@ -230,6 +231,100 @@ impl Chromosome {
             symbols,
             linker,
             constants,
+        };
+        c.validate(genome)?;
+        Ok(c)
+    }
+}
+
+impl Chromosome {
+    /// Writes expressions (prefix notation, e.g. `If(F, MF, ML)`) as Karva genes: each ORF
+    /// in breadth-first order, the rest of the head and the tail padded with the first
+    /// terminal allowed there; Dc domains and constants are zero. `linker` names the linking
+    /// symbol of mgGEP-LE.
+    ///
+    /// ```
+    /// use gep_core::{Alphabet, Chromosome, Genome, Linking, TerminalKind};
+    /// let a = Alphabet::builder().function("+", 2).function("*", 2)
+    ///     .terminal("a", TerminalKind::Input).terminal("b", TerminalKind::Input).build()?;
+    /// let genome = Genome::new(a, 4, 1, Linking::Independent)?;
+    /// let c = Chromosome::from_expressions(&["+(*(b, b), a)"], &genome, None)?;
+    /// assert_eq!(c.to_karva(&genome), "+*abbaaaa");
+    /// # Ok::<(), gep_core::GepError>(())
+    /// ```
+    pub fn from_expressions(
+        expressions: &[&str],
+        genome: &Genome,
+        linker: Option<&str>,
+    ) -> Result<Self, GepError> {
+        let a = genome.alphabet();
+        let layout = genome.gene();
+        if expressions.len() != genome.genes() {
+            return Err(GepError::Chromosome(format!(
+                "{} expressions for {} genes",
+                expressions.len(),
+                genome.genes()
+            )));
+        }
+        let err = |e: &str, m: String| GepError::Chromosome(format!("expression {e:?}: {m}"));
+        let head_pad = a
+            .head_set()
+            .iter()
+            .copied()
+            .find(|&s| a.arity(s) == 0)
+            .unwrap_or(a.tail_set()[0]);
+        let mut symbols = Vec::with_capacity(genome.len());
+        for e in expressions {
+            let t = LinkerTemplate::parse("", e, a)?;
+            let prefix: Vec<Symbol> = t
+                .nodes
+                .iter()
+                .map(|n| match n {
+                    TemplateNode::Symbol(s) => Ok(*s),
+                    TemplateNode::Gene(_) => {
+                        Err(err(e, "gene references belong in linkers".into()))
+                    }
+                })
+                .collect::<Result<_, _>>()?;
+            let arities: Vec<usize> = prefix.iter().map(|&s| a.arity(s)).collect();
+            let (order, _) = crate::karva::breadth_first(&arities);
+            let orf: Vec<Symbol> = order.iter().map(|&i| prefix[i]).collect();
+            if let Some(last) = orf.iter().rposition(|&s| a.arity(s) > 0)
+                && last >= layout.head
+            {
+                return Err(err(e, format!("needs a head of at least {}", last + 1)));
+            }
+            if orf.len() > layout.coding_len() {
+                return Err(err(e, format!("{} nodes exceed head + tail", orf.len())));
+            }
+            symbols.extend_from_slice(&orf);
+            for pos in orf.len()..layout.coding_len() {
+                symbols.push(if pos < layout.head {
+                    head_pad
+                } else {
+                    a.tail_set()[0]
+                });
+            }
+            symbols.extend(std::iter::repeat_n(Symbol(0), layout.dc));
+        }
+        let linker = match (linker, genome.linking()) {
+            (Some(name), Linking::Evolved(set)) => Some(
+                set.iter()
+                    .position(|t| t.name == name)
+                    .ok_or_else(|| GepError::Chromosome(format!("unknown linker {name:?}")))?
+                    as u16,
+            ),
+            (None, Linking::Evolved(_)) => {
+                return Err(GepError::Chromosome(
+                    "mgGEP-LE needs a linking symbol".into(),
+                ));
+            }
+            _ => None,
+        };
+        let c = Chromosome {
+            symbols,
+            linker,
+            constants: vec![0.0; genome.genes() * genome.constants_per_gene()],
         };
         c.validate(genome)?;
         Ok(c)

@@ -77,18 +77,12 @@ pub fn decode_gene(
     end
 }
 
-/// Lays a linker template out as a program fragment whose child indices are relative to the
-/// fragment's start.
-pub fn template_ops(alphabet: &Alphabet, template: &LinkerTemplate) -> Vec<Op> {
-    // children of each prefix node, found by walking the prefix order
-    let nodes = &template.nodes;
-    let arity = |n: &TemplateNode| match n {
-        TemplateNode::Symbol(s) => alphabet.arity(*s),
-        TemplateNode::Gene(_) => 0,
-    };
-    let mut children: Vec<Vec<usize>> = vec![Vec::new(); nodes.len()];
+/// The breadth-first (Karva) order of a tree given in prefix order by its nodes' arities,
+/// and each node's children (prefix indices).
+pub(crate) fn breadth_first(arities: &[usize]) -> (Vec<usize>, Vec<Vec<usize>>) {
+    let mut children: Vec<Vec<usize>> = vec![Vec::new(); arities.len()];
     let mut stack: Vec<(usize, usize)> = Vec::new(); // (node, children still to read)
-    for (i, n) in nodes.iter().enumerate() {
+    for (i, &a) in arities.iter().enumerate() {
         if let Some((parent, left)) = stack.last_mut() {
             children[*parent].push(i);
             *left -= 1;
@@ -96,17 +90,29 @@ pub fn template_ops(alphabet: &Alphabet, template: &LinkerTemplate) -> Vec<Op> {
         while matches!(stack.last(), Some((_, 0))) {
             stack.pop();
         }
-        if arity(n) > 0 {
-            stack.push((i, arity(n)));
+        if a > 0 {
+            stack.push((i, a));
         }
     }
-    // breadth-first layout makes every node's children contiguous
     let mut order = vec![0usize];
     let mut k = 0;
     while k < order.len() {
         order.extend(children[order[k]].iter().copied());
         k += 1;
     }
+    (order, children)
+}
+
+/// Lays a linker template out as a program fragment whose child indices are relative to the
+/// fragment's start.
+pub fn template_ops(alphabet: &Alphabet, template: &LinkerTemplate) -> Vec<Op> {
+    let nodes = &template.nodes;
+    let arity = |n: &TemplateNode| match n {
+        TemplateNode::Symbol(s) => alphabet.arity(*s),
+        TemplateNode::Gene(_) => 0,
+    };
+    let arities: Vec<usize> = nodes.iter().map(arity).collect();
+    let (order, children) = breadth_first(&arities);
     let mut ops = Vec::with_capacity(order.len());
     let mut next_child = 1;
     for &i in &order {

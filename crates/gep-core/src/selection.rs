@@ -24,6 +24,13 @@ pub enum Selection {
     /// Fitness-proportional; fitness is shifted so the worst has weight 0.
     #[default]
     Roulette,
+    /// Fitness-proportional after Goldberg's linear scaling of the shifted fitness: the best
+    /// gets `factor` times the mean weight (weights clipped at 0), so outliers at the bottom
+    /// do not flatten the wheel.
+    ScaledRoulette {
+        /// Expected copies of the best individual (Goldberg's C_mult; 1.2 to 2 is usual).
+        factor: f64,
+    },
     /// The best of randomly drawn contestants (with replacement).
     Tournament(TournamentSize),
 }
@@ -42,6 +49,12 @@ impl Selection {
                     reason: format!("fraction {f} must be in (0, 1]"),
                 })
             }
+            Selection::ScaledRoulette { factor } if !(*factor >= 1.0 && factor.is_finite()) => {
+                Err(GepError::Parameter {
+                    key: "selection.factor",
+                    reason: format!("{factor} must be at least 1"),
+                })
+            }
             _ => Ok(()),
         }
     }
@@ -49,7 +62,10 @@ impl Selection {
     /// Chooses `count` parents (indices into `fitness`).
     pub fn select(&self, fitness: &[f64], count: usize, rng: &mut Prng) -> Vec<usize> {
         match *self {
-            Selection::Roulette => roulette(fitness, count, rng),
+            Selection::Roulette => roulette(&shifted(fitness), count, rng),
+            Selection::ScaledRoulette { factor } => {
+                roulette(&scaled(&shifted(fitness), factor), count, rng)
+            }
             Selection::Tournament(size) => {
                 let k = match size {
                     TournamentSize::Absolute(k) => k,
@@ -80,18 +96,39 @@ pub fn rank(f: f64) -> f64 {
     if f.is_finite() { f } else { f64::MIN }
 }
 
-fn roulette(fitness: &[f64], count: usize, rng: &mut Prng) -> Vec<usize> {
+/// Fitness shifted so the lowest finite value is 0; non-finite values get weight 0.
+fn shifted(fitness: &[f64]) -> Vec<f64> {
     let min = fitness
         .iter()
         .copied()
         .filter(|f| f.is_finite())
         .fold(f64::INFINITY, f64::min);
-    let mut cumulative = Vec::with_capacity(fitness.len());
+    fitness
+        .iter()
+        .map(|&f| if f.is_finite() { f - min } else { 0.0 })
+        .collect()
+}
+
+/// Goldberg's linear scaling of non-negative weights: the mean is kept, the best becomes
+/// `factor` × the mean, and negative results are clipped to 0.
+fn scaled(w: &[f64], factor: f64) -> Vec<f64> {
+    let n = w.len() as f64;
+    let avg = w.iter().sum::<f64>() / n;
+    let max = w.iter().copied().fold(0.0, f64::max);
+    if max - avg <= f64::EPSILON * max.abs().max(1.0) {
+        return w.to_vec();
+    }
+    let a = (factor - 1.0) * avg / (max - avg);
+    let b = avg * (1.0 - a);
+    w.iter().map(|&f| (a * f + b).max(0.0)).collect()
+}
+
+/// Spins the wheel `count` times over non-negative weights (uniform if all are 0).
+fn roulette(weights: &[f64], count: usize, rng: &mut Prng) -> Vec<usize> {
+    let mut cumulative = Vec::with_capacity(weights.len());
     let mut total = 0.0;
-    for &f in fitness {
-        if f.is_finite() {
-            total += f - min;
-        }
+    for &w in weights {
+        total += w;
         cumulative.push(total);
     }
     (0..count)
@@ -100,9 +137,9 @@ fn roulette(fitness: &[f64], count: usize, rng: &mut Prng) -> Vec<usize> {
                 let u = rng.random::<f64>() * total;
                 cumulative
                     .partition_point(|&c| c <= u)
-                    .min(fitness.len() - 1)
+                    .min(weights.len() - 1)
             } else {
-                rng.random_range(0..fitness.len())
+                rng.random_range(0..weights.len())
             }
         })
         .collect()
@@ -137,6 +174,25 @@ mod tests {
         assert_eq!(share(0), 0.0);
         assert!((share(1) - 0.25).abs() < 0.02, "{}", share(1));
         assert!((share(2) - 0.75).abs() < 0.02);
+    }
+
+    #[test]
+    fn linear_scaling_gives_the_best_factor_times_the_mean() {
+        // shifted weights 0, 1, 1, 10: mean 3; scaled so the best gets 2 × 3 = 6
+        let w = scaled(&shifted(&[-5.0, -4.0, -4.0, 5.0]), 2.0);
+        let mean = w.iter().sum::<f64>() / 4.0;
+        assert!((mean - 3.0).abs() < 1e-12);
+        assert!((w[3] - 6.0).abs() < 1e-12);
+        assert!(w[0] < w[1] && w[0] >= 0.0);
+        let mut rng = Prng::seed_from_u64(4);
+        let picks = Selection::ScaledRoulette { factor: 2.0 }.select(
+            &[-5.0, -4.0, -4.0, 5.0],
+            20_000,
+            &mut rng,
+        );
+        let best = picks.iter().filter(|&&p| p == 3).count() as f64 / 20_000.0;
+        assert!((best - 0.5).abs() < 0.02, "{best}");
+        assert!(Selection::ScaledRoulette { factor: 0.5 }.check().is_err());
     }
 
     #[test]

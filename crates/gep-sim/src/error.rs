@@ -1,0 +1,31 @@
+//! Errors of gep-sim.
+
+use thiserror::Error;
+
+/// What can go wrong when building worlds or controllers.
+#[derive(Debug, Error, Clone, PartialEq)]
+#[non_exhaustive]
+pub enum SimError {
+    /// A world or room description is malformed.
+    #[error("world {name}: {reason}")]
+    World {
+        /// The world's name.
+        name: String,
+        /// What is wrong and how to fix it.
+        reason: String,
+    },
+    /// No built-in world has this name.
+    #[error("unknown world {name:?}: built-in worlds are {known}")]
+    UnknownWorld {
+        /// The name asked for.
+        name: String,
+        /// The names that exist, comma-separated.
+        known: String,
+    },
+    /// A controller does not fit the world (linker, terminal, gene count, ...).
+    #[error("controller: {0}")]
+    Controller(String),
+    /// An error from gep-core.
+    #[error(transparent)]
+    Gep(#[from] gep_core::GepError),
+}

@@ -1,0 +1,90 @@
+//! Grid controllers: the genome of each algorithm, and a phenotype turned into a sensor-mask
+//! → move table filled lazily (a program is a pure function of the 8-bit mask).
+
+use gep_core::{Genome, LinkerTemplate, Linking, Phenotype, RegulatorRule};
+
+use super::semantics::{ACTIONS, GridPrimitives, Move, alphabet};
+use crate::algorithm::Algorithm;
+use crate::error::SimError;
+
+/// The genome of an algorithm on the grid: `genes` genes of head `head`.
+///
+/// Named linkers: `IF` = If(F, g1, g2) (an obstacle ahead runs gene 1), `AND` = And(g1, g2),
+/// `OR` = Or(g1, g2); any other text is parsed as a template. The regulator sends an action
+/// to gene 2 and anything else (a sensor, a bare 0/1) to gene 3.
+pub fn genome(algorithm: &Algorithm, head: usize, genes: usize) -> Result<Genome, SimError> {
+    let a = alphabet();
+    let template = |name: &str| -> Result<LinkerTemplate, SimError> {
+        let text = match name {
+            "IF" | "If" => "If(F, g1, g2)",
+            "AND" | "And" => "And(g1, g2)",
+            "OR" | "Or" => "Or(g1, g2)",
+            other => other,
+        };
+        Ok(LinkerTemplate::parse(name, text, &a)?)
+    };
+    let linking = match algorithm {
+        Algorithm::Unigenic => {
+            if genes != 1 {
+                return Err(SimError::Controller(format!(
+                    "ugGEP has one gene, not {genes}"
+                )));
+            }
+            Linking::Independent
+        }
+        Algorithm::Multigenic { linker } => Linking::Fixed(template(linker)?),
+        Algorithm::LinkerEvolution { set } => {
+            Linking::Evolved(set.iter().map(|n| template(n)).collect::<Result<_, _>>()?)
+        }
+        Algorithm::Regulated => {
+            let actions = ACTIONS
+                .iter()
+                .map(|n| a.symbol(n).expect("action"))
+                .collect();
+            Linking::Regulated(RegulatorRule {
+                routes: vec![(actions, 1)],
+                otherwise: 2,
+            })
+        }
+        Algorithm::Independent => {
+            return Err(SimError::Controller(
+                "independent outputs drive two wheels; the grid robot has one move a step".into(),
+            ));
+        }
+    };
+    Ok(Genome::new(a, head, genes, linking)?)
+}
+
+/// A phenotype as a grid controller: the move (and active gene) for each sensor mask,
+/// computed on first use and remembered.
+pub struct GridController<'p> {
+    phenotype: &'p Phenotype,
+    table: [u8; 256],
+}
+
+const UNKNOWN: u8 = 0xFF;
+
+impl<'p> GridController<'p> {
+    /// A controller for `phenotype` (of a genome from [`genome`]).
+    pub fn new(phenotype: &'p Phenotype) -> Self {
+        GridController {
+            phenotype,
+            table: [UNKNOWN; 256],
+        }
+    }
+
+    /// The move for a sensor mask (`None`: the program returned no action) and the gene
+    /// that produced it.
+    #[inline]
+    pub fn decide(&mut self, mask: u8) -> (Option<Move>, usize) {
+        let mut e = self.table[mask as usize];
+        if e == UNKNOWN {
+            let (v, gene) = self.phenotype.eval_traced(&GridPrimitives, &mask);
+            let m = v.action().map_or(4, |m| m as u8);
+            e = m | ((gene.min(31) as u8) << 3);
+            self.table[mask as usize] = e;
+        }
+        let m = e & 7;
+        ((m < 4).then(|| Move::ALL[m as usize]), (e >> 3) as usize)
+    }
+}

@@ -1,0 +1,14 @@
+//! The grid world of the wall-following experiments (after Lazarus & Hu): rooms 1-5,
+//! Boolean neighbour sensors, one-cell moves, and the fitness of eq. 4.1.
+
+mod controller;
+mod render;
+mod room;
+mod semantics;
+mod task;
+
+pub use controller::{GridController, genome};
+pub use render::render_ascii;
+pub use room::{BUILTIN_ROOMS, Room};
+pub use semantics::{ACTIONS, FUNCTIONS, GridPrimitives, GridValue, Move, SENSORS, alphabet};
+pub use task::{GridParams, GridStep, StartOutcome, WallFollowing};

@@ -1,0 +1,140 @@
+//! The grid alphabet and its meaning: Boolean sensors, move actions, and If/And/Or/Not in
+//! which an action returned by a first argument is passed straight through.
+
+use gep_core::{Alphabet, Args, FunctionId, Primitives, Symbol, TerminalId, TerminalKind};
+
+/// Sensor names, in sensor-mask bit order (F is north, the robot's heading never turns).
+pub const SENSORS: [&str; 8] = ["F", "FR", "R", "BR", "B", "BL", "L", "FL"];
+/// Action names: move north, south, east, west.
+pub const ACTIONS: [&str; 4] = ["MF", "MB", "MR", "ML"];
+/// Function names and arities.
+pub const FUNCTIONS: [(&str, usize); 4] = [("If", 3), ("And", 2), ("Or", 2), ("Not", 1)];
+
+/// A one-cell move.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Move {
+    /// MF: one cell north.
+    Forward = 0,
+    /// MB: one cell south.
+    Back = 1,
+    /// MR: one cell east.
+    Right = 2,
+    /// ML: one cell west.
+    Left = 3,
+}
+
+impl Move {
+    /// All moves, in action order.
+    pub const ALL: [Move; 4] = [Move::Forward, Move::Back, Move::Right, Move::Left];
+
+    /// The compass offset of the move.
+    pub fn offset(self) -> (i32, i32) {
+        match self {
+            Move::Forward => (0, -1),
+            Move::Back => (0, 1),
+            Move::Right => (1, 0),
+            Move::Left => (-1, 0),
+        }
+    }
+
+    /// The action's name (MF, MB, MR, ML).
+    pub fn name(self) -> &'static str {
+        ACTIONS[self as usize]
+    }
+}
+
+/// What a grid program or subtree returns.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum GridValue {
+    /// A move command.
+    Action(Move),
+    /// A sensor terminal (index into [`SENSORS`]) and its reading.
+    Sensor(u8, bool),
+    /// A bare 0/1 computed by And, Or or Not.
+    Bit(bool),
+}
+
+impl GridValue {
+    /// The move, if the value is one.
+    #[inline]
+    pub fn action(self) -> Option<Move> {
+        match self {
+            GridValue::Action(m) => Some(m),
+            _ => None,
+        }
+    }
+}
+
+/// The grid alphabet: If, And, Or, Not; sensors F..FL; actions MF, MB, MR, ML.
+pub fn alphabet() -> Alphabet {
+    let mut b = Alphabet::builder();
+    for (name, arity) in FUNCTIONS {
+        b = b.function(name, arity);
+    }
+    for s in SENSORS {
+        b = b.terminal(s, TerminalKind::Input);
+    }
+    for a in ACTIONS {
+        b = b.terminal(a, TerminalKind::Action);
+    }
+    b.build().expect("the grid alphabet is valid")
+}
+
+/// The semantics of [`alphabet`] over a sensor mask.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct GridPrimitives;
+
+const NF: u16 = FUNCTIONS.len() as u16;
+
+impl Primitives for GridPrimitives {
+    type Value = GridValue;
+    type Env = u8;
+
+    #[inline]
+    fn terminal(&self, t: TerminalId, mask: &u8) -> GridValue {
+        let i = t.0 as usize;
+        if i < 8 {
+            GridValue::Sensor(i as u8, mask >> i & 1 == 1)
+        } else {
+            GridValue::Action(Move::ALL[i - 8])
+        }
+    }
+
+    fn constant(&self, c: f64) -> GridValue {
+        GridValue::Bit(c != 0.0)
+    }
+
+    #[inline]
+    fn function(&self, f: FunctionId, a: &Args<'_, Self>) -> GridValue {
+        let x = match a.get(0) {
+            GridValue::Action(m) => return GridValue::Action(m),
+            GridValue::Sensor(_, b) | GridValue::Bit(b) => b,
+        };
+        match f.0 {
+            0 => a.get(if x { 1 } else { 2 }),
+            1 => {
+                if x {
+                    a.get(1)
+                } else {
+                    GridValue::Bit(false)
+                }
+            }
+            2 => {
+                if x {
+                    GridValue::Bit(true)
+                } else {
+                    a.get(1)
+                }
+            }
+            _ => GridValue::Bit(!x),
+        }
+    }
+
+    fn symbol_of(&self, v: &GridValue) -> Option<Symbol> {
+        match *v {
+            GridValue::Sensor(i, _) => Some(Symbol(NF + i as u16)),
+            GridValue::Action(m) => Some(Symbol(NF + 8 + m as u16)),
+            GridValue::Bit(_) => None,
+        }
+    }
+}

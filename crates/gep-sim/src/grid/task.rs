@@ -1,0 +1,182 @@
+//! Wall following on the grid (eq. 4.1): new wall-adjacent cells earn points, collisions and
+//! steps away from the walls cost, a start without a move in its first steps is penalised
+//! and stopped.
+
+use gep_core::{EvalContext, Phenotype, Problem};
+use serde::{Deserialize, Serialize};
+
+use super::controller::GridController;
+use super::room::Room;
+use super::semantics::Move;
+
+/// Parameters of the grid wall-following fitness; defaults are the study's.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct GridParams {
+    /// Steps from each start. Default 100.
+    pub steps: usize,
+    /// Added per collision with a wall (the robot stays). Default −5.
+    pub collision: f64,
+    /// Added per step that ends on a cell not next to a wall. Default −10.
+    pub off_wall: f64,
+    /// A start that has not moved after this many steps is stopped. Default 10.
+    pub idle_steps: usize,
+    /// Added when a start is stopped for not moving. Default −100.
+    pub idle_penalty: f64,
+}
+
+impl Default for GridParams {
+    fn default() -> Self {
+        GridParams {
+            steps: 100,
+            collision: -5.0,
+            off_wall: -10.0,
+            idle_steps: 10,
+            idle_penalty: -100.0,
+        }
+    }
+}
+
+/// One step of a recorded grid run.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct GridStep {
+    /// The cell after the step.
+    pub cell: usize,
+    /// The move the program chose (`None`: no action).
+    pub action: Option<&'static str>,
+    /// The gene that produced the result.
+    pub gene: usize,
+    /// Whether the move hit a wall.
+    pub collision: bool,
+}
+
+/// What one start earned.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct StartOutcome {
+    /// The start's fitness.
+    pub fitness: f64,
+    /// Wall-adjacent cells visited (the start cell included).
+    pub cells: usize,
+    /// Collisions.
+    pub collisions: usize,
+    /// Steps run.
+    pub steps: usize,
+    /// Whether the start was stopped for not moving.
+    pub idle: bool,
+}
+
+/// The wall-following task in one room, from each of its start cells.
+#[derive(Clone, Debug)]
+pub struct WallFollowing {
+    room: Room,
+    params: GridParams,
+}
+
+impl WallFollowing {
+    /// The task in `room` with the study's parameters.
+    pub fn new(room: Room) -> Self {
+        Self::with_params(room, GridParams::default())
+    }
+
+    /// The task with explicit parameters.
+    pub fn with_params(room: Room, params: GridParams) -> Self {
+        WallFollowing { room, params }
+    }
+
+    /// The room.
+    pub fn room(&self) -> &Room {
+        &self.room
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &GridParams {
+        &self.params
+    }
+
+    /// The success predicate: 10 × the room's wall-adjacent cells (every start visits all).
+    pub fn success_fitness(&self) -> f64 {
+        (self.room.starts().len() * self.room.wall_adjacent_count()) as f64
+    }
+
+    /// Runs one start, reporting each step to `observe`.
+    pub fn run_start(
+        &self,
+        controller: &mut GridController<'_>,
+        start: usize,
+        visited: &mut Vec<bool>,
+        mut observe: impl FnMut(GridStep),
+    ) -> StartOutcome {
+        let (room, p) = (&self.room, &self.params);
+        visited.clear();
+        visited.resize(room.width() * room.height(), false);
+        let mut cell = start;
+        let mut out = StartOutcome::default();
+        if room.is_wall_adjacent(cell) {
+            visited[cell] = true;
+            out.cells = 1;
+            out.fitness += 1.0;
+        }
+        let mut moved = false;
+        for step in 0..p.steps {
+            if step == p.idle_steps && !moved {
+                out.fitness += p.idle_penalty;
+                out.idle = true;
+                break;
+            }
+            let (action, gene) = controller.decide(room.sensor_mask(cell));
+            let mut collision = false;
+            if let Some(m) = action {
+                let (dx, dy) = m.offset();
+                match room.neighbour(cell, dx, dy) {
+                    Some(next) if !room.is_wall(next) => {
+                        cell = next;
+                        moved = true;
+                        if room.is_wall_adjacent(cell) && !visited[cell] {
+                            visited[cell] = true;
+                            out.cells += 1;
+                            out.fitness += 1.0;
+                        }
+                    }
+                    _ => {
+                        collision = true;
+                        out.collisions += 1;
+                        out.fitness += p.collision;
+                    }
+                }
+            }
+            if !room.is_wall_adjacent(cell) {
+                out.fitness += p.off_wall;
+            }
+            out.steps += 1;
+            observe(GridStep {
+                cell,
+                action: action.map(Move::name),
+                gene,
+                collision,
+            });
+        }
+        out
+    }
+
+    /// Runs every start; returns each start's outcome.
+    pub fn run_all(&self, phenotype: &Phenotype) -> Vec<StartOutcome> {
+        let mut controller = GridController::new(phenotype);
+        let mut visited = Vec::new();
+        self.room
+            .starts()
+            .iter()
+            .map(|&s| self.run_start(&mut controller, s, &mut visited, |_| {}))
+            .collect()
+    }
+
+    /// The fitness of eq. 4.1: the sum over starts.
+    pub fn fitness(&self, phenotype: &Phenotype) -> f64 {
+        self.run_all(phenotype).iter().map(|o| o.fitness).sum()
+    }
+}
+
+impl Problem for WallFollowing {
+    fn evaluate(&self, phenotype: &Phenotype, _ctx: &mut EvalContext) -> f64 {
+        self.fitness(phenotype)
+    }
+}
