@@ -20,6 +20,7 @@
 #![deny(missing_docs)]
 
 pub mod algorithm;
+pub mod continuous;
 pub mod error;
 pub mod grid;
 

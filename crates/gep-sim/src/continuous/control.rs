@@ -1,0 +1,87 @@
+//! Control modes: how the terminal a program returns changes the robot's velocities.
+
+use serde::{Deserialize, Serialize};
+
+use super::robot::{RobotParams, RobotState, SENSOR_ANGLES, wrap};
+
+/// How program results drive the robot.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum ControlMode {
+    /// F: v = +speed; B: v = −speed; another sensor terminal turns the heading by that
+    /// sensor's angle at once and the robot moves on at its current v.
+    Actions {
+        /// V (m/s): 2.0 or 0.8 in the study.
+        speed: f32,
+    },
+    /// F/B: v = the front/back reading (m/s); FL, L, BL: ω = +reading (rad/s);
+    /// FR, R, BR: ω = −reading.
+    SensorVelocity,
+    /// Two genes: each returned terminal's reading is one wheel's speed (gene 1 left).
+    DifferentialDrive,
+}
+
+impl ControlMode {
+    /// The fastest the robot can go (m/s): V, or the sensor range for reading-driven modes.
+    pub fn top_speed(&self, robot: &RobotParams) -> f32 {
+        match *self {
+            ControlMode::Actions { speed } => speed,
+            _ => robot.range,
+        }
+    }
+
+    /// Number of program outputs the mode reads.
+    pub fn outputs(&self) -> usize {
+        match self {
+            ControlMode::DifferentialDrive => 2,
+            _ => 1,
+        }
+    }
+
+    /// Applies the returned terminals `out` (with their `readings`) to the robot's velocities;
+    /// returns an instant turn (rad). A result that is no sensor terminal changes nothing.
+    #[inline]
+    pub fn apply(
+        &self,
+        robot: &RobotParams,
+        state: &mut RobotState,
+        out: &[u16],
+        readings: &[f32],
+    ) -> f32 {
+        match *self {
+            ControlMode::Actions { speed } => match out[0] {
+                0 => {
+                    state.v = speed;
+                    0.0
+                }
+                4 => {
+                    state.v = -speed;
+                    0.0
+                }
+                i @ 1..=7 => wrap(SENSOR_ANGLES[i as usize]),
+                _ => 0.0,
+            },
+            ControlMode::SensorVelocity => {
+                match out[0] {
+                    0 => state.v = readings[0],
+                    4 => state.v = -readings[4],
+                    i @ 1..=3 => state.omega = readings[i as usize],
+                    i @ 5..=7 => state.omega = -readings[i as usize],
+                    _ => {}
+                }
+                0.0
+            }
+            ControlMode::DifferentialDrive => {
+                if out[0] < 8 {
+                    state.left = readings[out[0] as usize];
+                }
+                if out[1] < 8 {
+                    state.right = readings[out[1] as usize];
+                }
+                state.v = 0.5 * (state.left + state.right);
+                state.omega = (state.right - state.left) / robot.wheel_base;
+                0.0
+            }
+        }
+    }
+}

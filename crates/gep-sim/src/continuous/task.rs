@@ -1,0 +1,531 @@
+//! The continuous tasks and their fitness: obstacle avoidance (eq. 3.3), wall following in
+//! the wall rooms, and foraging with a battery; one episode = one start, deterministic.
+
+use std::sync::Arc;
+
+use gep_core::{EvalContext, Phenotype, Problem};
+use serde::{Deserialize, Serialize};
+
+use super::control::ControlMode;
+use super::robot::{Body, KinematicBody, RobotParams, RobotState};
+use super::scene::Scene;
+use super::semantics::{DualPrimitives, Terminals};
+use super::world::{Pose, World};
+use crate::error::SimError;
+
+/// Obstacle avoidance (eq. 3.3): +1 per step that ends in a coordinate cell not visited
+/// before, a collision penalised and ending the run, a penalty for never leaving the start.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct AvoidanceParams {
+    /// Control steps. Default 1000 (50 s).
+    pub steps: usize,
+    /// Added at a collision. Default −25.
+    pub collision: f64,
+    /// Whether a collision ends the run. Default true.
+    pub stop_on_collision: bool,
+    /// Added when the robot never left its start cell. Default −50.
+    pub never_left: f64,
+    /// Cell side (m). Default: half a step at the mode's top speed.
+    pub cell: Option<f32>,
+}
+
+impl Default for AvoidanceParams {
+    fn default() -> Self {
+        AvoidanceParams {
+            steps: 1000,
+            collision: -25.0,
+            stop_on_collision: true,
+            never_left: -50.0,
+            cell: None,
+        }
+    }
+}
+
+/// Continuous wall following: +1 the first time the centre enters each wall-adjacent cell
+/// of the room; a collision or stagnation is penalised and ends the start.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct WallParams {
+    /// Control steps per start. Default 1000 (50 s).
+    pub steps: usize,
+    /// Added at a collision (which ends the start). Default −5.
+    pub collision: f64,
+    /// Added when the robot has not moved for `stagnation_steps`. Default −10.
+    pub stagnation: f64,
+    /// Steps without odometry that count as stagnation. Default 100 (5 s).
+    pub stagnation_steps: usize,
+}
+
+impl Default for WallParams {
+    fn default() -> Self {
+        WallParams {
+            steps: 1000,
+            collision: -5.0,
+            stagnation: -10.0,
+            stagnation_steps: 100,
+        }
+    }
+}
+
+/// Foraging: eq. 3.3 while a battery drains and food recharges it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ForagingParams {
+    /// Longest life in control steps. Default 3000.
+    pub steps: usize,
+    /// Added at a collision (which ends the run). Default −25.
+    pub collision: f64,
+    /// Added when the robot does not move in its first `idle_steps`. Default −50.
+    pub idle_penalty: f64,
+    /// Steps without moving that end the run. Default 100 (5 s).
+    pub idle_steps: usize,
+    /// Battery at the start. Default 1.0.
+    pub battery: f32,
+    /// Battery lost per step. Default 0.001.
+    pub drain: f32,
+    /// Battery gained per food source. Default 0.2.
+    pub food_gain: f32,
+    /// Cell side (m). Default: half a step at the mode's top speed.
+    pub cell: Option<f32>,
+}
+
+impl Default for ForagingParams {
+    fn default() -> Self {
+        ForagingParams {
+            steps: 3000,
+            collision: -25.0,
+            idle_penalty: -50.0,
+            idle_steps: 100,
+            battery: 1.0,
+            drain: 0.001,
+            food_gain: 0.2,
+            cell: None,
+        }
+    }
+}
+
+/// Which task a continuous world is scored on.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case")]
+pub enum TaskKind {
+    /// Obstacle avoidance from the world's first start pose.
+    ObstacleAvoidance(AvoidanceParams),
+    /// Wall following from every start pose of a wall room.
+    WallFollowing(WallParams),
+    /// Foraging from the world's first start pose.
+    Foraging(ForagingParams),
+}
+
+/// Why an episode ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum EndReason {
+    /// All steps were run.
+    Steps,
+    /// The robot collided.
+    Collision,
+    /// The robot did not move for too long.
+    Stagnation,
+    /// The battery ran out.
+    Battery,
+}
+
+/// One control step of a recorded episode.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct StepRecord {
+    /// Step number from 0.
+    pub step: usize,
+    /// Pose after the step.
+    pub pose: Pose,
+    /// The 8 readings the program saw.
+    pub readings: [f32; 8],
+    /// The terminal(s) the program returned (second: right wheel).
+    pub action: [u16; 2],
+    /// The gene that produced the result.
+    pub gene: usize,
+    /// Fitness so far.
+    pub fitness: f64,
+    /// Battery after the step.
+    pub battery: f32,
+    /// Whether the step collided.
+    pub collided: bool,
+    /// Index of the food source eaten this step.
+    pub ate: Option<usize>,
+}
+
+/// What one episode (one start) earned.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct EpisodeOutcome {
+    /// Fitness of the episode.
+    pub fitness: f64,
+    /// Steps run.
+    pub steps: usize,
+    /// Collisions.
+    pub collisions: usize,
+    /// Food sources eaten.
+    pub food: usize,
+    /// Why it ended.
+    pub end: EndReason,
+    /// Steps each gene produced the result.
+    pub gene_use: Vec<usize>,
+    /// Distance travelled (m).
+    pub odometry: f32,
+}
+
+/// A continuous world, a robot, a control mode and a task: a gep-core problem.
+#[derive(Clone, Debug)]
+pub struct ContinuousTask {
+    world: Arc<World>,
+    scene: Arc<Scene>,
+    robot: RobotParams,
+    mode: ControlMode,
+    task: TaskKind,
+    terminals: Arc<Terminals>,
+    scoring: Arc<Vec<bool>>,
+}
+
+/// A bit set over a world's cells for "visited before".
+struct Cells {
+    side: f32,
+    nx: usize,
+    bits: Vec<u64>,
+}
+
+impl Cells {
+    fn new(world: &World, side: f32) -> Self {
+        let nx = (world.width / side).ceil() as usize + 1;
+        let ny = (world.height / side).ceil() as usize + 1;
+        Cells {
+            side,
+            nx,
+            bits: vec![0; (nx * ny).div_ceil(64)],
+        }
+    }
+
+    #[inline]
+    fn index(&self, p: Pose) -> usize {
+        let i = (p.x / self.side).floor().max(0.0) as usize;
+        let j = (p.y / self.side).floor().max(0.0) as usize;
+        (j * self.nx + i.min(self.nx - 1)).min(self.bits.len() * 64 - 1)
+    }
+
+    /// Marks the cell of `p`; true when it was new.
+    #[inline]
+    fn visit(&mut self, p: Pose) -> bool {
+        let k = self.index(p);
+        let (w, b) = (k / 64, 1u64 << (k % 64));
+        let new = self.bits[w] & b == 0;
+        self.bits[w] |= b;
+        new
+    }
+}
+
+impl ContinuousTask {
+    /// The task `task` in `world` for a robot driven in `mode` by programs over `terminals`.
+    pub fn new(
+        world: World,
+        robot: RobotParams,
+        mode: ControlMode,
+        task: TaskKind,
+        terminals: Terminals,
+    ) -> Result<Self, SimError> {
+        world.check(robot.radius)?;
+        if let TaskKind::WallFollowing(_) = task
+            && (world.cell_size.is_none() || world.wall_cells.is_empty())
+        {
+            return Err(SimError::World {
+                name: world.name.clone(),
+                reason: "wall following needs a room with cell_size and wall_cells (wall2..wall5)"
+                    .into(),
+            });
+        }
+        if let TaskKind::Foraging(_) = task
+            && terminals.energy.is_none()
+        {
+            return Err(SimError::Controller(
+                "foraging needs the energy terminal E".into(),
+            ));
+        }
+        let top = mode.top_speed(&robot);
+        let reach = robot.range + robot.radius + top * robot.dt + 0.1;
+        let scene = Scene::new(&world, reach);
+        let scoring = match world.cell_size {
+            Some(side) => {
+                let cells = Cells::new(&world, side);
+                let mut s = vec![false; cells.bits.len() * 64];
+                for &[i, j] in &world.wall_cells {
+                    s[j as usize * cells.nx + i as usize] = true;
+                }
+                s
+            }
+            None => Vec::new(),
+        };
+        Ok(ContinuousTask {
+            world: Arc::new(world),
+            scene: Arc::new(scene),
+            robot,
+            mode,
+            task,
+            terminals: Arc::new(terminals),
+            scoring: Arc::new(scoring),
+        })
+    }
+
+    /// The world.
+    pub fn world(&self) -> &World {
+        &self.world
+    }
+
+    /// The static scene.
+    pub fn scene(&self) -> &Scene {
+        &self.scene
+    }
+
+    /// The robot's parameters.
+    pub fn robot(&self) -> &RobotParams {
+        &self.robot
+    }
+
+    /// The control mode.
+    pub fn mode(&self) -> ControlMode {
+        self.mode
+    }
+
+    /// The task.
+    pub fn task(&self) -> &TaskKind {
+        &self.task
+    }
+
+    /// The terminal layout.
+    pub fn terminals(&self) -> &Terminals {
+        &self.terminals
+    }
+
+    /// The same task in another world (for generalisation tests).
+    pub fn in_world(&self, world: World) -> Result<Self, SimError> {
+        ContinuousTask::new(
+            world,
+            self.robot,
+            self.mode,
+            self.task.clone(),
+            (*self.terminals).clone(),
+        )
+    }
+
+    /// The start poses an evaluation runs from.
+    pub fn starts(&self) -> &[Pose] {
+        match self.task {
+            TaskKind::WallFollowing(_) => &self.world.starts,
+            _ => &self.world.starts[..1],
+        }
+    }
+
+    /// The highest fitness possible: the success predicate.
+    pub fn max_fitness(&self) -> f64 {
+        match &self.task {
+            TaskKind::ObstacleAvoidance(p) => p.steps as f64,
+            TaskKind::WallFollowing(_) => {
+                (self.world.starts.len() * self.world.wall_cells.len()) as f64
+            }
+            TaskKind::Foraging(p) => p.steps as f64,
+        }
+    }
+
+    fn cell_side(&self, explicit: Option<f32>) -> f32 {
+        explicit.unwrap_or(0.5 * self.mode.top_speed(&self.robot) * self.robot.dt)
+    }
+
+    /// Runs every start on the kinematic body, reporting each step with its start's index.
+    pub fn run(
+        &self,
+        phenotype: &Phenotype,
+        mut observe: impl FnMut(usize, &StepRecord),
+    ) -> Vec<EpisodeOutcome> {
+        let mut body = KinematicBody::new(&self.scene, self.robot.radius);
+        self.starts()
+            .iter()
+            .enumerate()
+            .map(|(i, &s)| self.episode(phenotype, &mut body, s, |r| observe(i, r)))
+            .collect()
+    }
+
+    /// The fitness: the sum over starts.
+    pub fn fitness(&self, phenotype: &Phenotype) -> f64 {
+        self.run(phenotype, |_, _| {})
+            .iter()
+            .map(|o| o.fitness)
+            .sum()
+    }
+
+    /// One episode from `start` on any body (kinematic or dynamic).
+    pub fn episode<B: Body>(
+        &self,
+        phenotype: &Phenotype,
+        body: &mut B,
+        start: Pose,
+        mut observe: impl FnMut(&StepRecord),
+    ) -> EpisodeOutcome {
+        let t = &*self.terminals;
+        let mut readings = t.readings();
+        let mut sensed = [0.0f32; 8];
+        let mut out = [0u16; 2];
+        let (steps, collision_penalty, cell_side) = match &self.task {
+            TaskKind::ObstacleAvoidance(p) => (p.steps, p.collision, Some(self.cell_side(p.cell))),
+            TaskKind::WallFollowing(p) => (p.steps, p.collision, None),
+            TaskKind::Foraging(p) => (p.steps, p.collision, Some(self.cell_side(p.cell))),
+        };
+        let mut cells = match (cell_side, self.world.cell_size) {
+            (Some(side), _) => Cells::new(&self.world, side),
+            (None, Some(side)) => Cells::new(&self.world, side),
+            (None, None) => Cells::new(&self.world, 1.0),
+        };
+        let scoring = cell_side.is_none();
+        let mut eaten = vec![false; self.world.food.len()];
+        body.reset(start);
+        let mut state = RobotState {
+            pose: start,
+            battery: match &self.task {
+                TaskKind::Foraging(p) => p.battery,
+                _ => 1.0,
+            },
+            ..RobotState::default()
+        };
+        let mut o = EpisodeOutcome {
+            fitness: 0.0,
+            steps: 0,
+            collisions: 0,
+            food: 0,
+            end: EndReason::Steps,
+            gene_use: vec![0; phenotype.genes()],
+            odometry: 0.0,
+        };
+        let start_cell = cells.index(start);
+        if scoring {
+            if self.scoring[start_cell] {
+                cells.visit(start);
+                o.fitness += 1.0;
+            }
+        } else {
+            cells.visit(start);
+        }
+        let mut left_start = false;
+        let mut still = 0usize;
+        for step in 0..steps {
+            body.sense(self.robot.range, &mut sensed);
+            readings[..8].copy_from_slice(&sensed);
+            readings[t.near] = sensed.iter().copied().fold(f32::INFINITY, f32::min);
+            if let Some(e) = t.energy {
+                readings[e] = state.battery;
+            }
+            let gene = if self.mode.outputs() == 2 && phenotype.outputs() == 2 {
+                phenotype.eval_outputs(&DualPrimitives, &readings, &mut out);
+                0
+            } else {
+                let (v, g) = phenotype.eval_traced(&DualPrimitives, &readings);
+                out = [v, v];
+                g
+            };
+            let last = o.gene_use.len() - 1;
+            o.gene_use[gene.min(last)] += 1;
+            let turn = self.mode.apply(&self.robot, &mut state, &out, &readings);
+            let adv = body.advance(state.v, state.omega, turn, self.robot.dt);
+            state.pose = body.pose();
+            state.odometry += adv.moved;
+            o.odometry = state.odometry;
+            o.steps += 1;
+            let mut ate = None;
+            if adv.collided {
+                o.collisions += 1;
+                o.fitness += collision_penalty;
+            } else if adv.moved > 0.0 {
+                let new = cells.visit(state.pose);
+                if new && (!scoring || self.scoring[cells.index(state.pose)]) {
+                    o.fitness += 1.0;
+                }
+                left_start |= cells.index(state.pose) != start_cell;
+            }
+            still = if adv.moved > 0.0 { 0 } else { still + 1 };
+            if let TaskKind::Foraging(p) = &self.task {
+                let reach = self.robot.radius + self.world.food_radius;
+                for (k, f) in self.world.food.iter().enumerate() {
+                    let (dx, dy) = (f[0] - state.pose.x, f[1] - state.pose.y);
+                    if !eaten[k] && dx * dx + dy * dy <= reach * reach {
+                        eaten[k] = true;
+                        ate = Some(k);
+                        o.food += 1;
+                        state.battery += p.food_gain;
+                    }
+                }
+                state.battery -= p.drain;
+            }
+            observe(&StepRecord {
+                step,
+                pose: state.pose,
+                readings: sensed,
+                action: out,
+                gene,
+                fitness: o.fitness,
+                battery: state.battery,
+                collided: adv.collided,
+                ate,
+            });
+            if adv.collided && self.stops_on_collision() {
+                o.end = EndReason::Collision;
+                break;
+            }
+            if let Some(end) = self.stop_rule(&mut o, step, still, state.battery) {
+                o.end = end;
+                break;
+            }
+        }
+        if let TaskKind::ObstacleAvoidance(p) = &self.task
+            && !left_start
+        {
+            o.fitness += p.never_left;
+        }
+        o
+    }
+
+    fn stops_on_collision(&self) -> bool {
+        match &self.task {
+            TaskKind::ObstacleAvoidance(p) => p.stop_on_collision,
+            _ => true,
+        }
+    }
+
+    /// The task's stop rules after `step` with `still` steps without moving.
+    fn stop_rule(
+        &self,
+        o: &mut EpisodeOutcome,
+        step: usize,
+        still: usize,
+        battery: f32,
+    ) -> Option<EndReason> {
+        match &self.task {
+            TaskKind::ObstacleAvoidance(_) => None,
+            TaskKind::WallFollowing(p) => (still >= p.stagnation_steps).then(|| {
+                o.fitness += p.stagnation;
+                EndReason::Stagnation
+            }),
+            TaskKind::Foraging(p) => {
+                if still >= p.idle_steps {
+                    if step + 1 == still {
+                        o.fitness += p.idle_penalty;
+                    }
+                    Some(EndReason::Stagnation)
+                } else if battery <= 0.0 {
+                    Some(EndReason::Battery)
+                } else {
+                    None
+                }
+            }
+        }
+    }
+}
+
+impl Problem for ContinuousTask {
+    fn evaluate(&self, phenotype: &Phenotype, _ctx: &mut EvalContext) -> f64 {
+        self.fitness(phenotype)
+    }
+}
