@@ -1,12 +1,34 @@
-//! `gepbot`: the command-line tool over gep-core and gep-sim.
+//! `gepbot`: the command-line tool over gep-core and gep-sim. Parses, dispatches and maps
+//! errors to exit codes (0 success, 2 error, 130 interrupted); nothing else.
+
+use std::process::ExitCode;
 
 use clap::Parser;
 
-/// Evolve robot controllers with Gene Expression Programming.
-#[derive(Parser)]
-#[command(name = "gepbot", version, about)]
-struct Cli {}
+mod cli;
+mod commands;
+mod config;
+mod experiment;
+mod output;
+mod record;
+mod scene;
+mod simulate;
 
-fn main() {
-    let _ = Cli::parse();
+fn main() -> ExitCode {
+    let cli = cli::Cli::parse();
+    let result = match cli.command {
+        cli::Command::Evolve(a) => commands::evolve::run(a),
+        cli::Command::Replay(a) => commands::replay::run(a).map(|()| commands::Outcome::Done),
+        cli::Command::Worlds(a) => commands::worlds::list(a).map(|()| commands::Outcome::Done),
+        cli::Command::Show(a) => commands::worlds::show(a).map(|()| commands::Outcome::Done),
+    };
+    match result {
+        Ok(commands::Outcome::Done) => ExitCode::SUCCESS,
+        Ok(commands::Outcome::Interrupted) => ExitCode::from(130),
+        Err(e) => {
+            let text = format!("{e:#}").replace('\n', " ");
+            eprintln!("gepbot: error: {text}");
+            ExitCode::from(2)
+        }
+    }
 }

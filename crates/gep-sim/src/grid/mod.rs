@@ -8,7 +8,7 @@ mod semantics;
 mod task;
 
 pub use controller::{GridController, genome};
-pub use render::render_ascii;
+pub use render::{render_ascii, render_room_svg};
 pub use room::{BUILTIN_ROOMS, Room};
 pub use semantics::{ACTIONS, FUNCTIONS, GridPrimitives, GridValue, Move, SENSORS, alphabet};
 pub use task::{GridParams, GridStep, StartOutcome, WallFollowing};

@@ -29,3 +29,50 @@ pub fn render_ascii(room: &Room, start: usize, path: &[GridStep]) -> String {
         .join("\n")
         + "\n"
 }
+
+/// The room as SVG (24 px per cell): walls dark, wall-adjacent cells tinted, starts marked,
+/// and the cells of `path` joined by a line.
+pub fn render_room_svg(room: &Room, path: &[usize]) -> String {
+    use std::fmt::Write;
+    let s = 24;
+    let (w, h) = (room.width() * s, room.height() * s);
+    let mut out = format!(
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" viewBox="0 0 {w} {h}">"#
+    );
+    let _ = write!(out, "\n<title>{}</title>\n", room.name());
+    for c in 0..room.width() * room.height() {
+        let (x, y) = ((c % room.width()) * s, (c / room.width()) * s);
+        let fill = if room.is_wall(c) {
+            "#444"
+        } else if room.starts().contains(&c) {
+            "#90caf9"
+        } else if room.is_wall_adjacent(c) {
+            "#e3f2fd"
+        } else {
+            "#fafafa"
+        };
+        let _ = writeln!(
+            out,
+            r##"<rect x="{x}" y="{y}" width="{s}" height="{s}" fill="{fill}" stroke="#ddd"/>"##
+        );
+    }
+    if !path.is_empty() {
+        let points: Vec<String> = path
+            .iter()
+            .map(|&c| {
+                format!(
+                    "{},{}",
+                    (c % room.width()) * s + s / 2,
+                    (c / room.width()) * s + s / 2
+                )
+            })
+            .collect();
+        let _ = writeln!(
+            out,
+            r##"<polyline points="{}" fill="none" stroke="#e53935" stroke-width="3"/>"##,
+            points.join(" ")
+        );
+    }
+    out.push_str("</svg>\n");
+    out
+}

@@ -1,0 +1,105 @@
+//! What the user typed: the clap definition of every command and flag.
+
+use std::path::PathBuf;
+
+use clap::{Args, Parser, Subcommand};
+
+/// Evolve robot controllers with Gene Expression Programming.
+#[derive(Debug, Parser)]
+#[command(name = "gepbot", version, about, long_about = None)]
+pub struct Cli {
+    /// The command.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// gepbot's commands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Evolve controllers as a config file says and record the runs in an MCAP file.
+    Evolve(EvolveArgs),
+    /// Re-simulate a recorded controller and check its fitness.
+    Replay(ReplayArgs),
+    /// List the built-in worlds.
+    Worlds(WorldsArgs),
+    /// Draw a built-in world.
+    Show(ShowArgs),
+}
+
+/// Flags of `gepbot evolve`.
+#[derive(Debug, Args)]
+pub struct EvolveArgs {
+    /// The experiment's TOML file (see configs/).
+    #[arg(long, short)]
+    pub config: PathBuf,
+    /// Number of runs (overrides `runs`).
+    #[arg(long)]
+    pub runs: Option<usize>,
+    /// Base seed (overrides `seed`).
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Worker threads (default: all cores); results do not depend on it.
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Generations (overrides `evolution.generations`).
+    #[arg(long)]
+    pub generations: Option<usize>,
+    /// Population size (overrides `evolution.population`).
+    #[arg(long)]
+    pub population: Option<usize>,
+    /// Only the runs of shard i of n (`--shard 0/4`): runs k with k mod n = i.
+    #[arg(long)]
+    pub shard: Option<String>,
+    /// Output file (default runs/<config stem>.mcap).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// No progress bar or per-run lines.
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
+/// Flags of `gepbot replay`.
+#[derive(Debug, Args)]
+pub struct ReplayArgs {
+    /// A run file written by `gepbot evolve`.
+    pub file: PathBuf,
+    /// Which run (default 0).
+    #[arg(long, default_value_t = 0)]
+    pub run: usize,
+    /// Which generation's best (default: the last recorded).
+    #[arg(long)]
+    pub generation: Option<usize>,
+    /// Replay in another world (generalisation); the fitness check is then skipped.
+    #[arg(long)]
+    pub world: Option<String>,
+    /// Replay on rapier2d's dynamic bodies (continuous worlds); skips the fitness check.
+    #[arg(long)]
+    pub dynamic: bool,
+    /// Write a picture of the world and the path (SVG).
+    #[arg(long)]
+    pub svg: Option<PathBuf>,
+    /// Write the replay as a Foxglove scene file (MCAP).
+    #[arg(long)]
+    pub mcap: Option<PathBuf>,
+    /// Print a JSON summary instead of text.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Flags of `gepbot worlds`.
+#[derive(Debug, Args)]
+pub struct WorldsArgs {
+    /// Print JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Flags of `gepbot show`.
+#[derive(Debug, Args)]
+pub struct ShowArgs {
+    /// A built-in world.
+    pub world: String,
+    /// Write an SVG picture here.
+    #[arg(long)]
+    pub svg: Option<PathBuf>,
+}

@@ -1,0 +1,13 @@
+//! One module per subcommand, each with a `run` returning `anyhow::Result`.
+
+pub mod evolve;
+pub mod replay;
+pub mod worlds;
+
+/// How a command ended when it did not fail.
+pub enum Outcome {
+    /// It finished.
+    Done,
+    /// Ctrl-C stopped it after closing its files.
+    Interrupted,
+}

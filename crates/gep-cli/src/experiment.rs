@@ -1,0 +1,343 @@
+//! Resolving a config into what runs: the genome, the problem in its world, the test worlds
+//! and the engine parameters. All GEP and world logic stays in gep-core and gep-sim.
+
+use std::path::Path;
+
+use gep_core::{EngineConfig, Genome, Phenotype, Problem};
+use gep_sim::continuous::{self, ContinuousTask, ControlMode, RobotParams, TaskKind, World};
+use gep_sim::grid::{self, Room, WallFollowing};
+use gep_sim::{Algorithm, SimError};
+
+use crate::config::{AlgorithmKind, Config, ConfigError, Physics, bad};
+
+/// The problem of an experiment: a grid room or a continuous world.
+#[derive(Clone)]
+pub enum Task {
+    /// Wall following in a grid room.
+    Grid(WallFollowing),
+    /// A continuous world task.
+    Continuous(ContinuousTask, Physics),
+}
+
+impl Problem for Task {
+    fn evaluate(&self, p: &Phenotype, ctx: &mut gep_core::EvalContext) -> f64 {
+        match self {
+            Task::Grid(t) => t.evaluate(p, ctx),
+            Task::Continuous(t, Physics::Kinematic) => t.evaluate(p, ctx),
+            Task::Continuous(t, Physics::Dynamic) => dynamic_fitness(t, p),
+        }
+    }
+}
+
+/// Fitness on rapier2d bodies (the dynamic mode).
+pub fn dynamic_fitness(t: &ContinuousTask, p: &Phenotype) -> f64 {
+    let r = t.robot();
+    t.starts()
+        .iter()
+        .map(|&s| {
+            let mut body = continuous::DynamicBody::new(t.world(), r.radius, r.mass, r.dt);
+            t.episode(p, &mut body, s, |_| {}).fitness
+        })
+        .sum()
+}
+
+impl Task {
+    /// The success predicate: the task's maximum fitness.
+    pub fn success(&self) -> f64 {
+        match self {
+            Task::Grid(t) => t.success_fitness(),
+            Task::Continuous(t, _) => t.max_fitness(),
+        }
+    }
+
+    /// The world's name.
+    pub fn world_name(&self) -> String {
+        match self {
+            Task::Grid(t) => t.room().name().to_string(),
+            Task::Continuous(t, _) => t.world().name.clone(),
+        }
+    }
+
+    /// Fitness of a phenotype.
+    pub fn fitness(&self, p: &Phenotype) -> f64 {
+        match self {
+            Task::Grid(t) => t.fitness(p),
+            Task::Continuous(t, Physics::Kinematic) => t.fitness(p),
+            Task::Continuous(t, Physics::Dynamic) => dynamic_fitness(t, p),
+        }
+    }
+
+    /// The same task in another world (`--world`, test worlds).
+    pub fn in_world(&self, name: &str) -> Result<Task, SimError> {
+        match self {
+            Task::Grid(t) => Ok(Task::Grid(WallFollowing::with_params(
+                Room::builtin(name).map_err(|_| SimError::UnknownWorld {
+                    name: name.to_string(),
+                    known: grid::BUILTIN_ROOMS.join(", "),
+                })?,
+                t.params().clone(),
+            ))),
+            Task::Continuous(t, ph) => {
+                let world = continuous::builtin(name).map_err(|_| SimError::UnknownWorld {
+                    name: name.to_string(),
+                    known: all_worlds(),
+                })?;
+                Ok(Task::Continuous(t.in_world(world)?, *ph))
+            }
+        }
+    }
+}
+
+/// Everything a run needs.
+pub struct Experiment {
+    /// The genome every chromosome shares.
+    pub genome: Genome,
+    /// The training task.
+    pub task: Task,
+    /// The test tasks (generalisation).
+    pub tests: Vec<Task>,
+    /// Engine parameters (success set to the task's predicate unless given).
+    pub engine: EngineConfig,
+}
+
+/// Every built-in world's name, comma-separated.
+pub fn all_worlds() -> String {
+    let mut names: Vec<&str> = grid::BUILTIN_ROOMS.to_vec();
+    names.extend(continuous::CONTINUOUS_WORLDS);
+    names.join(", ")
+}
+
+/// Whether a name is a grid room.
+pub fn is_grid_world(name: &str) -> bool {
+    grid::BUILTIN_ROOMS.contains(&name)
+}
+
+fn algorithm(c: &Config) -> Result<(Algorithm, usize), ConfigError> {
+    let a = &c.algorithm;
+    let default_genes = match a.kind {
+        AlgorithmKind::Unigenic => 1,
+        AlgorithmKind::Regulated => 3,
+        _ => 2,
+    };
+    let genes = a.genes.unwrap_or(default_genes);
+    if genes == 0 {
+        return Err(bad("algorithm.genes", "must be at least 1"));
+    }
+    if a.head == 0 {
+        return Err(bad(
+            "algorithm.head",
+            "must be at least 1 (the study uses 4 to 16)",
+        ));
+    }
+    let alg = match a.kind {
+        AlgorithmKind::Unigenic => {
+            if genes != 1 {
+                return Err(bad(
+                    "algorithm.genes",
+                    format!("unigenic GEP has one gene, not {genes}; use kind = \"multigenic\""),
+                ));
+            }
+            Algorithm::Unigenic
+        }
+        AlgorithmKind::Multigenic => Algorithm::Multigenic {
+            linker: a.linker.clone().ok_or_else(|| {
+                bad(
+                    "algorithm.linker",
+                    "multigenic GEP needs a linker, e.g. linker = \"IF\"",
+                )
+            })?,
+        },
+        AlgorithmKind::LinkerEvolution => {
+            if a.set.is_empty() {
+                return Err(bad(
+                    "algorithm.set",
+                    "linker evolution needs a linking set, e.g. set = [\"IF\", \"AND\", \"OR\"]",
+                ));
+            }
+            Algorithm::LinkerEvolution { set: a.set.clone() }
+        }
+        AlgorithmKind::Regulated => {
+            if genes < 3 {
+                return Err(bad(
+                    "algorithm.genes",
+                    format!(
+                        "mgGEP-RG needs at least 3 genes (a regulator and two structural genes), got {genes}"
+                    ),
+                ));
+            }
+            Algorithm::Regulated
+        }
+        AlgorithmKind::Independent => Algorithm::Independent,
+    };
+    Ok((alg, genes))
+}
+
+fn sim_error(key: &str, e: SimError) -> ConfigError {
+    bad(key, e.to_string())
+}
+
+fn load_world(c: &Config, base: &Path) -> Result<WorldChoice, ConfigError> {
+    match (&c.world.name, &c.world.file) {
+        (Some(_), Some(_)) => Err(bad("world", "give either name or file, not both")),
+        (None, None) => Err(bad("world.name", "no world: set name = \"forage\" (see `gepbot worlds`) or file = \"my-world.toml\"")),
+        (Some(n), None) if is_grid_world(n) => Ok(WorldChoice::Grid(Room::builtin(n).map_err(|e| sim_error("world.name", e))?)),
+        (Some(n), None) => continuous::builtin(n).map(WorldChoice::Continuous).map_err(|_| {
+            bad("world.name", format!("unknown world {n:?}: built-in worlds are {} (or give file = \"my-world.toml\")", all_worlds()))
+        }),
+        (None, Some(f)) => {
+            let path = base.join(f);
+            let text = std::fs::read_to_string(&path)
+                .map_err(|e| bad("world.file", format!("cannot read {}: {e}", path.display())))?;
+            let value: toml::Table = toml::from_str(&text)
+                .map_err(|e| bad("world.file", format!("{}: {}", path.display(), e.message())))?;
+            if value.contains_key("grid") {
+                let room: Room = value
+                    .try_into()
+                    .map_err(|e: toml::de::Error| bad("world.file", format!("{}: {}", path.display(), e.message())))?;
+                Ok(WorldChoice::Grid(room))
+            } else {
+                let world: World = value
+                    .try_into()
+                    .map_err(|e: toml::de::Error| bad("world.file", format!("{}: {}", path.display(), e.message())))?;
+                Ok(WorldChoice::Continuous(world))
+            }
+        }
+    }
+}
+
+enum WorldChoice {
+    Grid(Room),
+    Continuous(World),
+}
+
+/// Resolves a config (its relative paths taken from `base`) into an experiment.
+pub fn resolve(c: &Config, base: &Path) -> Result<Experiment, ConfigError> {
+    if c.runs == 0 {
+        return Err(bad("runs", "must be at least 1"));
+    }
+    let (alg, genes) = algorithm(c)?;
+    let head = c.algorithm.head;
+    let (genome, task) = match load_world(c, base)? {
+        WorldChoice::Grid(room) => {
+            for (key, set) in [
+                ("terminals", c.terminals.is_some()),
+                ("control", c.control.is_some()),
+                ("robot", c.robot.is_some()),
+                ("task", c.task.is_some()),
+            ] {
+                if set {
+                    return Err(bad(
+                        key,
+                        format!(
+                            "grid room {} has fixed sensors F..FL, moves MF..ML and the fitness of eq. 4.1: remove [{key}] (use [grid])",
+                            room.name()
+                        ),
+                    ));
+                }
+            }
+            let genome = grid::genome(&alg, head, genes).map_err(|e| sim_error("algorithm", e))?;
+            (
+                genome,
+                Task::Grid(WallFollowing::with_params(
+                    room,
+                    c.grid.clone().unwrap_or_default(),
+                )),
+            )
+        }
+        WorldChoice::Continuous(world) => {
+            if c.grid.is_some() {
+                return Err(bad(
+                    "grid",
+                    format!(
+                        "{} is a continuous world: remove [grid] (use [task])",
+                        world.name
+                    ),
+                ));
+            }
+            let set = c.terminals.clone().unwrap_or_default();
+            let mode = c.control.unwrap_or(ControlMode::Actions { speed: 2.0 });
+            let robot = c.robot.unwrap_or_default();
+            check_robot(&robot, mode)?;
+            if matches!(alg, Algorithm::Independent)
+                != matches!(mode, ControlMode::DifferentialDrive)
+            {
+                return Err(bad(
+                    "control.kind",
+                    "differential-drive goes with algorithm kind = \"independent\" (one gene per wheel), and only with it",
+                ));
+            }
+            if matches!(mode, ControlMode::DifferentialDrive) && genes != 2 {
+                return Err(bad(
+                    "algorithm.genes",
+                    "differential drive needs 2 genes, one per wheel",
+                ));
+            }
+            let task_kind = c.task.clone().unwrap_or_else(|| default_task(&world));
+            if matches!(task_kind, TaskKind::Foraging(_)) && !set.energy {
+                return Err(bad(
+                    "terminals.energy",
+                    "foraging reads the battery: set energy = true",
+                ));
+            }
+            let (terminals, genome) = continuous::genome(&alg, head, genes, &set)
+                .map_err(|e| sim_error("algorithm", e))?;
+            let task = ContinuousTask::new(world, robot, mode, task_kind, terminals)
+                .map_err(|e| sim_error("world", e))?;
+            (genome, Task::Continuous(task, c.physics))
+        }
+    };
+    let tests = c
+        .world
+        .test
+        .iter()
+        .map(|n| task.in_world(n).map_err(|e| sim_error("world.test", e)))
+        .collect::<Result<Vec<_>, _>>()?;
+    let mut engine = c.evolution.clone();
+    if engine.success.is_none() {
+        engine.success = Some(task.success());
+    }
+    engine.check().map_err(|e| match e {
+        gep_core::GepError::Parameter { key, reason } => bad(&format!("evolution.{key}"), reason),
+        other => bad("evolution", other.to_string()),
+    })?;
+    Ok(Experiment {
+        genome,
+        task,
+        tests,
+        engine,
+    })
+}
+
+fn default_task(world: &World) -> TaskKind {
+    if world.cell_size.is_some() {
+        TaskKind::WallFollowing(Default::default())
+    } else if !world.food.is_empty() {
+        TaskKind::Foraging(Default::default())
+    } else {
+        TaskKind::ObstacleAvoidance(Default::default())
+    }
+}
+
+fn check_robot(r: &RobotParams, mode: ControlMode) -> Result<(), ConfigError> {
+    let positive = [
+        ("robot.radius", r.radius),
+        ("robot.wheel_base", r.wheel_base),
+        ("robot.range", r.range),
+        ("robot.dt", r.dt),
+        ("robot.mass", r.mass),
+    ];
+    for (key, v) in positive {
+        if !(v.is_finite() && v > 0.0) {
+            return Err(bad(key, format!("{v} must be a positive number")));
+        }
+    }
+    if let ControlMode::Actions { speed } = mode
+        && !(speed.is_finite() && speed > 0.0)
+    {
+        return Err(bad(
+            "control.speed",
+            format!("{speed} must be a positive speed in m/s"),
+        ));
+    }
+    Ok(())
+}

@@ -1,0 +1,482 @@
+//! The run file: MCAP with JSON messages and JSON schemas. The single owner of the format:
+//! what is written (channels, schemas, metadata, the config attachment) and how it is read
+//! back, a truncated file included.
+
+use std::borrow::Cow;
+use std::collections::{BTreeMap, HashMap};
+use std::fs::File;
+use std::io::BufWriter;
+use std::path::Path;
+
+use anyhow::{Context, anyhow, bail};
+use gep_core::{Chromosome, GenerationRecord};
+use serde::{Deserialize, Serialize};
+
+/// The profile string of gepbot run files.
+pub const PROFILE: &str = "gepbot";
+/// Topic of the config message (the first message of every run file).
+pub const CONFIG_TOPIC: &str = "/gepbot/config";
+
+const SCENE_SCHEMA: &str = include_str!("../schemas/foxglove.SceneUpdate.json");
+const TF_SCHEMA: &str = include_str!("../schemas/foxglove.FrameTransform.json");
+
+/// A Foxglove timestamp.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Time {
+    /// Seconds.
+    pub sec: u32,
+    /// Nanoseconds.
+    pub nsec: u32,
+}
+
+impl Time {
+    /// From seconds.
+    pub fn from_secs(t: f64) -> Self {
+        let sec = t.max(0.0).floor();
+        Time {
+            sec: sec as u32,
+            nsec: ((t - sec) * 1e9).round().min(999_999_999.0) as u32,
+        }
+    }
+
+    /// In nanoseconds.
+    pub fn nanos(&self) -> u64 {
+        self.sec as u64 * 1_000_000_000 + self.nsec as u64
+    }
+}
+
+/// `/gepbot/config`: the resolved config and provenance.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct ConfigMessage {
+    /// Log time.
+    pub timestamp: Time,
+    /// The resolved config as TOML.
+    pub config: String,
+    /// The experiment's name.
+    pub name: String,
+    /// gepbot's version.
+    pub version: String,
+    /// The run seeds, by run index.
+    pub seeds: Vec<(usize, u64)>,
+    /// Wall-clock start (seconds since the Unix epoch).
+    pub started_unix: u64,
+}
+
+/// `/run<k>/evolution`: one generation's statistics.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct GenerationMessage {
+    /// Log time (the generation number, in seconds).
+    pub timestamp: Time,
+    /// Run index.
+    pub run: usize,
+    /// The run's seed.
+    pub seed: u64,
+    /// Generation (0: the initial population).
+    pub generation: usize,
+    /// Best fitness.
+    pub best: f64,
+    /// Mean fitness.
+    pub mean: f64,
+    /// Median fitness.
+    pub median: f64,
+    /// Worst fitness.
+    pub worst: f64,
+    /// Evaluations as the study counts them (population × generations so far).
+    pub evaluations: u64,
+    /// Evaluations actually computed (cache misses).
+    pub computed: u64,
+    /// Mean phenotype size.
+    pub mean_size: f64,
+    /// Individuals with a one-node gene.
+    pub terminal_roots: usize,
+    /// Individuals reaching the success predicate.
+    pub successes: usize,
+    /// ORF lengths of the best individual's genes.
+    pub best_orf_lengths: Vec<usize>,
+    /// Individuals per linking symbol (mgGEP-LE).
+    pub linker_usage: Vec<usize>,
+    /// Successful individuals per linking symbol.
+    pub linker_usage_successful: Vec<usize>,
+    /// Mutation effect: positive, neutral, negative counts and the mean effect.
+    pub mutation_effect: Option<EffectMessage>,
+}
+
+/// Mutation effect counts of one generation.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct EffectMessage {
+    /// Mutants that got better.
+    pub positive: usize,
+    /// Mutants that stayed the same.
+    pub neutral: usize,
+    /// Mutants that got worse.
+    pub negative: usize,
+    /// Mean of (after − before).
+    pub mean_effect: f64,
+}
+
+/// `/run<k>/best`: the best chromosome of a generation.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct BestMessage {
+    /// Log time (the generation number, in seconds).
+    pub timestamp: Time,
+    /// Run index.
+    pub run: usize,
+    /// Generation.
+    pub generation: usize,
+    /// Its fitness.
+    pub fitness: f64,
+    /// Its genes in Karva notation.
+    pub karva: String,
+    /// Its expression.
+    pub expression: String,
+    /// The chromosome itself.
+    pub chromosome: Chromosome,
+}
+
+/// `/run<k>/population`: the last generation, whole.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PopulationMessage {
+    /// Log time.
+    pub timestamp: Time,
+    /// Run index.
+    pub run: usize,
+    /// Generation.
+    pub generation: usize,
+    /// Every chromosome.
+    pub chromosomes: Vec<Chromosome>,
+    /// Their fitness.
+    pub fitness: Vec<f64>,
+    /// Their phenotype sizes (sum of ORF lengths).
+    pub sizes: Vec<usize>,
+}
+
+/// `/run<k>/summary`: how a run ended.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SummaryMessage {
+    /// Log time.
+    pub timestamp: Time,
+    /// Run index.
+    pub run: usize,
+    /// The run's seed.
+    pub seed: u64,
+    /// Best fitness reached.
+    pub best: f64,
+    /// Generations recorded.
+    pub generations: usize,
+    /// Evaluations (study's count).
+    pub evaluations: u64,
+    /// Evaluations computed.
+    pub computed: u64,
+    /// First generation whose best reached the success predicate.
+    pub first_success: Option<usize>,
+    /// Evaluations up to that generation (population × generations reached).
+    pub evaluations_to_success: Option<u64>,
+    /// Best controller's fitness in each test world.
+    pub tests: Vec<(String, f64)>,
+    /// Whether Ctrl-C stopped the run early.
+    pub interrupted: bool,
+}
+
+fn object_schema(title: &str, required: &[&str]) -> String {
+    serde_json::json!({
+        "$schema": "https://json-schema.org/draft/2020-12/schema",
+        "title": title,
+        "type": "object",
+        "required": required,
+    })
+    .to_string()
+}
+
+/// Writes a run file incrementally: each finished generation is flushed to disk as its own
+/// chunk, so an interrupted process leaves every finished generation readable.
+pub struct RunWriter {
+    out: mcap::Writer<BufWriter<File>>,
+    schemas: HashMap<&'static str, u16>,
+    channels: HashMap<String, u16>,
+    sequence: u32,
+}
+
+impl RunWriter {
+    /// Creates the file and writes the config message, metadata and attachment.
+    pub fn create(path: &Path, config: &ConfigMessage) -> anyhow::Result<Self> {
+        if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+            std::fs::create_dir_all(dir)
+                .with_context(|| format!("{}: cannot create the folder", dir.display()))?;
+        }
+        let file = File::create(path)
+            .with_context(|| format!("{}: cannot create the run file", path.display()))?;
+        let out = mcap::WriteOptions::new()
+            .profile(PROFILE)
+            .compression(Some(mcap::Compression::Zstd))
+            .compression_threads(0)
+            .create(BufWriter::new(file))?;
+        let mut w = RunWriter {
+            out,
+            schemas: HashMap::new(),
+            channels: HashMap::new(),
+            sequence: 0,
+        };
+        let mut meta = BTreeMap::new();
+        meta.insert("version".to_string(), config.version.clone());
+        meta.insert("name".to_string(), config.name.clone());
+        meta.insert("started_unix".to_string(), config.started_unix.to_string());
+        let seeds: Vec<String> = config
+            .seeds
+            .iter()
+            .map(|(r, s)| format!("{r}:{s}"))
+            .collect();
+        meta.insert("seeds".to_string(), seeds.join(","));
+        meta.insert("config".to_string(), config.config.clone());
+        w.out.write_metadata(&mcap::records::Metadata {
+            name: "gepbot".into(),
+            metadata: meta,
+        })?;
+        w.out.attach(&mcap::Attachment {
+            log_time: 0,
+            create_time: 0,
+            name: "config.toml".into(),
+            media_type: "application/toml".into(),
+            data: Cow::Borrowed(config.config.as_bytes()),
+        })?;
+        w.message(CONFIG_TOPIC, "gepbot.Config", 0, config)?;
+        w.out.flush()?;
+        Ok(w)
+    }
+
+    fn schema(&mut self, name: &'static str) -> anyhow::Result<u16> {
+        if let Some(&id) = self.schemas.get(name) {
+            return Ok(id);
+        }
+        let data = match name {
+            "foxglove.SceneUpdate" => SCENE_SCHEMA.to_string(),
+            "foxglove.FrameTransform" => TF_SCHEMA.to_string(),
+            "gepbot.Config" => object_schema(name, &["config", "version", "seeds"]),
+            "gepbot.Generation" => object_schema(
+                name,
+                &["run", "generation", "best", "mean", "median", "evaluations"],
+            ),
+            "gepbot.Best" => object_schema(
+                name,
+                &["run", "generation", "fitness", "karva", "chromosome"],
+            ),
+            "gepbot.Population" => {
+                object_schema(name, &["run", "generation", "chromosomes", "fitness"])
+            }
+            "gepbot.Summary" => object_schema(name, &["run", "seed", "best", "generations"]),
+            other => object_schema(other, &[]),
+        };
+        let id = self.out.add_schema(name, "jsonschema", data.as_bytes())?;
+        self.schemas.insert(name, id);
+        Ok(id)
+    }
+
+    /// Writes one JSON message on `topic` with schema `schema` at `log_ns`.
+    pub fn message<T: Serialize>(
+        &mut self,
+        topic: &str,
+        schema: &'static str,
+        log_ns: u64,
+        msg: &T,
+    ) -> anyhow::Result<()> {
+        let channel = match self.channels.get(topic) {
+            Some(&c) => c,
+            None => {
+                let s = self.schema(schema)?;
+                let c = self.out.add_channel(s, topic, "json", &BTreeMap::new())?;
+                self.channels.insert(topic.to_string(), c);
+                c
+            }
+        };
+        self.sequence += 1;
+        self.out.write_to_known_channel(
+            &mcap::records::MessageHeader {
+                channel_id: channel,
+                sequence: self.sequence,
+                log_time: log_ns,
+                publish_time: log_ns,
+            },
+            &serde_json::to_vec(msg)?,
+        )?;
+        Ok(())
+    }
+
+    /// Writes a generation's statistics and best chromosome, then flushes to disk.
+    pub fn generation(
+        &mut self,
+        run: usize,
+        seed: u64,
+        r: &GenerationRecord,
+    ) -> anyhow::Result<()> {
+        let t = Time::from_secs(r.generation as f64);
+        let g = GenerationMessage {
+            timestamp: t,
+            run,
+            seed,
+            generation: r.generation,
+            best: r.best,
+            mean: r.mean,
+            median: r.median,
+            worst: r.worst,
+            evaluations: r.evaluations,
+            computed: r.computed,
+            mean_size: r.mean_size,
+            terminal_roots: r.terminal_roots,
+            successes: r.successes,
+            best_orf_lengths: r.best_orf_lengths.clone(),
+            linker_usage: r.linker_usage.clone(),
+            linker_usage_successful: r.linker_usage_successful.clone(),
+            mutation_effect: r.mutation_effect.map(|e| EffectMessage {
+                positive: e.positive,
+                neutral: e.neutral,
+                negative: e.negative,
+                mean_effect: e.mean_effect(),
+            }),
+        };
+        self.message(
+            &format!("/run{run}/evolution"),
+            "gepbot.Generation",
+            t.nanos(),
+            &g,
+        )?;
+        let b = BestMessage {
+            timestamp: t,
+            run,
+            generation: r.generation,
+            fitness: r.best,
+            karva: r.best_karva.clone(),
+            expression: r.best_expression.clone(),
+            chromosome: r.best_chromosome.clone(),
+        };
+        self.message(&format!("/run{run}/best"), "gepbot.Best", t.nanos(), &b)?;
+        self.out.flush()?;
+        Ok(())
+    }
+
+    /// Flushes what has been written as a finished chunk.
+    pub fn flush(&mut self) -> anyhow::Result<()> {
+        self.out.flush()?;
+        Ok(())
+    }
+
+    /// Writes the end metadata and the summary section, closing the file.
+    pub fn finish(mut self, ended_unix: u64, interrupted: bool) -> anyhow::Result<()> {
+        let mut meta = BTreeMap::new();
+        meta.insert("ended_unix".to_string(), ended_unix.to_string());
+        meta.insert("interrupted".to_string(), interrupted.to_string());
+        self.out.write_metadata(&mcap::records::Metadata {
+            name: "gepbot_end".into(),
+            metadata: meta,
+        })?;
+        self.out.finish()?;
+        Ok(())
+    }
+}
+
+/// One run as read back.
+#[derive(Clone, Debug, Default)]
+pub struct RunData {
+    /// Run index.
+    pub run: usize,
+    /// Seed.
+    pub seed: u64,
+    /// Statistics, by generation.
+    pub generations: Vec<GenerationMessage>,
+    /// Best chromosome, by generation.
+    pub best: Vec<BestMessage>,
+    /// The final population, if the run finished.
+    pub population: Option<PopulationMessage>,
+    /// The summary, if the run finished.
+    pub summary: Option<SummaryMessage>,
+}
+
+/// A run file as read back.
+#[derive(Clone, Debug)]
+pub struct RunFile {
+    /// The config message.
+    pub config: ConfigMessage,
+    /// The runs, by index.
+    pub runs: Vec<RunData>,
+    /// Whether the file ended early (a killed process); what was there is kept.
+    pub truncated: bool,
+}
+
+impl RunFile {
+    /// Reads a gepbot run file; a truncated file yields every complete chunk.
+    pub fn read(path: &Path) -> anyhow::Result<RunFile> {
+        let buf = std::fs::read(path)
+            .with_context(|| format!("{}: cannot read the run file", path.display()))?;
+        Self::from_bytes(&buf).map_err(|e| anyhow!("{}: {e}", path.display()))
+    }
+
+    /// Parses run-file bytes.
+    pub fn from_bytes(buf: &[u8]) -> anyhow::Result<RunFile> {
+        if buf.len() < 8 || &buf[..8] != mcap::MAGIC {
+            bail!(
+                "not an MCAP file (no MCAP magic at the start); give a run file written by `gepbot evolve`"
+            );
+        }
+        let options = enumset::EnumSet::only(mcap::read::Options::IgnoreEndMagic);
+        let stream = mcap::MessageStream::new_with_options(buf, options)?;
+        let mut config: Option<ConfigMessage> = None;
+        let mut runs: BTreeMap<usize, RunData> = BTreeMap::new();
+        let mut truncated = !buf.ends_with(mcap::MAGIC);
+        for m in stream {
+            let m = match m {
+                Ok(m) => m,
+                Err(_) => {
+                    truncated = true;
+                    break;
+                }
+            };
+            let topic = m.channel.topic.clone();
+            let data = &m.data;
+            let bad =
+                |e: serde_json::Error| anyhow!("message on {topic} is not valid gepbot JSON: {e}");
+            if topic == CONFIG_TOPIC {
+                config = Some(serde_json::from_slice(data).map_err(bad)?);
+                continue;
+            }
+            let Some((run, kind)) = run_topic(&topic) else {
+                continue;
+            };
+            let entry = runs.entry(run).or_insert_with(|| RunData {
+                run,
+                ..RunData::default()
+            });
+            match kind {
+                "evolution" => {
+                    let g: GenerationMessage = serde_json::from_slice(data).map_err(bad)?;
+                    entry.seed = g.seed;
+                    entry.generations.push(g);
+                }
+                "best" => entry.best.push(serde_json::from_slice(data).map_err(bad)?),
+                "population" => entry.population = Some(serde_json::from_slice(data).map_err(bad)?),
+                "summary" => entry.summary = Some(serde_json::from_slice(data).map_err(bad)?),
+                _ => {}
+            }
+        }
+        let config = config.ok_or_else(|| {
+            anyhow!("an MCAP file but not a gepbot run file (no {CONFIG_TOPIC} message); give a file written by `gepbot evolve`")
+        })?;
+        Ok(RunFile {
+            config,
+            runs: runs.into_values().collect(),
+            truncated,
+        })
+    }
+
+    /// Run `k`.
+    pub fn run(&self, k: usize) -> anyhow::Result<&RunData> {
+        self.runs.iter().find(|r| r.run == k).ok_or_else(|| {
+            let have: Vec<String> = self.runs.iter().map(|r| r.run.to_string()).collect();
+            anyhow!("--run {k}: the file holds runs {}", have.join(", "))
+        })
+    }
+}
+
+/// Splits `/run<k>/<kind>`.
+fn run_topic(topic: &str) -> Option<(usize, &str)> {
+    let rest = topic.strip_prefix("/run")?;
+    let (k, kind) = rest.split_once('/')?;
+    Some((k.parse().ok()?, kind))
+}

@@ -1,0 +1,271 @@
+//! Re-running one controller in its task with everything recorded: the data behind replay,
+//! the Foxglove scene of a run's best controller, pictures and summaries.
+
+use gep_core::Phenotype;
+use gep_sim::continuous::{self, SENSOR_ANGLES};
+use gep_sim::grid::{GridController, GridStep};
+use serde::Serialize;
+
+use crate::config::Physics;
+use crate::experiment::Task;
+use crate::record::{RunWriter, Time};
+use crate::scene;
+
+/// One recorded step of the first start.
+#[derive(Clone, Debug, Serialize)]
+pub struct Frame {
+    /// Simulated time (s).
+    pub t: f64,
+    /// Position (m; grid: cell centre, 1 m per cell, y up).
+    pub x: f64,
+    /// Position (m).
+    pub y: f64,
+    /// Heading (rad).
+    pub theta: f64,
+    /// The 8 readings (continuous worlds).
+    pub readings: Vec<f32>,
+    /// The gene that produced the result.
+    pub gene: usize,
+}
+
+/// A replayed controller.
+#[derive(Clone, Debug, Serialize)]
+pub struct Replay {
+    /// Fitness over all starts.
+    pub fitness: f64,
+    /// Steps over all starts.
+    pub steps: usize,
+    /// Collisions over all starts.
+    pub collisions: usize,
+    /// Steps each gene produced the result, over all starts.
+    pub gene_use: Vec<usize>,
+    /// Food eaten (foraging).
+    pub food: usize,
+    /// Fitness of each start.
+    pub per_start: Vec<f64>,
+    /// Frames of the first start.
+    #[serde(skip)]
+    pub frames: Vec<Frame>,
+    /// Grid worlds: the first start's cell and steps, for ASCII pictures.
+    #[serde(skip)]
+    pub grid_path: Option<(usize, Vec<GridStep>)>,
+}
+
+/// Runs `p` in `task` from every start, recording the first.
+pub fn replay(task: &Task, p: &Phenotype) -> Replay {
+    match task {
+        Task::Grid(t) => {
+            let room = t.room();
+            let mut ctl = GridController::new(p);
+            let mut visited = Vec::new();
+            let mut r = Replay {
+                fitness: 0.0,
+                steps: 0,
+                collisions: 0,
+                gene_use: vec![0; p.genes()],
+                food: 0,
+                per_start: Vec::new(),
+                frames: Vec::new(),
+                grid_path: None,
+            };
+            for (i, &s) in room.starts().iter().enumerate() {
+                let mut steps = Vec::new();
+                let o = t.run_start(&mut ctl, s, &mut visited, |st| steps.push(st));
+                for st in &steps {
+                    r.gene_use[st.gene.min(p.genes() - 1)] += 1;
+                }
+                if i == 0 {
+                    let w = room.width();
+                    let h = room.height() as f64;
+                    let cell_xy = |c: usize| ((c % w) as f64 - 0.5, h - 1.5 - (c / w) as f64);
+                    r.frames = std::iter::once(s)
+                        .chain(steps.iter().map(|st| st.cell))
+                        .zip(std::iter::once(0).chain(steps.iter().map(|st| st.gene)))
+                        .enumerate()
+                        .map(|(k, (c, gene))| {
+                            let (x, y) = cell_xy(c);
+                            Frame {
+                                t: k as f64 * 0.1,
+                                x,
+                                y,
+                                theta: std::f64::consts::FRAC_PI_2,
+                                readings: vec![],
+                                gene,
+                            }
+                        })
+                        .collect();
+                    r.grid_path = Some((s, steps));
+                }
+                r.fitness += o.fitness;
+                r.steps += o.steps;
+                r.collisions += o.collisions;
+                r.per_start.push(o.fitness);
+            }
+            r
+        }
+        Task::Continuous(t, physics) => {
+            let mut frames = Vec::new();
+            let dt = t.robot().dt as f64;
+            let mut record = |i: usize, s: &continuous::StepRecord| {
+                if i == 0 {
+                    frames.push(Frame {
+                        t: (s.step + 1) as f64 * dt,
+                        x: s.pose.x as f64,
+                        y: s.pose.y as f64,
+                        theta: s.pose.theta as f64,
+                        readings: s.readings.to_vec(),
+                        gene: s.gene,
+                    });
+                }
+            };
+            let outcomes = match physics {
+                Physics::Kinematic => t.run(p, &mut record),
+                Physics::Dynamic => {
+                    let r = t.robot();
+                    t.starts()
+                        .iter()
+                        .enumerate()
+                        .map(|(i, &s)| {
+                            let mut body =
+                                continuous::DynamicBody::new(t.world(), r.radius, r.mass, r.dt);
+                            t.episode(p, &mut body, s, |st| record(i, st))
+                        })
+                        .collect()
+                }
+            };
+            let start = t.starts()[0];
+            frames.insert(
+                0,
+                Frame {
+                    t: 0.0,
+                    x: start.x as f64,
+                    y: start.y as f64,
+                    theta: start.theta as f64,
+                    readings: vec![],
+                    gene: 0,
+                },
+            );
+            let mut gene_use = vec![0; p.genes()];
+            for o in &outcomes {
+                for (g, n) in o.gene_use.iter().enumerate() {
+                    gene_use[g] += n;
+                }
+            }
+            Replay {
+                fitness: outcomes.iter().map(|o| o.fitness).sum(),
+                steps: outcomes.iter().map(|o| o.steps).sum(),
+                collisions: outcomes.iter().map(|o| o.collisions).sum(),
+                food: outcomes.iter().map(|o| o.food).sum(),
+                gene_use,
+                per_start: outcomes.iter().map(|o| o.fitness).collect(),
+                frames,
+                grid_path: None,
+            }
+        }
+    }
+}
+
+/// The static arena of a task as (boxes, discs, food).
+type Arena = (
+    Vec<(f64, f64, f64, f64)>,
+    Vec<(f64, f64, f64)>,
+    Vec<(f64, f64, f64)>,
+);
+
+fn arena(task: &Task) -> Arena {
+    match task {
+        Task::Grid(t) => {
+            let room = t.room();
+            let (w, h) = (room.width(), room.height() as f64);
+            let boxes = (0..w * room.height())
+                .filter(|&c| room.is_wall(c))
+                .map(|c| ((c % w) as f64 - 1.0, h - 2.0 - (c / w) as f64, 1.0, 1.0))
+                .collect();
+            (boxes, vec![], vec![])
+        }
+        Task::Continuous(t, _) => {
+            let w = t.world();
+            let mut boxes = Vec::new();
+            let mut discs = Vec::new();
+            for s in w.solids() {
+                match s {
+                    continuous::Shape::Box { x, y, w, h } => {
+                        boxes.push((x as f64, y as f64, w as f64, h as f64))
+                    }
+                    continuous::Shape::Disc { x, y, r } => {
+                        discs.push((x as f64, y as f64, r as f64))
+                    }
+                    continuous::Shape::Segment { x1, y1, x2, y2 } => {
+                        let (x, y) = (x1.min(x2) as f64, y1.min(y2) as f64);
+                        boxes.push((
+                            x,
+                            y,
+                            ((x2 - x1).abs() as f64).max(0.02),
+                            ((y2 - y1).abs() as f64).max(0.02),
+                        ));
+                    }
+                }
+            }
+            let food = w
+                .food
+                .iter()
+                .map(|f| (f[0] as f64, f[1] as f64, w.food_radius as f64))
+                .collect();
+            (boxes, discs, food)
+        }
+    }
+}
+
+/// Writes the Foxglove scene of a replay: the arena (topic `<prefix>/arena`), the robot per
+/// frame (`<prefix>/robot`, at most `max_frames`), its transform (`<prefix>/tf`) and its path.
+pub fn write_scene(
+    w: &mut RunWriter,
+    prefix: &str,
+    task: &Task,
+    r: &Replay,
+    max_frames: usize,
+) -> anyhow::Result<()> {
+    let (boxes, discs, food) = arena(task);
+    w.message(
+        &format!("{prefix}/arena"),
+        "foxglove.SceneUpdate",
+        0,
+        &scene::arena(&boxes, &discs, &food),
+    )?;
+    let (radius, rim) = match task {
+        Task::Grid(_) => (0.35, 0.35),
+        Task::Continuous(t, _) => (t.robot().radius as f64, t.robot().radius as f64),
+    };
+    let every = r.frames.len().div_ceil(max_frames.max(1)).max(1);
+    let child = format!("{}robot", prefix.trim_start_matches('/').replace('/', "_"));
+    for f in r.frames.iter().step_by(every) {
+        let t = Time::from_secs(f.t);
+        let rays: Vec<(f64, f64, f64)> = f
+            .readings
+            .iter()
+            .zip(SENSOR_ANGLES)
+            .map(|(&d, a)| (a as f64, rim, d as f64))
+            .collect();
+        w.message(
+            &format!("{prefix}/robot"),
+            "foxglove.SceneUpdate",
+            t.nanos(),
+            &scene::robot(t, "robot", f.x, f.y, f.theta, radius, &rays),
+        )?;
+        w.message(
+            &format!("{prefix}/tf"),
+            "foxglove.FrameTransform",
+            t.nanos(),
+            &scene::transform(t, &child, f.x, f.y, f.theta),
+        )?;
+    }
+    let end = Time::from_secs(r.frames.last().map_or(0.0, |f| f.t));
+    let points: Vec<(f64, f64)> = r.frames.iter().map(|f| (f.x, f.y)).collect();
+    w.message(
+        &format!("{prefix}/path"),
+        "foxglove.SceneUpdate",
+        end.nanos(),
+        &scene::path(end, "path", &points),
+    )?;
+    w.flush()
+}

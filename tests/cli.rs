@@ -1,0 +1,419 @@
+//! End-to-end tests of the `gepbot` binary: evolve → the run file reads back → replay
+//! reproduces the recorded fitness → thread count changes nothing; bad input gets a
+//! one-line error and exit code 2; Ctrl-C keeps every finished generation.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn gepbot(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_gepbot"))
+        .args(args)
+        .current_dir(root())
+        .output()
+        .expect("gepbot runs")
+}
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+/// A fresh folder for one test.
+fn scratch(name: &str) -> PathBuf {
+    let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn text(o: &[u8]) -> String {
+    String::from_utf8_lossy(o).into_owned()
+}
+
+/// Topic → messages (JSON) of a run file, read with the official mcap crate.
+fn messages(path: &Path) -> BTreeMap<String, Vec<serde_json::Value>> {
+    let buf = std::fs::read(path).unwrap();
+    let mut out: BTreeMap<String, Vec<serde_json::Value>> = BTreeMap::new();
+    for m in mcap::MessageStream::new(&buf).unwrap() {
+        let m = m.unwrap();
+        out.entry(m.channel.topic.clone())
+            .or_default()
+            .push(serde_json::from_slice(&m.data).unwrap());
+    }
+    out
+}
+
+fn evolve_smoke(dir: &Path, name: &str, extra: &[&str]) -> PathBuf {
+    let out = dir.join(name);
+    let mut args = vec![
+        "evolve",
+        "--config",
+        "configs/smoke.toml",
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    args.extend_from_slice(extra);
+    let o = gepbot(&args);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    out
+}
+
+#[test]
+fn evolve_writes_a_readable_run_file() {
+    let dir = scratch("evolve");
+    let file = evolve_smoke(&dir, "smoke.mcap", &[]);
+    let m = messages(&file);
+    assert_eq!(m["/gepbot/config"].len(), 1);
+    for run in 0..2 {
+        let evo = &m[&format!("/run{run}/evolution")];
+        assert_eq!(evo.len(), 8, "8 generations");
+        let gens: Vec<u64> = evo
+            .iter()
+            .map(|g| g["generation"].as_u64().unwrap())
+            .collect();
+        assert_eq!(gens, (0..8).collect::<Vec<_>>());
+        assert_eq!(evo[7]["evaluations"], 40 * 8);
+        assert!(evo[1]["mutation_effect"]["neutral"].is_u64());
+        assert_eq!(evo[0]["linker_usage"].as_array().unwrap().len(), 3);
+        assert_eq!(m[&format!("/run{run}/best")].len(), 8);
+        assert_eq!(
+            m[&format!("/run{run}/population")][0]["chromosomes"]
+                .as_array()
+                .unwrap()
+                .len(),
+            40
+        );
+        let summary = &m[&format!("/run{run}/summary")][0];
+        assert_eq!(summary["tests"][0][0], "room3");
+        assert!(!m[&format!("/run{run}/robot")].is_empty());
+        assert!(!m[&format!("/run{run}/tf")].is_empty());
+    }
+    // the summary section, metadata and the config attachment are there for other tools
+    let buf = std::fs::read(&file).unwrap();
+    let s = mcap::Summary::read(&buf).unwrap().unwrap();
+    assert_eq!(s.metadata_indexes.len(), 2);
+    assert_eq!(s.attachment_indexes.len(), 1);
+    let a = mcap::read::attachment(&buf, &s.attachment_indexes[0]).unwrap();
+    assert!(String::from_utf8_lossy(&a.data).contains("linker-evolution"));
+}
+
+/// Checks `value` against a JSON schema's `required` lists, recursively.
+fn check_required(schema: &serde_json::Value, value: &serde_json::Value, path: &str) {
+    if let Some(req) = schema.get("required").and_then(|r| r.as_array()) {
+        for k in req {
+            let k = k.as_str().unwrap();
+            assert!(value.get(k).is_some(), "{path}: missing required field {k}");
+        }
+    }
+    if let (Some(props), Some(obj)) = (
+        schema.get("properties").and_then(|p| p.as_object()),
+        value.as_object(),
+    ) {
+        for (k, v) in obj {
+            if let Some(s) = props.get(k) {
+                check_required(s, v, &format!("{path}.{k}"));
+            }
+        }
+    }
+    if let (Some(items), Some(arr)) = (schema.get("items"), value.as_array()) {
+        for (i, v) in arr.iter().enumerate() {
+            check_required(items, v, &format!("{path}[{i}]"));
+        }
+    }
+}
+
+#[test]
+fn foxglove_messages_carry_every_required_field() {
+    let dir = scratch("foxglove");
+    let file = evolve_smoke(&dir, "smoke.mcap", &["--runs", "1"]);
+    let buf = std::fs::read(&file).unwrap();
+    let mut checked = 0;
+    for m in mcap::MessageStream::new(&buf).unwrap() {
+        let m = m.unwrap();
+        let schema = m.channel.schema.as_ref().unwrap();
+        assert_eq!(schema.encoding, "jsonschema");
+        assert_eq!(m.channel.message_encoding, "json");
+        if schema.name.starts_with("foxglove.") {
+            let s: serde_json::Value = serde_json::from_slice(&schema.data).unwrap();
+            let v: serde_json::Value = serde_json::from_slice(&m.data).unwrap();
+            check_required(&s, &v, &schema.name);
+            checked += 1;
+        }
+    }
+    assert!(checked > 10, "{checked}");
+}
+
+#[test]
+fn replay_reproduces_the_recorded_fitness() {
+    let dir = scratch("replay");
+    let file = evolve_smoke(&dir, "smoke.mcap", &[]);
+    let f = file.to_str().unwrap();
+    for run in ["0", "1"] {
+        let o = gepbot(&["replay", f, "--run", run, "--json"]);
+        assert!(o.status.success(), "{}", text(&o.stderr));
+        let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        assert_eq!(j["fitness"], j["recorded_fitness"]);
+        assert_eq!(j["world"], "room2");
+        assert_eq!(j["checked"], true);
+        assert!(j["steps"].as_u64().unwrap() > 0);
+    }
+    let svg = dir.join("path.svg");
+    let o = gepbot(&[
+        "replay",
+        f,
+        "--generation",
+        "3",
+        "--world",
+        "room5",
+        "--svg",
+        svg.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    assert!(text(&o.stdout).contains("in room5"));
+    assert!(std::fs::read_to_string(&svg).unwrap().starts_with("<svg"));
+    let scene = dir.join("scene.mcap");
+    let o = gepbot(&["replay", f, "--mcap", scene.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    assert!(
+        text(&o.stdout).contains("first start:"),
+        "grid replays draw the room"
+    );
+    assert!(messages(&scene).contains_key("/replay/robot"));
+}
+
+#[test]
+fn thread_count_changes_no_result() {
+    let dir = scratch("threads");
+    let one = messages(&evolve_smoke(&dir, "t1.mcap", &["--threads", "1"]));
+    let two = messages(&evolve_smoke(&dir, "t2.mcap", &["--threads", "2"]));
+    for topic in [
+        "/run0/evolution",
+        "/run1/evolution",
+        "/run0/best",
+        "/run1/population",
+        "/run1/summary",
+    ] {
+        assert_eq!(one[topic], two[topic], "{topic}");
+    }
+    let other = messages(&evolve_smoke(&dir, "s2.mcap", &["--seed", "8"]));
+    assert_ne!(one["/run0/best"], other["/run0/best"]);
+}
+
+#[test]
+fn shards_split_the_runs() {
+    let dir = scratch("shards");
+    let a = messages(&evolve_smoke(
+        &dir,
+        "a.mcap",
+        &["--runs", "3", "--shard", "0/2"],
+    ));
+    let b = messages(&evolve_smoke(
+        &dir,
+        "b.mcap",
+        &["--runs", "3", "--shard", "1/2"],
+    ));
+    let all = messages(&evolve_smoke(&dir, "all.mcap", &["--runs", "3"]));
+    assert!(
+        a.contains_key("/run0/evolution")
+            && a.contains_key("/run2/evolution")
+            && !a.contains_key("/run1/evolution")
+    );
+    assert!(b.contains_key("/run1/evolution") && !b.contains_key("/run0/evolution"));
+    assert_eq!(a["/run2/evolution"], all["/run2/evolution"]);
+    assert_eq!(b["/run1/evolution"], all["/run1/evolution"]);
+}
+
+/// Runs gepbot on a config text and returns its one-line error.
+fn config_error(dir: &Path, name: &str, config: &str) -> String {
+    let path = dir.join(name);
+    std::fs::write(&path, config).unwrap();
+    let o = gepbot(&[
+        "evolve",
+        "--config",
+        path.to_str().unwrap(),
+        "--quiet",
+        "--out",
+        dir.join("x.mcap").to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{name}: {}", text(&o.stderr));
+    let err = text(&o.stderr);
+    assert_eq!(err.trim_end().lines().count(), 1, "one line: {err}");
+    assert!(err.contains(name), "names the file: {err}");
+    assert!(!err.contains("panicked"));
+    err
+}
+
+const GOOD: &str = "[world]\nname = \"room2\"\n[algorithm]\nkind = \"unigenic\"\nhead = 8\n";
+
+#[test]
+fn bad_configs_get_a_one_line_error_naming_the_key() {
+    let dir = scratch("bad-config");
+    let e = config_error(&dir, "malformed.toml", "[world\nname = 1");
+    assert!(e.contains("line 1"), "{e}");
+    let e = config_error(&dir, "unknown.toml", &format!("{GOOD}colour = \"red\"\n"));
+    assert!(e.contains("colour"), "{e}");
+    let e = config_error(&dir, "head.toml", &GOOD.replace("head = 8", "head = 0"));
+    assert!(e.contains("algorithm.head"), "{e}");
+    let e = config_error(
+        &dir,
+        "rate.toml",
+        &format!("{GOOD}[evolution.rates]\nis = 1.5\n"),
+    );
+    assert!(e.contains("evolution.rates.is"), "{e}");
+    let e = config_error(&dir, "world.toml", &GOOD.replace("room2", "atlantis"));
+    assert!(e.contains("atlantis") && e.contains("room1"), "{e}");
+    let e = config_error(
+        &dir,
+        "rg.toml",
+        &GOOD.replace("kind = \"unigenic\"", "kind = \"regulated\"\ngenes = 2"),
+    );
+    assert!(
+        e.contains("algorithm.genes") && e.contains("3 genes"),
+        "{e}"
+    );
+    let e = config_error(
+        &dir,
+        "terminal.toml",
+        &format!("{GOOD}[terminals]\nenergy = true\n"),
+    );
+    assert!(e.contains("`terminals`"), "{e}");
+    let e = config_error(
+        &dir,
+        "linker.toml",
+        &GOOD.replace(
+            "kind = \"unigenic\"",
+            "kind = \"multigenic\"\nlinker = \"If(XX, g1, g2)\"",
+        ),
+    );
+    assert!(e.contains("XX"), "{e}");
+    let e = config_error(
+        &dir,
+        "pop.toml",
+        &format!("{GOOD}[evolution]\npopulation = 1\n"),
+    );
+    assert!(e.contains("evolution.population"), "{e}");
+    let e = config_error(
+        &dir,
+        "forage.toml",
+        "[world]\nname = \"forage\"\n[algorithm]\nkind = \"unigenic\"\nhead = 8\n",
+    );
+    assert!(e.contains("terminals.energy"), "{e}");
+    let o = gepbot(&["evolve", "--config", "no/such/file.toml"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(text(&o.stderr).contains("no/such/file.toml"));
+}
+
+#[test]
+fn bad_run_files_get_a_one_line_error() {
+    let dir = scratch("bad-mcap");
+    let missing = dir.join("missing.mcap");
+    let foreign = dir.join("foreign.mcap");
+    std::fs::write(&foreign, b"just some text, not MCAP at all").unwrap();
+    let mut w = mcap::Writer::new(std::io::BufWriter::new(
+        std::fs::File::create(dir.join("other.mcap")).unwrap(),
+    ))
+    .unwrap();
+    w.finish().unwrap();
+    drop(w);
+    for (f, want) in [
+        (&missing, "cannot read"),
+        (&foreign, "not an MCAP file"),
+        (&dir.join("other.mcap"), "not a gepbot run file"),
+    ] {
+        let o = gepbot(&["replay", f.to_str().unwrap()]);
+        assert_eq!(o.status.code(), Some(2), "{}", f.display());
+        let e = text(&o.stderr);
+        assert!(
+            e.contains(want) && e.contains(f.file_name().unwrap().to_str().unwrap()),
+            "{e}"
+        );
+        assert_eq!(e.trim_end().lines().count(), 1);
+    }
+    // a truncated file (a killed run) still replays what it holds
+    let file = evolve_smoke(&dir, "smoke.mcap", &[]);
+    let bytes = std::fs::read(&file).unwrap();
+    let cut = dir.join("cut.mcap");
+    std::fs::write(&cut, &bytes[..bytes.len() * 2 / 3]).unwrap();
+    let o = gepbot(&["replay", cut.to_str().unwrap(), "--json"]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    assert!(text(&o.stderr).contains("ends early"));
+    let o = gepbot(&["replay", file.to_str().unwrap(), "--run", "9"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(text(&o.stderr).contains("--run 9"));
+}
+
+#[test]
+fn ctrl_c_finishes_the_generation_and_closes_the_file() {
+    let dir = scratch("interrupt");
+    let out = dir.join("long.mcap");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_gepbot"))
+        .args([
+            "evolve",
+            "--config",
+            "configs/smoke.toml",
+            "--quiet",
+            "--generations",
+            "1000000",
+            "--population",
+            "400",
+            "--out",
+        ])
+        .arg(&out)
+        .current_dir(root())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    let killed = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(killed.success());
+    let status = child.wait().unwrap();
+    assert_eq!(status.code(), Some(130));
+    let m = messages(&out);
+    let n = m["/run0/evolution"].len();
+    assert!(n >= 1);
+    assert_eq!(
+        m["/run0/best"].len(),
+        n,
+        "every finished generation is complete"
+    );
+    assert_eq!(m["/run0/summary"][0]["interrupted"], true);
+    assert!(
+        !m.contains_key("/run1/evolution"),
+        "the next run does not start"
+    );
+}
+
+#[test]
+fn worlds_are_listed_and_drawn() {
+    let o = gepbot(&["worlds", "--json"]);
+    assert!(o.status.success());
+    let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let names: Vec<&str> = j
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|w| w["name"].as_str().unwrap())
+        .collect();
+    for n in [
+        "room1", "room5", "train1", "test1", "train2", "test2", "wall2", "wall5", "forage",
+    ] {
+        assert!(names.contains(&n), "{n}");
+    }
+    let room3 = j
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|w| w["name"] == "room3")
+        .unwrap();
+    assert_eq!(room3["wall_adjacent_cells"], 68);
+    let dir = scratch("show");
+    let svg = dir.join("test1.svg");
+    let o = gepbot(&["show", "test1", "--svg", svg.to_str().unwrap()]);
+    assert!(o.status.success());
+    assert!(std::fs::read_to_string(&svg).unwrap().contains("<rect"));
+    let o = gepbot(&["show", "narnia"]);
+    assert_eq!(o.status.code(), Some(2));
+}
