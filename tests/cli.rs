@@ -417,3 +417,51 @@ fn worlds_are_listed_and_drawn() {
     let o = gepbot(&["show", "narnia"]);
     assert_eq!(o.status.code(), Some(2));
 }
+
+#[test]
+fn every_shipped_config_checks() {
+    let mut configs: Vec<String> = std::fs::read_dir(root().join("configs"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .map(|p| format!("configs/{}", p.file_name().unwrap().to_string_lossy()))
+        .collect();
+    configs.sort();
+    assert!(
+        configs.len() >= 30,
+        "one config per experiment: {configs:?}"
+    );
+    let mut args = vec!["check"];
+    args.extend(configs.iter().map(String::as_str));
+    let o = gepbot(&args);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    assert_eq!(
+        text(&o.stdout)
+            .lines()
+            .filter(|l| l.starts_with("ok "))
+            .count(),
+        configs.len()
+    );
+    for id in [
+        "oa-ug",
+        "adapt-similar",
+        "adapt-complex",
+        "sensor-vel-sensor",
+        "multi-out-dd",
+        "wall-grid-ug",
+        "wall-grid-mg",
+        "wall-cont-ug",
+        "forage-ug",
+        "forage-oa",
+        "forage-energy",
+        "forage-cascaded",
+        "le-grid",
+        "rg-grid",
+        "mutation-effect-rg",
+        "le-rg-cont-mgl",
+        "forage",
+        "smoke",
+    ] {
+        assert!(configs.contains(&format!("configs/{id}.toml")), "{id}");
+    }
+}

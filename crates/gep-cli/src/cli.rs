@@ -20,6 +20,8 @@ pub enum Command {
     Evolve(EvolveArgs),
     /// Re-simulate a recorded controller and check its fitness.
     Replay(ReplayArgs),
+    /// Check config files without running them.
+    Check(CheckArgs),
     /// List the built-in worlds.
     Worlds(WorldsArgs),
     /// Draw a built-in world.
@@ -47,6 +49,12 @@ pub struct EvolveArgs {
     /// Population size (overrides `evolution.population`).
     #[arg(long)]
     pub population: Option<usize>,
+    /// Head length (overrides `algorithm.head`), e.g. for a head-size sweep.
+    #[arg(long)]
+    pub head: Option<usize>,
+    /// Training world (overrides `world.name`), e.g. to run one config in rooms 1-5.
+    #[arg(long)]
+    pub world: Option<String>,
     /// Only the runs of shard i of n (`--shard 0/4`): runs k with k mod n = i.
     #[arg(long)]
     pub shard: Option<String>,
@@ -102,4 +110,12 @@ pub struct ShowArgs {
     /// Write an SVG picture here.
     #[arg(long)]
     pub svg: Option<PathBuf>,
+}
+
+/// Flags of `gepbot check`.
+#[derive(Debug, Args)]
+pub struct CheckArgs {
+    /// Config files.
+    #[arg(required = true)]
+    pub configs: Vec<PathBuf>,
 }

@@ -19,6 +19,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         cli::Command::Evolve(a) => commands::evolve::run(a),
         cli::Command::Replay(a) => commands::replay::run(a).map(|()| commands::Outcome::Done),
+        cli::Command::Check(a) => commands::check::run(a).map(|()| commands::Outcome::Done),
         cli::Command::Worlds(a) => commands::worlds::list(a).map(|()| commands::Outcome::Done),
         cli::Command::Show(a) => commands::worlds::show(a).map(|()| commands::Outcome::Done),
     };

@@ -54,6 +54,14 @@ fn apply_overrides(c: &mut Config, a: &EvolveArgs) {
     if let Some(p) = a.population {
         c.evolution.population = p;
     }
+    if let Some(h) = a.head {
+        c.algorithm.head = h;
+    }
+    if let Some(w) = &a.world {
+        c.world.name = Some(w.clone());
+        c.world.file = None;
+        c.world.test.retain(|t| t != w);
+    }
 }
 
 /// Runs the command.

@@ -1,5 +1,6 @@
 //! One module per subcommand, each with a `run` returning `anyhow::Result`.
 
+pub mod check;
 pub mod evolve;
 pub mod replay;
 pub mod worlds;

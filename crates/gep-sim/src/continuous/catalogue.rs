@@ -101,7 +101,7 @@ pub fn builtin(name: &str) -> Result<World, SimError> {
             world("test2", 20.0, obstacles, vec![pose(2.0, 10.0, 0.0)])
         }
         "wall2" | "wall3" | "wall4" | "wall5" => wall_room(name)?,
-        // 15 × 15 m, four obstacles, 20 food sources of radius 0.2 m
+        // 15 × 15 m, four obstacles, 15 food sources of radius 0.2 m
         "forage" => {
             let mut w = world(
                 "forage",
@@ -123,27 +123,24 @@ pub fn builtin(name: &str) -> Result<World, SimError> {
                 ],
                 vec![pose(7.5, 1.5, FRAC_PI_2)],
             );
+            // 15 sources, the spec's minimum (3000 steps need 10), most of them in corners,
+            // along walls and beside obstacles, so a robot must go out of its way for them
             w.food = vec![
-                [2.0, 2.5],
-                [5.0, 1.5],
-                [10.0, 1.5],
-                [13.0, 2.0],
-                [2.5, 5.5],
-                [5.5, 4.5],
-                [8.5, 3.5],
-                [13.5, 6.0],
-                [1.5, 8.5],
-                [5.0, 8.5],
-                [8.0, 9.5],
-                [12.5, 8.5],
-                [1.5, 13.0],
-                [6.0, 12.0],
-                [8.5, 13.5],
-                [13.5, 13.5],
-                [7.5, 5.0],
-                [10.0, 7.5],
-                [4.0, 13.5],
-                [13.0, 11.0],
+                [0.7, 0.7],
+                [14.3, 0.7],
+                [0.7, 14.3],
+                [14.3, 14.3],
+                [7.5, 14.3],
+                [0.7, 7.5],
+                [14.3, 7.5],
+                [2.5, 9.4],
+                [4.9, 11.6],
+                [11.0, 12.5],
+                [9.6, 6.0],
+                [5.5, 7.0],
+                [11.0, 2.6],
+                [12.2, 4.0],
+                [3.5, 3.5],
             ];
             w
         }

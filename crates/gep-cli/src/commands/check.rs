@@ -1,0 +1,31 @@
+//! `gepbot check`: parses and resolves config files without running them.
+
+use std::path::Path;
+
+use anyhow::anyhow;
+
+use crate::cli::CheckArgs;
+use crate::config::Config;
+use crate::experiment::resolve;
+
+/// Runs the command: one line per valid file; the first invalid one is the error.
+pub fn run(a: CheckArgs) -> anyhow::Result<()> {
+    for path in &a.configs {
+        let c = Config::load(path)?;
+        let base = path.parent().unwrap_or(Path::new("."));
+        let exp = resolve(&c, base).map_err(|e| anyhow!("{}: {e}", path.display()))?;
+        println!(
+            "ok {}: {} in {}, {} genes × head {}, population {} × {} generations, {} runs, success at {}",
+            path.display(),
+            c.display_name(path),
+            exp.task.world_name(),
+            exp.genome.genes(),
+            exp.genome.gene().head,
+            exp.engine.population,
+            exp.engine.generations,
+            c.runs,
+            exp.task.success()
+        );
+    }
+    Ok(())
+}
