@@ -465,3 +465,126 @@ fn every_shipped_config_checks() {
         assert!(configs.contains(&format!("configs/{id}.toml")), "{id}");
     }
 }
+
+#[test]
+fn report_merges_compares_and_plots() {
+    let dir = scratch("report");
+    let a0 = evolve_smoke(&dir, "a0.mcap", &["--runs", "4", "--shard", "0/2"]);
+    let a1 = evolve_smoke(&dir, "a1.mcap", &["--runs", "4", "--shard", "1/2"]);
+    let b = dir.join("b.mcap");
+    let o = gepbot(&[
+        "evolve",
+        "--config",
+        "configs/smoke.toml",
+        "--quiet",
+        "--runs",
+        "3",
+        "--head",
+        "4",
+        "--out",
+        b.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let plots = dir.join("plots");
+    let o = gepbot(&[
+        "report",
+        a0.to_str().unwrap(),
+        a1.to_str().unwrap(),
+        "--compare",
+        b.to_str().unwrap(),
+        "--plots",
+        plots.to_str().unwrap(),
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let a = &j["experiments"][0];
+    assert_eq!(a["runs"], 4, "the shards merge");
+    for key in [
+        "success_rate",
+        "success_predicate",
+        "mean_evaluations_to_success",
+        "run_average_best",
+        "linker_usage_successful",
+        "mutation_effect",
+        "orf_lengths",
+        "generalisation",
+        "curves",
+    ] {
+        assert!(a.get(key).is_some(), "{key}");
+    }
+    assert_eq!(a["curves"]["best"].as_array().unwrap().len(), 8);
+    assert_eq!(a["curves"]["success_rate"].as_array().unwrap().len(), 8);
+    assert_eq!(a["linker_usage_successful"].as_object().unwrap().len(), 3);
+    let shares = &a["mutation_effect"];
+    let total = shares["positive"].as_f64().unwrap()
+        + shares["neutral"].as_f64().unwrap()
+        + shares["negative"].as_f64().unwrap();
+    assert!((total - 1.0).abs() < 1e-9);
+    assert!(
+        a["generalisation"]["room3"]["test"]
+            .as_array()
+            .unwrap()
+            .len()
+            == 4
+    );
+    assert_eq!(j["experiments"][1]["runs"], 3);
+    let mw = &j["comparison"]["mann_whitney"];
+    for key in ["u", "z", "p_two_sided", "p_greater", "p_less"] {
+        assert!(mw[key].is_number(), "{key}: {mw}");
+    }
+    assert_eq!(
+        j["comparison"]["p_per_generation"]
+            .as_array()
+            .unwrap()
+            .len(),
+        8
+    );
+    for name in [
+        "success.svg",
+        "best.svg",
+        "population-mean.svg",
+        "pvalue.svg",
+        "mutation-effect.svg",
+    ] {
+        let svg = std::fs::read_to_string(plots.join(name)).unwrap();
+        assert!(
+            svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"),
+            "{name}"
+        );
+        assert!(
+            svg.contains("generation") || name == "mutation-effect.svg",
+            "{name} has axis labels"
+        );
+    }
+    // Markdown embeds the charts; a duplicate seed is an error
+    let o = gepbot(&[
+        "report",
+        a0.to_str().unwrap(),
+        "--markdown",
+        "--plots",
+        plots.to_str().unwrap(),
+    ]);
+    assert!(text(&o.stdout).contains("![best]("));
+    let o = gepbot(&["report", a0.to_str().unwrap(), a0.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(text(&o.stderr).contains("seed"), "{}", text(&o.stderr));
+    let o = gepbot(&["report", a0.to_str().unwrap(), b.to_str().unwrap()]);
+    assert_eq!(
+        o.status.code(),
+        Some(2),
+        "a different experiment must go to --compare"
+    );
+    // generalisation of a whole final population
+    let o = gepbot(&[
+        "generalize",
+        a0.to_str().unwrap(),
+        "--world",
+        "room4",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let g: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(g["final_population"]["count"], 80);
+    assert_eq!(g["test_world"], "room4");
+}

@@ -20,6 +20,10 @@ pub enum Command {
     Evolve(EvolveArgs),
     /// Re-simulate a recorded controller and check its fitness.
     Replay(ReplayArgs),
+    /// The study's statistics over the runs of an experiment, optionally compared with another.
+    Report(ReportArgs),
+    /// Test every controller of the final populations in another world.
+    Generalize(GeneralizeArgs),
     /// Check config files without running them.
     Check(CheckArgs),
     /// List the built-in worlds.
@@ -118,4 +122,40 @@ pub struct CheckArgs {
     /// Config files.
     #[arg(required = true)]
     pub configs: Vec<PathBuf>,
+}
+
+/// Flags of `gepbot report`.
+#[derive(Debug, Args)]
+pub struct ReportArgs {
+    /// Run files of one experiment (runs are merged by seed).
+    #[arg(required = true)]
+    pub files: Vec<PathBuf>,
+    /// Run files of a second experiment to compare with (Mann-Whitney U).
+    #[arg(long, num_args = 1..)]
+    pub compare: Vec<PathBuf>,
+    /// Write SVG charts into this folder.
+    #[arg(long)]
+    pub plots: Option<PathBuf>,
+    /// Print JSON.
+    #[arg(long)]
+    pub json: bool,
+    /// Print Markdown (embedding the charts).
+    #[arg(long)]
+    pub markdown: bool,
+}
+
+/// Flags of `gepbot generalize`.
+#[derive(Debug, Args)]
+pub struct GeneralizeArgs {
+    /// A run file.
+    pub file: PathBuf,
+    /// The test world.
+    #[arg(long)]
+    pub world: String,
+    /// Test fitness counted as good (default: 95% of the test world's maximum).
+    #[arg(long)]
+    pub threshold: Option<f64>,
+    /// Print JSON.
+    #[arg(long)]
+    pub json: bool,
 }

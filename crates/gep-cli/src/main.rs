@@ -10,6 +10,7 @@ mod commands;
 mod config;
 mod experiment;
 mod output;
+mod plots;
 mod record;
 mod scene;
 mod simulate;
@@ -19,6 +20,10 @@ fn main() -> ExitCode {
     let result = match cli.command {
         cli::Command::Evolve(a) => commands::evolve::run(a),
         cli::Command::Replay(a) => commands::replay::run(a).map(|()| commands::Outcome::Done),
+        cli::Command::Report(a) => commands::report::run(a).map(|()| commands::Outcome::Done),
+        cli::Command::Generalize(a) => {
+            commands::generalize::run(a).map(|()| commands::Outcome::Done)
+        }
         cli::Command::Check(a) => commands::check::run(a).map(|()| commands::Outcome::Done),
         cli::Command::Worlds(a) => commands::worlds::list(a).map(|()| commands::Outcome::Done),
         cli::Command::Show(a) => commands::worlds::show(a).map(|()| commands::Outcome::Done),

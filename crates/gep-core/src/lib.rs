@@ -89,6 +89,7 @@
 #![deny(missing_docs)]
 
 pub mod alphabet;
+pub mod analysis;
 pub mod chromosome;
 pub mod constants;
 pub mod engine;

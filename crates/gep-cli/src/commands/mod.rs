@@ -2,7 +2,9 @@
 
 pub mod check;
 pub mod evolve;
+pub mod generalize;
 pub mod replay;
+pub mod report;
 pub mod worlds;
 
 /// How a command ended when it did not fail.
