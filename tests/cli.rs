@@ -575,6 +575,26 @@ fn report_merges_compares_and_plots() {
         Some(2),
         "a different experiment must go to --compare"
     );
+    // a head sweep: each file its own experiment, ordered by head
+    let o = gepbot(&[
+        "report",
+        "--by-head",
+        a0.to_str().unwrap(),
+        b.to_str().unwrap(),
+        "--json",
+        "--plots",
+        plots.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let s: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let heads: Vec<u64> = s["by_head"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| r["head"].as_u64().unwrap())
+        .collect();
+    assert_eq!(heads, vec![4, 6]);
+    assert!(plots.join("success-by-head.svg").exists());
     // generalisation of a whole final population
     let o = gepbot(&[
         "generalize",
@@ -587,4 +607,89 @@ fn report_merges_compares_and_plots() {
     let g: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(g["final_population"]["count"], 80);
     assert_eq!(g["test_world"], "room4");
+}
+
+#[test]
+fn worlds_and_rooms_can_come_from_files() {
+    let dir = scratch("world-files");
+    std::fs::write(
+        dir.join("arena.toml"),
+        "name = \"arena\"\nwidth = 8.0\nheight = 6.0\n[[obstacles]]\nkind = \"box\"\nx = 3.0\ny = 2.0\nw = 1.0\nh = 1.0\n\
+         [[obstacles]]\nkind = \"disc\"\nx = 6.0\ny = 4.0\nr = 0.5\n[[starts]]\nx = 1.0\ny = 1.0\ntheta = 0.0\n",
+    )
+    .unwrap();
+    std::fs::write(
+        dir.join("room.toml"),
+        "name = \"tiny\"\ngrid = \"\"\"\n#######\n#S....#\n#.....#\n#....S#\n#######\n\"\"\"\n",
+    )
+    .unwrap();
+    let cont = "[world]\nfile = \"arena.toml\"\n[algorithm]\nkind = \"unigenic\"\nhead = 4\n[evolution]\npopulation = 10\ngenerations = 3\n";
+    let grid = cont.replace("arena.toml", "room.toml");
+    std::fs::write(dir.join("cont.toml"), cont).unwrap();
+    std::fs::write(dir.join("grid.toml"), grid).unwrap();
+    for (cfg, world, success) in [
+        ("cont.toml", "arena", 1000.0),
+        ("grid.toml", "tiny", 2.0 * 12.0),
+    ] {
+        let out = dir.join(format!("{cfg}.mcap"));
+        let o = gepbot(&[
+            "evolve",
+            "--config",
+            dir.join(cfg).to_str().unwrap(),
+            "--quiet",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{cfg}: {}", text(&o.stderr));
+        let m = messages(&out);
+        assert_eq!(m["/run0/evolution"].len(), 3);
+        let o = gepbot(&["check", dir.join(cfg).to_str().unwrap()]);
+        let line = text(&o.stdout);
+        assert!(
+            line.contains(&format!("in {world}"))
+                && line.contains(&format!("success at {success}")),
+            "{line}"
+        );
+    }
+    std::fs::write(
+        dir.join("bad-world.toml"),
+        "name = \"arena\"\nwidth = 8.0\nheight = 6.0\nstarts = []\n",
+    )
+    .unwrap();
+    let e = config_error(
+        &dir,
+        "bad.toml",
+        "[world]\nfile = \"bad-world.toml\"\n[algorithm]\nkind = \"unigenic\"\nhead = 4\n",
+    );
+    assert!(e.contains("start pose"), "{e}");
+}
+
+#[test]
+fn dynamic_physics_evolves_and_replays_identically() {
+    let dir = scratch("dynamic");
+    let cfg = std::fs::read_to_string(root().join("configs/reference.toml"))
+        .unwrap()
+        .replace("physics = \"kinematic\"", "physics = \"dynamic\"")
+        .replace("population = 50", "population = 8")
+        .replace("generations = 100", "generations = 2")
+        .replace("steps = 1000 ", "steps = 200 ");
+    std::fs::write(dir.join("dyn.toml"), cfg).unwrap();
+    let out = dir.join("dyn.mcap");
+    let o = gepbot(&[
+        "evolve",
+        "--config",
+        dir.join("dyn.toml").to_str().unwrap(),
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let o = gepbot(&["replay", out.to_str().unwrap(), "--json"]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(j["checked"], true);
+    assert_eq!(
+        j["fitness"], j["recorded_fitness"],
+        "rapier2d is deterministic on one machine"
+    );
 }

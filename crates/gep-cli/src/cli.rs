@@ -84,7 +84,8 @@ pub struct ReplayArgs {
     /// Replay in another world (generalisation); the fitness check is then skipped.
     #[arg(long)]
     pub world: Option<String>,
-    /// Replay on rapier2d's dynamic bodies (continuous worlds); skips the fitness check.
+    /// Replay on rapier2d's dynamic bodies (continuous worlds); the fitness is checked only
+    /// when the run itself was dynamic.
     #[arg(long)]
     pub dynamic: bool,
     /// Write a picture of the world and the path (SVG).
@@ -142,6 +143,9 @@ pub struct ReportArgs {
     /// Print Markdown (embedding the charts).
     #[arg(long)]
     pub markdown: bool,
+    /// Treat each file as its own experiment and report against head size (a head sweep).
+    #[arg(long, conflicts_with = "compare")]
+    pub by_head: bool,
 }
 
 /// Flags of `gepbot generalize`.

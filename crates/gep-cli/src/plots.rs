@@ -25,6 +25,36 @@ fn line_chart(
     series: &[Series],
     y_range: Option<(f64, f64)>,
 ) -> anyhow::Result<()> {
+    xy_chart(path, title, "generation", y_label, series, y_range)
+}
+
+/// Success rate against head size.
+pub fn head_sweep(dir: &Path, points: &[(f64, f64)]) -> anyhow::Result<PathBuf> {
+    std::fs::create_dir_all(dir)
+        .with_context(|| format!("{}: cannot create the plot folder", dir.display()))?;
+    let path = dir.join("success-by-head.svg");
+    let series = vec![("success rate".to_string(), points.to_vec(), None)];
+    let y = Some((0.0, 1.0));
+    xy_chart(
+        &path,
+        "Success rate against head size",
+        "head size h",
+        "share of runs successful",
+        &series,
+        y,
+    )?;
+    Ok(path)
+}
+
+/// A line chart with any x axis.
+fn xy_chart(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    series: &[Series],
+    y_range: Option<(f64, f64)>,
+) -> anyhow::Result<()> {
     let root = SVGBackend::new(path, (800, 480)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| anyhow!("{e}"))?;
     let xs = series.iter().flat_map(|s| s.1.iter().map(|p| p.0));
@@ -56,7 +86,7 @@ fn line_chart(
         .map_err(|e| anyhow!("{e}"))?;
     chart
         .configure_mesh()
-        .x_desc("generation")
+        .x_desc(x_label)
         .y_desc(y_label)
         .draw()
         .map_err(|e| anyhow!("{e}"))?;

@@ -31,6 +31,7 @@
 //! let phenotype = Phenotype::express(&genome, &LinkerPrograms::new(&genome), &chromosome);
 //! assert_eq!(phenotype.orf_len(0), 5);
 //! assert_eq!(phenotype.expression(genome.alphabet()), "((b * 2) + a)");
+//! assert_eq!(phenotype.prefix(genome.alphabet()), "+(*(b, 2), a)");
 //!
 //! // The meaning of the symbols: f64 arithmetic over (a, b, c).
 //! struct Arith;

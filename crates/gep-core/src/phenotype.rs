@@ -298,6 +298,41 @@ impl Phenotype {
         }
     }
 
+    /// The phenotype in prefix notation only, e.g. `+(*(b, 2), a)` (linker and genes
+    /// written out like [`Phenotype::expression`]).
+    pub fn prefix(&self, alphabet: &Alphabet) -> String {
+        let gene = |i: usize| self.render_prefix(alphabet, self.roots[i] as usize);
+        match &self.output {
+            Output::Root(r) => self.render_prefix(alphabet, *r as usize),
+            Output::Independent => (0..self.genes())
+                .map(|i| format!("g{} = {}", i + 1, gene(i)))
+                .collect::<Vec<_>>()
+                .join("; "),
+            Output::Regulated(_) => {
+                let mut parts = vec![format!("regulator = {}", gene(0))];
+                parts.extend((1..self.genes()).map(|i| format!("g{} = {}", i + 1, gene(i))));
+                parts.join("; ")
+            }
+        }
+    }
+
+    fn render_prefix(&self, a: &Alphabet, k: usize) -> String {
+        match self.ops[k] {
+            Op::Function {
+                id,
+                arity,
+                children,
+            } => {
+                let args: Vec<String> = (0..arity as usize)
+                    .map(|i| self.render_prefix(a, children as usize + i))
+                    .collect();
+                format!("{}({})", a.functions()[id.0 as usize].name, args.join(", "))
+            }
+            Op::Gene(g) => self.render_prefix(a, self.roots[g as usize] as usize),
+            _ => self.render(a, k),
+        }
+    }
+
     fn render(&self, a: &Alphabet, k: usize) -> String {
         match self.ops[k] {
             Op::Function {

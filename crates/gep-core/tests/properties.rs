@@ -68,6 +68,25 @@ fn check(g: &Genome, c: &Chromosome) -> Result<(), TestCaseError> {
     }
     let back = Chromosome::parse(&c.to_karva(g), g, c.constants.clone()).unwrap();
     prop_assert_eq!(&back, c);
+    // each gene's prefix expression, written back as Karva, expresses the same ORF
+    if g.rnc().is_none() && matches!(g.linking(), Linking::Independent) {
+        let genes: Vec<String> = (0..g.genes())
+            .map(|i| {
+                let one = Genome::new(g.alphabet().clone(), g.gene().head, 1, Linking::Independent)
+                    .unwrap();
+                let single = Chromosome {
+                    symbols: c.gene(g, i).to_vec(),
+                    linker: None,
+                    constants: vec![],
+                };
+                Phenotype::express(&one, &LinkerPrograms::new(&one), &single).prefix(g.alphabet())
+            })
+            .collect();
+        let refs: Vec<&str> = genes.iter().map(String::as_str).collect();
+        let rebuilt = Chromosome::from_expressions(&refs, g, None).unwrap();
+        let again = Phenotype::express(g, &LinkerPrograms::new(g), &rebuilt);
+        prop_assert_eq!(again.key(), ph.key());
+    }
     Ok(())
 }
 

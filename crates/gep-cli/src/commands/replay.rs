@@ -65,12 +65,8 @@ pub fn run(a: ReplayArgs) -> anyhow::Result<()> {
             Task::Grid(_) => bail!("--dynamic: grid rooms have no physics; drop --dynamic"),
         }
     }
-    let checked = a.world.is_none()
-        && !a.dynamic
-        && matches!(
-            &exp.task,
-            Task::Grid(_) | Task::Continuous(_, Physics::Kinematic)
-        );
+    let recorded_dynamic = matches!(&exp.task, Task::Continuous(_, Physics::Dynamic));
+    let checked = a.world.is_none() && (!a.dynamic || recorded_dynamic);
     let phenotype = gep_core::Phenotype::express(
         &exp.genome,
         &gep_core::LinkerPrograms::new(&exp.genome),

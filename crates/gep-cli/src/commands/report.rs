@@ -28,6 +28,8 @@ pub struct Experiment {
     pub success: f64,
     /// Names of the linking set (mgGEP-LE), in symbol order.
     pub linkers: Vec<String>,
+    /// Head length of the genes.
+    pub head: usize,
 }
 
 /// Reads and merges the files of one experiment; a duplicate seed or a different config is
@@ -78,6 +80,7 @@ pub fn load(files: &[PathBuf]) -> anyhow::Result<Experiment> {
         runs,
         success: exp.task.success(),
         linkers: config.algorithm.set.clone(),
+        head: config.algorithm.head,
     })
 }
 
@@ -244,8 +247,63 @@ pub fn compare(a: &Experiment, b: &Experiment) -> serde_json::Value {
     })
 }
 
+/// Success against head size: one experiment per file.
+fn sweep(args: &ReportArgs) -> anyhow::Result<()> {
+    let mut exps: Vec<Experiment> = args
+        .files
+        .iter()
+        .map(|f| load(std::slice::from_ref(f)))
+        .collect::<Result<_, _>>()?;
+    exps.sort_by_key(|e| e.head);
+    let rows: Vec<serde_json::Value> = exps
+        .iter()
+        .map(|e| {
+            let s = summary(e);
+            json!({"head": e.head, "file": e.files[0].display().to_string(), "runs": s["runs"],
+                   "success_rate": s["success_rate"], "final_best": s["final_best"],
+                   "mean_evaluations_to_success": s["mean_evaluations_to_success"]})
+        })
+        .collect();
+    let mut report = json!({"by_head": rows});
+    if let Some(dir) = &args.plots {
+        let points: Vec<(f64, f64)> = exps
+            .iter()
+            .map(|e| {
+                (
+                    e.head as f64,
+                    curves(e).success_rate.last().copied().unwrap_or(0.0),
+                )
+            })
+            .collect();
+        let path = plots::head_sweep(dir, &points)?;
+        report["plots"] = json!([path.display().to_string()]);
+    }
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&report)?);
+        return Ok(());
+    }
+    println!(
+        "{:>5} {:>6} {:>13} {:>12} {:>22}",
+        "head", "runs", "success rate", "final best", "evaluations to success"
+    );
+    for r in report["by_head"].as_array().into_iter().flatten() {
+        println!(
+            "{:>5} {:>6} {:>13} {:>12} {:>22}",
+            num(&r["head"]),
+            num(&r["runs"]),
+            num(&r["success_rate"]),
+            num(&r["final_best"]["mean"]),
+            num(&r["mean_evaluations_to_success"])
+        );
+    }
+    Ok(())
+}
+
 /// Runs the command.
 pub fn run(args: ReportArgs) -> anyhow::Result<()> {
+    if args.by_head {
+        return sweep(&args);
+    }
     let a = load(&args.files)?;
     let b = if args.compare.is_empty() {
         None
