@@ -7,8 +7,20 @@
 use gep_core::*;
 use rand::{RngExt, SeedableRng};
 
-/// Arithmetic with protected division (x / 0 = 1), one column of cases at a time.
+/// Arithmetic with protected division (x / 0 = 1), one case or one column at a time.
 pub struct Arith;
+
+/// +, −, ×, protected ÷ by function index.
+#[inline]
+fn apply(f: FunctionId, x: f64, y: f64) -> f64 {
+    match f.0 {
+        0 => x + y,
+        1 => x - y,
+        2 => x * y,
+        _ if y == 0.0 => 1.0,
+        _ => x / y,
+    }
+}
 
 impl Primitives for Arith {
     type Value = f64;
@@ -20,19 +32,7 @@ impl Primitives for Arith {
         c
     }
     fn function(&self, f: FunctionId, a: &Args<'_, Self>) -> f64 {
-        let (x, y) = (a.get(0), a.get(1));
-        match f.0 {
-            0 => x + y,
-            1 => x - y,
-            2 => x * y,
-            _ => {
-                if y == 0.0 {
-                    1.0
-                } else {
-                    x / y
-                }
-            }
-        }
+        apply(f, a.get(0), a.get(1))
     }
 }
 
@@ -43,20 +43,8 @@ impl BatchPrimitives for Arith {
     }
     fn function_column(&self, f: FunctionId, children: &[f64], out: &mut [f64]) {
         let (a, b) = children.split_at(out.len());
-        let op = |x: f64, y: f64| match f.0 {
-            0 => x + y,
-            1 => x - y,
-            2 => x * y,
-            _ => {
-                if y == 0.0 {
-                    1.0
-                } else {
-                    x / y
-                }
-            }
-        };
         for ((o, &x), &y) in out.iter_mut().zip(a).zip(b) {
-            *o = op(x, y);
+            *o = apply(f, x, y);
         }
     }
 }

@@ -208,25 +208,8 @@ impl Chromosome {
                 symbols.push(Symbol(v));
             }
         }
-        let linker = match (linker_text, genome.linking()) {
-            (Some(name), Linking::Evolved(set)) => Some(
-                set.iter()
-                    .position(|t| t.name == name)
-                    .ok_or_else(|| GepError::Chromosome(format!("unknown linker {name:?}")))?
-                    as u16,
-            ),
-            (None, Linking::Evolved(_)) => {
-                return Err(GepError::Chromosome(format!(
-                    "{text:?} needs a linking symbol after '@'"
-                )));
-            }
-            (Some(_), _) => {
-                return Err(GepError::Chromosome(
-                    "a linking symbol is given but the genome does not evolve linkers".into(),
-                ));
-            }
-            (None, _) => None,
-        };
+        let linker = linker_symbol(genome, linker_text)
+            .map_err(|e| GepError::Chromosome(format!("{text:?}: {e}")))?;
         let c = Chromosome {
             symbols,
             linker,
@@ -307,20 +290,7 @@ impl Chromosome {
             }
             symbols.extend(std::iter::repeat_n(Symbol(0), layout.dc));
         }
-        let linker = match (linker, genome.linking()) {
-            (Some(name), Linking::Evolved(set)) => Some(
-                set.iter()
-                    .position(|t| t.name == name)
-                    .ok_or_else(|| GepError::Chromosome(format!("unknown linker {name:?}")))?
-                    as u16,
-            ),
-            (None, Linking::Evolved(_)) => {
-                return Err(GepError::Chromosome(
-                    "mgGEP-LE needs a linking symbol".into(),
-                ));
-            }
-            _ => None,
-        };
+        let linker = linker_symbol(genome, linker).map_err(GepError::Chromosome)?;
         let c = Chromosome {
             symbols,
             linker,
@@ -328,6 +298,22 @@ impl Chromosome {
         };
         c.validate(genome)?;
         Ok(c)
+    }
+}
+
+/// The linking-set index of the linker named `name`; LE genomes need one, others none.
+fn linker_symbol(genome: &Genome, name: Option<&str>) -> Result<Option<u16>, String> {
+    match (name, genome.linking()) {
+        (Some(name), Linking::Evolved(set)) => set
+            .iter()
+            .position(|t| t.name == name)
+            .map(|i| Some(i as u16))
+            .ok_or_else(|| format!("unknown linker {name:?}")),
+        (None, Linking::Evolved(_)) => Err("mgGEP-LE needs a linking symbol (after '@')".into()),
+        (Some(_), _) => {
+            Err("a linking symbol is given but the genome does not evolve linkers".into())
+        }
+        (None, _) => Ok(None),
     }
 }
 

@@ -283,35 +283,27 @@ impl Phenotype {
     /// The phenotype as a readable expression: infix for binary operators such as `+`,
     /// prefix calls otherwise.
     pub fn expression(&self, alphabet: &Alphabet) -> String {
-        let gene = |i: usize| self.render(alphabet, self.roots[i] as usize);
-        match &self.output {
-            Output::Root(r) => self.render(alphabet, *r as usize),
-            Output::Independent => (0..self.genes())
-                .map(|i| format!("g{} = {}", i + 1, gene(i)))
-                .collect::<Vec<_>>()
-                .join("; "),
-            Output::Regulated(_) => {
-                let mut parts = vec![format!("regulator = {}", gene(0))];
-                parts.extend((1..self.genes()).map(|i| format!("g{} = {}", i + 1, gene(i))));
-                parts.join("; ")
-            }
-        }
+        self.describe(|k| self.render(alphabet, k))
     }
 
     /// The phenotype in prefix notation only, e.g. `+(*(b, 2), a)` (linker and genes
     /// written out like [`Phenotype::expression`]).
     pub fn prefix(&self, alphabet: &Alphabet) -> String {
-        let gene = |i: usize| self.render_prefix(alphabet, self.roots[i] as usize);
+        self.describe(|k| self.render_prefix(alphabet, k))
+    }
+
+    /// The output's text, with `render` writing the subtree at a node.
+    fn describe(&self, render: impl Fn(usize) -> String) -> String {
+        let gene = |i: usize| format!("g{} = {}", i + 1, render(self.roots[i] as usize));
         match &self.output {
-            Output::Root(r) => self.render_prefix(alphabet, *r as usize),
-            Output::Independent => (0..self.genes())
-                .map(|i| format!("g{} = {}", i + 1, gene(i)))
-                .collect::<Vec<_>>()
-                .join("; "),
+            Output::Root(r) => render(*r as usize),
+            Output::Independent => (0..self.genes()).map(gene).collect::<Vec<_>>().join("; "),
             Output::Regulated(_) => {
-                let mut parts = vec![format!("regulator = {}", gene(0))];
-                parts.extend((1..self.genes()).map(|i| format!("g{} = {}", i + 1, gene(i))));
-                parts.join("; ")
+                let regulator = format!("regulator = {}", render(self.roots[0] as usize));
+                std::iter::once(regulator)
+                    .chain((1..self.genes()).map(gene))
+                    .collect::<Vec<_>>()
+                    .join("; ")
             }
         }
     }

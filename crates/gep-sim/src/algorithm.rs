@@ -1,6 +1,9 @@
 //! The GEP algorithms of the study, independent of the world they control.
 
+use gep_core::{LinkerTemplate, Linking, RegulatorRule};
 use serde::{Deserialize, Serialize};
+
+use crate::error::SimError;
 
 /// How a controller's chromosome is organised.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -35,5 +38,36 @@ impl Algorithm {
             Algorithm::Regulated => "mgGEP-RG".into(),
             Algorithm::Independent => "mgGEP-multi-output".into(),
         }
+    }
+}
+
+impl Algorithm {
+    /// The linking of this algorithm for `genes` genes: the world resolves linker names
+    /// (`template`) and gives its regulator rule; `independent` says whether the world's robot
+    /// takes one output per gene.
+    pub fn linking(
+        &self,
+        genes: usize,
+        template: impl Fn(&str) -> Result<LinkerTemplate, SimError>,
+        regulator: impl FnOnce() -> RegulatorRule,
+        independent: Result<(), &str>,
+    ) -> Result<Linking, SimError> {
+        Ok(match self {
+            Algorithm::Unigenic if genes != 1 => {
+                return Err(SimError::Controller(format!(
+                    "ugGEP has one gene, not {genes}"
+                )));
+            }
+            Algorithm::Unigenic => Linking::Independent,
+            Algorithm::Multigenic { linker } => Linking::Fixed(template(linker)?),
+            Algorithm::LinkerEvolution { set } => {
+                Linking::Evolved(set.iter().map(|n| template(n)).collect::<Result<_, _>>()?)
+            }
+            Algorithm::Regulated => Linking::Regulated(regulator()),
+            Algorithm::Independent => {
+                independent.map_err(|why| SimError::Controller(why.to_string()))?;
+                Linking::Independent
+            }
+        })
     }
 }

@@ -443,37 +443,47 @@ fn rows(report: &serde_json::Value) -> Vec<(String, Vec<String>)> {
     rows
 }
 
-fn text(report: &serde_json::Value) -> String {
-    let names: Vec<String> = report["experiments"]
+fn names(report: &serde_json::Value) -> Vec<String> {
+    report["experiments"]
         .as_array()
         .into_iter()
         .flatten()
         .map(|e| e["name"].as_str().unwrap_or("").to_string())
-        .collect();
+        .collect()
+}
+
+/// The comparison's test result as one line (empty without a comparison).
+fn mann_whitney_line(report: &serde_json::Value, names: &[String]) -> String {
+    let Some(m) = report
+        .get("comparison")
+        .and_then(|c| c.get("mann_whitney"))
+        .filter(|m| !m.is_null())
+    else {
+        return String::new();
+    };
+    format!(
+        "Mann-Whitney U on each run's average best fitness: U = {}, z = {}, two-tailed p = {}, one-tailed p ({} > {}) = {}\n",
+        num(&m["u"]),
+        num(&m["z"]),
+        num(&m["p_two_sided"]),
+        names[0],
+        names[1],
+        num(&m["p_greater"])
+    )
+}
+
+fn text(report: &serde_json::Value) -> String {
+    let names = names(report);
     let mut out = format!("{:<36} {}\n", "", names.join(" | "));
     for (k, v) in rows(report) {
         out.push_str(&format!("{k:<36} {}\n", v.join(" | ")));
     }
-    if let Some(m) = report
-        .get("comparison")
-        .and_then(|c| c.get("mann_whitney"))
-        .filter(|m| !m.is_null())
-    {
-        out.push_str(&format!(
-            "Mann-Whitney U on each run's average best: U = {}, z = {}, p (two-tailed) = {}, p ({} > {}) = {}\n",
-            num(&m["u"]), num(&m["z"]), num(&m["p_two_sided"]), names[0], names[1], num(&m["p_greater"])
-        ));
-    }
+    out.push_str(&mann_whitney_line(report, &names));
     out
 }
 
 fn markdown(report: &serde_json::Value, pictures: &[PathBuf]) -> String {
-    let names: Vec<String> = report["experiments"]
-        .as_array()
-        .into_iter()
-        .flatten()
-        .map(|e| e["name"].as_str().unwrap_or("").to_string())
-        .collect();
+    let names = names(report);
     let mut out = format!(
         "# gepbot report: {}\n\n| | {} |\n|---|{}\n",
         names.join(" vs "),
@@ -483,16 +493,7 @@ fn markdown(report: &serde_json::Value, pictures: &[PathBuf]) -> String {
     for (k, v) in rows(report) {
         out.push_str(&format!("| {k} | {} |\n", v.join(" | ")));
     }
-    if let Some(m) = report
-        .get("comparison")
-        .and_then(|c| c.get("mann_whitney"))
-        .filter(|m| !m.is_null())
-    {
-        out.push_str(&format!(
-            "\nMann-Whitney U (each run's average best fitness): U = {}, z = {}, two-tailed p = {}, one-tailed p ({} > {}) = {}.\n",
-            num(&m["u"]), num(&m["z"]), num(&m["p_two_sided"]), names[0], names[1], num(&m["p_greater"])
-        ));
-    }
+    out.push_str(&mann_whitney_line(report, &names).replace("Mann-Whitney", "\nMann-Whitney"));
     for p in pictures {
         let name = p
             .file_stem()

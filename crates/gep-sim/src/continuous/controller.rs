@@ -1,7 +1,7 @@
 //! Continuous controllers: the genome of each algorithm with the continuous linkers, the
 //! foraging coordinations and the regulator rule.
 
-use gep_core::{Genome, LinkerTemplate, Linking, RegulatorRule};
+use gep_core::{Genome, LinkerTemplate, RegulatorRule};
 
 use super::semantics::{TerminalSet, Terminals, constant_name};
 use crate::algorithm::Algorithm;
@@ -51,37 +51,23 @@ pub fn genome(
             }
         })
     };
-    let linking = match algorithm {
-        Algorithm::Unigenic => {
-            if genes != 1 {
-                return Err(SimError::Controller(format!(
-                    "ugGEP has one gene, not {genes}"
-                )));
-            }
-            Linking::Independent
+    let regulator = || {
+        let mut names: Vec<String> = ["F", "FL", "FR", "L"]
+            .iter()
+            .map(|s| s.to_string())
+            .collect();
+        names.extend([0.1, 0.2, 0.3].iter().map(|&c| constant_name(c)));
+        let symbols = names
+            .iter()
+            .filter_map(|n| a.symbol(n))
+            .filter(|&s| a.in_head(s))
+            .collect();
+        RegulatorRule {
+            routes: vec![(symbols, 1)],
+            otherwise: 2,
         }
-        Algorithm::Multigenic { linker } => Linking::Fixed(template(linker)?),
-        Algorithm::LinkerEvolution { set } => {
-            Linking::Evolved(set.iter().map(|n| template(n)).collect::<Result<_, _>>()?)
-        }
-        Algorithm::Regulated => {
-            let mut names: Vec<String> = ["F", "FL", "FR", "L"]
-                .iter()
-                .map(|s| s.to_string())
-                .collect();
-            names.extend([0.1, 0.2, 0.3].iter().map(|&c| constant_name(c)));
-            let symbols = names
-                .iter()
-                .filter_map(|n| a.symbol(n))
-                .filter(|&s| a.in_head(s))
-                .collect();
-            Linking::Regulated(RegulatorRule {
-                routes: vec![(symbols, 1)],
-                otherwise: 2,
-            })
-        }
-        Algorithm::Independent => Linking::Independent,
     };
+    let linking = algorithm.linking(genes, template, regulator, Ok(()))?;
     let genome = Genome::new(terminals.alphabet.clone(), head, genes, linking)?;
     Ok((terminals, genome))
 }

@@ -1,7 +1,7 @@
 //! Grid controllers: the genome of each algorithm, and a phenotype turned into a sensor-mask
 //! → move table filled lazily (a program is a pure function of the 8-bit mask).
 
-use gep_core::{Genome, LinkerTemplate, Linking, Phenotype, RegulatorRule};
+use gep_core::{Genome, LinkerTemplate, Phenotype, RegulatorRule};
 
 use super::semantics::{ACTIONS, GridPrimitives, Move, alphabet};
 use crate::algorithm::Algorithm;
@@ -23,35 +23,18 @@ pub fn genome(algorithm: &Algorithm, head: usize, genes: usize) -> Result<Genome
         };
         Ok(LinkerTemplate::parse(name, text, &a)?)
     };
-    let linking = match algorithm {
-        Algorithm::Unigenic => {
-            if genes != 1 {
-                return Err(SimError::Controller(format!(
-                    "ugGEP has one gene, not {genes}"
-                )));
-            }
-            Linking::Independent
-        }
-        Algorithm::Multigenic { linker } => Linking::Fixed(template(linker)?),
-        Algorithm::LinkerEvolution { set } => {
-            Linking::Evolved(set.iter().map(|n| template(n)).collect::<Result<_, _>>()?)
-        }
-        Algorithm::Regulated => {
-            let actions = ACTIONS
-                .iter()
-                .map(|n| a.symbol(n).expect("action"))
-                .collect();
-            Linking::Regulated(RegulatorRule {
-                routes: vec![(actions, 1)],
-                otherwise: 2,
-            })
-        }
-        Algorithm::Independent => {
-            return Err(SimError::Controller(
-                "independent outputs drive two wheels; the grid robot has one move a step".into(),
-            ));
+    let regulator = || {
+        let actions = ACTIONS
+            .iter()
+            .map(|n| a.symbol(n).expect("action"))
+            .collect();
+        RegulatorRule {
+            routes: vec![(actions, 1)],
+            otherwise: 2,
         }
     };
+    let single = Err("independent outputs drive two wheels; the grid robot has one move a step");
+    let linking = algorithm.linking(genes, template, regulator, single)?;
     Ok(Genome::new(a, head, genes, linking)?)
 }
 
