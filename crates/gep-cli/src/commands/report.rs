@@ -204,6 +204,18 @@ fn summary(e: &Experiment) -> serde_json::Value {
         })
         .collect();
     let last = |v: &[f64]| v.last().copied().unwrap_or(f64::NAN);
+    let population = |g: &crate::record::GenerationMessage| g.terminal_roots as f64;
+    let roots: Vec<f64> = e
+        .runs
+        .iter()
+        .filter_map(|r| r.generations.last())
+        .map(population)
+        .collect();
+    let size = e
+        .runs
+        .iter()
+        .find_map(|r| r.population.as_ref())
+        .map_or(0, |p| p.chromosomes.len());
     json!({
         "name": e.label,
         "files": e.files.iter().map(|f| f.display().to_string()).collect::<Vec<_>>(),
@@ -218,6 +230,7 @@ fn summary(e: &Experiment) -> serde_json::Value {
         "linker_usage_successful": linkers,
         "mutation_effect": mutation,
         "orf_lengths": sizes,
+        "terminal_root_share": (size > 0).then(|| mean(&roots) / size as f64),
         "generalisation": generalisation,
         "curves": c,
     })
@@ -360,6 +373,10 @@ fn rows(report: &serde_json::Value) -> Vec<(String, Vec<String>)> {
         ),
         ("success rate".into(), col(&|e| num(&e["success_rate"]))),
         (
+            "one-node controllers in the last generation".into(),
+            col(&|e| num(&e["terminal_root_share"])),
+        ),
+        (
             "mean evaluations to success".into(),
             col(&|e| num(&e["mean_evaluations_to_success"])),
         ),
@@ -474,9 +491,9 @@ fn mann_whitney_line(report: &serde_json::Value, names: &[String]) -> String {
 
 fn text(report: &serde_json::Value) -> String {
     let names = names(report);
-    let mut out = format!("{:<36} {}\n", "", names.join(" | "));
+    let mut out = format!("{:<44} {}\n", "", names.join(" | "));
     for (k, v) in rows(report) {
-        out.push_str(&format!("{k:<36} {}\n", v.join(" | ")));
+        out.push_str(&format!("{k:<44} {}\n", v.join(" | ")));
     }
     out.push_str(&mann_whitney_line(report, &names));
     out
