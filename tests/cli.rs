@@ -643,6 +643,9 @@ fn worlds_and_rooms_can_come_from_files() {
         assert!(o.status.success(), "{cfg}: {}", text(&o.stderr));
         let m = messages(&out);
         assert_eq!(m["/run0/evolution"].len(), 3);
+        // replay finds the world file from another folder
+        let o = gepbot(&["replay", out.to_str().unwrap(), "--json"]);
+        assert!(o.status.success(), "{cfg}: {}", text(&o.stderr));
         let o = gepbot(&["check", dir.join(cfg).to_str().unwrap()]);
         let line = text(&o.stdout);
         assert!(

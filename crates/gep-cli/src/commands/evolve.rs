@@ -70,6 +70,11 @@ pub fn run(a: EvolveArgs) -> anyhow::Result<Outcome> {
     apply_overrides(&mut config, &a);
     let base = a.config.parent().unwrap_or(Path::new("."));
     let exp = resolve(&config, base).map_err(|e| anyhow!("{}: {e}", a.config.display()))?;
+    // the recorded config must resolve from anywhere: world files become absolute paths
+    if let Some(f) = &config.world.file {
+        config.world.file =
+            Some(std::fs::canonicalize(base.join(f)).unwrap_or_else(|_| base.join(f)));
+    }
     if let Some(t) = a.threads {
         if t == 0 {
             bail!("--threads 0: give at least 1 thread");
