@@ -62,7 +62,7 @@ pub struct EvolveArgs {
     /// Only the runs of shard i of n (`--shard 0/4`): runs k with k mod n = i.
     #[arg(long)]
     pub shard: Option<String>,
-    /// Output file (default runs/<config stem>.mcap).
+    /// Output file (default `runs/<config stem>.mcap`).
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// No progress bar or per-run lines.

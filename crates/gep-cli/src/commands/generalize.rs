@@ -86,6 +86,11 @@ pub fn run(a: GeneralizeArgs) -> anyhow::Result<()> {
         .values()
         .flat_map(|(a, b)| a.iter().copied().zip(b.iter().copied()))
         .unzip();
+    let lengths: Vec<f64> = groups
+        .iter()
+        .flat_map(|(len, (a, _))| std::iter::repeat_n(*len as f64, a.len()))
+        .collect();
+    let length_fit = polyfit(&lengths, &all_test, 4);
     let fit = polyfit(&train, &tested, 4);
     let report = json!({
         "file": a.file.display().to_string(),
@@ -95,6 +100,7 @@ pub fn run(a: GeneralizeArgs) -> anyhow::Result<()> {
         "final_population": stats(&train, &tested, threshold),
         "test_vs_train_poly4": fit,
         "successful_unique": stats(&all_train, &all_test, threshold),
+        "successful_test_vs_length_poly4": length_fit,
         "successful_unique_by_length": groups.iter().map(|(len, (tr, te))| (len.to_string(), stats(tr, te, threshold))).collect::<BTreeMap<_, _>>(),
     });
     if a.json {

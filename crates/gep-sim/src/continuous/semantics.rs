@@ -20,7 +20,7 @@ pub struct TerminalSet {
 /// Where each kind of terminal sits in the alphabet (and in the readings array).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Terminals {
-    /// The alphabet: IFLTE, F..FR, [E], constants, then linker-only NEAR and 0.5.
+    /// The alphabet: IFLTE, F..FR, E (if on), constants, then linker-only NEAR and 0.5.
     pub alphabet: Alphabet,
     /// Index of E, if present.
     pub energy: Option<usize>,
