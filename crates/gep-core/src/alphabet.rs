@@ -72,6 +72,20 @@ pub struct Alphabet {
 
 impl Alphabet {
     /// Starts an alphabet.
+    ///
+    /// ```
+    /// use gep_core::{Alphabet, TerminalKind};
+    /// // the robots' alphabet: IFLTE over dual sensor terminals, plus a linker-only constant
+    /// let a = Alphabet::builder()
+    ///     .function("IFLTE", 4)
+    ///     .terminal("F", TerminalKind::Dual)
+    ///     .terminal("L", TerminalKind::Dual)
+    ///     .linker_terminal("0.5", TerminalKind::Constant(0.5))
+    ///     .build()?;
+    /// assert_eq!(a.max_arity(), 4);
+    /// assert_eq!(a.tail_set().len(), 2, "the linker-only 0.5 never stands in genes");
+    /// # Ok::<(), gep_core::GepError>(())
+    /// ```
     pub fn builder() -> AlphabetBuilder {
         AlphabetBuilder::default()
     }

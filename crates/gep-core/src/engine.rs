@@ -110,6 +110,25 @@ pub struct Engine<P: Problem> {
 
 impl<P: Problem> Engine<P> {
     /// An engine whose first step evaluates a random initial population.
+    ///
+    /// ```
+    /// use gep_core::*;
+    /// // OneMax-like toy: reward programs with many nodes
+    /// struct Size;
+    /// impl Problem for Size {
+    ///     fn evaluate(&self, p: &Phenotype, _ctx: &mut EvalContext) -> f64 { p.size() as f64 }
+    /// }
+    /// let a = Alphabet::builder().function("f", 2).terminal("x", TerminalKind::Input).build()?;
+    /// let genome = Genome::new(a, 3, 1, Linking::Independent)?;
+    /// let config = EngineConfig { population: 20, generations: 30, ..EngineConfig::default() };
+    /// let mut engine = Engine::new(genome, Size, config, 7)?;
+    /// let first = engine.step().unwrap();
+    /// assert_eq!((first.generation, first.evaluations), (0, 20));
+    /// let last = engine.run(|_| {}).unwrap();
+    /// assert_eq!(last.generation, 29);
+    /// assert_eq!(last.best, 7.0, "h·n+1 = 7 nodes is the longest ORF");
+    /// # Ok::<(), gep_core::GepError>(())
+    /// ```
     pub fn new(
         genome: Genome,
         problem: P,
