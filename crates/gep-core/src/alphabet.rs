@@ -341,10 +341,11 @@ fn term(name: &str, kind: TerminalKind) -> Terminal {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
-    fn abc() -> Alphabet {
+    /// The spec's example alphabet: F = {+, *}, T = {a, b, c, 2}.
+    pub(crate) fn abc() -> Alphabet {
         Alphabet::builder()
             .function("+", 2)
             .function("*", 2)

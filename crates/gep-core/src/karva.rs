@@ -140,18 +140,7 @@ pub fn template_ops(alphabet: &Alphabet, template: &LinkerTemplate) -> Vec<Op> {
 mod tests {
     use super::*;
     use crate::alphabet::TerminalKind;
-
-    fn abc() -> Alphabet {
-        Alphabet::builder()
-            .function("+", 2)
-            .function("*", 2)
-            .terminal("a", TerminalKind::Input)
-            .terminal("b", TerminalKind::Input)
-            .terminal("c", TerminalKind::Input)
-            .terminal("2", TerminalKind::Constant(2.0))
-            .build()
-            .unwrap()
-    }
+    use crate::alphabet::tests::abc;
 
     #[test]
     fn spec_example_decodes_breadth_first() {
