@@ -665,6 +665,17 @@ fn worlds_and_rooms_can_come_from_files() {
         "[world]\nfile = \"bad-world.toml\"\n[algorithm]\nkind = \"unigenic\"\nhead = 4\n",
     );
     assert!(e.contains("start pose"), "{e}");
+    std::fs::write(
+        dir.join("blocked-world.toml"),
+        "name = \"blocked\"\nwidth = 8.0\nheight = 6.0\n[[obstacles]]\nkind = \"disc\"\nx = 1.0\ny = 1.0\nr = 0.5\n[[starts]]\nx = 1.2\ny = 1.0\ntheta = 0.0\n",
+    )
+    .unwrap();
+    let e = config_error(
+        &dir,
+        "blocked.toml",
+        "[world]\nfile = \"blocked-world.toml\"\n[algorithm]\nkind = \"unigenic\"\nhead = 4\n",
+    );
+    assert!(e.contains("start pose 1") && e.contains("obstacle"), "{e}");
 }
 
 #[test]

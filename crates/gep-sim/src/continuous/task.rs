@@ -250,6 +250,22 @@ impl ContinuousTask {
         let top = mode.top_speed(&robot);
         let reach = robot.range + robot.radius + top * robot.dt + 0.1;
         let scene = Scene::new(&world, reach);
+        for (i, p) in world.starts.iter().enumerate() {
+            let outside =
+                !(0.0..=world.width).contains(&p.x) || !(0.0..=world.height).contains(&p.y);
+            if outside || scene.overlaps(scene.near(p.x, p.y), p.x, p.y, robot.radius) {
+                return Err(SimError::World {
+                    name: world.name.clone(),
+                    reason: format!(
+                        "start pose {} at ({}, {}) puts the robot (radius {} m) in a wall or obstacle; move it",
+                        i + 1,
+                        p.x,
+                        p.y,
+                        robot.radius
+                    ),
+                });
+            }
+        }
         let scoring = match world.cell_size {
             Some(side) => {
                 let cells = Cells::new(&world, side);
