@@ -707,3 +707,49 @@ fn dynamic_physics_evolves_and_replays_identically() {
         "rapier2d is deterministic on one machine"
     );
 }
+
+#[test]
+fn a_resumed_run_equals_an_uninterrupted_one() {
+    let dir = scratch("resume");
+    let short = evolve_smoke(&dir, "short.mcap", &["--generations", "4"]);
+    let resumed = dir.join("resumed.mcap");
+    let o = gepbot(&[
+        "evolve",
+        "--config",
+        "configs/smoke.toml",
+        "--quiet",
+        "--generations",
+        "8",
+        "--resume",
+        short.to_str().unwrap(),
+        "--out",
+        resumed.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let whole = messages(&evolve_smoke(&dir, "whole.mcap", &[]));
+    let resumed = messages(&resumed);
+    for topic in [
+        "/run0/evolution",
+        "/run0/best",
+        "/run1/evolution",
+        "/run1/population",
+        "/run1/summary",
+    ] {
+        assert_eq!(resumed[topic], whole[topic], "{topic}");
+    }
+    // another experiment cannot be resumed
+    let o = gepbot(&[
+        "evolve",
+        "--config",
+        "configs/smoke.toml",
+        "--quiet",
+        "--head",
+        "5",
+        "--resume",
+        short.to_str().unwrap(),
+        "--out",
+        dir.join("x.mcap").to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(text(&o.stderr).contains("another experiment"));
+}

@@ -62,6 +62,10 @@ pub struct EvolveArgs {
     /// Only the runs of shard i of n (`--shard 0/4`): runs k with k mod n = i.
     #[arg(long)]
     pub shard: Option<String>,
+    /// Continue the runs of this file (interrupted, or to more generations) into `--out`;
+    /// the result equals an uninterrupted run.
+    #[arg(long)]
+    pub resume: Option<PathBuf>,
     /// Output file (default `runs/<config stem>.mcap`).
     #[arg(long)]
     pub out: Option<PathBuf>,

@@ -200,6 +200,12 @@ impl<P: Problem> Engine<P> {
         }
     }
 
+    /// Sets the count of evaluations actually computed so far, so that a resumed run goes
+    /// on counting from the original run's figure.
+    pub fn set_computed(&mut self, computed: u64) {
+        self.computed = computed;
+    }
+
     /// The genome.
     pub fn genome(&self) -> &Genome {
         &self.genome

@@ -14,7 +14,9 @@ use crate::cli::EvolveArgs;
 use crate::config::Config;
 use crate::experiment::{Experiment, resolve};
 use crate::output;
-use crate::record::{ConfigMessage, PopulationMessage, RunWriter, SummaryMessage, Time};
+use crate::record::{
+    ConfigMessage, PopulationMessage, RunData, RunFile, RunWriter, SummaryMessage, Time,
+};
 use crate::simulate::{replay, write_scene};
 
 /// The seed of run `k` of an experiment with base seed `seed`.
@@ -113,6 +115,11 @@ pub fn run(a: EvolveArgs) -> anyhow::Result<Outcome> {
             .collect(),
         started_unix: now(),
     };
+    let prior = a
+        .resume
+        .as_ref()
+        .map(|f| resumable(f, &config, &header.seeds))
+        .transpose()?;
     let mut writer = RunWriter::create(&out, &header)?;
     let pb = output::progress((runs.len() * exp.engine.generations) as u64, a.quiet);
     let started = Instant::now();
@@ -126,6 +133,9 @@ pub fn run(a: EvolveArgs) -> anyhow::Result<Outcome> {
             run_seed(config.seed, k),
             &pb,
             &interrupted,
+            prior
+                .as_ref()
+                .and_then(|p| p.runs.iter().find(|r| r.run == k)),
         )?;
         stopped = summary.interrupted;
         lines.push(output::run_line(&summary, exp.task.success()));
@@ -156,6 +166,39 @@ pub fn run(a: EvolveArgs) -> anyhow::Result<Outcome> {
     Ok(Outcome::Done)
 }
 
+/// The run file to resume from, checked against the config: the same experiment (only
+/// `evolution.generations` may grow) and the same seeds.
+fn resumable(path: &Path, config: &Config, seeds: &[(usize, u64)]) -> anyhow::Result<RunFile> {
+    let file = RunFile::read(path)?;
+    let mut old = Config::parse(&file.config.config).map_err(|e| {
+        anyhow!(
+            "--resume {}: the recorded config does not parse: {e}",
+            path.display()
+        )
+    })?;
+    old.evolution.generations = config.evolution.generations;
+    old.runs = config.runs;
+    if old.to_toml() != config.to_toml() {
+        bail!(
+            "--resume {}: the file holds another experiment (only runs and evolution.generations may differ)",
+            path.display()
+        );
+    }
+    for r in &file.runs {
+        if let Some(&(_, s)) = seeds.iter().find(|(k, _)| *k == r.run)
+            && s != r.seed
+        {
+            bail!(
+                "--resume {}: run {} has seed {}, this config gives {s}",
+                path.display(),
+                r.run,
+                r.seed
+            );
+        }
+    }
+    Ok(file)
+}
+
 fn evolve_one(
     exp: &Experiment,
     writer: &mut RunWriter,
@@ -163,16 +206,65 @@ fn evolve_one(
     seed: u64,
     pb: &indicatif::ProgressBar,
     interrupted: &AtomicBool,
+    prior: Option<&RunData>,
 ) -> anyhow::Result<SummaryMessage> {
-    let mut engine = Engine::new(
-        exp.genome.clone(),
-        exp.task.clone(),
-        exp.engine.clone(),
-        seed,
-    )?;
     let success = exp.task.success();
     let mut last: Option<GenerationRecord> = None;
     let mut first_success = None;
+    let mut engine = match prior.and_then(|r| r.population.as_ref().map(|p| (r, p))) {
+        Some((run, pop)) => {
+            // copy the recorded generations, then go on from the recorded population
+            for (g, b) in run
+                .generations
+                .iter()
+                .zip(&run.best)
+                .take_while(|(g, _)| g.generation <= pop.generation)
+            {
+                writer.message(
+                    &format!("/run{k}/evolution"),
+                    "gepbot.Generation",
+                    g.timestamp.nanos(),
+                    g,
+                )?;
+                writer.message(
+                    &format!("/run{k}/best"),
+                    "gepbot.Best",
+                    b.timestamp.nanos(),
+                    b,
+                )?;
+                if first_success.is_none() && g.best >= success {
+                    first_success = Some((g.generation, g.evaluations));
+                }
+                pb.inc(1);
+            }
+            writer.flush()?;
+            let mut e = Engine::resume(
+                exp.genome.clone(),
+                exp.task.clone(),
+                exp.engine.clone(),
+                seed,
+                pop.generation,
+                pop.chromosomes.clone(),
+            )?;
+            last = e.step();
+            // the re-evaluation of the recorded generation is not counted twice
+            let recorded = run
+                .generations
+                .iter()
+                .find(|g| g.generation == pop.generation);
+            if let (Some(g), Some(l)) = (recorded, last.as_mut()) {
+                e.set_computed(g.computed);
+                l.computed = g.computed;
+            }
+            e
+        }
+        None => Engine::new(
+            exp.genome.clone(),
+            exp.task.clone(),
+            exp.engine.clone(),
+            seed,
+        )?,
+    };
     let tick = Instant::now();
     while let Some(r) = engine.step() {
         writer.generation(k, seed, &r)?;
