@@ -434,14 +434,7 @@ impl ContinuousTask {
             if let Some(e) = t.energy {
                 readings[e] = state.battery;
             }
-            let gene = if self.mode.outputs() == 2 && phenotype.outputs() == 2 {
-                phenotype.eval_outputs(&DualPrimitives, &readings, &mut out);
-                0
-            } else {
-                let (v, g) = phenotype.eval_traced(&DualPrimitives, &readings);
-                out = [v, v];
-                g
-            };
+            let gene = self.decide(phenotype, &readings, &mut out);
             let last = o.gene_use.len() - 1;
             o.gene_use[gene.min(last)] += 1;
             let turn = self.mode.apply(&self.robot, &mut state, &out, &readings);
@@ -463,15 +456,10 @@ impl ContinuousTask {
             }
             still = if adv.moved > 0.0 { 0 } else { still + 1 };
             if let TaskKind::Foraging(p) = &self.task {
-                let reach = self.robot.radius + self.world.food_radius;
-                for (k, f) in self.world.food.iter().enumerate() {
-                    let (dx, dy) = (f[0] - state.pose.x, f[1] - state.pose.y);
-                    if !eaten[k] && dx * dx + dy * dy <= reach * reach {
-                        eaten[k] = true;
-                        ate = Some(k);
-                        o.food += 1;
-                        state.battery += p.food_gain;
-                    }
+                for k in self.eat(state.pose, &mut eaten) {
+                    ate = Some(k);
+                    o.food += 1;
+                    state.battery += p.food_gain;
                 }
                 state.battery -= p.drain;
             }
@@ -501,6 +489,35 @@ impl ContinuousTask {
             o.fitness += p.never_left;
         }
         o
+    }
+
+    /// Runs the program on the readings: the returned terminal(s) in `out`, and the gene
+    /// that produced the result.
+    #[inline]
+    fn decide(&self, phenotype: &Phenotype, readings: &[f32], out: &mut [u16; 2]) -> usize {
+        if self.mode.outputs() == 2 && phenotype.outputs() == 2 {
+            phenotype.eval_outputs(&DualPrimitives, readings, out);
+            0
+        } else {
+            let (v, g) = phenotype.eval_traced(&DualPrimitives, readings);
+            *out = [v, v];
+            g
+        }
+    }
+
+    /// The food sources the body touches at `pose` that were not eaten yet (now eaten).
+    fn eat<'a>(&'a self, pose: Pose, eaten: &'a mut [bool]) -> impl Iterator<Item = usize> + 'a {
+        let reach = self.robot.radius + self.world.food_radius;
+        self.world
+            .food
+            .iter()
+            .enumerate()
+            .filter_map(move |(k, f)| {
+                let (dx, dy) = (f[0] - pose.x, f[1] - pose.y);
+                let touch = !eaten[k] && dx * dx + dy * dy <= reach * reach;
+                eaten[k] |= touch;
+                touch.then_some(k)
+            })
     }
 
     fn stops_on_collision(&self) -> bool {
