@@ -201,6 +201,32 @@ fn thread_count_changes_no_result() {
 }
 
 #[test]
+fn with_a_fixed_clock_the_run_file_is_the_same_bytes_on_any_thread_count() {
+    let dir = scratch("bytes");
+    let run = |name: &str, threads: &str| {
+        let out = dir.join(name);
+        let o = Command::new(env!("CARGO_BIN_EXE_gepbot"))
+            .args([
+                "evolve",
+                "--config",
+                "configs/smoke.toml",
+                "--quiet",
+                "--threads",
+                threads,
+                "--out",
+            ])
+            .arg(&out)
+            .env("SOURCE_DATE_EPOCH", "1700000000")
+            .current_dir(root())
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", text(&o.stderr));
+        std::fs::read(out).unwrap()
+    };
+    assert_eq!(run("t1.mcap", "1"), run("t2.mcap", "2"));
+}
+
+#[test]
 fn shards_split_the_runs() {
     let dir = scratch("shards");
     let a = messages(&evolve_smoke(
