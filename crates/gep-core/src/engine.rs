@@ -420,39 +420,41 @@ impl<P: Problem> Engine<P> {
 
     fn evaluate_population(&mut self) -> (Vec<f64>, Vec<Phenotype>) {
         let pop = std::mem::take(&mut self.population);
-        let (fitness, phenotypes, computed) = self.score(&pop, Purpose::Evaluation);
+        let (fitness, phenotypes, computed, keys) = self.score(&pop, Purpose::Evaluation);
         self.population = pop;
         self.evaluations += self.population.len() as u64;
         self.computed += computed;
-        if self.config.cache && self.problem.is_deterministic() {
-            self.cache = phenotypes
-                .iter()
-                .map(Phenotype::key)
-                .zip(fitness.iter().copied())
-                .collect();
+        if !keys.is_empty() {
+            self.cache = keys.into_iter().zip(fitness.iter().copied()).collect();
         }
         (fitness, phenotypes)
     }
 
-    /// Scores chromosomes; returns fitness, phenotypes and the number actually computed.
+    /// Scores chromosomes; returns fitness, phenotypes, the number actually computed and,
+    /// when the cache is on, each phenotype's cache key.
+    #[allow(clippy::type_complexity)]
     fn score(
         &self,
         chromosomes: &[Chromosome],
         purpose: Purpose,
-    ) -> (Vec<f64>, Vec<Phenotype>, u64) {
+    ) -> (Vec<f64>, Vec<Phenotype>, u64, Vec<Vec<u64>>) {
         let g = self.generation;
         let phenotypes = par_map(chromosomes, |_, c| self.express(c));
         let use_cache = self.config.cache && self.problem.is_deterministic();
         let mut fitness = vec![f64::NAN; chromosomes.len()];
         let mut todo: Vec<usize> = Vec::new();
         let mut alias: Vec<(usize, usize)> = Vec::new();
+        let keys: Vec<Vec<u64>> = if use_cache {
+            phenotypes.iter().map(Phenotype::key).collect()
+        } else {
+            Vec::new()
+        };
         if use_cache {
-            let mut first: HashMap<Vec<u64>, usize> = HashMap::new();
-            for (i, ph) in phenotypes.iter().enumerate() {
-                let key = ph.key();
-                if let Some(&f) = self.cache.get(&key) {
+            let mut first: HashMap<&[u64], usize> = HashMap::new();
+            for (i, key) in keys.iter().enumerate() {
+                if let Some(&f) = self.cache.get(key) {
                     fitness[i] = f;
-                } else if let Some(&j) = first.get(&key) {
+                } else if let Some(&j) = first.get(key.as_slice()) {
                     alias.push((i, j));
                 } else {
                     first.insert(key, i);
@@ -476,7 +478,7 @@ impl<P: Problem> Engine<P> {
         for (i, j) in alias {
             fitness[i] = fitness[j];
         }
-        (fitness, phenotypes, todo.len() as u64)
+        (fitness, phenotypes, todo.len() as u64, keys)
     }
 
     fn record(&mut self, phenotypes: &[Phenotype]) -> GenerationRecord {

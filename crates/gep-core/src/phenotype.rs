@@ -283,13 +283,13 @@ impl Phenotype {
     /// The phenotype as a readable expression: infix for binary operators such as `+`,
     /// prefix calls otherwise.
     pub fn expression(&self, alphabet: &Alphabet) -> String {
-        self.describe(|k| self.render(alphabet, k))
+        self.describe(|k| self.render(alphabet, k, true))
     }
 
     /// The phenotype in prefix notation only, e.g. `+(*(b, 2), a)` (linker and genes
     /// written out like [`Phenotype::expression`]).
     pub fn prefix(&self, alphabet: &Alphabet) -> String {
-        self.describe(|k| self.render_prefix(alphabet, k))
+        self.describe(|k| self.render(alphabet, k, false))
     }
 
     /// The output's text, with `render` writing the subtree at a node.
@@ -308,24 +308,8 @@ impl Phenotype {
         }
     }
 
-    fn render_prefix(&self, a: &Alphabet, k: usize) -> String {
-        match self.ops[k] {
-            Op::Function {
-                id,
-                arity,
-                children,
-            } => {
-                let args: Vec<String> = (0..arity as usize)
-                    .map(|i| self.render_prefix(a, children as usize + i))
-                    .collect();
-                format!("{}({})", a.functions()[id.0 as usize].name, args.join(", "))
-            }
-            Op::Gene(g) => self.render_prefix(a, self.roots[g as usize] as usize),
-            _ => self.render(a, k),
-        }
-    }
-
-    fn render(&self, a: &Alphabet, k: usize) -> String {
+    /// The subtree at node `k`; binary operators infix when `infix`, else all prefix.
+    fn render(&self, a: &Alphabet, k: usize, infix: bool) -> String {
         match self.ops[k] {
             Op::Function {
                 id,
@@ -334,10 +318,10 @@ impl Phenotype {
             } => {
                 let name = &a.functions()[id.0 as usize].name;
                 let args: Vec<String> = (0..arity as usize)
-                    .map(|i| self.render(a, children as usize + i))
+                    .map(|i| self.render(a, children as usize + i, infix))
                     .collect();
                 let operator = !name.chars().any(char::is_alphanumeric);
-                if arity == 2 && operator {
+                if infix && arity == 2 && operator {
                     format!("({} {name} {})", args[0], args[1])
                 } else {
                     format!("{name}({})", args.join(", "))
@@ -348,7 +332,7 @@ impl Phenotype {
                 .trim_end_matches('0')
                 .trim_end_matches('.')
                 .to_string(),
-            Op::Gene(g) => self.render(a, self.roots[g as usize] as usize),
+            Op::Gene(g) => self.render(a, self.roots[g as usize] as usize, infix),
         }
     }
 }
