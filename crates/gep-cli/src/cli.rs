@@ -26,6 +26,9 @@ pub enum Command {
     Generalize(GeneralizeArgs),
     /// Check config files without running them.
     Check(CheckArgs),
+    /// Score random chromosomes of a config's initial population: how often chance alone
+    /// reaches the success predicate.
+    Sample(SampleArgs),
     /// List the built-in worlds.
     Worlds(WorldsArgs),
     /// Draw a built-in world.
@@ -66,6 +69,10 @@ pub struct EvolveArgs {
     /// the result equals an uninterrupted run.
     #[arg(long)]
     pub resume: Option<PathBuf>,
+    /// Set a config key before running (`--set grid.heading=compass`; repeatable); the
+    /// recorded config holds the result.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub sets: Vec<String>,
     /// Output file (default `runs/<config stem>.mcap`).
     #[arg(long)]
     pub out: Option<PathBuf>,
@@ -121,6 +128,32 @@ pub struct ShowArgs {
     pub svg: Option<PathBuf>,
 }
 
+/// Flags of `gepbot sample`.
+#[derive(Debug, Args)]
+pub struct SampleArgs {
+    /// The experiment's TOML file.
+    #[arg(long, short)]
+    pub config: PathBuf,
+    /// Random chromosomes to score.
+    #[arg(long, default_value_t = 100_000)]
+    pub count: usize,
+    /// Seed of the draws (default: the config's seed).
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Head length (overrides `algorithm.head`).
+    #[arg(long)]
+    pub head: Option<usize>,
+    /// World (overrides `world.name`).
+    #[arg(long)]
+    pub world: Option<String>,
+    /// Set a config key (`--set evolution.init=root-function-half`; repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub sets: Vec<String>,
+    /// Print JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
 /// Flags of `gepbot check`.
 #[derive(Debug, Args)]
 pub struct CheckArgs {
@@ -147,6 +180,10 @@ pub struct ReportArgs {
     /// Print Markdown (embedding the charts).
     #[arg(long)]
     pub markdown: bool,
+    /// Report only the first N generations of each run (e.g. the 200-generation arm of
+    /// 500-generation runs); final-population statistics are then left out.
+    #[arg(long)]
+    pub generations: Option<usize>,
     /// Treat each file as its own experiment and report against head size (a head sweep).
     #[arg(long, conflicts_with = "compare")]
     pub by_head: bool,

@@ -136,6 +136,32 @@ impl std::fmt::Display for ConfigError {
     }
 }
 
+/// The config text with each `key=value` of `sets` applied (dotted keys make tables).
+pub fn apply_sets(text: &str, sets: &[String]) -> Result<String, String> {
+    let mut doc: toml::Table = toml::from_str(text).map_err(|e| e.message().replace('\n', " "))?;
+    for set in sets {
+        let (key, value) = set.split_once('=').ok_or_else(|| {
+            format!("--set {set}: write key=value, e.g. --set grid.heading=compass")
+        })?;
+        let value: toml::Value = toml::from_str::<toml::Table>(&format!("v = {value}"))
+            .ok()
+            .and_then(|mut t| t.remove("v"))
+            .unwrap_or_else(|| toml::Value::String(value.trim().to_string()));
+        let parts: Vec<&str> = key.trim().split('.').collect();
+        let mut table = &mut doc;
+        for part in &parts[..parts.len() - 1] {
+            let entry = table
+                .entry(part.to_string())
+                .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+            table = entry
+                .as_table_mut()
+                .ok_or_else(|| format!("--set {set}: `{part}` is a value, not a section"))?;
+        }
+        table.insert(parts[parts.len() - 1].to_string(), value);
+    }
+    toml::to_string(&doc).map_err(|e| e.to_string())
+}
+
 /// Builds a [`ConfigError`].
 pub fn bad(key: &str, reason: impl Into<String>) -> ConfigError {
     ConfigError {
@@ -147,8 +173,20 @@ pub fn bad(key: &str, reason: impl Into<String>) -> ConfigError {
 impl Config {
     /// Reads and parses a config file; errors are one line naming the file and position.
     pub fn load(path: &Path) -> anyhow::Result<Config> {
+        Self::load_with(path, &[])
+    }
+
+    /// Reads a config file and applies `key=value` settings (`--set grid.heading=compass`)
+    /// before parsing; a value is read as TOML (number, boolean, array, inline table) or
+    /// else as a string.
+    pub fn load_with(path: &Path, sets: &[String]) -> anyhow::Result<Config> {
         let text = std::fs::read_to_string(path)
             .map_err(|e| anyhow::anyhow!("{}: cannot read the config: {e}", path.display()))?;
+        let text = if sets.is_empty() {
+            text
+        } else {
+            apply_sets(&text, sets).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?
+        };
         Self::parse(&text).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))
     }
 

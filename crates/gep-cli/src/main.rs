@@ -25,6 +25,7 @@ fn main() -> ExitCode {
             commands::generalize::run(a).map(|()| commands::Outcome::Done)
         }
         cli::Command::Check(a) => commands::check::run(a).map(|()| commands::Outcome::Done),
+        cli::Command::Sample(a) => commands::sample::run(a).map(|()| commands::Outcome::Done),
         cli::Command::Worlds(a) => commands::worlds::list(a).map(|()| commands::Outcome::Done),
         cli::Command::Show(a) => commands::worlds::show(a).map(|()| commands::Outcome::Done),
     };

@@ -173,6 +173,10 @@ pub struct SummaryMessage {
     pub evaluations_to_success: Option<u64>,
     /// Best controller's fitness in each test world.
     pub tests: Vec<(String, f64)>,
+    /// Steps each gene of the best controller drove in its training world, over all starts
+    /// (absent in files of earlier versions).
+    #[serde(default)]
+    pub gene_use: Vec<usize>,
     /// Whether Ctrl-C stopped the run early.
     pub interrupted: bool,
 }

@@ -3,7 +3,7 @@
 
 use gep_core::Phenotype;
 use gep_sim::continuous::{self, SENSOR_ANGLES};
-use gep_sim::grid::{GridController, GridStep};
+use gep_sim::grid::GridStep;
 use serde::Serialize;
 
 use crate::config::Physics;
@@ -56,52 +56,42 @@ pub fn replay(task: &Task, p: &Phenotype) -> Replay {
     match task {
         Task::Grid(t) => {
             let room = t.room();
-            let mut ctl = GridController::new(p);
-            let mut visited = Vec::new();
-            let mut r = Replay {
-                fitness: 0.0,
-                steps: 0,
-                collisions: 0,
-                gene_use: vec![0; p.genes()],
-                food: 0,
-                per_start: Vec::new(),
-                frames: Vec::new(),
-                grid_path: None,
-            };
-            for (i, &s) in room.starts().iter().enumerate() {
-                let mut steps = Vec::new();
-                let o = t.run_start(&mut ctl, s, &mut visited, |st| steps.push(st));
-                for st in &steps {
-                    r.gene_use[st.gene.min(p.genes() - 1)] += 1;
-                }
-                if i == 0 {
-                    let w = room.width();
-                    let h = room.height() as f64;
-                    let cell_xy = |c: usize| ((c % w) as f64 - 0.5, h - 1.5 - (c / w) as f64);
-                    r.frames = std::iter::once(s)
-                        .chain(steps.iter().map(|st| st.cell))
-                        .zip(std::iter::once(0).chain(steps.iter().map(|st| st.gene)))
-                        .enumerate()
-                        .map(|(k, (c, gene))| {
-                            let (x, y) = cell_xy(c);
-                            Frame {
-                                t: k as f64 * 0.1,
-                                x,
-                                y,
-                                theta: std::f64::consts::FRAC_PI_2,
-                                readings: vec![],
-                                gene,
-                            }
-                        })
-                        .collect();
-                    r.grid_path = Some((s, steps));
-                }
-                r.fitness += o.fitness;
-                r.steps += o.steps;
-                r.collisions += o.collisions;
-                r.per_start.push(o.fitness);
+            let mut steps: Vec<Vec<GridStep>> = vec![Vec::new(); room.starts().len()];
+            let outcomes = t.run_observed(p, |i, st| steps[i].push(st));
+            let mut gene_use = vec![0; p.genes()];
+            for st in steps.iter().flatten() {
+                gene_use[st.gene.min(p.genes() - 1)] += 1;
             }
-            r
+            let start = room.starts()[0];
+            let first = std::mem::take(&mut steps[0]);
+            let w = room.width();
+            let h = room.height() as f64;
+            let cell_xy = |c: usize| ((c % w) as f64 - 0.5, h - 1.5 - (c / w) as f64);
+            let frames = std::iter::once((start.cell, start.heading, 0))
+                .chain(first.iter().map(|st| (st.cell, st.heading, st.gene)))
+                .enumerate()
+                .map(|(k, (c, heading, gene))| {
+                    let (x, y) = cell_xy(c);
+                    Frame {
+                        t: k as f64 * 0.1,
+                        x,
+                        y,
+                        theta: heading.radians(),
+                        readings: vec![],
+                        gene,
+                    }
+                })
+                .collect();
+            Replay {
+                fitness: outcomes.iter().map(|o| o.fitness).sum(),
+                steps: outcomes.iter().map(|o| o.steps).sum(),
+                collisions: outcomes.iter().map(|o| o.collisions).sum(),
+                gene_use,
+                food: 0,
+                per_start: outcomes.iter().map(|o| o.fitness).collect(),
+                frames,
+                grid_path: Some((start.cell, first)),
+            }
         }
         Task::Continuous(t, physics) => {
             let mut frames = Vec::new();

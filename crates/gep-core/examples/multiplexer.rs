@@ -82,6 +82,9 @@ pub fn engine(seed: u64, generations: usize) -> Engine<Multiplexer> {
         population: 100,
         generations,
         target: Some(64.0),
+        // hits out of 64 are all positive and close together (a random program gets about
+        // 32): a raw-fitness roulette wheel barely prefers the best, a tournament does
+        selection: Selection::Tournament(TournamentSize::Absolute(3)),
         ..EngineConfig::default()
     };
     Engine::new(genome, Multiplexer::default(), config, seed).expect("valid settings")

@@ -8,6 +8,7 @@ use crate::alphabet::Symbol;
 use crate::error::GepError;
 use crate::gene::Region;
 use crate::genome::Genome;
+use crate::initialization::{HeadDraw, Initialization};
 use crate::linking::{LinkerTemplate, Linking, TemplateNode};
 use crate::rng::Prng;
 
@@ -24,15 +25,34 @@ pub struct Chromosome {
 }
 
 impl Chromosome {
-    /// A random chromosome: heads from the head set, tails from the tail set.
+    /// A random chromosome: heads uniformly from the head set, tails from the tail set.
     pub fn random(genome: &Genome, rng: &mut Prng) -> Self {
+        Self::random_with(genome, Initialization::Uniform, rng)
+    }
+
+    /// A random chromosome whose heads are drawn as `init` says (tails and Dc domains as in
+    /// [`Chromosome::random`]).
+    ///
+    /// ```
+    /// use gep_core::*;
+    /// use rand::SeedableRng;
+    /// let a = Alphabet::builder().function("+", 2).terminal("x", TerminalKind::Input).build()?;
+    /// let genome = Genome::new(a, 5, 3, Linking::Independent)?;
+    /// let c = Chromosome::random_with(&genome, Initialization::RootFunction, &mut Prng::seed_from_u64(1));
+    /// for g in 0..3 {
+    ///     assert_eq!(c.gene(&genome, g)[0], Symbol(0), "every gene starts with +");
+    /// }
+    /// # Ok::<(), gep_core::GepError>(())
+    /// ```
+    pub fn random_with(genome: &Genome, init: Initialization, rng: &mut Prng) -> Self {
         let a = genome.alphabet();
         let layout = genome.gene();
+        let head = HeadDraw::new(a, init);
         let mut symbols = Vec::with_capacity(genome.len());
         for _ in 0..genome.genes() {
             for pos in 0..layout.len() {
                 symbols.push(match layout.region(pos) {
-                    Region::Head => pick(a.head_set(), rng),
+                    Region::Head => head.draw(pos, rng),
                     Region::Tail => pick(a.tail_set(), rng),
                     Region::Dc => Symbol(rng.random_range(0..genome.constants_per_gene()) as u16),
                 });

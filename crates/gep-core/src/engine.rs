@@ -10,6 +10,7 @@ use crate::chromosome::Chromosome;
 use crate::error::GepError;
 use crate::fitness::{EvalContext, Problem};
 use crate::genome::Genome;
+use crate::initialization::Initialization;
 use crate::operators::{self, Rates};
 use crate::phenotype::{LinkerPrograms, Phenotype};
 use crate::rng::{Purpose, stream};
@@ -28,6 +29,8 @@ pub struct EngineConfig {
     pub rates: Rates,
     /// Parent selection. Default roulette wheel.
     pub selection: Selection,
+    /// How the initial population's heads are drawn. Default uniform.
+    pub init: Initialization,
     /// Best individuals replicated unchanged. Default 1.
     pub elitism: usize,
     /// Stop once the best fitness reaches this value. Default none (all generations run).
@@ -47,6 +50,7 @@ impl Default for EngineConfig {
             generations: 100,
             rates: Rates::default(),
             selection: Selection::Roulette,
+            init: Initialization::Uniform,
             elitism: 1,
             target: None,
             success: None,
@@ -137,7 +141,10 @@ impl<P: Problem> Engine<P> {
     ) -> Result<Self, GepError> {
         config.check()?;
         let population = (0..config.population)
-            .map(|i| Chromosome::random(&genome, &mut stream(seed, 0, i as u64, Purpose::Init)))
+            .map(|i| {
+                let mut rng = stream(seed, 0, i as u64, Purpose::Init);
+                Chromosome::random_with(&genome, config.init, &mut rng)
+            })
             .collect();
         Ok(Self::with_population(
             genome, problem, config, seed, 0, population,

@@ -21,9 +21,14 @@ pub enum TournamentSize {
 #[derive(Clone, Copy, Debug, PartialEq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Selection {
-    /// Fitness-proportional; fitness is shifted so the worst has weight 0.
+    /// Fitness-proportional, as in Ferreira's GEP: the raw fitness when none is negative;
+    /// otherwise every fitness is shifted by the minimum (the worst gets weight 0).
     #[default]
     Roulette,
+    /// Fitness-proportional with negative fitness unviable: weight max(f, 0) (uniform if all
+    /// weights are 0).
+    #[serde(rename = "roulette-clipped", alias = "roulette_clipped")]
+    RouletteClipped,
     /// Fitness-proportional after Goldberg's linear scaling of the shifted fitness: the best
     /// gets `factor` times the mean weight (weights clipped at 0), so outliers at the bottom
     /// do not flatten the wheel.
@@ -62,7 +67,8 @@ impl Selection {
     /// Chooses `count` parents (indices into `fitness`).
     pub fn select(&self, fitness: &[f64], count: usize, rng: &mut Prng) -> Vec<usize> {
         match *self {
-            Selection::Roulette => roulette(&shifted(fitness), count, rng),
+            Selection::Roulette => roulette(&proportional(fitness), count, rng),
+            Selection::RouletteClipped => roulette(&clipped(fitness), count, rng),
             Selection::ScaledRoulette { factor } => {
                 roulette(&scaled(&shifted(fitness), factor), count, rng)
             }
@@ -94,6 +100,23 @@ pub fn elite(fitness: &[f64], count: usize) -> Vec<usize> {
 #[inline]
 pub fn rank(f: f64) -> f64 {
     if f.is_finite() { f } else { f64::MIN }
+}
+
+/// Roulette weights: the raw fitness when none is negative, else [`shifted`].
+fn proportional(fitness: &[f64]) -> Vec<f64> {
+    if fitness.iter().all(|&f| !f.is_finite() || f >= 0.0) {
+        clipped(fitness)
+    } else {
+        shifted(fitness)
+    }
+}
+
+/// Weights max(f, 0); non-finite values get weight 0.
+fn clipped(fitness: &[f64]) -> Vec<f64> {
+    fitness
+        .iter()
+        .map(|&f| if f.is_finite() { f.max(0.0) } else { 0.0 })
+        .collect()
 }
 
 /// Fitness shifted so the lowest finite value is 0; non-finite values get weight 0.
@@ -174,6 +197,34 @@ mod tests {
         assert_eq!(share(0), 0.0);
         assert!((share(1) - 0.25).abs() < 0.02, "{}", share(1));
         assert!((share(2) - 0.75).abs() < 0.02);
+    }
+
+    #[test]
+    fn roulette_of_non_negative_fitness_uses_the_raw_fitness() {
+        let mut rng = Prng::seed_from_u64(5);
+        let n = 60_000;
+        let picks = Selection::Roulette.select(&[1.0, 2.0, 3.0], n, &mut rng);
+        let share = |i| picks.iter().filter(|&&p| p == i).count() as f64 / n as f64;
+        for (i, want) in [1.0 / 6.0, 2.0 / 6.0, 3.0 / 6.0].into_iter().enumerate() {
+            // 4 standard errors of a share near 1/2 at n = 60,000 is about 0.008
+            assert!((share(i) - want).abs() < 0.008, "{i}: {}", share(i));
+        }
+        assert!(share(0) > 0.0, "the worst individual can be drawn");
+    }
+
+    #[test]
+    fn clipped_roulette_makes_negative_fitness_unviable() {
+        let mut rng = Prng::seed_from_u64(6);
+        let picks = Selection::RouletteClipped.select(&[-50.0, 1.0, 3.0], 40_000, &mut rng);
+        let share = |i| picks.iter().filter(|&&p| p == i).count() as f64 / 40_000.0;
+        assert_eq!(share(0), 0.0);
+        assert!((share(1) - 0.25).abs() < 0.01, "{}", share(1));
+        let picks = Selection::RouletteClipped.select(&[-3.0, -1.0], 4000, &mut rng);
+        let zeros = picks.iter().filter(|&&p| p == 0).count();
+        assert!(
+            (1800..2200).contains(&zeros),
+            "all unviable: uniform, {zeros}"
+        );
     }
 
     #[test]

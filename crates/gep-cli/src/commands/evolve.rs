@@ -68,7 +68,7 @@ fn apply_overrides(c: &mut Config, a: &EvolveArgs) {
 
 /// Runs the command.
 pub fn run(a: EvolveArgs) -> anyhow::Result<Outcome> {
-    let mut config = Config::load(&a.config)?;
+    let mut config = Config::load_with(&a.config, &a.sets)?;
     apply_overrides(&mut config, &a);
     let base = a.config.parent().unwrap_or(Path::new("."));
     let exp = resolve(&config, base).map_err(|e| anyhow!("{}: {e}", a.config.display()))?;
@@ -321,6 +321,7 @@ fn evolve_one(
         first_success: first_success.map(|f| f.0),
         evaluations_to_success: first_success.map(|f| f.1),
         tests,
+        gene_use: r.gene_use.clone(),
         interrupted: interrupted.load(Ordering::SeqCst),
     };
     writer.message(

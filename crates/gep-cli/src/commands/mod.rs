@@ -5,6 +5,7 @@ pub mod evolve;
 pub mod generalize;
 pub mod replay;
 pub mod report;
+pub mod sample;
 pub mod worlds;
 
 /// How a command ended when it did not fail.

@@ -159,11 +159,18 @@ pub fn run(a: ReplayArgs) -> anyhow::Result<()> {
         "steps {}, collisions {}, food {}",
         r.steps, r.collisions, r.food
     );
+    let total = r.gene_use.iter().sum::<usize>().max(1) as f64;
     let used: Vec<String> = r
         .gene_use
         .iter()
         .enumerate()
-        .map(|(g, n)| format!("gene {}: {n} steps", g + 1))
+        .map(|(g, &n)| {
+            format!(
+                "gene {}: {n} steps ({:.1}%)",
+                g + 1,
+                100.0 * n as f64 / total
+            )
+        })
         .collect();
     println!("genes used: {}", used.join(", "));
     if let (Task::Grid(t), Some((start, path))) = (&task, &r.grid_path) {

@@ -32,9 +32,11 @@ pub struct Experiment {
     pub head: usize,
 }
 
-/// Reads and merges the files of one experiment; a duplicate seed or a different config is
-/// an error.
-pub fn load(files: &[PathBuf]) -> anyhow::Result<Experiment> {
+/// Reads and merges the files of one experiment (a duplicate seed or a different config is
+/// an error), keeping only the first `generations` generations of each run when given (the
+/// 200-generation arm of a 500-generation run); statistics of the final population and of
+/// the run's end (phenotype lengths, test worlds, gene shares) are then left out.
+pub fn load(files: &[PathBuf], generations: Option<usize>) -> anyhow::Result<Experiment> {
     let first = files.first().ok_or_else(|| anyhow!("no run file given"))?;
     let mut config_text = None;
     let mut runs: Vec<RunData> = Vec::new();
@@ -50,7 +52,14 @@ pub fn load(files: &[PathBuf]) -> anyhow::Result<Experiment> {
             ),
             _ => {}
         }
-        for r in file.runs {
+        for mut r in file.runs {
+            if let Some(n) = generations
+                && r.generations.len() > n
+            {
+                r.generations.truncate(n);
+                r.population = None;
+                r.summary = None;
+            }
             if r.generations.is_empty() {
                 continue;
             }
@@ -203,6 +212,18 @@ fn summary(e: &Experiment) -> serde_json::Value {
             )
         })
         .collect();
+    let mut gene_steps: Vec<usize> = Vec::new();
+    for s in e.runs.iter().filter_map(|r| r.summary.as_ref()) {
+        gene_steps.resize(gene_steps.len().max(s.gene_use.len()), 0);
+        for (a, n) in gene_steps.iter_mut().zip(&s.gene_use) {
+            *a += n;
+        }
+    }
+    let steps_total = gene_steps.iter().sum::<usize>();
+    let gene_shares: Vec<f64> = gene_steps
+        .iter()
+        .map(|&n| n as f64 / steps_total.max(1) as f64)
+        .collect();
     let last = |v: &[f64]| v.last().copied().unwrap_or(f64::NAN);
     let population = |g: &crate::record::GenerationMessage| g.terminal_roots as f64;
     let roots: Vec<f64> = e
@@ -228,6 +249,7 @@ fn summary(e: &Experiment) -> serde_json::Value {
         "final_best": c.best.last(),
         "run_average_best": run_averages(e),
         "linker_usage_successful": linkers,
+        "gene_shares_of_best": gene_shares,
         "mutation_effect": mutation,
         "orf_lengths": sizes,
         "terminal_root_share": (size > 0).then(|| mean(&roots) / size as f64),
@@ -265,7 +287,7 @@ fn sweep(args: &ReportArgs) -> anyhow::Result<()> {
     let mut exps: Vec<Experiment> = args
         .files
         .iter()
-        .map(|f| load(std::slice::from_ref(f)))
+        .map(|f| load(std::slice::from_ref(f), args.generations))
         .collect::<Result<_, _>>()?;
     exps.sort_by_key(|e| e.head);
     let rows: Vec<serde_json::Value> = exps
@@ -317,11 +339,11 @@ pub fn run(args: ReportArgs) -> anyhow::Result<()> {
     if args.by_head {
         return sweep(&args);
     }
-    let a = load(&args.files)?;
+    let a = load(&args.files, args.generations)?;
     let b = if args.compare.is_empty() {
         None
     } else {
-        Some(load(&args.compare)?)
+        Some(load(&args.compare, args.generations)?)
     };
     let mut report = json!({"experiments": [summary(&a)]});
     if let Some(b) = &b {
@@ -396,6 +418,26 @@ fn rows(report: &serde_json::Value) -> Vec<(String, Vec<String>)> {
             }),
         ),
     ];
+    if exps.iter().any(|e| {
+        e["gene_shares_of_best"]
+            .as_array()
+            .is_some_and(|a| a.len() > 1)
+    }) {
+        rows.push((
+            "gene shares of the best controllers' steps".into(),
+            col(&|e| {
+                e["gene_shares_of_best"]
+                    .as_array()
+                    .map_or(String::new(), |a| {
+                        a.iter()
+                            .enumerate()
+                            .map(|(g, v)| format!("g{} {}", g + 1, num(v)))
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    })
+            }),
+        ));
+    }
     if exps.iter().any(|e| !e["mutation_effect"].is_null()) {
         rows.push((
             "mutation effect +/0/−".into(),

@@ -1,7 +1,7 @@
 //! The named continuous worlds: train1, test1, train2, test2, wall2..wall5 (the continuous
 //! twins of grid rooms 2-5, 1 m per cell) and forage. Layouts are data, not logic.
 
-use std::f32::consts::{FRAC_PI_2, FRAC_PI_4, PI};
+use std::f32::consts::{FRAC_PI_2, FRAC_PI_4};
 
 use super::world::{Pose, Shape, World};
 use crate::error::SimError;
@@ -155,7 +155,8 @@ pub fn builtin(name: &str) -> Result<World, SimError> {
 
 /// The continuous twin of grid room N (for `wallN`): each wall cell of the grid's interior
 /// becomes a 1 m box, the grid's wall-adjacent cells score, and each grid start becomes a
-/// start pose at its cell's centre heading along the wall (clockwise, the wall on the left).
+/// start pose at its cell's centre with the grid start's heading (along the wall, the wall on
+/// the left).
 fn wall_room(name: &str) -> Result<World, SimError> {
     let room = Room::builtin(&name.replace("wall", "room"))?;
     let (w, h) = (room.width(), room.height());
@@ -179,20 +180,9 @@ fn wall_room(name: &str) -> Result<World, SimError> {
     let starts = room
         .starts()
         .iter()
-        .map(|&c| {
-            let (x, y) = to_xy(c);
-            let mask = room.sensor_mask(c);
-            // wall north → east, east → south, south → west, west → north
-            let theta = if mask & 1 != 0 {
-                0.0
-            } else if mask & 4 != 0 {
-                -FRAC_PI_2
-            } else if mask & 16 != 0 {
-                PI
-            } else {
-                FRAC_PI_2
-            };
-            pose(x + 0.5, y + 0.5, theta)
+        .map(|s| {
+            let (x, y) = to_xy(s.cell);
+            pose(x + 0.5, y + 0.5, s.heading.radians() as f32)
         })
         .collect();
     let mut world = world(name, size, obstacles, starts);

@@ -9,14 +9,17 @@ use crate::error::SimError;
 
 /// The genome of an algorithm on the grid: `genes` genes of head `head`.
 ///
-/// Named linkers: `IF` = If(F, g1, g2) (an obstacle ahead runs gene 1), `AND` = And(g1, g2),
+/// Named linkers: `IF` = If(F, g2, g1) (nothing ahead runs gene 1, an obstacle ahead gene 2,
+/// as the study's chapter 4 states it), `IF-OBSTACLE-G1` = If(F, g1, g2) (the earlier
+/// reading), `AND` = And(g1, g2),
 /// `OR` = Or(g1, g2); any other text is parsed as a template. The regulator sends an action
 /// to gene 2 and anything else (a sensor, a bare 0/1) to gene 3.
 pub fn genome(algorithm: &Algorithm, head: usize, genes: usize) -> Result<Genome, SimError> {
     let a = alphabet();
     let template = |name: &str| -> Result<LinkerTemplate, SimError> {
         let text = match name {
-            "IF" | "If" => "If(F, g1, g2)",
+            "IF" | "If" => "If(F, g2, g1)",
+            "IF-OBSTACLE-G1" => "If(F, g1, g2)",
             "AND" | "And" => "And(g1, g2)",
             "OR" | "Or" => "Or(g1, g2)",
             other => other,

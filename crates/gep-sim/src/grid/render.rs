@@ -4,7 +4,8 @@ use super::room::Room;
 use super::task::GridStep;
 
 /// The room with `#` walls, `o` visited wall-adjacent cells, `x` visited cells away from the
-/// walls, `S` the start, `R` where the robot ended and `!` cells where it collided.
+/// walls, `S` the start, an arrow `^ > v <` where the robot ended (its heading) and `!` cells
+/// where it collided.
 pub fn render_ascii(room: &Room, start: usize, path: &[GridStep]) -> String {
     let mut chars: Vec<char> = (0..room.width() * room.height())
         .map(|c| if room.is_wall(c) { '#' } else { '.' })
@@ -20,7 +21,7 @@ pub fn render_ascii(room: &Room, start: usize, path: &[GridStep]) -> String {
     }
     chars[start] = 'S';
     if let Some(last) = path.last() {
-        chars[last.cell] = 'R';
+        chars[last.cell] = last.heading.arrow();
     }
     chars
         .chunks(room.width())
@@ -44,7 +45,7 @@ pub fn render_room_svg(room: &Room, path: &[usize]) -> String {
         let (x, y) = ((c % room.width()) * s, (c / room.width()) * s);
         let fill = if room.is_wall(c) {
             "#444"
-        } else if room.starts().contains(&c) {
+        } else if room.starts().iter().any(|s| s.cell == c) {
             "#90caf9"
         } else if room.is_wall_adjacent(c) {
             "#e3f2fd"

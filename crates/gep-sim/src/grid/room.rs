@@ -2,6 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::heading::Heading;
 use crate::error::SimError;
 
 /// Names of the built-in rooms.
@@ -15,7 +16,18 @@ const ROOM_TEXT: [&str; 5] = [
     include_str!("rooms/room5.txt"),
 ];
 
-/// A grid room: `#` wall, `.` free, `S` free start cell (starts in reading order).
+/// A start of the wall-following task: a free cell and the robot's heading there.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Start {
+    /// The cell (index y·width + x).
+    pub cell: usize,
+    /// The heading the robot starts with.
+    pub heading: Heading,
+}
+
+/// A grid room: `#` wall, `.` free, `^ > v <` a start cell and its heading, `S` a start cell
+/// whose heading is along the wall with the wall on the robot's left (starts in reading
+/// order).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(try_from = "RoomText", into = "RoomText")]
 pub struct Room {
@@ -23,7 +35,7 @@ pub struct Room {
     width: usize,
     height: usize,
     walls: Vec<bool>,
-    starts: Vec<usize>,
+    starts: Vec<Start>,
     sensors: Vec<u8>,
     adjacent: Vec<bool>,
 }
@@ -34,7 +46,8 @@ pub struct Room {
 pub struct RoomText {
     /// The room's name.
     pub name: String,
-    /// Rows of `#`, `.` and `S`.
+    /// Rows of `#` (wall), `.` (free), `^ > v <` (start facing north, east, south, west)
+    /// and `S` (start facing along the wall, the wall on the robot's left).
     pub grid: String,
 }
 
@@ -79,7 +92,8 @@ impl Room {
         Room::parse(name, ROOM_TEXT[i])
     }
 
-    /// Parses a room from rows of `#` (wall), `.` (free) and `S` (free start cell).
+    /// Parses a room from rows of `#` (wall), `.` (free), `^ > v <` (a start and its heading)
+    /// and `S` (a start along the wall, the wall on the robot's left).
     pub fn parse(name: &str, text: &str) -> Result<Room, SimError> {
         let err = |reason: String| SimError::World {
             name: name.to_string(),
@@ -96,7 +110,7 @@ impl Room {
             return Err(err("a room needs at least 3 rows of 3 cells".into()));
         }
         let mut walls = Vec::with_capacity(width * height);
-        let mut starts = Vec::new();
+        let mut starts: Vec<(usize, Option<Heading>)> = Vec::new();
         for (y, row) in rows.iter().enumerate() {
             if row.chars().count() != width {
                 return Err(err(format!(
@@ -110,12 +124,16 @@ impl Room {
                     '#' => walls.push(true),
                     '.' => walls.push(false),
                     'S' => {
-                        starts.push(y * width + x);
+                        starts.push((y * width + x, None));
+                        walls.push(false);
+                    }
+                    c if Heading::from_arrow(c).is_some() => {
+                        starts.push((y * width + x, Heading::from_arrow(c)));
                         walls.push(false);
                     }
                     other => {
                         return Err(err(format!(
-                            "row {} column {}: {other:?} is not '#', '.' or 'S'",
+                            "row {} column {}: {other:?} is not '#', '.', a start arrow '^ > v <' or 'S'",
                             y + 1,
                             x + 1
                         )));
@@ -124,14 +142,17 @@ impl Room {
             }
         }
         if starts.is_empty() {
-            return Err(err("no start cell: mark at least one free cell 'S'".into()));
+            return Err(err(
+                "no start cell: mark at least one free cell with its heading '^ > v <' (or 'S')"
+                    .into(),
+            ));
         }
         let mut room = Room {
             name: name.to_string(),
             width,
             height,
             walls,
-            starts,
+            starts: Vec::new(),
             sensors: Vec::new(),
             adjacent: Vec::new(),
         };
@@ -139,7 +160,47 @@ impl Room {
         room.adjacent = (0..width * height)
             .map(|c| !room.walls[c] && room.sensors[c] != 0)
             .collect();
+        for (cell, heading) in starts {
+            let heading = match heading {
+                Some(h) => h,
+                None => room.along_the_wall(cell),
+            };
+            let (x, y) = (cell % width + 1, cell / width + 1);
+            if room.blocked(cell, heading) {
+                return Err(err(format!(
+                    "the start in row {y} column {x} faces a wall ('{}'): turn it along the wall, the wall on the robot's left",
+                    heading.arrow()
+                )));
+            }
+            room.starts.push(Start { cell, heading });
+        }
         Ok(room)
+    }
+
+    /// Whether the cell ahead of a robot in `cell` facing `heading` is a wall.
+    fn blocked(&self, cell: usize, heading: Heading) -> bool {
+        let (dx, dy) = heading.offset();
+        self.neighbour(cell, dx, dy).is_none_or(|n| self.walls[n])
+    }
+
+    /// The heading of an `S` start: the first (clockwise from north) with the cell ahead
+    /// free and a wall on the robot's left (L, else FL or BL), else the first free one.
+    fn along_the_wall(&self, cell: usize) -> Heading {
+        const L: u8 = 1 << 6;
+        const SIDE: u8 = 1 << 5 | 1 << 7;
+        let free: Vec<Heading> = Heading::ALL
+            .into_iter()
+            .filter(|&h| !self.blocked(cell, h))
+            .collect();
+        let left = |bits: u8| {
+            free.iter()
+                .copied()
+                .find(|h| h.relative_mask(self.sensors[cell]) & bits != 0)
+        };
+        left(L)
+            .or_else(|| left(SIDE))
+            .or_else(|| free.first().copied())
+            .unwrap_or(Heading::North)
     }
 
     fn compute_mask(&self, cell: usize) -> u8 {
@@ -186,8 +247,8 @@ impl Room {
         self.sensors[cell]
     }
 
-    /// The start cells, in order.
-    pub fn starts(&self) -> &[usize] {
+    /// The starts (cell and heading), in order.
+    pub fn starts(&self) -> &[Start] {
         &self.starts
     }
 
@@ -212,7 +273,7 @@ impl Room {
             .then(|| y as usize * self.width + x as usize)
     }
 
-    /// The room as rows of `#`, `.` and `S`.
+    /// The room as rows of `#`, `.` and start arrows `^ > v <`.
     pub fn to_text(&self) -> String {
         let mut s = String::with_capacity((self.width + 1) * self.height);
         for y in 0..self.height {
@@ -220,8 +281,8 @@ impl Room {
                 let c = y * self.width + x;
                 s.push(if self.walls[c] {
                     '#'
-                } else if self.starts.contains(&c) {
-                    'S'
+                } else if let Some(st) = self.starts.iter().find(|s| s.cell == c) {
+                    st.heading.arrow()
                 } else {
                     '.'
                 });
@@ -247,7 +308,12 @@ mod tests {
             let r = Room::builtin(n).unwrap();
             assert_eq!((r.width(), r.height()), (18, 18));
             assert_eq!(r.starts().len(), 10);
-            assert!(r.starts().iter().all(|&s| r.is_wall_adjacent(s)), "{n}");
+            for s in r.starts() {
+                assert!(r.is_wall_adjacent(s.cell), "{n}");
+                let rel = s.heading.relative_mask(r.sensor_mask(s.cell));
+                assert_eq!(rel & 1, 0, "{n}: a start faces a free cell");
+                assert_ne!(rel & 1 << 6, 0, "{n}: the wall is on the robot's left");
+            }
         }
         assert_eq!(Room::builtin("room1").unwrap().free_count(), 256);
     }
@@ -288,6 +354,15 @@ mod tests {
                 .contains("start")
         );
         assert!(Room::parse("mine", "####\n#S#\n###").is_err());
+        let e = Room::parse("mine", "#####\n#^..#\n#####")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("row 2 column 2") && e.contains("faces a wall"),
+            "{e}"
+        );
+        let r = Room::parse("mine", "#####\n#S..#\n#...#\n#####").unwrap();
+        assert_eq!(r.starts()[0].heading, Heading::East, "along the north wall");
         assert!(
             Room::builtin("room9")
                 .unwrap_err()

@@ -3,9 +3,10 @@
 
 use gep_core::{Alphabet, Args, FunctionId, Primitives, Symbol, TerminalId, TerminalKind};
 
-/// Sensor names, in sensor-mask bit order (F is north, the robot's heading never turns).
+/// Sensor names, in sensor-mask bit order: clockwise from the robot's front (from north
+/// under the compass model).
 pub const SENSORS: [&str; 8] = ["F", "FR", "R", "BR", "B", "BL", "L", "FL"];
-/// Action names: move north, south, east, west.
+/// Action names: move forward, back, right, left.
 pub const ACTIONS: [&str; 4] = ["MF", "MB", "MR", "ML"];
 /// Function names and arities.
 pub const FUNCTIONS: [(&str, usize); 4] = [("If", 3), ("And", 2), ("Or", 2), ("Not", 1)];
@@ -13,13 +14,13 @@ pub const FUNCTIONS: [(&str, usize); 4] = [("If", 3), ("And", 2), ("Or", 2), ("N
 /// A one-cell move.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Move {
-    /// MF: one cell north.
+    /// MF: one cell ahead (north under the compass model).
     Forward = 0,
-    /// MB: one cell south.
+    /// MB: one cell back (south).
     Back = 1,
-    /// MR: one cell east.
+    /// MR: one cell to the right (east).
     Right = 2,
-    /// ML: one cell west.
+    /// ML: one cell to the left (west).
     Left = 3,
 }
 
@@ -27,13 +28,14 @@ impl Move {
     /// All moves, in action order.
     pub const ALL: [Move; 4] = [Move::Forward, Move::Back, Move::Right, Move::Left];
 
-    /// The compass offset of the move.
-    pub fn offset(self) -> (i32, i32) {
+    /// Clockwise quarter turns from the robot's front to the direction of the move.
+    #[inline]
+    pub fn quarters(self) -> u8 {
         match self {
-            Move::Forward => (0, -1),
-            Move::Back => (0, 1),
-            Move::Right => (1, 0),
-            Move::Left => (-1, 0),
+            Move::Forward => 0,
+            Move::Right => 1,
+            Move::Back => 2,
+            Move::Left => 3,
         }
     }
 

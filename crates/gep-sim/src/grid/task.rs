@@ -6,8 +6,32 @@ use gep_core::{EvalContext, Phenotype, Problem};
 use serde::{Deserialize, Serialize};
 
 use super::controller::GridController;
-use super::room::Room;
+use super::heading::{BackMove, Heading, HeadingModel};
+use super::room::{Room, Start};
 use super::semantics::Move;
+
+/// What a step whose program returns no action does (`[grid] no_action`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum NoAction {
+    /// The robot stays where it is (no move, no collision).
+    #[default]
+    Stay,
+    /// The robot moves forward, as if the program had returned MF.
+    Forward,
+}
+
+/// What the idle rule stops (`[grid] idle_stops`): "a high penalty ... and the program
+/// terminated".
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum IdleStops {
+    /// The idle start ends with the penalty; the other starts still run.
+    #[default]
+    Start,
+    /// The whole evaluation ends with the penalty: later starts are not run (they score 0).
+    Evaluation,
+}
 
 /// Parameters of the grid wall-following fitness; defaults are the study's.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -23,6 +47,16 @@ pub struct GridParams {
     pub idle_steps: usize,
     /// Added when a start is stopped for not moving. Default −100.
     pub idle_penalty: f64,
+    /// The robot's heading: `relative` (default; the study's robot) or `compass`
+    /// (Lazarus & Hu's fixed north).
+    pub heading: HeadingModel,
+    /// Relative heading: whether MB turns the robot to face back (`turn`, default) or keeps
+    /// its heading (`keep`).
+    pub back: BackMove,
+    /// A step whose program returns no action: `stay` (default) or `forward`.
+    pub no_action: NoAction,
+    /// The idle rule ends the `start` (default) or the whole `evaluation`.
+    pub idle_stops: IdleStops,
 }
 
 impl Default for GridParams {
@@ -33,6 +67,10 @@ impl Default for GridParams {
             off_wall: -10.0,
             idle_steps: 10,
             idle_penalty: -100.0,
+            heading: HeadingModel::default(),
+            back: BackMove::default(),
+            no_action: NoAction::default(),
+            idle_stops: IdleStops::default(),
         }
     }
 }
@@ -42,6 +80,8 @@ impl Default for GridParams {
 pub struct GridStep {
     /// The cell after the step.
     pub cell: usize,
+    /// The heading after the step.
+    pub heading: Heading,
     /// The move the program chose (`None`: no action).
     pub action: Option<&'static str>,
     /// The gene that produced the result.
@@ -63,6 +103,8 @@ pub struct StartOutcome {
     pub steps: usize,
     /// Whether the start was stopped for not moving.
     pub idle: bool,
+    /// Whether the start was not run because an earlier one ended the evaluation.
+    pub skipped: bool,
 }
 
 /// The wall-following task in one room, from each of its start cells.
@@ -102,14 +144,14 @@ impl WallFollowing {
     pub fn run_start(
         &self,
         controller: &mut GridController<'_>,
-        start: usize,
+        start: Start,
         visited: &mut Vec<bool>,
         mut observe: impl FnMut(GridStep),
     ) -> StartOutcome {
         let (room, p) = (&self.room, &self.params);
         visited.clear();
         visited.resize(room.width() * room.height(), false);
-        let mut cell = start;
+        let (mut cell, mut heading) = (start.cell, start.heading);
         let mut out = StartOutcome::default();
         if room.is_wall_adjacent(cell) {
             visited[cell] = true;
@@ -123,13 +165,19 @@ impl WallFollowing {
                 out.idle = true;
                 break;
             }
-            let (action, gene) = controller.decide(room.sensor_mask(cell));
+            let mask = p.heading.mask(room.sensor_mask(cell), heading);
+            let (action, gene) = controller.decide(mask);
+            let taken = match (action, p.no_action) {
+                (None, NoAction::Forward) => Some(Move::Forward),
+                (a, _) => a,
+            };
             let mut collision = false;
-            if let Some(m) = action {
-                let (dx, dy) = m.offset();
+            if let Some(m) = taken {
+                let (dir, after) = p.heading.apply(m, heading, p.back);
+                let (dx, dy) = dir.offset();
                 match room.neighbour(cell, dx, dy) {
                     Some(next) if !room.is_wall(next) => {
-                        cell = next;
+                        (cell, heading) = (next, after);
                         moved = true;
                         if room.is_wall_adjacent(cell) && !visited[cell] {
                             visited[cell] = true;
@@ -150,6 +198,7 @@ impl WallFollowing {
             out.steps += 1;
             observe(GridStep {
                 cell,
+                heading,
                 action: action.map(Move::name),
                 gene,
                 collision,
@@ -158,15 +207,35 @@ impl WallFollowing {
         out
     }
 
-    /// Runs every start; returns each start's outcome.
-    pub fn run_all(&self, phenotype: &Phenotype) -> Vec<StartOutcome> {
+    /// Runs every start in order, reporting each step with its start's index; an idle start
+    /// under `idle_stops = "evaluation"` ends the evaluation (later starts are skipped).
+    pub fn run_observed(
+        &self,
+        phenotype: &Phenotype,
+        mut observe: impl FnMut(usize, GridStep),
+    ) -> Vec<StartOutcome> {
         let mut controller = GridController::new(phenotype);
         let mut visited = Vec::new();
-        self.room
-            .starts()
-            .iter()
-            .map(|&s| self.run_start(&mut controller, s, &mut visited, |_| {}))
-            .collect()
+        let mut stopped = false;
+        let mut outcomes = Vec::with_capacity(self.room.starts().len());
+        for (i, &s) in self.room.starts().iter().enumerate() {
+            if stopped {
+                outcomes.push(StartOutcome {
+                    skipped: true,
+                    ..StartOutcome::default()
+                });
+                continue;
+            }
+            let o = self.run_start(&mut controller, s, &mut visited, |st| observe(i, st));
+            stopped = o.idle && self.params.idle_stops == IdleStops::Evaluation;
+            outcomes.push(o);
+        }
+        outcomes
+    }
+
+    /// Runs every start; returns each start's outcome.
+    pub fn run_all(&self, phenotype: &Phenotype) -> Vec<StartOutcome> {
+        self.run_observed(phenotype, |_, _| {})
     }
 
     /// The fitness of eq. 4.1: the sum over starts.
