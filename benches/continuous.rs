@@ -19,7 +19,7 @@ fn bench(c: &mut Criterion) {
     let task = ContinuousTask::new(
         builtin("test2").unwrap(),
         RobotParams::default(),
-        ControlMode::Actions { speed: 2.0 },
+        ControlMode::actions(2.0),
         TaskKind::ObstacleAvoidance(AvoidanceParams::default()),
         terminals,
     )

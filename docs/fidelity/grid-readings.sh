@@ -1,29 +1,29 @@
 #!/usr/bin/env bash
 # The grid readings of docs/FIDELITY.md at full size (50 runs of 500 x 200, roulette):
-# ugGEP 1x16 and mgGEP 2x8 in rooms 1 and 3 under each reading the study's text allows.
+# ugGEP 1x16 and mgGEP 2x8 in rooms 1 and 3 under each reading the study's text allows
+# (the room-1 claims for the readings that only concern room 1).
 # Usage: docs/fidelity/grid-readings.sh [OUT]   (default runs/fidelity/grid-readings)
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 B=${GEPBOT:-target/release/gepbot}
 OUT=${1:-runs/fidelity/grid-readings}
 mkdir -p "$OUT"
-# name | --set arguments (the defaults of configs/wall-grid-*.toml otherwise)
+# name | algorithms | rooms | --set arguments (the config's own reading otherwise)
 READINGS=(
-  "default|"
-  "compass|--set grid.heading=compass"
-  "back-keep|--set grid.back=keep"
-  "init-root-half|--set evolution.init=root-function-half"
-  "init-root|--set evolution.init=root-function"
-  "no-action-forward|--set grid.no_action=forward"
-  "root-half-forward|--set evolution.init=root-function-half --set grid.no_action=forward"
-  "idle-evaluation|--set grid.idle_stops=evaluation"
-  "if-obstacle-g1|--set algorithm.linker=IF-OBSTACLE-G1"
+  "default|ug mg|room1 room3|--set evolution.init=uniform --set grid.no_action=stay"
+  "compass|ug mg|room1 room3|--set evolution.init=uniform --set grid.no_action=stay --set grid.heading=compass"
+  "back-keep|ug mg|room1 room3|--set evolution.init=uniform --set grid.no_action=stay --set grid.back=keep"
+  "init-root-half|ug|room1|--set evolution.init=root-function-half --set grid.no_action=stay"
+  "init-root|ug|room1|--set evolution.init=root-function --set grid.no_action=stay"
+  "no-action-forward|ug|room1|--set evolution.init=uniform --set grid.no_action=forward"
+  "root-half-forward|ug mg|room1 room3|--set evolution.init=root-function-half --set grid.no_action=forward"
+  "idle-evaluation|ug mg|room1|--set evolution.init=uniform --set grid.no_action=stay --set grid.idle_stops=evaluation"
+  "if-obstacle-g1|mg|room1 room3|--set evolution.init=uniform --set grid.no_action=stay --set algorithm.linker=IF-OBSTACLE-G1"
 )
 for r in "${READINGS[@]}"; do
-  name=${r%%|*}; sets=${r#*|}
-  for alg in ug mg; do
-    [[ $name == if-obstacle-g1 && $alg == ug ]] && continue
-    for room in room1 room3; do
+  IFS='|' read -r name algs rooms sets <<<"$r"
+  for alg in $algs; do
+    for room in $rooms; do
       f="$OUT/$name-$alg-$room.mcap"
       [[ -s $f ]] && continue
       # shellcheck disable=SC2086

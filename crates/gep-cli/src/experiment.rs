@@ -255,7 +255,7 @@ pub fn resolve(c: &Config, base: &Path) -> Result<Experiment, ConfigError> {
                 ));
             }
             let set = c.terminals.clone().unwrap_or_default();
-            let mode = c.control.unwrap_or(ControlMode::Actions { speed: 2.0 });
+            let mode = c.control.unwrap_or(ControlMode::actions(2.0));
             let robot = c.robot.unwrap_or_default();
             check_robot(&robot, mode)?;
             if matches!(alg, Algorithm::Independent)
@@ -331,7 +331,7 @@ fn check_robot(r: &RobotParams, mode: ControlMode) -> Result<(), ConfigError> {
             return Err(bad(key, format!("{v} must be a positive number")));
         }
     }
-    if let ControlMode::Actions { speed } = mode
+    if let ControlMode::Actions { speed, .. } = mode
         && !(speed.is_finite() && speed > 0.0)
     {
         return Err(bad(

@@ -160,7 +160,7 @@ fn each_control_mode_moves_the_robot_as_the_spec_says() {
     let robot = RobotParams::default();
     let r: Vec<f32> = vec![1.0, 0.5, 0.4, 0.3, 0.2, 0.7, 0.8, 0.9, 0.0, 0.0, 0.5];
     let mut s = RobotState::default();
-    let actions = ControlMode::Actions { speed: 2.0 };
+    let actions = ControlMode::actions(2.0);
     assert_eq!(actions.apply(&robot, &mut s, &[0, 0], &r), 0.0);
     assert_eq!(s.v, 2.0);
     assert!(
@@ -181,7 +181,7 @@ fn each_control_mode_moves_the_robot_as_the_spec_says() {
     actions.apply(&robot, &mut s, &[10, 10], &r);
     assert_eq!(s.v, -2.0, "a constant changes nothing");
     let mut s = RobotState::default();
-    let sv = ControlMode::SensorVelocity;
+    let sv = ControlMode::sensor_velocity();
     sv.apply(&robot, &mut s, &[0, 0], &r);
     assert_eq!((s.v, s.omega), (1.0, 0.0));
     sv.apply(&robot, &mut s, &[2, 2], &r);
@@ -223,7 +223,7 @@ fn avoidance(world: &str, speed: f32, terminals: Terminals) -> ContinuousTask {
     ContinuousTask::new(
         builtin(world).unwrap(),
         RobotParams::default(),
-        ControlMode::Actions { speed },
+        ControlMode::actions(speed),
         TaskKind::ObstacleAvoidance(AvoidanceParams::default()),
         terminals,
     )
@@ -266,7 +266,7 @@ fn wall_task(room: &str) -> (ContinuousTask, Phenotype) {
     let task = ContinuousTask::new(
         builtin(room).unwrap(),
         RobotParams::default(),
-        ControlMode::Actions { speed: 2.0 },
+        ControlMode::actions(2.0),
         TaskKind::WallFollowing(WallParams::default()),
         t,
     )
@@ -305,7 +305,7 @@ fn an_avoiding_forager_eats_and_lives_longer() {
     let task = ContinuousTask::new(
         builtin("forage").unwrap(),
         RobotParams::default(),
-        ControlMode::Actions { speed: 2.0 },
+        ControlMode::actions(2.0),
         TaskKind::Foraging(ForagingParams::default()),
         t,
     )

@@ -4,6 +4,18 @@ use serde::{Deserialize, Serialize};
 
 use super::robot::{RobotParams, RobotState, SENSOR_ANGLES, wrap};
 
+/// What a turn terminal does to the translational velocity (`[control] turn`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Turn {
+    /// The robot turns and moves on at its current v (the robot keeps v and ω between
+    /// steps, as the study's simulator did).
+    #[default]
+    KeepsSpeed,
+    /// A turn stops the translation: v = 0 until F or B sets it again (a turn on the spot).
+    OnTheSpot,
+}
+
 /// How program results drive the robot.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
@@ -13,19 +25,41 @@ pub enum ControlMode {
     Actions {
         /// V (m/s): 2.0 or 0.8 in the study.
         speed: f32,
+        /// What a turn does to v. Default `keeps-speed`.
+        #[serde(default)]
+        turn: Turn,
     },
     /// F/B: v = the front/back reading (m/s); FL, L, BL: ω = +reading (rad/s);
     /// FR, R, BR: ω = −reading.
-    SensorVelocity,
+    SensorVelocity {
+        /// What a turn does to v. Default `keeps-speed`.
+        #[serde(default)]
+        turn: Turn,
+    },
     /// Two genes: each returned terminal's reading is one wheel's speed (gene 1 left).
     DifferentialDrive,
 }
 
 impl ControlMode {
+    /// The action mode at `speed` m/s, turns keeping the speed.
+    pub fn actions(speed: f32) -> Self {
+        ControlMode::Actions {
+            speed,
+            turn: Turn::KeepsSpeed,
+        }
+    }
+
+    /// The sensor-velocity mode, turns keeping the speed.
+    pub fn sensor_velocity() -> Self {
+        ControlMode::SensorVelocity {
+            turn: Turn::KeepsSpeed,
+        }
+    }
+
     /// The fastest the robot can go (m/s): V, or the sensor range for reading-driven modes.
     pub fn top_speed(&self, robot: &RobotParams) -> f32 {
         match *self {
-            ControlMode::Actions { speed } => speed,
+            ControlMode::Actions { speed, .. } => speed,
             _ => robot.range,
         }
     }
@@ -49,7 +83,7 @@ impl ControlMode {
         readings: &[f32],
     ) -> f32 {
         match *self {
-            ControlMode::Actions { speed } => match out[0] {
+            ControlMode::Actions { speed, turn } => match out[0] {
                 0 => {
                     state.v = speed;
                     0.0
@@ -58,15 +92,26 @@ impl ControlMode {
                     state.v = -speed;
                     0.0
                 }
-                i @ 1..=7 => wrap(SENSOR_ANGLES[i as usize]),
+                i @ 1..=7 => {
+                    if turn == Turn::OnTheSpot {
+                        state.v = 0.0;
+                    }
+                    wrap(SENSOR_ANGLES[i as usize])
+                }
                 _ => 0.0,
             },
-            ControlMode::SensorVelocity => {
+            ControlMode::SensorVelocity { turn } => {
+                let on_the_spot = turn == Turn::OnTheSpot;
                 match out[0] {
                     0 => state.v = readings[0],
                     4 => state.v = -readings[4],
-                    i @ 1..=3 => state.omega = readings[i as usize],
-                    i @ 5..=7 => state.omega = -readings[i as usize],
+                    i @ (1..=3 | 5..=7) => {
+                        let sign = if i < 4 { 1.0 } else { -1.0 };
+                        state.omega = sign * readings[i as usize];
+                        if on_the_spot {
+                            state.v = 0.0;
+                        }
+                    }
                     _ => {}
                 }
                 0.0

@@ -9,13 +9,15 @@ mod controller;
 mod dynamic;
 mod robot;
 mod scene;
+mod scoring;
 mod semantics;
+mod stagnation;
 mod svg;
 mod task;
 mod world;
 
 pub use catalogue::{CONTINUOUS_WORLDS, builtin};
-pub use control::ControlMode;
+pub use control::{ControlMode, Turn};
 pub use controller::{genome, linker_template};
 #[cfg(feature = "dynamic")]
 pub use dynamic::DynamicBody;
@@ -23,7 +25,9 @@ pub use robot::{
     Advance, Body, KinematicBody, RobotParams, RobotState, SENSOR_ANGLES, SENSOR_NAMES, wrap,
 };
 pub use scene::Scene;
+pub use scoring::{Cap, Coordinates, MeasuredFrom, WallPoints};
 pub use semantics::{DualPrimitives, TerminalSet, Terminals, constant_name};
+pub use stagnation::StagnationRule;
 pub use svg::render_svg;
 pub use task::{
     AvoidanceParams, ContinuousTask, EndReason, EpisodeOutcome, ForagingParams, StepRecord,

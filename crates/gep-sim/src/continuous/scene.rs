@@ -142,6 +142,15 @@ impl Scene {
             .any(|&k| self.solids[k as usize].distance(p) < r)
     }
 
+    /// Distance from (x, y) to the nearest solid (0 inside one).
+    pub fn distance(&self, x: f32, y: f32) -> f32 {
+        let p = Vector::new(x, y);
+        self.solids
+            .iter()
+            .map(|s| s.distance(p))
+            .fold(f32::INFINITY, f32::min)
+    }
+
     /// Number of solids, boundary walls included.
     pub fn len(&self) -> usize {
         self.solids.len()

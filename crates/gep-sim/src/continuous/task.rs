@@ -9,7 +9,9 @@ use serde::{Deserialize, Serialize};
 use super::control::ControlMode;
 use super::robot::{Body, KinematicBody, RobotParams, RobotState};
 use super::scene::Scene;
+use super::scoring::{Cap, Coordinates, MeasuredFrom, Scorer, ScoringMask, WallPoints};
 use super::semantics::{DualPrimitives, Terminals};
+use super::stagnation::{StagnationRule, StagnationWatch};
 use super::world::{Pose, World};
 use crate::error::SimError;
 
@@ -26,8 +28,12 @@ pub struct AvoidanceParams {
     pub stop_on_collision: bool,
     /// Added when the robot never left its start cell. Default −50.
     pub never_left: f64,
-    /// Cell side (m). Default: half a step at the mode's top speed.
+    /// Cell side (m) of the `cells` coordinates. Default: half a step at the mode's top speed.
     pub cell: Option<f32>,
+    /// What a new coordinate is: `cells` (default) or `exact` positions.
+    pub coordinates: Coordinates,
+    /// The stagnation rule, if any (default: none).
+    pub stagnation: Option<StagnationRule>,
 }
 
 impl Default for AvoidanceParams {
@@ -38,12 +44,15 @@ impl Default for AvoidanceParams {
             stop_on_collision: true,
             never_left: -50.0,
             cell: None,
+            coordinates: Coordinates::default(),
+            stagnation: None,
         }
     }
 }
 
-/// Continuous wall following: +1 the first time the centre enters each wall-adjacent cell
-/// of the room; a collision or stagnation is penalised and ends the start.
+/// Continuous wall following (eq. 4.2): +1 per new coordinate near a wall, capped per start
+/// (or, the earlier reading, per wall-adjacent 1 m cell entered); a collision or stagnation
+/// is penalised and ends the start.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct WallParams {
@@ -55,6 +64,16 @@ pub struct WallParams {
     pub stagnation: f64,
     /// Steps without odometry that count as stagnation. Default 100 (5 s).
     pub stagnation_steps: usize,
+    /// `coordinates` near a wall (default) or the grid twin's wall-adjacent `cells`.
+    pub points: WallPoints,
+    /// Side of a coordinate (m). Default 0.1.
+    pub resolution: f32,
+    /// A coordinate scores within this distance of a wall (m). Default 1.0.
+    pub distance: f32,
+    /// The distance is from the robot's `centre` (default) or its `edge`.
+    pub measured_from: MeasuredFrom,
+    /// Points per start are capped at the room's wall-adjacent `cells` (default) or `none`.
+    pub cap: Cap,
 }
 
 impl Default for WallParams {
@@ -64,6 +83,11 @@ impl Default for WallParams {
             collision: -5.0,
             stagnation: -10.0,
             stagnation_steps: 100,
+            points: WallPoints::default(),
+            resolution: 0.1,
+            distance: 1.0,
+            measured_from: MeasuredFrom::default(),
+            cap: Cap::default(),
         }
     }
 }
@@ -86,8 +110,10 @@ pub struct ForagingParams {
     pub drain: f32,
     /// Battery gained per food source. Default 0.2.
     pub food_gain: f32,
-    /// Cell side (m). Default: half a step at the mode's top speed.
+    /// Cell side (m) of the `cells` coordinates. Default: half a step at the mode's top speed.
     pub cell: Option<f32>,
+    /// What a new coordinate is: `cells` (default) or `exact` positions.
+    pub coordinates: Coordinates,
 }
 
 impl Default for ForagingParams {
@@ -101,6 +127,7 @@ impl Default for ForagingParams {
             drain: 0.001,
             food_gain: 0.2,
             cell: None,
+            coordinates: Coordinates::default(),
         }
     }
 }
@@ -182,43 +209,7 @@ pub struct ContinuousTask {
     mode: ControlMode,
     task: TaskKind,
     terminals: Arc<Terminals>,
-    scoring: Arc<Vec<bool>>,
-}
-
-/// A bit set over a world's cells for "visited before".
-struct Cells {
-    side: f32,
-    nx: usize,
-    bits: Vec<u64>,
-}
-
-impl Cells {
-    fn new(world: &World, side: f32) -> Self {
-        let nx = (world.width / side).ceil() as usize + 1;
-        let ny = (world.height / side).ceil() as usize + 1;
-        Cells {
-            side,
-            nx,
-            bits: vec![0; (nx * ny).div_ceil(64)],
-        }
-    }
-
-    #[inline]
-    fn index(&self, p: Pose) -> usize {
-        let i = (p.x / self.side).floor().max(0.0) as usize;
-        let j = (p.y / self.side).floor().max(0.0) as usize;
-        (j * self.nx + i.min(self.nx - 1)).min(self.bits.len() * 64 - 1)
-    }
-
-    /// Marks the cell of `p`; true when it was new.
-    #[inline]
-    fn visit(&mut self, p: Pose) -> bool {
-        let k = self.index(p);
-        let (w, b) = (k / 64, 1u64 << (k % 64));
-        let new = self.bits[w] & b == 0;
-        self.bits[w] |= b;
-        new
-    }
+    wall_mask: Option<Arc<ScoringMask>>,
 }
 
 impl ContinuousTask {
@@ -266,16 +257,9 @@ impl ContinuousTask {
                 });
             }
         }
-        let scoring = match world.cell_size {
-            Some(side) => {
-                let cells = Cells::new(&world, side);
-                let mut s = vec![false; cells.bits.len() * 64];
-                for &[i, j] in &world.wall_cells {
-                    s[j as usize * cells.nx + i as usize] = true;
-                }
-                s
-            }
-            None => Vec::new(),
+        let wall_mask = match &task {
+            TaskKind::WallFollowing(p) => Some(Arc::new(wall_mask(&world, &scene, &robot, p)?)),
+            _ => None,
         };
         Ok(ContinuousTask {
             world: Arc::new(world),
@@ -284,7 +268,7 @@ impl ContinuousTask {
             mode,
             task,
             terminals: Arc::new(terminals),
-            scoring: Arc::new(scoring),
+            wall_mask,
         })
     }
 
@@ -386,17 +370,18 @@ impl ContinuousTask {
         let mut readings = t.readings();
         let mut sensed = [0.0f32; 8];
         let mut out = [0u16; 2];
-        let (steps, collision_penalty, cell_side) = match &self.task {
-            TaskKind::ObstacleAvoidance(p) => (p.steps, p.collision, Some(self.cell_side(p.cell))),
-            TaskKind::WallFollowing(p) => (p.steps, p.collision, None),
-            TaskKind::Foraging(p) => (p.steps, p.collision, Some(self.cell_side(p.cell))),
+        let (steps, collision_penalty) = match &self.task {
+            TaskKind::ObstacleAvoidance(p) => (p.steps, p.collision),
+            TaskKind::WallFollowing(p) => (p.steps, p.collision),
+            TaskKind::Foraging(p) => (p.steps, p.collision),
         };
-        let mut cells = match (cell_side, self.world.cell_size) {
-            (Some(side), _) => Cells::new(&self.world, side),
-            (None, Some(side)) => Cells::new(&self.world, side),
-            (None, None) => Cells::new(&self.world, 1.0),
+        let mut scorer = self.scorer();
+        let mut stagnation = match &self.task {
+            TaskKind::ObstacleAvoidance(p) => p
+                .stagnation
+                .map(|r| (StagnationWatch::new(&r, self.robot.dt), r.penalty)),
+            _ => None,
         };
-        let scoring = cell_side.is_none();
         let mut eaten = vec![false; self.world.food.len()];
         body.reset(start);
         let mut state = RobotState {
@@ -416,14 +401,10 @@ impl ContinuousTask {
             gene_use: vec![0; phenotype.genes()],
             odometry: 0.0,
         };
-        let start_cell = cells.index(start);
-        if scoring {
-            if self.scoring[start_cell] {
-                cells.visit(start);
-                o.fitness += 1.0;
-            }
-        } else {
-            cells.visit(start);
+        let start_key = scorer.key(start);
+        let start_points = scorer.visit(start);
+        if matches!(self.task, TaskKind::WallFollowing(_)) {
+            o.fitness += start_points;
         }
         let mut left_start = false;
         let mut still = 0usize;
@@ -448,11 +429,8 @@ impl ContinuousTask {
                 o.collisions += 1;
                 o.fitness += collision_penalty;
             } else if adv.moved > 0.0 {
-                let new = cells.visit(state.pose);
-                if new && (!scoring || self.scoring[cells.index(state.pose)]) {
-                    o.fitness += 1.0;
-                }
-                left_start |= cells.index(state.pose) != start_cell;
+                o.fitness += scorer.visit(state.pose);
+                left_start |= scorer.key(state.pose) != start_key;
             }
             still = if adv.moved > 0.0 { 0 } else { still + 1 };
             if let TaskKind::Foraging(p) = &self.task {
@@ -482,6 +460,13 @@ impl ContinuousTask {
                 o.end = end;
                 break;
             }
+            if let Some((watch, penalty)) = &mut stagnation
+                && watch.stagnant(state.odometry)
+            {
+                o.fitness += *penalty;
+                o.end = EndReason::Stagnation;
+                break;
+            }
         }
         if let TaskKind::ObstacleAvoidance(p) = &self.task
             && !left_start
@@ -489,6 +474,22 @@ impl ContinuousTask {
             o.fitness += p.never_left;
         }
         o
+    }
+
+    /// The points of a new episode for moving to new ground.
+    fn scorer(&self) -> Scorer<'_> {
+        let (coordinates, cell) = match &self.task {
+            TaskKind::WallFollowing(_) => {
+                let mask = self.wall_mask.as_deref().expect("wall tasks have a mask");
+                return Scorer::masked(mask);
+            }
+            TaskKind::ObstacleAvoidance(p) => (p.coordinates, p.cell),
+            TaskKind::Foraging(p) => (p.coordinates, p.cell),
+        };
+        match coordinates {
+            Coordinates::Cells => Scorer::cells(&self.world, self.cell_side(cell)),
+            Coordinates::Exact => Scorer::exact(),
+        }
     }
 
     /// Runs the program on the readings: the returned terminal(s) in `out`, and the gene
@@ -555,6 +556,43 @@ impl ContinuousTask {
             }
         }
     }
+}
+
+/// The cells that score in a wall room under the reading of `p`.
+fn wall_mask(
+    world: &World,
+    scene: &Scene,
+    robot: &RobotParams,
+    p: &WallParams,
+) -> Result<ScoringMask, SimError> {
+    let side = world.cell_size.unwrap_or(1.0);
+    if p.points == WallPoints::Cells {
+        return Ok(ScoringMask::wall_cells(world, side));
+    }
+    if !(p.resolution > 0.0 && p.resolution.is_finite() && p.distance >= 0.0) {
+        return Err(SimError::World {
+            name: world.name.clone(),
+            reason: format!(
+                "task.resolution {} must be positive and task.distance {} not negative",
+                p.resolution, p.distance
+            ),
+        });
+    }
+    let within = match p.measured_from {
+        MeasuredFrom::Centre => p.distance,
+        MeasuredFrom::Edge => p.distance + robot.radius,
+    };
+    let cap = match p.cap {
+        Cap::Cells => Some(world.wall_cells.len()),
+        Cap::None => None,
+    };
+    Ok(ScoringMask::near_walls(
+        world,
+        scene,
+        p.resolution,
+        within,
+        cap,
+    ))
 }
 
 impl Problem for ContinuousTask {
