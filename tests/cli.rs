@@ -779,3 +779,103 @@ fn a_resumed_run_equals_an_uninterrupted_one() {
     assert_eq!(o.status.code(), Some(2));
     assert!(text(&o.stderr).contains("another experiment"));
 }
+
+fn sample(extra: &[&str]) -> serde_json::Value {
+    let mut args = vec![
+        "sample",
+        "--config",
+        "configs/wall-grid-mg.toml",
+        "--count",
+        "4000",
+        "--json",
+    ];
+    args.extend_from_slice(extra);
+    let o = gepbot(&args);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    serde_json::from_slice(&o.stdout).unwrap()
+}
+
+#[test]
+fn sample_measures_how_often_chance_solves_room1_under_each_reading() {
+    // the study's robot with a heading: about 2% of random mgGEP chromosomes follow room 1's
+    // walls; Lazarus & Hu's compass robot: none
+    let heading = sample(&[]);
+    assert_eq!(heading["success"], 600.0);
+    let share = heading["share"].as_f64().unwrap();
+    assert!(share > 0.005 && share < 0.05, "{share}");
+    let compass = sample(&[
+        "--set",
+        "grid.heading=compass",
+        "--set",
+        "evolution.init=uniform",
+    ]);
+    assert_eq!(compass["solved"], 0);
+    assert_eq!(compass["init"], "uniform");
+    // a bad setting names the key
+    let o = gepbot(&[
+        "sample",
+        "-c",
+        "configs/wall-grid-mg.toml",
+        "--set",
+        "grid.heading",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(text(&o.stderr).contains("key=value"), "{}", text(&o.stderr));
+    let o = gepbot(&[
+        "sample",
+        "-c",
+        "configs/wall-grid-mg.toml",
+        "--set",
+        "grid.heading=sideways",
+    ]);
+    assert!(
+        text(&o.stderr).contains("wall-grid-mg.toml") && text(&o.stderr).contains("sideways"),
+        "{}",
+        text(&o.stderr)
+    );
+}
+
+#[test]
+fn set_overrides_are_recorded_and_report_can_stop_at_a_generation() {
+    let dir = scratch("set");
+    let file = evolve_smoke(&dir, "set.mcap", &["--set", "evolution.population=12"]);
+    let m = messages(&file);
+    assert_eq!(m["/run0/evolution"][0]["evaluations"], 12);
+    assert!(
+        m["/gepbot/config"][0]["config"]
+            .as_str()
+            .unwrap()
+            .contains("population = 12")
+    );
+    let o = gepbot(&[
+        "report",
+        file.to_str().unwrap(),
+        "--generations",
+        "3",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let r: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let e = &r["experiments"][0];
+    assert_eq!(e["curves"]["success_rate"].as_array().unwrap().len(), 3);
+    assert!(e["orf_lengths"].as_object().unwrap().is_empty());
+}
+
+#[test]
+fn a_room_start_facing_a_wall_is_refused() {
+    let dir = scratch("facing");
+    std::fs::write(
+        dir.join("room.toml"),
+        "name = \"tiny\"\ngrid = \"\"\"\n#######\n#^....#\n#.....#\n#######\n\"\"\"\n",
+    )
+    .unwrap();
+    let e = config_error(
+        &dir,
+        "grid.toml",
+        "[world]\nfile = \"room.toml\"\n[algorithm]\nkind = \"unigenic\"\nhead = 4\n",
+    );
+    assert!(
+        e.contains("row 2 column 2") && e.contains("faces a wall"),
+        "{e}"
+    );
+}

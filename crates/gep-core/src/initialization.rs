@@ -68,3 +68,63 @@ impl<'a> HeadDraw<'a> {
         set[rng.random_range(0..set.len())]
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{Chromosome, Genome, Linking, TerminalKind};
+    use rand::SeedableRng;
+
+    fn genome() -> Genome {
+        // 4 functions and 12 terminals: a uniform head is 25% functions
+        let mut b = Alphabet::builder();
+        for f in ["a", "b", "c", "d"] {
+            b = b.function(f, 2);
+        }
+        for t in 0..12 {
+            b = b.terminal(&format!("t{t}"), TerminalKind::Input);
+        }
+        Genome::new(b.build().unwrap(), 10, 2, Linking::Independent).unwrap()
+    }
+
+    /// The share of functions at the root and at the other head positions.
+    fn shares(init: Initialization) -> (f64, f64) {
+        let g = genome();
+        let mut rng = Prng::seed_from_u64(9);
+        let (mut root, mut rest, n) = (0usize, 0usize, 4000);
+        for _ in 0..n {
+            let c = Chromosome::random_with(&g, init, &mut rng);
+            for gene in 0..2 {
+                let head = &c.gene(&g, gene)[..10];
+                let fun = |s: &Symbol| g.alphabet().arity(*s) > 0;
+                root += usize::from(fun(&head[0]));
+                rest += head[1..].iter().filter(|s| fun(s)).count();
+            }
+        }
+        (
+            root as f64 / (2 * n) as f64,
+            rest as f64 / (2 * n * 9) as f64,
+        )
+    }
+
+    #[test]
+    fn each_initialisation_draws_its_share_of_functions() {
+        let close = |a: f64, b: f64| (a - b).abs() < 0.015;
+        let (root, rest) = shares(Initialization::Uniform);
+        assert!(close(root, 0.25) && close(rest, 0.25), "{root} {rest}");
+        let (root, rest) = shares(Initialization::RootFunction);
+        assert!(root == 1.0 && close(rest, 0.25), "{root} {rest}");
+        let (root, rest) = shares(Initialization::HalfFunctions);
+        assert!(close(root, 0.5) && close(rest, 0.5), "{root} {rest}");
+        let (root, rest) = shares(Initialization::RootFunctionHalf);
+        assert!(root == 1.0 && close(rest, 0.5), "{root} {rest}");
+    }
+
+    #[test]
+    fn uniform_draws_are_those_of_chromosome_random() {
+        let g = genome();
+        let a = Chromosome::random(&g, &mut Prng::seed_from_u64(3));
+        let b = Chromosome::random_with(&g, Initialization::Uniform, &mut Prng::seed_from_u64(3));
+        assert_eq!(a, b);
+    }
+}

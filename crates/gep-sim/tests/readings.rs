@@ -177,7 +177,7 @@ fn the_stagnation_rule_ends_a_creeping_robot_with_its_penalty() {
         (EndReason::Steps, 1000, 0)
     );
     let rule = AvoidanceParams {
-        stagnation: Some(StagnationRule::study()),
+        stagnation: Stagnation::Rule(StagnationRule::study()),
         ..AvoidanceParams::default()
     };
     let stopped = avoidance(rule, &creeping, ControlMode::DifferentialDrive);
@@ -208,7 +208,7 @@ fn the_stagnation_rule_ends_a_creeping_robot_with_its_penalty() {
 
 fn rule_with() -> AvoidanceParams {
     AvoidanceParams {
-        stagnation: Some(StagnationRule::study()),
+        stagnation: Stagnation::Rule(StagnationRule::study()),
         ..AvoidanceParams::default()
     }
 }

@@ -27,7 +27,7 @@ pub use robot::{
 pub use scene::Scene;
 pub use scoring::{Cap, Coordinates, MeasuredFrom, WallPoints};
 pub use semantics::{DualPrimitives, TerminalSet, Terminals, constant_name};
-pub use stagnation::StagnationRule;
+pub use stagnation::{Stagnation, StagnationRule};
 pub use svg::render_svg;
 pub use task::{
     AvoidanceParams, ContinuousTask, EndReason, EpisodeOutcome, ForagingParams, StepRecord,

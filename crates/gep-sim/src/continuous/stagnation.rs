@@ -26,6 +26,59 @@ impl StagnationRule {
     }
 }
 
+/// Whether a task ends stagnant episodes (`[task] stagnation = "none"` or a rule table).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "StagnationText", into = "StagnationText")]
+pub enum Stagnation {
+    /// No stagnation rule (`"none"`).
+    #[default]
+    None,
+    /// The rule.
+    Rule(StagnationRule),
+}
+
+impl Stagnation {
+    /// The rule, if any.
+    pub fn rule(&self) -> Option<StagnationRule> {
+        match self {
+            Stagnation::None => None,
+            Stagnation::Rule(r) => Some(*r),
+        }
+    }
+}
+
+/// How [`Stagnation`] is written: the word `"none"` or a rule table.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum StagnationText {
+    /// A word (only `"none"` is one).
+    Word(String),
+    /// A rule table.
+    Rule(StagnationRule),
+}
+
+impl TryFrom<StagnationText> for Stagnation {
+    type Error = String;
+    fn try_from(t: StagnationText) -> Result<Self, String> {
+        match t {
+            StagnationText::Word(w) if w == "none" => Ok(Stagnation::None),
+            StagnationText::Word(w) => Err(format!(
+                "stagnation {w:?}: write \"none\" or {{ seconds = 5.0, distance = 0.01, penalty = -50.0 }}"
+            )),
+            StagnationText::Rule(r) => Ok(Stagnation::Rule(r)),
+        }
+    }
+}
+
+impl From<Stagnation> for StagnationText {
+    fn from(s: Stagnation) -> Self {
+        match s {
+            Stagnation::None => StagnationText::Word("none".into()),
+            Stagnation::Rule(r) => StagnationText::Rule(r),
+        }
+    }
+}
+
 /// The odometry of the last window's steps.
 pub(crate) struct StagnationWatch {
     distance: f32,

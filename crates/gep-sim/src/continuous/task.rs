@@ -11,7 +11,7 @@ use super::robot::{Body, KinematicBody, RobotParams, RobotState};
 use super::scene::Scene;
 use super::scoring::{Cap, Coordinates, MeasuredFrom, Scorer, ScoringMask, WallPoints};
 use super::semantics::{DualPrimitives, Terminals};
-use super::stagnation::{StagnationRule, StagnationWatch};
+use super::stagnation::{Stagnation, StagnationWatch};
 use super::world::{Pose, World};
 use crate::error::SimError;
 
@@ -32,8 +32,8 @@ pub struct AvoidanceParams {
     pub cell: Option<f32>,
     /// What a new coordinate is: `cells` (default) or `exact` positions.
     pub coordinates: Coordinates,
-    /// The stagnation rule, if any (default: none).
-    pub stagnation: Option<StagnationRule>,
+    /// The stagnation rule: `"none"` (default) or `{ seconds, distance, penalty }`.
+    pub stagnation: Stagnation,
 }
 
 impl Default for AvoidanceParams {
@@ -45,7 +45,7 @@ impl Default for AvoidanceParams {
             never_left: -50.0,
             cell: None,
             coordinates: Coordinates::default(),
-            stagnation: None,
+            stagnation: Stagnation::None,
         }
     }
 }
@@ -379,6 +379,7 @@ impl ContinuousTask {
         let mut stagnation = match &self.task {
             TaskKind::ObstacleAvoidance(p) => p
                 .stagnation
+                .rule()
                 .map(|r| (StagnationWatch::new(&r, self.robot.dt), r.penalty)),
             _ => None,
         };

@@ -1,0 +1,50 @@
+#!/usr/bin/env bash
+# The continuous part of the study at full size (each config's own runs and sizes) under the
+# shipped readings, and under the earlier readings where docs/FIDELITY.md compares them.
+# Usage: docs/fidelity/continuous.sh [OUT] [PART...]   PART: wall chapter3 forage lerg (all)
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+B=${GEPBOT:-target/release/gepbot}
+OUT=${1:-runs/fidelity/continuous}
+shift || true
+PARTS=${*:-wall chapter3 forage lerg}
+mkdir -p "$OUT"
+run() { # out config [evolve flags...]
+  local out=$OUT/$1.mcap config=configs/$2.toml
+  shift 2
+  [[ -s $out ]] || "$B" evolve --config "$config" --out "$out" --quiet "$@"
+}
+for part in $PARTS; do
+  case $part in
+  wall)
+    for room in wall2 wall3 wall4 wall5; do
+      for alg in ug mg; do run "wall-$alg-$room" "wall-cont-$alg" --world "$room"; done
+    done
+    for alg in ug mg; do run "wall-cells-$alg-wall2" "wall-cont-$alg" --set task.points=cells; done
+    ;;
+  chapter3)
+    for h in 2 3 4 5 6 7 8 9 10; do run "oa-ug-h$h" oa-ug --head "$h"; done
+    for c in adapt-similar adapt-complex sensor-vel-actions sensor-vel-sensor multi-out-dd \
+      sensor-vel-actions-adapt sensor-vel-sensor-adapt multi-out-dd-adapt; do
+      run "$c" "$c"
+    done
+    # the earlier readings: no stagnation rule, sensor-velocity turns keep the speed
+    run old-multi-out-dd multi-out-dd --set task.stagnation=none
+    run old-sensor-vel-actions sensor-vel-actions --set task.stagnation=none
+    run old-sensor-vel-sensor sensor-vel-sensor --set task.stagnation=none --set control.turn=keeps-speed
+    ;;
+  forage)
+    for c in ug oa energy cascaded; do
+      run "forage-$c" "forage-$c"
+      run "forage-exact-$c" "forage-$c" --set task.coordinates=exact
+    done
+    ;;
+  lerg)
+    for room in wall2 wall3 wall4 wall5; do
+      for alg in mg le rg mgl; do run "lerg-$alg-$room" "le-rg-cont-$alg" --world "$room"; done
+    done
+    run lerg-le-ifand-wall2 le-rg-cont-le-ifand
+    ;;
+  *) echo "unknown part $part: wall, chapter3, forage or lerg" >&2; exit 2 ;;
+  esac
+done

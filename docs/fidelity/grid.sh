@@ -1,0 +1,32 @@
+#!/usr/bin/env bash
+# The grid part of the study under the shipped readings (docs/FIDELITY.md): ugGEP and mgGEP in
+# rooms 1-5, LE and RG in rooms 2-5, the mutation-effect protocol in room 2.
+# Usage: docs/fidelity/grid.sh [OUT] [SELECTION] [RUNS] [GENERATIONS] [ROOMS...]
+#   SELECTION: roulette (default), roulette-clipped or tournament (5% of the population)
+#   GENERATIONS (default 500) for rooms 2-5; room 1 runs 200. The 200-generation arm of the
+#   study is the first 200 generations of these runs (gepbot report --generations 200: the
+#   engine draws generation by generation, so they are identical to 200-generation runs).
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+B=${GEPBOT:-target/release/gepbot}
+OUT=${1:-runs/fidelity/grid}; SEL=${2:-roulette}; RUNS=${3:-50}; GENS=${4:-500}
+shift $(( $# < 4 ? $# : 4 ))
+ROOMS=${*:-room1 room2 room3 room4 room5}
+mkdir -p "$OUT"
+case $SEL in
+  tournament) set_sel='evolution.selection={ tournament = { fraction = 0.05 } }' ;;
+  *) set_sel="evolution.selection=$SEL" ;;
+esac
+run() { # config world out
+  [[ -s $3 ]] && return 0
+  local gens=$GENS
+  [[ $2 == room1 ]] && gens=200
+  "$B" evolve --config "configs/$1.toml" --world "$2" --runs "$RUNS" --generations "$gens" \
+    --set "$set_sel" --out "$3" --quiet
+}
+for room in $ROOMS; do
+  for alg in ug mg; do run "wall-grid-$alg" "$room" "$OUT/$SEL-$alg-$room.mcap"; done
+  [[ $room == room1 ]] && continue
+  run le-grid "$room" "$OUT/$SEL-le-$room.mcap"
+  run rg-grid "$room" "$OUT/$SEL-rg-$room.mcap"
+done
