@@ -12,7 +12,9 @@ mkdir -p "$OUT"
 run() { # out config [evolve flags...]
   local out=$OUT/$1.mcap config=configs/$2.toml
   shift 2
-  [[ -s $out ]] || "$B" evolve --config "$config" --out "$out" --quiet "$@"
+  [[ -s $out ]] && return 0
+  # a file appears only when its runs are complete, so a stopped script resumes cleanly
+  "$B" evolve --config "$config" --out "$out.part" --quiet "$@" && mv "$out.part" "$out"
 }
 for part in $PARTS; do
   case $part in

@@ -27,7 +27,8 @@ for r in "${READINGS[@]}"; do
       f="$OUT/$name-$alg-$room.mcap"
       [[ -s $f ]] && continue
       # shellcheck disable=SC2086
-      "$B" evolve --config "configs/wall-grid-$alg.toml" --world "$room" $sets --out "$f" --quiet
+      "$B" evolve --config "configs/wall-grid-$alg.toml" --world "$room" $sets --out "$f.part" --quiet \
+        && mv "$f.part" "$f"
     done
   done
 done

@@ -22,7 +22,7 @@ run() { # config world out
   local gens=$GENS
   [[ $2 == room1 ]] && gens=200
   "$B" evolve --config "configs/$1.toml" --world "$2" --runs "$RUNS" --generations "$gens" \
-    --set "$set_sel" --out "$3" --quiet
+    --set "$set_sel" --out "$3.part" --quiet && mv "$3.part" "$3"
 }
 for room in $ROOMS; do
   for alg in ug mg; do run "wall-grid-$alg" "$room" "$OUT/$SEL-$alg-$room.mcap"; done

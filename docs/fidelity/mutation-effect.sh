@@ -12,5 +12,6 @@ case $SEL in
 esac
 for alg in ug mg le rg; do
   f="$OUT/$SEL-$alg.mcap"
-  [[ -s $f ]] || "$B" evolve --config "configs/mutation-effect-$alg.toml" --set "$set_sel" --out "$f" --quiet
+  [[ -s $f ]] && continue
+  "$B" evolve --config "configs/mutation-effect-$alg.toml" --set "$set_sel" --out "$f.part" --quiet && mv "$f.part" "$f"
 done

@@ -1,0 +1,219 @@
+#!/usr/bin/env python3
+"""The tables of docs/FIDELITY.md, computed from the run files the scripts beside this file
+write. Usage: docs/fidelity/tables.py [ROOT]   (default runs/fidelity; subfolders grid/,
+mutation-effect/, grid-readings/, continuous/). Every number comes from `gepbot report --json`;
+missing files are skipped."""
+import json, os, subprocess, sys
+from functools import lru_cache
+
+B = os.environ.get("GEPBOT", "target/release/gepbot")
+ROOT = sys.argv[1] if len(sys.argv) > 1 else "runs/fidelity"
+
+
+@lru_cache(maxsize=None)
+def report(files, compare=(), generations=None):
+    cmd = [B, "report", *files, "--json"]
+    if compare:
+        cmd += ["--compare", *compare]
+    if generations:
+        cmd += ["--generations", str(generations)]
+    return json.loads(subprocess.run(cmd, check=True, capture_output=True, text=True).stdout)
+
+
+def exp(f, gens=None):
+    return report((f,), (), gens)["experiments"][0]
+
+
+def mw(a, b, gens=None):
+    m = report((a,), (b,), gens)["comparison"]["mann_whitney"]
+    return (m["z"], m["p_two_sided"]) if m else (None, None)
+
+
+def have(*files):
+    return all(os.path.exists(f) for f in files)
+
+
+def f0(v, d=0):
+    return "–" if v is None else f"{v:.{d}f}"
+
+
+def first_successes(e):
+    """Generation of each successful run's first success, from the success-rate curve."""
+    sr, n, out, prev = e["curves"]["success_rate"], e["runs"], [], 0
+    for g, s in enumerate(sr):
+        k = round(s * n)
+        out += [g] * (k - prev)
+        prev = k
+    return out
+
+
+def gen_summary(e):
+    g = first_successes(e)
+    if not g:
+        return "–"
+    g.sort()
+    return f"{g[len(g) // 2]} [{g[0]}–{g[-1]}]"
+
+
+def orf_mean(e):
+    h = e["orf_lengths"]
+    n = sum(h.values())
+    return sum(int(k) * v for k, v in h.items()) / n if n else None
+
+
+def linkers(e):
+    return ", ".join(f"{k} {v:.2f}" for k, v in e["linker_usage_successful"].items()) or "–"
+
+
+def genes(e):
+    return ", ".join(f"{v:.2f}" for v in e.get("gene_shares_of_best", [])) or "–"
+
+
+def grid_table(sel):
+    d = f"{ROOT}/grid"
+    rows = []
+    for room in ["room1", "room2", "room3", "room4", "room5"]:
+        for arm in ([200] if room == "room1" else [200, 500]):
+            gens = 200 if room != "room1" else None
+            gens = None if arm == 500 or room == "room1" else 200
+            ug = f"{d}/{sel}-ug-{room}.mcap"
+            for alg in ["ug", "mg", "le", "rg"]:
+                f = f"{d}/{sel}-{alg}-{room}.mcap"
+                if not have(f):
+                    continue
+                e = exp(f, gens)
+                z, p = mw(f, ug, gens) if alg != "ug" and have(ug) else (None, None)
+                size = orf_mean(e) if gens is None else None
+                rows.append(f"| {room} | {arm} | {alg} | {e['successful_runs']}/{e['runs']} | "
+                            f"{round(e['curves']['success_rate'][0] * e['runs'])} | "
+                            f"{f0(e['mean_evaluations_to_success'])} | {gen_summary(e)} | {f0(z, 2)} | "
+                            f"{f0(p, 4)} | {linkers(e) if alg == 'le' else '–'} | {genes(e)} | {f0(size, 1)} |")
+    if not rows:
+        return ""
+    head = ("| room | generations | algorithm | successes | solved in gen 1 | mean evaluations to success | "
+            "first success: median [range] | z vs ugGEP | p | linkers of successful LE | gene shares of best | "
+            "mean ORF length (final) |\n|---|---|---|---|---|---|---|---|---|---|---|---|")
+    return head + "\n" + "\n".join(rows)
+
+
+def pairs_table(pairs, gens=None):
+    rows = []
+    for label, a, b in pairs:
+        if have(a, b):
+            z, p = mw(a, b, gens)
+            rows.append(f"| {label} | {f0(z, 2)} | {f0(p, 4)} |")
+    return ("| comparison (a vs b) | z | p (two-sided) |\n|---|---|---|\n" + "\n".join(rows)) if rows else ""
+
+
+def mutation_table():
+    d = f"{ROOT}/mutation-effect"
+    rows = []
+    for sel in ["roulette", "roulette-clipped", "tournament"]:
+        for alg in ["ug", "mg", "le", "rg"]:
+            f = f"{d}/{sel}-{alg}.mcap"
+            if have(f):
+                e = exp(f)
+                m = e["mutation_effect"]
+                rows.append(f"| {sel} | {alg} | {m['positive']:.3f} | {m['neutral']:.3f} | {m['negative']:.3f} | "
+                            f"{m['mean_effect']:.1f} | {m['mutants']} | {e['successful_runs']}/{e['runs']} |")
+    return ("| selection | algorithm | positive | neutral | negative | mean effect | mutants | successes |\n"
+            "|---|---|---|---|---|---|---|---|\n" + "\n".join(rows)) if rows else ""
+
+
+def simple_table(files):
+    rows = []
+    for label, f in files:
+        if not have(f):
+            continue
+        e = exp(f)
+        gen = e["generalisation"]
+        tests = ", ".join(f"{w} {g['test_mean']:.0f}" for w, g in gen.items()) or "–"
+        rows.append(f"| {label} | {e['successful_runs']}/{e['runs']} | {gen_summary(e)} | "
+                    f"{f0(e['final_best']['mean'], 1)} | {f0(e['final_best']['median'], 0)} | {tests} | {linkers(e)} |")
+    return ("| experiment | successes | first success: median [range] | final best mean | median | "
+            "best controllers' test fitness (mean) | linkers of successful LE |\n"
+            "|---|---|---|---|---|---|---|\n" + "\n".join(rows)) if rows else ""
+
+
+def cross_room(files):
+    """Share of runs whose best controller reaches each test room's predicate."""
+    maxima = {"wall2": 640, "wall3": 680, "wall4": 720, "wall5": 760}
+    rows = []
+    for label, f in files:
+        if not have(f):
+            continue
+        e = exp(f)
+        cells = []
+        for w, g in e["generalisation"].items():
+            ok = sum(1 for t in g["test"] if t >= maxima.get(w, 1e9))
+            cells.append(f"{w} {ok}/{len(g['test'])}")
+        rows.append(f"| {label} | {', '.join(cells) or '–'} |")
+    return ("| trained | best controllers reaching the test room's predicate |\n|---|---|\n" + "\n".join(rows)) if rows else ""
+
+
+def readings():
+    d = f"{ROOT}/grid-readings"
+    names = ["default", "compass", "back-keep", "init-root", "init-root-half", "no-action-forward",
+             "root-half-forward", "idle-evaluation", "if-obstacle-g1"]
+    rows = []
+    for n in names:
+        for room in ["room1", "room3"]:
+            ug, mg = f"{d}/{n}-ug-{room}.mcap", f"{d}/{n}-mg-{room}.mcap"
+            for alg, f in [("ug", ug), ("mg", mg)]:
+                if not have(f):
+                    continue
+                e = exp(f)
+                z, p = mw(mg, ug) if alg == "mg" and have(ug) else (None, None)
+                rows.append(f"| {n} | {room} | {alg} | {e['successful_runs']}/{e['runs']} | "
+                            f"{round(e['curves']['success_rate'][0] * e['runs'])} | "
+                            f"{f0(e['mean_evaluations_to_success'])} | {f0(z, 2)} | {f0(p, 4)} | {genes(e)} |")
+    return ("| reading | room | algorithm | successes | solved in gen 1 | mean evaluations to success | "
+            "z mg vs ug | p | gene shares of best |\n|---|---|---|---|---|---|---|---|---|\n" + "\n".join(rows)) if rows else ""
+
+
+def main():
+    c = f"{ROOT}/continuous"
+    out = []
+    out.append("## Grid readings (50 runs of 500 x 200, roulette)\n\n" + readings())
+    for sel in ["roulette", "roulette-clipped", "tournament"]:
+        t = grid_table(sel)
+        if t:
+            out.append(f"## Grid, selection {sel} (50 runs)\n\n" + t)
+    out.append("## Mutation effect (grid room 2, 10 runs of 500 x 200)\n\n" + mutation_table())
+    walls = [(f"{alg} {room}", f"{c}/wall-{alg}-{room}.mcap") for room in ["wall2", "wall3", "wall4", "wall5"] for alg in ["ug", "mg"]]
+    walls += [(f"{alg} wall2, cells reading", f"{c}/wall-cells-{alg}-wall2.mcap") for alg in ["ug", "mg"]]
+    out.append("## Continuous wall following (20 runs of 500 x 200)\n\n" + simple_table(walls) + "\n\n" +
+               pairs_table([(f"mg vs ug {r}", f"{c}/wall-mg-{r}.mcap", f"{c}/wall-ug-{r}.mcap") for r in ["wall2", "wall3", "wall4", "wall5"]] +
+                           [("mg vs ug wall2, cells reading", f"{c}/wall-cells-mg-wall2.mcap", f"{c}/wall-cells-ug-wall2.mcap")]) +
+               "\n\n" + cross_room([(l, f) for l, f in walls if "wall2" in l]))
+    ch3 = [(f"oa-ug h={h}", f"{c}/oa-ug-h{h}.mcap") for h in range(2, 11)]
+    ch3 += [(n, f"{c}/{n}.mcap") for n in ["adapt-similar", "adapt-complex", "sensor-vel-actions", "sensor-vel-sensor",
+                                            "multi-out-dd", "sensor-vel-actions-adapt", "sensor-vel-sensor-adapt",
+                                            "multi-out-dd-adapt", "old-multi-out-dd", "old-sensor-vel-actions",
+                                            "old-sensor-vel-sensor"]]
+    out.append("## Chapter 3 (20 runs each, the configs' sizes)\n\n" + simple_table(ch3) + "\n\n" + pairs_table([
+        ("multi-out-dd vs ugGEP (sensor-vel-actions)", f"{c}/multi-out-dd.mcap", f"{c}/sensor-vel-actions.mcap"),
+        ("multi-out-dd vs ugGEP-sensor (sensor-vel-sensor)", f"{c}/multi-out-dd.mcap", f"{c}/sensor-vel-sensor.mcap"),
+        ("sensor-vel-sensor vs sensor-vel-actions", f"{c}/sensor-vel-sensor.mcap", f"{c}/sensor-vel-actions.mcap"),
+        ("earlier readings: multi-out-dd vs ugGEP", f"{c}/old-multi-out-dd.mcap", f"{c}/old-sensor-vel-actions.mcap"),
+        ("earlier readings: multi-out-dd vs ugGEP-sensor", f"{c}/old-multi-out-dd.mcap", f"{c}/old-sensor-vel-sensor.mcap"),
+    ]))
+    coords = ["oa", "cascaded", "energy", "ug"]
+    fr = [(f"forage-{k}", f"{c}/forage-{k}.mcap") for k in coords] + [(f"forage-{k}, exact", f"{c}/forage-exact-{k}.mcap") for k in coords]
+    fp = []
+    for tag, pre in [("cells", "forage-"), ("exact", "forage-exact-")]:
+        for i, a in enumerate(coords):
+            for b in coords[i + 1:]:
+                fp.append((f"{a} vs {b} ({tag})", f"{c}/{pre}{a}.mcap", f"{c}/{pre}{b}.mcap"))
+    out.append("## Foraging (20 runs of 100 x 200)\n\n" + simple_table(fr) + "\n\n" + pairs_table(fp))
+    lr = [(f"{alg} {room}", f"{c}/lerg-{alg}-{room}.mcap") for room in ["wall2", "wall3", "wall4", "wall5"] for alg in ["mg", "le", "rg", "mgl"]]
+    lr.append(("le-ifand wall2", f"{c}/lerg-le-ifand-wall2.mcap"))
+    lp = [(f"{alg} vs mg {room}", f"{c}/lerg-{alg}-{room}.mcap", f"{c}/lerg-mg-{room}.mcap") for room in ["wall2", "wall3", "wall4", "wall5"] for alg in ["le", "rg", "mgl"]]
+    lp += [(f"rg vs mgl {room}", f"{c}/lerg-rg-{room}.mcap", f"{c}/lerg-mgl-{room}.mcap") for room in ["wall2", "wall3", "wall4", "wall5"]]
+    out.append("## Continuous LE / RG (20 runs of 500 x 500)\n\n" + simple_table(lr) + "\n\n" + pairs_table(lp) +
+               "\n\nThe 200-generation arm:\n\n" + pairs_table(lp, 200))
+    print("\n\n".join(x for x in out if x.strip()))
+
+
+if __name__ == "__main__":
+    main()
