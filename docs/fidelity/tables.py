@@ -74,8 +74,8 @@ def grid_table(sel):
     rows = []
     for room in ["room1", "room2", "room3", "room4", "room5"]:
         for arm in ([200] if room == "room1" else [200, 500]):
-            gens = 200 if room != "room1" else None
-            gens = None if arm == 500 or room == "room1" else 200
+            # rooms 2-5 ran 500 generations; their 200-generation arm is the first 200
+            gens = 200 if room != "room1" and arm == 200 else None
             ug = f"{d}/{sel}-ug-{room}.mcap"
             for alg in ["ug", "mg", "le", "rg"]:
                 f = f"{d}/{sel}-{alg}-{room}.mcap"

@@ -8,8 +8,17 @@ use crate::error::SimError;
 use crate::grid::Room;
 
 /// Names of the built-in continuous worlds.
-pub const CONTINUOUS_WORLDS: [&str; 9] = [
-    "train1", "test1", "train2", "test2", "wall2", "wall3", "wall4", "wall5", "forage",
+pub const CONTINUOUS_WORLDS: [&str; 10] = [
+    "train1",
+    "test1",
+    "train2",
+    "test2",
+    "test2-irregular",
+    "wall2",
+    "wall3",
+    "wall4",
+    "wall5",
+    "forage",
 ];
 
 fn square(x: f32, y: f32, side: f32) -> Shape {
@@ -99,6 +108,44 @@ pub fn builtin(name: &str) -> Result<World, SimError> {
                 obstacles.push(square(x, y, 1.0));
             }
             world("test2", 20.0, obstacles, vec![pose(2.0, 10.0, 0.0)])
+        }
+        // 20 × 20 m, the other reading of "a larger, more complex array of obstacles of the
+        // same kind": 24 squares of 1 m (twice test2's density) at irregular places, gaps
+        // of 1 to 3 m, the same start
+        "test2-irregular" => {
+            let places = [
+                (3.5, 3.0),
+                (7.0, 2.0),
+                (11.5, 3.5),
+                (15.0, 2.5),
+                (17.5, 5.5),
+                (5.0, 6.5),
+                (9.0, 5.5),
+                (13.0, 7.0),
+                (16.0, 9.0),
+                (3.0, 12.5),
+                (6.5, 9.5),
+                (10.5, 9.0),
+                (14.0, 11.5),
+                (18.0, 13.0),
+                (4.5, 15.5),
+                (8.0, 13.0),
+                (11.5, 13.5),
+                (15.5, 15.0),
+                (2.5, 17.5),
+                (7.0, 17.0),
+                (10.5, 16.5),
+                (13.5, 18.0),
+                (17.5, 17.5),
+                (9.0, 1.0),
+            ];
+            let obstacles = places.iter().map(|&(x, y)| square(x, y, 1.0)).collect();
+            world(
+                "test2-irregular",
+                20.0,
+                obstacles,
+                vec![pose(2.0, 10.0, 0.0)],
+            )
         }
         "wall2" | "wall3" | "wall4" | "wall5" => wall_room(name)?,
         // 15 × 15 m, four obstacles, 15 food sources of radius 0.2 m
