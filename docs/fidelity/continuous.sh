@@ -27,7 +27,8 @@ for part in $PARTS; do
   chapter3)
     for h in 2 3 4 5 6 7 8 9 10; do run "oa-ug-h$h" oa-ug --head "$h"; done
     for c in adapt-similar adapt-complex sensor-vel-actions sensor-vel-sensor multi-out-dd \
-      sensor-vel-actions-adapt sensor-vel-sensor-adapt multi-out-dd-adapt; do
+      sensor-vel-actions-adapt sensor-vel-sensor-adapt multi-out-dd-adapt multi-out-ug-adapt \
+      multi-out-sensor-adapt; do
       run "$c" "$c"
     done
     # the earlier readings: no stagnation rule, sensor-velocity turns keep the speed

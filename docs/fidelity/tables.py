@@ -137,7 +137,8 @@ def simple_table(files):
 
 def cross_room(files):
     """Share of runs whose best controller reaches each test room's predicate."""
-    maxima = {"wall2": 640, "wall3": 680, "wall4": 720, "wall5": 760}
+    maxima = {"wall2": 640, "wall3": 680, "wall4": 720, "wall5": 760,
+              "room1": 600, "room2": 640, "room3": 680, "room4": 720, "room5": 760}
     rows = []
     for label, f in files:
         if not have(f):
@@ -149,6 +150,26 @@ def cross_room(files):
             cells.append(f"{w} {ok}/{len(g['test'])}")
         rows.append(f"| {label} | {', '.join(cells) or '–'} |")
     return ("| trained | best controllers reaching the test room's predicate |\n|---|---|\n" + "\n".join(rows)) if rows else ""
+
+
+@lru_cache(maxsize=None)
+def generalize(f, world):
+    cmd = [B, "generalize", f, "--world", world, "--json"]
+    return json.loads(subprocess.run(cmd, check=True, capture_output=True, text=True).stdout)
+
+
+def generalisation_table(files):
+    """Every controller of the final populations in the test world (gepbot generalize)."""
+    rows = []
+    for label, f, world in files:
+        if not have(f):
+            continue
+        g = generalize(f, world)
+        fp, su = g["final_population"], g["successful_unique"]
+        rows.append(f"| {label} | {world} | {fp['train_mean']:.0f} | {fp['test_mean']:.0f} | {fp['share_at_threshold']:.3f} | "
+                    f"{f0(fp['correlation'], 2)} | {su['count']} | {f0(su['test_mean'] if su['count'] else None)} |")
+    return ("| trained | test world | final populations: train mean | test mean | share ≥ threshold | train-test r | "
+            "unique successful controllers | their test mean |\n|---|---|---|---|---|---|---|---|\n" + "\n".join(rows)) if rows else ""
 
 
 def readings():
@@ -178,7 +199,8 @@ def main():
     for sel in ["roulette", "roulette-clipped", "tournament"]:
         t = grid_table(sel)
         if t:
-            out.append(f"## Grid, selection {sel} (50 runs)\n\n" + t)
+            rg = [(f"rg {r}", f"{ROOT}/grid/{sel}-rg-{r}.mcap") for r in ["room2", "room3", "room4"]]
+            out.append(f"## Grid, selection {sel} (50 runs)\n\n" + t + "\n\nCross-room (mgGEP-RG, 500 generations):\n\n" + cross_room(rg))
     out.append("## Mutation effect (grid room 2, 10 runs of 500 x 200)\n\n" + mutation_table())
     walls = [(f"{alg} {room}", f"{c}/wall-{alg}-{room}.mcap") for room in ["wall2", "wall3", "wall4", "wall5"] for alg in ["ug", "mg"]]
     walls += [(f"{alg} wall2, cells reading", f"{c}/wall-cells-{alg}-wall2.mcap") for alg in ["ug", "mg"]]
@@ -189,15 +211,44 @@ def main():
     ch3 = [(f"oa-ug h={h}", f"{c}/oa-ug-h{h}.mcap") for h in range(2, 11)]
     ch3 += [(n, f"{c}/{n}.mcap") for n in ["adapt-similar", "adapt-complex", "sensor-vel-actions", "sensor-vel-sensor",
                                             "multi-out-dd", "sensor-vel-actions-adapt", "sensor-vel-sensor-adapt",
-                                            "multi-out-dd-adapt", "old-multi-out-dd", "old-sensor-vel-actions",
+                                            "multi-out-dd-adapt", "multi-out-ug-adapt", "multi-out-sensor-adapt",
+                                            "old-multi-out-dd", "old-sensor-vel-actions",
                                             "old-sensor-vel-sensor"]]
+    ch3 += [(f"{n} in test2-irregular", f"{c}/irregular-{n}.mcap") for n in ["oa-ug", "multi-out-dd", "sensor-vel-actions", "sensor-vel-sensor"]]
+    ch3 += [(f"{n}, exact", f"{c}/exact-{n}.mcap") for n in ["oa-ug", "sensor-vel-actions", "sensor-vel-sensor", "multi-out-dd",
+                                                             "adapt-similar", "adapt-complex", "multi-out-dd-adapt",
+                                                             "multi-out-ug-adapt", "multi-out-sensor-adapt",
+                                                             "sensor-vel-actions-adapt", "sensor-vel-sensor-adapt"]]
+    ch3 += [(f"oa-ug h={h}, exact", f"{c}/exact-oa-ug-h{h}.mcap") for h in [2, 3, 5, 6, 7, 8, 9, 10]]
+    ch3 += [(f"{n} in test2-irregular, exact", f"{c}/exact-irregular-{n}.mcap") for n in ["oa-ug", "multi-out-dd", "sensor-vel-actions", "sensor-vel-sensor"]]
+    ch3 += [(f"oa-ug h={h} in test2-irregular", f"{c}/irregular-oa-ug-h{h}.mcap") for h in [2, 3, 5, 6, 7, 8, 9, 10]]
+    ch3 += [(f"{n} → test2-irregular", f"{c}/irregular-{n}.mcap") for n in ["adapt-similar", "sensor-vel-actions-adapt", "sensor-vel-sensor-adapt"]]
     out.append("## Chapter 3 (20 runs each, the configs' sizes)\n\n" + simple_table(ch3) + "\n\n" + pairs_table([
         ("multi-out-dd vs ugGEP (sensor-vel-actions)", f"{c}/multi-out-dd.mcap", f"{c}/sensor-vel-actions.mcap"),
         ("multi-out-dd vs ugGEP-sensor (sensor-vel-sensor)", f"{c}/multi-out-dd.mcap", f"{c}/sensor-vel-sensor.mcap"),
         ("sensor-vel-sensor vs sensor-vel-actions", f"{c}/sensor-vel-sensor.mcap", f"{c}/sensor-vel-actions.mcap"),
         ("earlier readings: multi-out-dd vs ugGEP", f"{c}/old-multi-out-dd.mcap", f"{c}/old-sensor-vel-actions.mcap"),
         ("earlier readings: multi-out-dd vs ugGEP-sensor", f"{c}/old-multi-out-dd.mcap", f"{c}/old-sensor-vel-sensor.mcap"),
+        ("train1: multi-out-dd-adapt vs multi-out-ug-adapt", f"{c}/multi-out-dd-adapt.mcap", f"{c}/multi-out-ug-adapt.mcap"),
+        ("train1: multi-out-dd-adapt vs multi-out-sensor-adapt", f"{c}/multi-out-dd-adapt.mcap", f"{c}/multi-out-sensor-adapt.mcap"),
+        ("exact: multi-out-dd vs ugGEP", f"{c}/exact-multi-out-dd.mcap", f"{c}/exact-sensor-vel-actions.mcap"),
+        ("exact: multi-out-dd vs ugGEP-sensor", f"{c}/exact-multi-out-dd.mcap", f"{c}/exact-sensor-vel-sensor.mcap"),
+        ("exact: sensor-vel-sensor vs sensor-vel-actions", f"{c}/exact-sensor-vel-sensor.mcap", f"{c}/exact-sensor-vel-actions.mcap"),
+        ("exact, train1: multi-out-dd-adapt vs multi-out-ug-adapt", f"{c}/exact-multi-out-dd-adapt.mcap", f"{c}/exact-multi-out-ug-adapt.mcap"),
+        ("exact, train1: multi-out-dd-adapt vs multi-out-sensor-adapt", f"{c}/exact-multi-out-dd-adapt.mcap", f"{c}/exact-multi-out-sensor-adapt.mcap"),
+        ("test2-irregular: multi-out-dd vs ugGEP", f"{c}/irregular-multi-out-dd.mcap", f"{c}/irregular-sensor-vel-actions.mcap"),
+        ("test2-irregular, exact: multi-out-dd vs ugGEP", f"{c}/exact-irregular-multi-out-dd.mcap", f"{c}/exact-irregular-sensor-vel-actions.mcap"),
+        ("test2-irregular, exact: multi-out-dd vs ugGEP-sensor", f"{c}/exact-irregular-multi-out-dd.mcap", f"{c}/exact-irregular-sensor-vel-sensor.mcap"),
+        ("test2-irregular: multi-out-dd vs ugGEP-sensor", f"{c}/irregular-multi-out-dd.mcap", f"{c}/irregular-sensor-vel-sensor.mcap"),
     ]))
+    gen = [(n, f"{c}/{n}.mcap", w) for n, w in [("adapt-similar", "test2"), ("adapt-complex", "test1"),
+                                                ("multi-out-dd-adapt", "test1"), ("multi-out-ug-adapt", "test1"),
+                                                ("multi-out-sensor-adapt", "test1"), ("sensor-vel-actions-adapt", "test2"),
+                                                ("sensor-vel-sensor-adapt", "test2")]]
+    gen += [(f"{n}, exact", f"{c}/exact-{n}.mcap", w) for n, w in [("adapt-similar", "test2"), ("adapt-complex", "test1"),
+                                                                 ("multi-out-dd-adapt", "test1"), ("multi-out-ug-adapt", "test1"),
+                                                                 ("multi-out-sensor-adapt", "test1")]]
+    out.append("### Generalisation (gepbot generalize: the whole final populations)\n\n" + generalisation_table(gen))
     coords = ["oa", "cascaded", "energy", "ug"]
     fr = [(f"forage-{k}", f"{c}/forage-{k}.mcap") for k in coords] + [(f"forage-{k}, exact", f"{c}/forage-exact-{k}.mcap") for k in coords]
     fp = []
