@@ -31,15 +31,19 @@ for part in $PARTS; do
       multi-out-sensor-adapt; do
       run "$c" "$c"
     done
-    # the earlier readings: no stagnation rule, sensor-velocity turns keep the speed
-    run old-multi-out-dd multi-out-dd --set task.stagnation=none
-    run old-sensor-vel-actions sensor-vel-actions --set task.stagnation=none
-    run old-sensor-vel-sensor sensor-vel-sensor --set task.stagnation=none --set control.turn=keeps-speed
+    # the earlier readings: cells, no stagnation rule, sensor-velocity turns keep the speed
+    old="--set task.coordinates=cells --set task.stagnation=none"
+    # shellcheck disable=SC2086
+    run old-multi-out-dd multi-out-dd $old
+    # shellcheck disable=SC2086
+    run old-sensor-vel-actions sensor-vel-actions $old
+    # shellcheck disable=SC2086
+    run old-sensor-vel-sensor sensor-vel-sensor $old --set control.turn=keeps-speed
     ;;
   forage)
     for c in ug oa energy cascaded; do
       run "forage-$c" "forage-$c"
-      run "forage-exact-$c" "forage-$c" --set task.coordinates=exact
+      run "forage-cells-$c" "forage-$c" --set task.coordinates=cells
     done
     ;;
   lerg)

@@ -208,51 +208,46 @@ def main():
                pairs_table([(f"mg vs ug {r}", f"{c}/wall-mg-{r}.mcap", f"{c}/wall-ug-{r}.mcap") for r in ["wall2", "wall3", "wall4", "wall5"]] +
                            [("mg vs ug wall2, cells reading", f"{c}/wall-cells-mg-wall2.mcap", f"{c}/wall-cells-ug-wall2.mcap")]) +
                "\n\n" + cross_room([(l, f) for l, f in walls if "wall2" in l]))
+    names = ["adapt-similar", "adapt-complex", "sensor-vel-actions", "sensor-vel-sensor", "multi-out-dd",
+             "sensor-vel-actions-adapt", "sensor-vel-sensor-adapt", "multi-out-dd-adapt", "multi-out-ug-adapt",
+             "multi-out-sensor-adapt"]
     ch3 = [(f"oa-ug h={h}", f"{c}/oa-ug-h{h}.mcap") for h in range(2, 11)]
-    ch3 += [(n, f"{c}/{n}.mcap") for n in ["adapt-similar", "adapt-complex", "sensor-vel-actions", "sensor-vel-sensor",
-                                            "multi-out-dd", "sensor-vel-actions-adapt", "sensor-vel-sensor-adapt",
-                                            "multi-out-dd-adapt", "multi-out-ug-adapt", "multi-out-sensor-adapt",
-                                            "old-multi-out-dd", "old-sensor-vel-actions",
-                                            "old-sensor-vel-sensor"]]
-    ch3 += [(f"{n} in test2-irregular", f"{c}/irregular-{n}.mcap") for n in ["oa-ug", "multi-out-dd", "sensor-vel-actions", "sensor-vel-sensor"]]
-    ch3 += [(f"{n}, exact", f"{c}/exact-{n}.mcap") for n in ["oa-ug", "sensor-vel-actions", "sensor-vel-sensor", "multi-out-dd",
-                                                             "adapt-similar", "adapt-complex", "multi-out-dd-adapt",
-                                                             "multi-out-ug-adapt", "multi-out-sensor-adapt",
-                                                             "sensor-vel-actions-adapt", "sensor-vel-sensor-adapt"]]
-    ch3 += [(f"oa-ug h={h}, exact", f"{c}/exact-oa-ug-h{h}.mcap") for h in [2, 3, 5, 6, 7, 8, 9, 10]]
-    ch3 += [(f"{n} in test2-irregular, exact", f"{c}/exact-irregular-{n}.mcap") for n in ["oa-ug", "multi-out-dd", "sensor-vel-actions", "sensor-vel-sensor"]]
-    ch3 += [(f"oa-ug h={h} in test2-irregular", f"{c}/irregular-oa-ug-h{h}.mcap") for h in [2, 3, 5, 6, 7, 8, 9, 10]]
-    ch3 += [(f"{n} → test2-irregular", f"{c}/irregular-{n}.mcap") for n in ["adapt-similar", "sensor-vel-actions-adapt", "sensor-vel-sensor-adapt"]]
-    out.append("## Chapter 3 (20 runs each, the configs' sizes)\n\n" + simple_table(ch3) + "\n\n" + pairs_table([
-        ("multi-out-dd vs ugGEP (sensor-vel-actions)", f"{c}/multi-out-dd.mcap", f"{c}/sensor-vel-actions.mcap"),
-        ("multi-out-dd vs ugGEP-sensor (sensor-vel-sensor)", f"{c}/multi-out-dd.mcap", f"{c}/sensor-vel-sensor.mcap"),
-        ("sensor-vel-sensor vs sensor-vel-actions", f"{c}/sensor-vel-sensor.mcap", f"{c}/sensor-vel-actions.mcap"),
-        ("earlier readings: multi-out-dd vs ugGEP", f"{c}/old-multi-out-dd.mcap", f"{c}/old-sensor-vel-actions.mcap"),
-        ("earlier readings: multi-out-dd vs ugGEP-sensor", f"{c}/old-multi-out-dd.mcap", f"{c}/old-sensor-vel-sensor.mcap"),
-        ("train1: multi-out-dd-adapt vs multi-out-ug-adapt", f"{c}/multi-out-dd-adapt.mcap", f"{c}/multi-out-ug-adapt.mcap"),
-        ("train1: multi-out-dd-adapt vs multi-out-sensor-adapt", f"{c}/multi-out-dd-adapt.mcap", f"{c}/multi-out-sensor-adapt.mcap"),
-        ("exact: multi-out-dd vs ugGEP", f"{c}/exact-multi-out-dd.mcap", f"{c}/exact-sensor-vel-actions.mcap"),
-        ("exact: multi-out-dd vs ugGEP-sensor", f"{c}/exact-multi-out-dd.mcap", f"{c}/exact-sensor-vel-sensor.mcap"),
-        ("exact: sensor-vel-sensor vs sensor-vel-actions", f"{c}/exact-sensor-vel-sensor.mcap", f"{c}/exact-sensor-vel-actions.mcap"),
-        ("exact, train1: multi-out-dd-adapt vs multi-out-ug-adapt", f"{c}/exact-multi-out-dd-adapt.mcap", f"{c}/exact-multi-out-ug-adapt.mcap"),
-        ("exact, train1: multi-out-dd-adapt vs multi-out-sensor-adapt", f"{c}/exact-multi-out-dd-adapt.mcap", f"{c}/exact-multi-out-sensor-adapt.mcap"),
-        ("test2-irregular: multi-out-dd vs ugGEP", f"{c}/irregular-multi-out-dd.mcap", f"{c}/irregular-sensor-vel-actions.mcap"),
-        ("test2-irregular, exact: multi-out-dd vs ugGEP", f"{c}/exact-irregular-multi-out-dd.mcap", f"{c}/exact-irregular-sensor-vel-actions.mcap"),
-        ("test2-irregular, exact: multi-out-dd vs ugGEP-sensor", f"{c}/exact-irregular-multi-out-dd.mcap", f"{c}/exact-irregular-sensor-vel-sensor.mcap"),
-        ("test2-irregular: multi-out-dd vs ugGEP-sensor", f"{c}/irregular-multi-out-dd.mcap", f"{c}/irregular-sensor-vel-sensor.mcap"),
-    ]))
-    gen = [(n, f"{c}/{n}.mcap", w) for n, w in [("adapt-similar", "test2"), ("adapt-complex", "test1"),
-                                                ("multi-out-dd-adapt", "test1"), ("multi-out-ug-adapt", "test1"),
-                                                ("multi-out-sensor-adapt", "test1"), ("sensor-vel-actions-adapt", "test2"),
-                                                ("sensor-vel-sensor-adapt", "test2")]]
-    gen += [(f"{n}, exact", f"{c}/exact-{n}.mcap", w) for n, w in [("adapt-similar", "test2"), ("adapt-complex", "test1"),
-                                                                 ("multi-out-dd-adapt", "test1"), ("multi-out-ug-adapt", "test1"),
-                                                                 ("multi-out-sensor-adapt", "test1")]]
+    ch3 += [(n, f"{c}/{n}.mcap") for n in names]
+    ch3 += [(f"oa-ug h={h}, cells", f"{c}/cells-oa-ug-h{h}.mcap") for h in range(2, 11)]
+    ch3 += [(f"{n}, cells", f"{c}/cells-{n}.mcap") for n in names]
+    ch3 += [(f"{n}, earlier readings (cells, no stagnation rule, turns keep v)", f"{c}/old-{n}.mcap")
+            for n in ["multi-out-dd", "sensor-vel-actions", "sensor-vel-sensor"]]
+    irregular = ["oa-ug", "multi-out-dd", "sensor-vel-actions", "sensor-vel-sensor"]
+    ch3 += [(f"{n} in test2-irregular", f"{c}/irregular-{n}.mcap") for n in irregular]
+    ch3 += [(f"{n} in test2-irregular, cells", f"{c}/cells-irregular-{n}.mcap") for n in irregular]
+    ch3 += [(f"oa-ug h={h} in test2-irregular, cells", f"{c}/cells-irregular-oa-ug-h{h}.mcap") for h in [2, 3, 5, 6, 7, 8, 9, 10]]
+    ch3 += [(f"{n} → test2-irregular, cells", f"{c}/cells-irregular-{n}.mcap")
+            for n in ["adapt-similar", "sensor-vel-actions-adapt", "sensor-vel-sensor-adapt"]]
+    pairs = []
+    for tag, pre in [("", ""), ("cells: ", "cells-"), ("earlier readings: ", "old-"),
+                     ("test2-irregular: ", "irregular-"), ("test2-irregular, cells: ", "cells-irregular-")]:
+        pairs += [
+            (f"{tag}multi-out-dd vs ugGEP (sensor-vel-actions)", f"{c}/{pre}multi-out-dd.mcap", f"{c}/{pre}sensor-vel-actions.mcap"),
+            (f"{tag}multi-out-dd vs ugGEP-sensor (sensor-vel-sensor)", f"{c}/{pre}multi-out-dd.mcap", f"{c}/{pre}sensor-vel-sensor.mcap"),
+            (f"{tag}sensor-vel-sensor vs sensor-vel-actions", f"{c}/{pre}sensor-vel-sensor.mcap", f"{c}/{pre}sensor-vel-actions.mcap"),
+        ]
+    for tag, pre in [("", ""), ("cells: ", "cells-")]:
+        pairs += [
+            (f"{tag}train1: multi-out-dd-adapt vs multi-out-ug-adapt", f"{c}/{pre}multi-out-dd-adapt.mcap", f"{c}/{pre}multi-out-ug-adapt.mcap"),
+            (f"{tag}train1: multi-out-dd-adapt vs multi-out-sensor-adapt", f"{c}/{pre}multi-out-dd-adapt.mcap", f"{c}/{pre}multi-out-sensor-adapt.mcap"),
+        ]
+    out.append("## Chapter 3 (20 runs each, the configs' sizes)\n\n" + simple_table(ch3) + "\n\n" + pairs_table(pairs))
+    gen = []
+    for tag, pre in [("", ""), (", cells", "cells-")]:
+        gen += [(n + tag, f"{c}/{pre}{n}.mcap", w) for n, w in [
+            ("adapt-similar", "test2"), ("adapt-complex", "test1"), ("multi-out-dd-adapt", "test1"),
+            ("multi-out-ug-adapt", "test1"), ("multi-out-sensor-adapt", "test1"),
+            ("sensor-vel-actions-adapt", "test2"), ("sensor-vel-sensor-adapt", "test2")]]
     out.append("### Generalisation (gepbot generalize: the whole final populations)\n\n" + generalisation_table(gen))
     coords = ["oa", "cascaded", "energy", "ug"]
-    fr = [(f"forage-{k}", f"{c}/forage-{k}.mcap") for k in coords] + [(f"forage-{k}, exact", f"{c}/forage-exact-{k}.mcap") for k in coords]
+    fr = [(f"forage-{k}", f"{c}/forage-{k}.mcap") for k in coords] + [(f"forage-{k}, cells", f"{c}/forage-cells-{k}.mcap") for k in coords]
     fp = []
-    for tag, pre in [("cells", "forage-"), ("exact", "forage-exact-")]:
+    for tag, pre in [("exact", "forage-"), ("cells", "forage-cells-")]:
         for i, a in enumerate(coords):
             for b in coords[i + 1:]:
                 fp.append((f"{a} vs {b} ({tag})", f"{c}/{pre}{a}.mcap", f"{c}/{pre}{b}.mcap"))
