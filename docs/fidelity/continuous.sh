@@ -31,6 +31,9 @@ for part in $PARTS; do
       multi-out-sensor-adapt; do
       run "$c" "$c"
     done
+    # Simbad's DifferentialKinematic uses the robot's radius as the half wheel base
+    run wheel-base-0.3-multi-out-dd multi-out-dd --set robot.wheel_base=0.3
+    run wheel-base-0.3-multi-out-dd-adapt multi-out-dd-adapt --set robot.wheel_base=0.3
     # the earlier readings: cells, no stagnation rule, sensor-velocity turns keep the speed
     old="--set task.coordinates=cells --set task.stagnation=none"
     # shellcheck disable=SC2086

@@ -217,6 +217,7 @@ def main():
     ch3 += [(f"{n}, cells", f"{c}/cells-{n}.mcap") for n in names]
     ch3 += [(f"{n}, earlier readings (cells, no stagnation rule, turns keep v)", f"{c}/old-{n}.mcap")
             for n in ["multi-out-dd", "sensor-vel-actions", "sensor-vel-sensor"]]
+    ch3 += [(f"{n}, wheel base 0.3 m", f"{c}/wheel-base-0.3-{n}.mcap") for n in ["multi-out-dd", "multi-out-dd-adapt"]]
     irregular = ["oa-ug", "multi-out-dd", "sensor-vel-actions", "sensor-vel-sensor"]
     ch3 += [(f"{n} in test2-irregular", f"{c}/irregular-{n}.mcap") for n in irregular]
     ch3 += [(f"{n} in test2-irregular, cells", f"{c}/cells-irregular-{n}.mcap") for n in irregular]
@@ -231,6 +232,8 @@ def main():
             (f"{tag}multi-out-dd vs ugGEP-sensor (sensor-vel-sensor)", f"{c}/{pre}multi-out-dd.mcap", f"{c}/{pre}sensor-vel-sensor.mcap"),
             (f"{tag}sensor-vel-sensor vs sensor-vel-actions", f"{c}/{pre}sensor-vel-sensor.mcap", f"{c}/{pre}sensor-vel-actions.mcap"),
         ]
+    pairs.append(("wheel base 0.3 m: multi-out-dd vs ugGEP", f"{c}/wheel-base-0.3-multi-out-dd.mcap", f"{c}/sensor-vel-actions.mcap"))
+    pairs.append(("wheel base 0.3 m: multi-out-dd vs ugGEP-sensor", f"{c}/wheel-base-0.3-multi-out-dd.mcap", f"{c}/sensor-vel-sensor.mcap"))
     for tag, pre in [("", ""), ("cells: ", "cells-")]:
         pairs += [
             (f"{tag}train1: multi-out-dd-adapt vs multi-out-ug-adapt", f"{c}/{pre}multi-out-dd-adapt.mcap", f"{c}/{pre}multi-out-ug-adapt.mcap"),

@@ -67,7 +67,8 @@ impl From<Room> for RoomText {
     }
 }
 
-/// Compass offsets of the sensors F, FR, R, BR, B, BL, L, FL (F is north; y grows south).
+/// Compass offsets of the sensors F, FR, R, BR, B, BL, L, FL of a robot facing north (y grows
+/// south); other headings rotate the mask ([`Heading::relative_mask`]).
 pub(crate) const OFFSETS: [(i32, i32); 8] = [
     (0, -1),
     (1, -1),
@@ -240,8 +241,8 @@ impl Room {
         self.adjacent[cell]
     }
 
-    /// The sensor mask of a cell: bit i set when sensor i (F, FR, R, BR, B, BL, L, FL)
-    /// sees a wall.
+    /// The compass sensor mask of a cell: bit i set when sensor i (F, FR, R, BR, B, BL, L, FL)
+    /// of a robot facing north sees a wall.
     #[inline]
     pub fn sensor_mask(&self, cell: usize) -> u8 {
         self.sensors[cell]
