@@ -325,6 +325,23 @@ fn bad_configs_get_a_one_line_error_naming_the_key() {
         "[world]\nname = \"forage\"\n[algorithm]\nkind = \"unigenic\"\nhead = 8\n",
     );
     assert!(e.contains("terminals.energy"), "{e}");
+    let wall = "[world]\nname = \"wall2\"\n[algorithm]\nkind = \"unigenic\"\nhead = 4\n\
+                [task]\nkind = \"wall-following\"\nresolution = 0.0\n";
+    let e = config_error(&dir, "resolution.toml", wall);
+    assert!(e.contains("task.resolution"), "{e}");
+    let e = config_error(
+        &dir,
+        "stagnation.toml",
+        "[world]\nname = \"test2\"\n[algorithm]\nkind = \"unigenic\"\nhead = 4\n\
+         [task]\nkind = \"obstacle-avoidance\"\nstagnation = \"sometimes\"\n",
+    );
+    assert!(e.contains("stagnation") && e.contains("none"), "{e}");
+    let e = config_error(
+        &dir,
+        "init.toml",
+        &format!("{GOOD}[evolution]\ninit = \"random\"\n"),
+    );
+    assert!(e.contains("root-function-half"), "{e}");
     let o = gepbot(&["evolve", "--config", "no/such/file.toml"]);
     assert_eq!(o.status.code(), Some(2));
     assert!(text(&o.stderr).contains("no/such/file.toml"));
