@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The continuous part of the study at full size (each config's own runs and sizes) under the
 # shipped readings, and under the earlier readings where docs/FIDELITY.md compares them.
-# Usage: docs/fidelity/continuous.sh [OUT] [PART...]   PART: wall chapter3 forage lerg (all)
+# Usage: docs/fidelity/continuous.sh [OUT] [PART...]   PART: wall chapter3 forage lerg (all),
+#   lerg-half (le-rg-cont in wall2 with points within 0.5 m)
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 B=${GEPBOT:-target/release/gepbot}
@@ -55,6 +56,11 @@ for part in $PARTS; do
     done
     run lerg-le-ifand-wall2 le-rg-cont-le-ifand
     ;;
-  *) echo "unknown part $part: wall, chapter3, forage or lerg" >&2; exit 2 ;;
+  lerg-half)
+    # the study's other wording, "less than 0.5 metres away", in wall2
+    for alg in mg le rg mgl; do run "lerg-half-$alg-wall2" "le-rg-cont-$alg" --set task.distance=0.5; done
+    run lerg-half-le-ifand-wall2 le-rg-cont-le-ifand --set task.distance=0.5
+    ;;
+  *) echo "unknown part $part: wall, chapter3, forage, lerg or lerg-half" >&2; exit 2 ;;
   esac
 done

@@ -257,8 +257,11 @@ def main():
     out.append("## Foraging (20 runs of 100 x 200)\n\n" + simple_table(fr) + "\n\n" + pairs_table(fp))
     lr = [(f"{alg} {room}", f"{c}/lerg-{alg}-{room}.mcap") for room in ["wall2", "wall3", "wall4", "wall5"] for alg in ["mg", "le", "rg", "mgl"]]
     lr.append(("le-ifand wall2", f"{c}/lerg-le-ifand-wall2.mcap"))
+    lr += [(f"{alg} wall2, within 0.5 m", f"{c}/lerg-half-{alg}-wall2.mcap") for alg in ["mg", "le", "rg", "mgl", "le-ifand"]]
     lp = [(f"{alg} vs mg {room}", f"{c}/lerg-{alg}-{room}.mcap", f"{c}/lerg-mg-{room}.mcap") for room in ["wall2", "wall3", "wall4", "wall5"] for alg in ["le", "rg", "mgl"]]
     lp += [(f"rg vs mgl {room}", f"{c}/lerg-rg-{room}.mcap", f"{c}/lerg-mgl-{room}.mcap") for room in ["wall2", "wall3", "wall4", "wall5"]]
+    lp += [(f"{alg} vs mg wall2, within 0.5 m", f"{c}/lerg-half-{alg}-wall2.mcap", f"{c}/lerg-half-mg-wall2.mcap") for alg in ["le", "rg", "mgl", "le-ifand"]]
+    lp += [("rg vs mgl wall2, within 0.5 m", f"{c}/lerg-half-rg-wall2.mcap", f"{c}/lerg-half-mgl-wall2.mcap")]
     out.append("## Continuous LE / RG (20 runs of 500 x 500)\n\n" + simple_table(lr) + "\n\n" + pairs_table(lp) +
                "\n\nThe 200-generation arm:\n\n" + pairs_table(lp, 200))
     print("\n\n".join(x for x in out if x.strip()))
