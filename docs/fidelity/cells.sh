@@ -5,15 +5,14 @@
 # Usage: docs/fidelity/cells.sh [OUT]   (default runs/fidelity/continuous)
 set -euo pipefail
 cd "$(dirname "$0")/../.."
-B=${GEPBOT:-target/release/gepbot}
+# shellcheck source=docs/fidelity/lib.sh
+source docs/fidelity/lib.sh
 OUT=${1:-runs/fidelity/continuous}
 mkdir -p "$OUT"
 run() { # name config [evolve flags...]
-  local f=$OUT/cells-$1.mcap config=configs/$2.toml
-  shift 2
-  [[ -s $f ]] && return 0
-  "$B" evolve --config "$config" --set task.coordinates=cells --out "$f.part" --quiet "$@" \
-    && mv "$f.part" "$f"
+  local name=$1
+  shift
+  evolve_once "$OUT/cells-$name.mcap" "$@" --set task.coordinates=cells
 }
 for h in 2 3 4 5 6 7 8 9 10; do run "oa-ug-h$h" oa-ug --head "$h"; done
 for c in adapt-similar adapt-complex sensor-vel-actions sensor-vel-sensor multi-out-dd \

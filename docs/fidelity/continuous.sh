@@ -5,17 +5,16 @@
 #   lerg-half (le-rg-cont in wall2 with points within 0.5 m)
 set -euo pipefail
 cd "$(dirname "$0")/../.."
-B=${GEPBOT:-target/release/gepbot}
+# shellcheck source=docs/fidelity/lib.sh
+source docs/fidelity/lib.sh
 OUT=${1:-runs/fidelity/continuous}
 shift || true
 PARTS=${*:-wall chapter3 forage lerg}
 mkdir -p "$OUT"
-run() { # out config [evolve flags...]
-  local out=$OUT/$1.mcap config=configs/$2.toml
-  shift 2
-  [[ -s $out ]] && return 0
-  # a file appears only when its runs are complete, so a stopped script resumes cleanly
-  "$B" evolve --config "$config" --out "$out.part" --quiet "$@" && mv "$out.part" "$out"
+run() { # name config [evolve flags...]
+  local name=$1
+  shift
+  evolve_once "$OUT/$name.mcap" "$@"
 }
 for part in $PARTS; do
   case $part in

@@ -6,14 +6,14 @@
 # Usage: docs/fidelity/test2-irregular.sh [OUT]   (default runs/fidelity/continuous)
 set -euo pipefail
 cd "$(dirname "$0")/../.."
-B=${GEPBOT:-target/release/gepbot}
+# shellcheck source=docs/fidelity/lib.sh
+source docs/fidelity/lib.sh
 OUT=${1:-runs/fidelity/continuous}
 mkdir -p "$OUT"
 run() { # name config [evolve flags...]
-  local f=$OUT/$1.mcap config=configs/$2.toml
-  shift 2
-  [[ -s $f ]] && return 0
-  "$B" evolve --config "$config" --out "$f.part" --quiet "$@" && mv "$f.part" "$f"
+  local name=$1
+  shift
+  evolve_once "$OUT/$name.mcap" "$@"
 }
 cells="--set task.coordinates=cells"
 for c in oa-ug multi-out-dd sensor-vel-actions sensor-vel-sensor; do
