@@ -15,8 +15,6 @@ run() { # name config [evolve flags...]
   evolve_once "$OUT/cells-$name.mcap" "$@" --set task.coordinates=cells
 }
 for h in 2 3 4 5 6 7 8 9 10; do run "oa-ug-h$h" oa-ug --head "$h"; done
-for c in adapt-similar adapt-complex sensor-vel-actions sensor-vel-sensor multi-out-dd \
-  sensor-vel-actions-adapt sensor-vel-sensor-adapt multi-out-dd-adapt multi-out-ug-adapt \
-  multi-out-sensor-adapt; do
+for c in "${CHAPTER3[@]}"; do
   run "$c" "$c"
 done

@@ -26,9 +26,7 @@ for part in $PARTS; do
     ;;
   chapter3)
     for h in 2 3 4 5 6 7 8 9 10; do run "oa-ug-h$h" oa-ug --head "$h"; done
-    for c in adapt-similar adapt-complex sensor-vel-actions sensor-vel-sensor multi-out-dd \
-      sensor-vel-actions-adapt sensor-vel-sensor-adapt multi-out-dd-adapt multi-out-ug-adapt \
-      multi-out-sensor-adapt; do
+    for c in "${CHAPTER3[@]}"; do
       run "$c" "$c"
     done
     # Simbad's DifferentialKinematic uses the robot's radius as the half wheel base

@@ -5,7 +5,8 @@
 # Usage: docs/fidelity/grid-readings.sh [OUT]   (default runs/fidelity/grid-readings)
 set -euo pipefail
 cd "$(dirname "$0")/../.."
-B=${GEPBOT:-target/release/gepbot}
+# shellcheck source=docs/fidelity/lib.sh
+source docs/fidelity/lib.sh
 OUT=${1:-runs/fidelity/grid-readings}
 mkdir -p "$OUT"
 # name | algorithms | rooms | --set arguments (the config's own reading otherwise)
@@ -24,11 +25,8 @@ for r in "${READINGS[@]}"; do
   IFS='|' read -r name algs rooms sets <<<"$r"
   for alg in $algs; do
     for room in $rooms; do
-      f="$OUT/$name-$alg-$room.mcap"
-      [[ -s $f ]] && continue
       # shellcheck disable=SC2086
-      "$B" evolve --config "configs/wall-grid-$alg.toml" --world "$room" $sets --out "$f.part" --quiet \
-        && mv "$f.part" "$f"
+      evolve_once "$OUT/$name-$alg-$room.mcap" "wall-grid-$alg" --world "$room" $sets
     done
   done
 done

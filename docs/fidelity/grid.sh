@@ -8,21 +8,17 @@
 #   engine draws generation by generation, so they are identical to 200-generation runs).
 set -euo pipefail
 cd "$(dirname "$0")/../.."
-B=${GEPBOT:-target/release/gepbot}
+# shellcheck source=docs/fidelity/lib.sh
+source docs/fidelity/lib.sh
 OUT=${1:-runs/fidelity/grid}; SEL=${2:-roulette}; RUNS=${3:-50}; GENS=${4:-500}
 shift $(( $# < 4 ? $# : 4 ))
 ROOMS=${*:-room1 room2 room3 room4 room5}
 mkdir -p "$OUT"
-case $SEL in
-  tournament) set_sel='evolution.selection={ tournament = { fraction = 0.05 } }' ;;
-  *) set_sel="evolution.selection=$SEL" ;;
-esac
+set_sel=$(selection_set "$SEL")
 run() { # config world out
-  [[ -s $3 ]] && return 0
   local gens=$GENS
   [[ $2 == room1 ]] && gens=200
-  "$B" evolve --config "configs/$1.toml" --world "$2" --runs "$RUNS" --generations "$gens" \
-    --set "$set_sel" --out "$3.part" --quiet && mv "$3.part" "$3"
+  evolve_once "$3" "$1" --world "$2" --runs "$RUNS" --generations "$gens" --set "$set_sel"
 }
 for room in $ROOMS; do
   for alg in ug mg; do run "wall-grid-$alg" "$room" "$OUT/$SEL-$alg-$room.mcap"; done

@@ -9,3 +9,16 @@ evolve_once() {
   [[ -s $f ]] && return 0
   "$B" evolve --config "$config" --out "$f.part" --quiet "$@" && mv "$f.part" "$f"
 }
+
+# The --set of a selection name: roulette, roulette-clipped, or tournament (5% of the population).
+selection_set() {
+  case $1 in
+    tournament) echo 'evolution.selection={ tournament = { fraction = 0.05 } }' ;;
+    *) echo "evolution.selection=$1" ;;
+  esac
+}
+
+# The chapter-3 configs run at their own sizes (the oa-ug head sweep aside).
+CHAPTER3=(adapt-similar adapt-complex sensor-vel-actions sensor-vel-sensor multi-out-dd
+  sensor-vel-actions-adapt sensor-vel-sensor-adapt multi-out-dd-adapt multi-out-ug-adapt
+  multi-out-sensor-adapt)

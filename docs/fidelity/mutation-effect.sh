@@ -3,15 +3,11 @@
 # Usage: docs/fidelity/mutation-effect.sh [OUT] [SELECTION]
 set -euo pipefail
 cd "$(dirname "$0")/../.."
-B=${GEPBOT:-target/release/gepbot}
+# shellcheck source=docs/fidelity/lib.sh
+source docs/fidelity/lib.sh
 OUT=${1:-runs/fidelity/mutation-effect}; SEL=${2:-roulette}
 mkdir -p "$OUT"
-case $SEL in
-  tournament) set_sel='evolution.selection={ tournament = { fraction = 0.05 } }' ;;
-  *) set_sel="evolution.selection=$SEL" ;;
-esac
+set_sel=$(selection_set "$SEL")
 for alg in ug mg le rg; do
-  f="$OUT/$SEL-$alg.mcap"
-  [[ -s $f ]] && continue
-  "$B" evolve --config "configs/mutation-effect-$alg.toml" --set "$set_sel" --out "$f.part" --quiet && mv "$f.part" "$f"
+  evolve_once "$OUT/$SEL-$alg.mcap" "mutation-effect-$alg" --set "$set_sel"
 done

@@ -204,6 +204,13 @@ impl Config {
         })
     }
 
+    /// Trains in the built-in world `name` instead (`--world`); it is no longer a test world.
+    pub fn set_world(&mut self, name: &str) {
+        self.world.name = Some(name.to_string());
+        self.world.file = None;
+        self.world.test.retain(|t| t != name);
+    }
+
     /// The config as TOML (what is recorded in run files).
     pub fn to_toml(&self) -> String {
         toml::to_string(self).unwrap_or_default()

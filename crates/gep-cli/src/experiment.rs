@@ -273,7 +273,10 @@ pub fn resolve(c: &Config, base: &Path) -> Result<Experiment, ConfigError> {
                 ));
             }
             let task_kind = c.task.clone().unwrap_or_else(|| default_task(&world));
-            check_task(&task_kind)?;
+            task_kind.check().map_err(|e| match e {
+                SimError::Parameter { key, reason } => bad(&format!("task.{key}"), reason),
+                other => sim_error("task", other),
+            })?;
             if matches!(task_kind, TaskKind::Foraging(_)) && !set.energy {
                 return Err(bad(
                     "terminals.energy",
@@ -317,42 +320,6 @@ fn default_task(world: &World) -> TaskKind {
     } else {
         TaskKind::ObstacleAvoidance(Default::default())
     }
-}
-
-fn check_task(t: &TaskKind) -> Result<(), ConfigError> {
-    if let TaskKind::WallFollowing(p) = t {
-        if !(p.resolution.is_finite() && p.resolution > 0.0) {
-            return Err(bad(
-                "task.resolution",
-                format!(
-                    "{} must be a positive side in m (the study's 0.1)",
-                    p.resolution
-                ),
-            ));
-        }
-        if !(p.distance.is_finite() && p.distance >= 0.0) {
-            return Err(bad(
-                "task.distance",
-                format!(
-                    "{} must be a distance in m, 0 or more (the study's 1.0)",
-                    p.distance
-                ),
-            ));
-        }
-    }
-    if let TaskKind::ObstacleAvoidance(p) = t
-        && let Some(r) = p.stagnation.rule()
-        && !(r.seconds.is_finite()
-            && r.seconds > 0.0
-            && r.distance.is_finite()
-            && r.distance >= 0.0)
-    {
-        return Err(bad(
-            "task.stagnation",
-            "seconds must be positive and distance 0 or more, e.g. { seconds = 5.0, distance = 0.01, penalty = -50.0 }",
-        ));
-    }
-    Ok(())
 }
 
 fn check_robot(r: &RobotParams, mode: ControlMode) -> Result<(), ConfigError> {

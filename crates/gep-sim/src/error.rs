@@ -22,6 +22,14 @@ pub enum SimError {
         /// The names that exist, comma-separated.
         known: String,
     },
+    /// A task parameter is out of range.
+    #[error("task.{key}: {reason}")]
+    Parameter {
+        /// The parameter's key within `[task]`.
+        key: &'static str,
+        /// What is wrong and the fix.
+        reason: String,
+    },
     /// A controller does not fit the world (linker, terminal, gene count, ...).
     #[error("controller: {0}")]
     Controller(String),

@@ -60,9 +60,7 @@ fn apply_overrides(c: &mut Config, a: &EvolveArgs) {
         c.algorithm.head = h;
     }
     if let Some(w) = &a.world {
-        c.world.name = Some(w.clone());
-        c.world.file = None;
-        c.world.test.retain(|t| t != w);
+        c.set_world(w);
     }
 }
 

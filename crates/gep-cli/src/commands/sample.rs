@@ -43,8 +43,7 @@ pub fn run(a: SampleArgs) -> anyhow::Result<()> {
         c.algorithm.head = h;
     }
     if let Some(w) = &a.world {
-        c.world.name = Some(w.clone());
-        c.world.file = None;
+        c.set_world(w);
     }
     let base = a.config.parent().unwrap_or(Path::new("."));
     let exp = resolve(&c, base).map_err(|e| anyhow!("{}: {e}", a.config.display()))?;

@@ -163,7 +163,7 @@ pub(crate) enum Scorer<'m> {
     /// Every new cell of a lattice earns a point.
     Cells(Lattice),
     /// Every new exact position earns a point.
-    Exact(HashSet<(u32, u32)>),
+    Exact(HashSet<u64>),
     /// New scoring cells of a mask earn a point, up to its cap.
     Masked {
         mask: &'m ScoringMask,
@@ -194,7 +194,8 @@ impl<'m> Scorer<'m> {
         }
     }
 
-    /// A key of the coordinate of `p` (to tell whether the robot left its start).
+    /// The key of the coordinate of `p`: what [`Scorer::visit`] marks, and what tells
+    /// whether the robot left its start.
     #[inline]
     pub(crate) fn key(&self, p: Pose) -> u64 {
         match self {
@@ -204,18 +205,19 @@ impl<'m> Scorer<'m> {
         }
     }
 
-    /// Marks the coordinate of `p` visited; returns the points it earns (0 or 1).
+    /// Marks the coordinate of key `k` (from [`Scorer::key`]) visited; returns the points it
+    /// earns (0 or 1).
     #[inline]
-    pub(crate) fn visit(&mut self, p: Pose) -> f64 {
+    pub(crate) fn visit(&mut self, k: u64) -> f64 {
         match self {
-            Scorer::Cells(l) => f64::from(u8::from(l.visit(l.index(p)))),
-            Scorer::Exact(seen) => f64::from(u8::from(seen.insert((p.x.to_bits(), p.y.to_bits())))),
+            Scorer::Cells(l) => f64::from(u8::from(l.visit(k as usize))),
+            Scorer::Exact(seen) => f64::from(u8::from(seen.insert(k))),
             Scorer::Masked {
                 mask,
                 visited,
                 earned,
             } => {
-                let k = visited.index(p);
+                let k = k as usize;
                 let new = visited.visit(k) && mask.scores[k];
                 if new && mask.cap.is_none_or(|c| *earned < c) {
                     *earned += 1;

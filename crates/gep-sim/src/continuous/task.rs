@@ -144,6 +144,50 @@ pub enum TaskKind {
     Foraging(ForagingParams),
 }
 
+impl TaskKind {
+    /// Checks the parameters that have a range (wall coordinates, the stagnation rule).
+    pub fn check(&self) -> Result<(), SimError> {
+        let bad = |key, reason: String| Err(SimError::Parameter { key, reason });
+        match self {
+            TaskKind::WallFollowing(p) => {
+                if !(p.resolution.is_finite() && p.resolution > 0.0) {
+                    return bad(
+                        "resolution",
+                        format!(
+                            "{} must be a positive side in m (the study's 0.1)",
+                            p.resolution
+                        ),
+                    );
+                }
+                if !(p.distance.is_finite() && p.distance >= 0.0) {
+                    return bad(
+                        "distance",
+                        format!(
+                            "{} must be a distance in m, 0 or more (the study's 1.0)",
+                            p.distance
+                        ),
+                    );
+                }
+            }
+            TaskKind::ObstacleAvoidance(p) => {
+                if let Some(r) = p.stagnation.rule()
+                    && !(r.seconds.is_finite()
+                        && r.seconds > 0.0
+                        && r.distance.is_finite()
+                        && r.distance >= 0.0)
+                {
+                    return bad(
+                        "stagnation",
+                        "seconds must be positive and distance 0 or more, e.g. { seconds = 5.0, distance = 0.01, penalty = -50.0 }".into(),
+                    );
+                }
+            }
+            TaskKind::Foraging(_) => {}
+        }
+        Ok(())
+    }
+}
+
 /// Why an episode ended.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -222,6 +266,7 @@ impl ContinuousTask {
         terminals: Terminals,
     ) -> Result<Self, SimError> {
         world.check(robot.radius)?;
+        task.check()?;
         if let TaskKind::WallFollowing(_) = task
             && (world.cell_size.is_none() || world.wall_cells.is_empty())
         {
@@ -258,7 +303,7 @@ impl ContinuousTask {
             }
         }
         let wall_mask = match &task {
-            TaskKind::WallFollowing(p) => Some(Arc::new(wall_mask(&world, &scene, &robot, p)?)),
+            TaskKind::WallFollowing(p) => Some(Arc::new(wall_mask(&world, &scene, &robot, p))),
             _ => None,
         };
         Ok(ContinuousTask {
@@ -403,7 +448,7 @@ impl ContinuousTask {
             odometry: 0.0,
         };
         let start_key = scorer.key(start);
-        let start_points = scorer.visit(start);
+        let start_points = scorer.visit(start_key);
         if matches!(self.task, TaskKind::WallFollowing(_)) {
             o.fitness += start_points;
         }
@@ -430,8 +475,9 @@ impl ContinuousTask {
                 o.collisions += 1;
                 o.fitness += collision_penalty;
             } else if adv.moved > 0.0 {
-                o.fitness += scorer.visit(state.pose);
-                left_start |= scorer.key(state.pose) != start_key;
+                let key = scorer.key(state.pose);
+                o.fitness += scorer.visit(key);
+                left_start |= key != start_key;
             }
             still = if adv.moved > 0.0 { 0 } else { still + 1 };
             if let TaskKind::Foraging(p) = &self.task {
@@ -559,25 +605,12 @@ impl ContinuousTask {
     }
 }
 
-/// The cells that score in a wall room under the reading of `p`.
-fn wall_mask(
-    world: &World,
-    scene: &Scene,
-    robot: &RobotParams,
-    p: &WallParams,
-) -> Result<ScoringMask, SimError> {
+/// The cells that score in a wall room under the reading of `p` (checked by
+/// [`TaskKind::check`]).
+fn wall_mask(world: &World, scene: &Scene, robot: &RobotParams, p: &WallParams) -> ScoringMask {
     let side = world.cell_size.unwrap_or(1.0);
     if p.points == WallPoints::Cells {
-        return Ok(ScoringMask::wall_cells(world, side));
-    }
-    if !(p.resolution > 0.0 && p.resolution.is_finite() && p.distance >= 0.0) {
-        return Err(SimError::World {
-            name: world.name.clone(),
-            reason: format!(
-                "task.resolution {} must be positive and task.distance {} not negative",
-                p.resolution, p.distance
-            ),
-        });
+        return ScoringMask::wall_cells(world, side);
     }
     let within = match p.measured_from {
         MeasuredFrom::Centre => p.distance,
@@ -587,13 +620,7 @@ fn wall_mask(
         Cap::Cells => Some(world.wall_cells.len()),
         Cap::None => None,
     };
-    Ok(ScoringMask::near_walls(
-        world,
-        scene,
-        p.resolution,
-        within,
-        cap,
-    ))
+    ScoringMask::near_walls(world, scene, p.resolution, within, cap)
 }
 
 impl Problem for ContinuousTask {
