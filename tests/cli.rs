@@ -1,63 +1,12 @@
 //! End-to-end tests of the `gepbot` binary: evolve → the run file reads back → replay
 //! reproduces the recorded fitness → thread count changes nothing; bad input gets a
-//! one-line error and exit code 2; Ctrl-C keeps every finished generation.
+//! one-line error and exit code 2; SIGINT and SIGTERM keep every finished generation.
 
-use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::path::Path;
+use std::process::Command;
 
-fn gepbot(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_gepbot"))
-        .args(args)
-        .current_dir(root())
-        .output()
-        .expect("gepbot runs")
-}
-
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
-
-/// A fresh folder for one test.
-fn scratch(name: &str) -> PathBuf {
-    let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn text(o: &[u8]) -> String {
-    String::from_utf8_lossy(o).into_owned()
-}
-
-/// Topic → messages (JSON) of a run file, read with the official mcap crate.
-fn messages(path: &Path) -> BTreeMap<String, Vec<serde_json::Value>> {
-    let buf = std::fs::read(path).unwrap();
-    let mut out: BTreeMap<String, Vec<serde_json::Value>> = BTreeMap::new();
-    for m in mcap::MessageStream::new(&buf).unwrap() {
-        let m = m.unwrap();
-        out.entry(m.channel.topic.clone())
-            .or_default()
-            .push(serde_json::from_slice(&m.data).unwrap());
-    }
-    out
-}
-
-fn evolve_smoke(dir: &Path, name: &str, extra: &[&str]) -> PathBuf {
-    let out = dir.join(name);
-    let mut args = vec![
-        "evolve",
-        "--config",
-        "configs/smoke.toml",
-        "--quiet",
-        "--out",
-        out.to_str().unwrap(),
-    ];
-    args.extend_from_slice(extra);
-    let o = gepbot(&args);
-    assert!(o.status.success(), "{}", text(&o.stderr));
-    out
-}
+mod common;
+use common::*;
 
 #[test]
 fn evolve_writes_a_readable_run_file() {
@@ -387,46 +336,52 @@ fn bad_run_files_get_a_one_line_error() {
 }
 
 #[test]
-fn ctrl_c_finishes_the_generation_and_closes_the_file() {
+fn sigint_and_sigterm_finish_the_generation_and_close_the_file() {
     let dir = scratch("interrupt");
-    let out = dir.join("long.mcap");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_gepbot"))
-        .args([
-            "evolve",
-            "--config",
-            "configs/smoke.toml",
-            "--quiet",
-            "--generations",
-            "1000000",
-            "--population",
-            "400",
-            "--out",
-        ])
-        .arg(&out)
-        .current_dir(root())
-        .spawn()
-        .unwrap();
-    std::thread::sleep(std::time::Duration::from_millis(1500));
-    let killed = Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(killed.success());
-    let status = child.wait().unwrap();
-    assert_eq!(status.code(), Some(130));
-    let m = messages(&out);
-    let n = m["/run0/evolution"].len();
-    assert!(n >= 1);
-    assert_eq!(
-        m["/run0/best"].len(),
-        n,
-        "every finished generation is complete"
-    );
-    assert_eq!(m["/run0/summary"][0]["interrupted"], true);
-    assert!(
-        !m.contains_key("/run1/evolution"),
-        "the next run does not start"
-    );
+    for (signal, code) in [("-INT", 130), ("-TERM", 143)] {
+        let out = dir.join(format!("long{signal}.mcap"));
+        let mut child = Command::new(env!("CARGO_BIN_EXE_gepbot"))
+            .args([
+                "evolve",
+                "--config",
+                "configs/smoke.toml",
+                "--quiet",
+                "--generations",
+                "1000000",
+                "--population",
+                "400",
+                "--out",
+            ])
+            .arg(&out)
+            .current_dir(root())
+            .spawn()
+            .unwrap();
+        std::thread::sleep(std::time::Duration::from_millis(1500));
+        let killed = Command::new("kill")
+            .args([signal, &child.id().to_string()])
+            .status()
+            .unwrap();
+        assert!(killed.success());
+        let status = child.wait().unwrap();
+        assert_eq!(status.code(), Some(code), "{signal}");
+        assert!(
+            !out.exists(),
+            "the target appears only when the run is complete"
+        );
+        let m = messages(&dir.join(format!("long{signal}.partial.mcap")));
+        let n = m["/run0/evolution"].len();
+        assert!(n >= 1);
+        assert_eq!(
+            m["/run0/best"].len(),
+            n,
+            "every finished generation is complete"
+        );
+        assert_eq!(m["/run0/summary"][0]["interrupted"], true);
+        assert!(
+            !m.contains_key("/run1/evolution"),
+            "the next run does not start"
+        );
+    }
 }
 
 #[test]
@@ -601,13 +556,17 @@ fn report_merges_compares_and_plots() {
         );
     }
     // Markdown embeds the charts; a duplicate seed is an error
-    let o = gepbot(&[
+    let again = [
         "report",
         a0.to_str().unwrap(),
         "--markdown",
         "--plots",
         plots.to_str().unwrap(),
-    ]);
+    ];
+    let o = gepbot(&again);
+    assert_eq!(o.status.code(), Some(2), "charts are not replaced silently");
+    assert!(text(&o.stderr).contains("--force"), "{}", text(&o.stderr));
+    let o = gepbot(&[&again[..], &["--force"]].concat());
     assert!(text(&o.stdout).contains("![best]("));
     let o = gepbot(&["report", a0.to_str().unwrap(), a0.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(2));
@@ -627,6 +586,7 @@ fn report_merges_compares_and_plots() {
         "--json",
         "--plots",
         plots.to_str().unwrap(),
+        "--force",
     ]);
     assert!(o.status.success(), "{}", text(&o.stderr));
     let s: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();

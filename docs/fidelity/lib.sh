@@ -1,13 +1,19 @@
 # Shared by the fidelity scripts: the gepbot binary and one run file made at most once.
 B=${GEPBOT:-target/release/gepbot}
 
-# evolve_once FILE CONFIG [evolve flags...]: runs CONFIG into FILE unless FILE exists; the file
-# appears only when its runs are complete, so a stopped script resumes cleanly.
+# evolve_once FILE CONFIG [evolve flags...]: runs CONFIG into FILE unless FILE exists. gepbot
+# writes FILE only when its runs are complete (meanwhile X.partial.mcap), and a partial file of
+# a stopped script is resumed, so a stopped script continues cleanly.
 evolve_once() {
   local f=$1 config=configs/$2.toml
   shift 2
   [[ -s $f ]] && return 0
-  "$B" evolve --config "$config" --out "$f.part" --quiet "$@" && mv "$f.part" "$f"
+  local part=${f%.mcap}.partial.mcap
+  if [[ -s $part ]]; then
+    "$B" evolve --config "$config" --resume "$part" --out "$f" --quiet "$@"
+  else
+    "$B" evolve --config "$config" --out "$f" --quiet "$@"
+  fi
 }
 
 # The --set of a selection name: roulette, roulette-clipped, or tournament (5% of the population).

@@ -20,6 +20,8 @@ pub enum Command {
     Evolve(EvolveArgs),
     /// Re-simulate a recorded controller and check its fitness.
     Replay(ReplayArgs),
+    /// Rewrite the complete messages of a killed run's file as a finished, indexed MCAP file.
+    Repair(RepairArgs),
     /// The study's statistics over the runs of an experiment, optionally compared with another.
     Report(ReportArgs),
     /// Test every controller of the final populations in another world.
@@ -73,9 +75,13 @@ pub struct EvolveArgs {
     /// recorded config holds the result.
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub sets: Vec<String>,
-    /// Output file (default `runs/<config stem>.mcap`).
+    /// Output file (default `runs/<config stem>.mcap`); written as `<stem>.partial.mcap`
+    /// and renamed when complete.
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Replace an existing output file (or discard an earlier partial one).
+    #[arg(long)]
+    pub force: bool,
     /// No progress bar or per-run lines.
     #[arg(long, short)]
     pub quiet: bool,
@@ -105,9 +111,25 @@ pub struct ReplayArgs {
     /// Write the replay as a Foxglove scene file (MCAP).
     #[arg(long)]
     pub mcap: Option<PathBuf>,
+    /// Replace existing output files.
+    #[arg(long)]
+    pub force: bool,
     /// Print a JSON summary instead of text.
     #[arg(long)]
     pub json: bool,
+}
+
+/// Flags of `gepbot repair`.
+#[derive(Debug, Args)]
+pub struct RepairArgs {
+    /// A run file, typically the partial file of a killed run.
+    pub file: PathBuf,
+    /// The repaired file (default `<stem>.repaired.mcap` beside it, `.partial` dropped).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Replace an existing output file.
+    #[arg(long)]
+    pub force: bool,
 }
 
 /// Flags of `gepbot worlds`.
@@ -126,6 +148,9 @@ pub struct ShowArgs {
     /// Write an SVG picture here.
     #[arg(long)]
     pub svg: Option<PathBuf>,
+    /// Replace an existing picture.
+    #[arg(long)]
+    pub force: bool,
 }
 
 /// Flags of `gepbot sample`.
@@ -187,6 +212,9 @@ pub struct ReportArgs {
     /// Treat each file as its own experiment and report against head size (a head sweep).
     #[arg(long, conflicts_with = "compare")]
     pub by_head: bool,
+    /// Replace existing charts in `--plots`.
+    #[arg(long)]
+    pub force: bool,
 }
 
 /// Flags of `gepbot generalize`.

@@ -205,15 +205,37 @@ impl Config {
     }
 
     /// Trains in the built-in world `name` instead (`--world`); it is no longer a test world.
-    pub fn set_world(&mut self, name: &str) {
+    pub fn set_world(&mut self, name: &str) -> Result<(), String> {
+        let grid = |n: &str| gep_sim::grid::BUILTIN_ROOMS.contains(&n);
+        if let Some(old) = &self.world.name
+            && grid(old) != grid(name)
+            && (grid(name) || gep_sim::continuous::CONTINUOUS_WORLDS.contains(&name))
+        {
+            let (kind, other) = if grid(name) {
+                ("a grid room", "a continuous world")
+            } else {
+                ("a continuous world", "a grid room")
+            };
+            return Err(format!(
+                "--world {name}: {kind}, but this experiment runs in {old}, {other}; give {other}"
+            ));
+        }
         self.world.name = Some(name.to_string());
         self.world.file = None;
         self.world.test.retain(|t| t != name);
+        Ok(())
     }
 
     /// The config as TOML (what is recorded in run files).
     pub fn to_toml(&self) -> String {
         toml::to_string(self).unwrap_or_default()
+    }
+
+    /// The first key (dotted) whose value differs between two configs.
+    pub fn first_difference(&self, other: &Config) -> Option<String> {
+        let a = toml::Value::try_from(self).ok()?;
+        let b = toml::Value::try_from(other).ok()?;
+        differing_key(&a, &b, "")
     }
 
     /// The experiment's name: `name`, else the file stem.
@@ -223,4 +245,25 @@ impl Config {
                 .map_or("experiment".into(), |s| s.to_string_lossy().into_owned())
         })
     }
+}
+
+/// The first dotted key under `prefix` whose value differs.
+fn differing_key(a: &toml::Value, b: &toml::Value, prefix: &str) -> Option<String> {
+    let (Some(ta), Some(tb)) = (a.as_table(), b.as_table()) else {
+        return (a != b).then(|| prefix.to_string());
+    };
+    let key = |k: &str| {
+        if prefix.is_empty() {
+            k.to_string()
+        } else {
+            format!("{prefix}.{k}")
+        }
+    };
+    ta.keys()
+        .chain(tb.keys())
+        .find_map(|k| match (ta.get(k), tb.get(k)) {
+            (Some(x), Some(y)) => differing_key(x, y, &key(k)),
+            (None, None) => None,
+            _ => Some(key(k)),
+        })
 }

@@ -9,6 +9,7 @@ use gep_sim::grid::{self, Room, WallFollowing};
 use gep_sim::{Algorithm, SimError};
 
 use crate::config::{AlgorithmKind, Config, ConfigError, Physics, bad};
+use crate::limits;
 
 /// The problem of an experiment: a grid room or a continuous world.
 #[derive(Clone)]
@@ -50,6 +51,18 @@ impl Task {
         }
     }
 
+    /// What is scored, in the study's words (runs are comparable only on the same task).
+    pub fn task_name(&self) -> &'static str {
+        match self {
+            Task::Grid(_) => "grid wall following",
+            Task::Continuous(t, _) => match t.task() {
+                TaskKind::ObstacleAvoidance(_) => "obstacle avoidance",
+                TaskKind::WallFollowing(_) => "continuous wall following",
+                TaskKind::Foraging(_) => "foraging",
+            },
+        }
+    }
+
     /// The world's name.
     pub fn world_name(&self) -> String {
         match self {
@@ -69,6 +82,20 @@ impl Task {
 
     /// The same task in another world (`--world`, test worlds).
     pub fn in_world(&self, name: &str) -> Result<Task, SimError> {
+        if kind_differs(self, name) {
+            let (this, other) = if is_grid_world(name) {
+                ("continuous", continuous::CONTINUOUS_WORLDS.join(", "))
+            } else {
+                ("grid", grid::BUILTIN_ROOMS.join(", "))
+            };
+            return Err(SimError::World {
+                name: name.to_string(),
+                reason: format!(
+                    "this run is in {}, a {this} world, and {name} is not; give one of {other}",
+                    self.world_name()
+                ),
+            });
+        }
         match self {
             Task::Grid(t) => Ok(Task::Grid(WallFollowing::with_params(
                 Room::builtin(name).map_err(|_| SimError::UnknownWorld {
@@ -85,6 +112,14 @@ impl Task {
                 Ok(Task::Continuous(t.in_world(world)?, *ph))
             }
         }
+    }
+}
+
+/// Whether `name` is a built-in world of the other kind than the task's.
+fn kind_differs(t: &Task, name: &str) -> bool {
+    match t {
+        Task::Grid(_) => continuous::CONTINUOUS_WORLDS.contains(&name),
+        Task::Continuous(..) => is_grid_world(name),
     }
 }
 
@@ -123,10 +158,23 @@ fn algorithm(c: &Config) -> Result<(Algorithm, usize), ConfigError> {
     if genes == 0 {
         return Err(bad("algorithm.genes", "must be at least 1"));
     }
-    if a.head == 0 {
+    if a.head == 0 || a.head > limits::MAX_HEAD {
         return Err(bad(
             "algorithm.head",
-            "must be at least 1 (the study uses 4 to 16)",
+            format!(
+                "{} must be between 1 and {} (the study uses 4 to 16)",
+                a.head,
+                limits::MAX_HEAD
+            ),
+        ));
+    }
+    if genes > limits::MAX_GENES {
+        return Err(bad(
+            "algorithm.genes",
+            format!(
+                "{genes} must be at most {} (the study uses 1 to 4)",
+                limits::MAX_GENES
+            ),
         ));
     }
     let alg = match a.kind {
@@ -210,6 +258,20 @@ enum WorldChoice {
     Continuous(World),
 }
 
+/// Resolves the config read from `path`; an error in a key that a command-line flag set
+/// names the flag (`flags`: key, the flag as typed), any other names the file.
+pub fn resolve_file(
+    c: &Config,
+    path: &Path,
+    flags: &[(&str, String)],
+) -> anyhow::Result<Experiment> {
+    let base = path.parent().unwrap_or(Path::new("."));
+    resolve(c, base).map_err(|e| match flags.iter().find(|(k, _)| *k == e.key) {
+        Some((_, flag)) => anyhow::anyhow!("{flag}: {}", e.reason),
+        None => anyhow::anyhow!("{}: {e}", path.display()),
+    })
+}
+
 /// Resolves a config (its relative paths taken from `base`) into an experiment.
 pub fn resolve(c: &Config, base: &Path) -> Result<Experiment, ConfigError> {
     if c.runs == 0 {
@@ -283,6 +345,7 @@ pub fn resolve(c: &Config, base: &Path) -> Result<Experiment, ConfigError> {
                     "foraging reads the battery: set energy = true",
                 ));
             }
+            check_constants(&set.constants)?;
             let (terminals, genome) = continuous::genome(&alg, head, genes, &set)
                 .map_err(|e| sim_error("algorithm", e))?;
             let task = ContinuousTask::new(world, robot, mode, task_kind, terminals)
@@ -304,12 +367,32 @@ pub fn resolve(c: &Config, base: &Path) -> Result<Experiment, ConfigError> {
         gep_core::GepError::Parameter { key, reason } => bad(&format!("evolution.{key}"), reason),
         other => bad("evolution", other.to_string()),
     })?;
-    Ok(Experiment {
+    let exp = Experiment {
         genome,
         task,
         tests,
         engine,
-    })
+    };
+    limits::check(c, &exp)?;
+    Ok(exp)
+}
+
+fn check_constants(constants: &[f64]) -> Result<(), ConfigError> {
+    for (i, &v) in constants.iter().enumerate() {
+        if !v.is_finite() {
+            return Err(bad(
+                "terminals.constants",
+                format!("{v} is not a finite number; give numbers such as [0.5, 1.0]"),
+            ));
+        }
+        if constants[..i].contains(&v) {
+            return Err(bad(
+                "terminals.constants",
+                format!("{v} is listed twice; give each constant once"),
+            ));
+        }
+    }
+    Ok(())
 }
 
 fn default_task(world: &World) -> TaskKind {

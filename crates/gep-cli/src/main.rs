@@ -1,5 +1,5 @@
 //! `gepbot`: the command-line tool over gep-core and gep-sim. Parses, dispatches and maps
-//! errors to exit codes (0 success, 2 error, 130 interrupted); nothing else.
+//! errors to exit codes (0 success, 2 error, 128 + the signal when a signal stopped a run); nothing else.
 
 use std::process::ExitCode;
 
@@ -9,16 +9,22 @@ mod cli;
 mod commands;
 mod config;
 mod experiment;
+mod files;
+#[cfg(test)]
+mod fuzz;
+mod limits;
 mod output;
 mod plots;
 mod record;
 mod scene;
+mod signals;
 mod simulate;
 
 fn main() -> ExitCode {
     let cli = cli::Cli::parse();
     let result = match cli.command {
         cli::Command::Evolve(a) => commands::evolve::run(a),
+        cli::Command::Repair(a) => commands::repair::run(a).map(|()| commands::Outcome::Done),
         cli::Command::Replay(a) => commands::replay::run(a).map(|()| commands::Outcome::Done),
         cli::Command::Report(a) => commands::report::run(a).map(|()| commands::Outcome::Done),
         cli::Command::Generalize(a) => {
@@ -31,7 +37,7 @@ fn main() -> ExitCode {
     };
     match result {
         Ok(commands::Outcome::Done) => ExitCode::SUCCESS,
-        Ok(commands::Outcome::Interrupted) => ExitCode::from(130),
+        Ok(commands::Outcome::Interrupted(code)) => ExitCode::from(code),
         Err(e) => {
             let text = format!("{e:#}").replace('\n', " ");
             eprintln!("gepbot: error: {text}");

@@ -6,7 +6,7 @@ use std::borrow::Cow;
 use std::collections::{BTreeMap, HashMap};
 use std::fs::File;
 use std::io::BufWriter;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use anyhow::{Context, anyhow, bail};
 use gep_core::{Chromosome, GenerationRecord};
@@ -195,18 +195,17 @@ fn object_schema(title: &str, required: &[&str]) -> String {
 /// chunk, so an interrupted process leaves every finished generation readable.
 pub struct RunWriter {
     out: mcap::Writer<BufWriter<File>>,
-    schemas: HashMap<&'static str, u16>,
+    path: PathBuf,
+    schemas: HashMap<String, u16>,
     channels: HashMap<String, u16>,
     sequence: u32,
+    generations: usize,
 }
 
 impl RunWriter {
     /// Creates the file and writes the config message, metadata and attachment.
     pub fn create(path: &Path, config: &ConfigMessage) -> anyhow::Result<Self> {
-        if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-            std::fs::create_dir_all(dir)
-                .with_context(|| format!("{}: cannot create the folder", dir.display()))?;
-        }
+        crate::files::create_parent(path)?;
         let file = File::create(path)
             .with_context(|| format!("{}: cannot create the run file", path.display()))?;
         let out = mcap::WriteOptions::new()
@@ -216,9 +215,11 @@ impl RunWriter {
             .create(BufWriter::new(file))?;
         let mut w = RunWriter {
             out,
+            path: path.to_path_buf(),
             schemas: HashMap::new(),
             channels: HashMap::new(),
             sequence: 0,
+            generations: 0,
         };
         let mut meta = BTreeMap::new();
         meta.insert("version".to_string(), config.version.clone());
@@ -243,11 +244,11 @@ impl RunWriter {
             data: Cow::Borrowed(config.config.as_bytes()),
         })?;
         w.message(CONFIG_TOPIC, "gepbot.Config", 0, config)?;
-        w.out.flush()?;
+        w.flush()?;
         Ok(w)
     }
 
-    fn schema(&mut self, name: &'static str) -> anyhow::Result<u16> {
+    fn schema(&mut self, name: &str) -> anyhow::Result<u16> {
         if let Some(&id) = self.schemas.get(name) {
             return Ok(id);
         }
@@ -270,7 +271,7 @@ impl RunWriter {
             other => object_schema(other, &[]),
         };
         let id = self.out.add_schema(name, "jsonschema", data.as_bytes())?;
-        self.schemas.insert(name, id);
+        self.schemas.insert(name.to_string(), id);
         Ok(id)
     }
 
@@ -278,9 +279,20 @@ impl RunWriter {
     pub fn message<T: Serialize>(
         &mut self,
         topic: &str,
-        schema: &'static str,
+        schema: &str,
         log_ns: u64,
         msg: &T,
+    ) -> anyhow::Result<()> {
+        self.raw(topic, schema, log_ns, &serde_json::to_vec(msg)?)
+    }
+
+    /// Writes one message of JSON bytes on `topic` with schema `schema` at `log_ns`.
+    pub fn raw(
+        &mut self,
+        topic: &str,
+        schema: &str,
+        log_ns: u64,
+        data: &[u8],
     ) -> anyhow::Result<()> {
         let channel = match self.channels.get(topic) {
             Some(&c) => c,
@@ -292,16 +304,17 @@ impl RunWriter {
             }
         };
         self.sequence += 1;
-        self.out.write_to_known_channel(
-            &mcap::records::MessageHeader {
-                channel_id: channel,
-                sequence: self.sequence,
-                log_time: log_ns,
-                publish_time: log_ns,
-            },
-            &serde_json::to_vec(msg)?,
-        )?;
-        Ok(())
+        self.out
+            .write_to_known_channel(
+                &mcap::records::MessageHeader {
+                    channel_id: channel,
+                    sequence: self.sequence,
+                    log_time: log_ns,
+                    publish_time: log_ns,
+                },
+                data,
+            )
+            .with_context(|| format!("{}: cannot write", self.path.display()))
     }
 
     /// Writes a generation's statistics and best chromosome, then flushes to disk.
@@ -352,27 +365,43 @@ impl RunWriter {
             chromosome: r.best_chromosome.clone(),
         };
         self.message(&format!("/run{run}/best"), "gepbot.Best", t.nanos(), &b)?;
-        self.out.flush()?;
+        self.flush()?;
+        self.generations += 1;
         Ok(())
     }
 
     /// Flushes what has been written as a finished chunk.
     pub fn flush(&mut self) -> anyhow::Result<()> {
-        self.out.flush()?;
-        Ok(())
+        self.out
+            .flush()
+            .with_context(|| format!("{}: cannot write", self.path.display()))
+    }
+
+    /// Generations written and flushed to disk so far.
+    pub fn generations(&self) -> usize {
+        self.generations
     }
 
     /// Writes the end metadata and the summary section, closing the file.
-    pub fn finish(mut self, ended_unix: u64, interrupted: bool) -> anyhow::Result<()> {
+    pub fn finish(self, ended_unix: u64, interrupted: bool) -> anyhow::Result<()> {
         let mut meta = BTreeMap::new();
         meta.insert("ended_unix".to_string(), ended_unix.to_string());
         meta.insert("interrupted".to_string(), interrupted.to_string());
-        self.out.write_metadata(&mcap::records::Metadata {
-            name: "gepbot_end".into(),
-            metadata: meta,
-        })?;
-        self.out.finish()?;
-        Ok(())
+        self.finish_with(meta)
+    }
+
+    /// Writes `meta` as the end metadata and the summary section, closing the file.
+    pub fn finish_with(mut self, meta: BTreeMap<String, String>) -> anyhow::Result<()> {
+        let path = self.path.clone();
+        let close = || -> anyhow::Result<()> {
+            self.out.write_metadata(&mcap::records::Metadata {
+                name: "gepbot_end".into(),
+                metadata: meta,
+            })?;
+            self.out.finish()?;
+            Ok(())
+        };
+        close().with_context(|| format!("{}: cannot finish the file", path.display()))
     }
 }
 
@@ -414,34 +443,19 @@ impl RunFile {
 
     /// Parses run-file bytes.
     pub fn from_bytes(buf: &[u8]) -> anyhow::Result<RunFile> {
-        if buf.len() < 8 || &buf[..8] != mcap::MAGIC {
-            bail!(
-                "not an MCAP file (no MCAP magic at the start); give a run file written by `gepbot evolve`"
-            );
-        }
-        let options = enumset::EnumSet::only(mcap::read::Options::IgnoreEndMagic);
-        let stream = mcap::MessageStream::new_with_options(buf, options)?;
         let mut config: Option<ConfigMessage> = None;
         let mut runs: BTreeMap<usize, RunData> = BTreeMap::new();
-        let mut truncated = !buf.ends_with(mcap::MAGIC);
-        for m in stream {
-            let m = match m {
-                Ok(m) => m,
-                Err(_) => {
-                    truncated = true;
-                    break;
-                }
-            };
-            let topic = m.channel.topic.clone();
-            let data = &m.data;
+        let truncated = each_message(buf, |m| {
+            let topic = m.topic;
+            let data = m.data;
             let bad =
                 |e: serde_json::Error| anyhow!("message on {topic} is not valid gepbot JSON: {e}");
             if topic == CONFIG_TOPIC {
                 config = Some(serde_json::from_slice(data).map_err(bad)?);
-                continue;
+                return Ok(());
             }
-            let Some((run, kind)) = run_topic(&topic) else {
-                continue;
+            let Some((run, kind)) = run_topic(topic) else {
+                return Ok(());
             };
             let entry = runs.entry(run).or_insert_with(|| RunData {
                 run,
@@ -458,7 +472,8 @@ impl RunFile {
                 "summary" => entry.summary = Some(serde_json::from_slice(data).map_err(bad)?),
                 _ => {}
             }
-        }
+            Ok(())
+        })?;
         let config = config.ok_or_else(|| {
             anyhow!("an MCAP file but not a gepbot run file (no {CONFIG_TOPIC} message); give a file written by `gepbot evolve`")
         })?;
@@ -476,6 +491,123 @@ impl RunFile {
             anyhow!("--run {k}: the file holds runs {}", have.join(", "))
         })
     }
+}
+
+/// One message as read back: its topic, schema name, log time and JSON bytes.
+pub struct Message<'a> {
+    /// The channel's topic.
+    pub topic: &'a str,
+    /// The channel's schema name ("" if none).
+    pub schema: &'a str,
+    /// Log time in nanoseconds.
+    pub log_time: u64,
+    /// The payload.
+    pub data: &'a [u8],
+}
+
+/// The largest chunk that is decompressed (a run file's chunks hold one generation).
+const MAX_CHUNK: u64 = 256 << 20;
+
+/// The records of a chunk, decompressed with a bounded size (a corrupt size is an error, not
+/// an allocation).
+fn chunk_records(header: &mcap::records::ChunkHeader, data: &[u8]) -> anyhow::Result<Vec<u8>> {
+    let size = header.uncompressed_size;
+    if size > MAX_CHUNK || size > 4096 * (data.len() as u64 + 64) {
+        bail!("a chunk claims {size} bytes");
+    }
+    let out = match header.compression.as_str() {
+        "" => data.to_vec(),
+        "zstd" => zstd::bulk::decompress(data, size as usize)?,
+        other => bail!("chunks compressed with {other:?} are not gepbot's"),
+    };
+    if out.len() as u64 != size {
+        bail!("a chunk holds {} bytes, not {size}", out.len());
+    }
+    Ok(out)
+}
+
+/// Schemas and channels seen so far, for naming messages.
+#[derive(Default)]
+struct Channels {
+    schemas: HashMap<u16, String>,
+    channels: HashMap<u16, (String, u16)>,
+}
+
+impl Channels {
+    /// Handles one record; a message goes to `f`. `Ok(false)`: the record is corrupt.
+    fn record(
+        &mut self,
+        r: mcap::records::Record,
+        f: &mut impl FnMut(&Message) -> anyhow::Result<()>,
+    ) -> anyhow::Result<bool> {
+        use mcap::records::Record;
+        match r {
+            Record::Schema { header, .. } => {
+                self.schemas.insert(header.id, header.name);
+            }
+            Record::Channel(c) => {
+                self.channels.insert(c.id, (c.topic, c.schema_id));
+            }
+            Record::Message { header, data } => {
+                let Some((topic, schema_id)) = self.channels.get(&header.channel_id) else {
+                    return Ok(false);
+                };
+                let schema = self.schemas.get(schema_id).map_or("", String::as_str);
+                f(&Message {
+                    topic,
+                    schema,
+                    log_time: header.log_time,
+                    data: &data,
+                })?;
+            }
+            _ => {}
+        }
+        Ok(true)
+    }
+}
+
+/// Calls `f` on every complete message of an MCAP file in file order, a truncated or
+/// corrupt file included (reading stops at the first bad record, allocating no more than the
+/// file's size or a bounded chunk); returns whether the file ended early.
+pub fn each_message(
+    buf: &[u8],
+    mut f: impl FnMut(&Message) -> anyhow::Result<()>,
+) -> anyhow::Result<bool> {
+    use mcap::records::Record;
+    if buf.len() < 8 || &buf[..8] != mcap::MAGIC {
+        bail!(
+            "not an MCAP file (no MCAP magic at the start); give a run file written by `gepbot evolve`"
+        );
+    }
+    let options = enumset::EnumSet::only(mcap::read::Options::IgnoreEndMagic);
+    let mut channels = Channels::default();
+    for r in mcap::read::LinearReader::new_with_options(buf, options)? {
+        let ok = match r {
+            Ok(Record::Chunk { header, data }) => match chunk_records(&header, &data) {
+                Ok(records) => {
+                    let mut ok = true;
+                    for r in mcap::read::LinearReader::sans_magic(&records) {
+                        ok = match r {
+                            Ok(r) => channels.record(r, &mut f)?,
+                            Err(_) => false,
+                        };
+                        if !ok {
+                            break;
+                        }
+                    }
+                    ok
+                }
+                Err(_) => false,
+            },
+            Ok(Record::DataEnd(_)) => return Ok(!buf.ends_with(mcap::MAGIC)),
+            Ok(r) => channels.record(r, &mut f)?,
+            Err(_) => false,
+        };
+        if !ok {
+            return Ok(true);
+        }
+    }
+    Ok(!buf.ends_with(mcap::MAGIC))
 }
 
 /// Splits `/run<k>/<kind>`.

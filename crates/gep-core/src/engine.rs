@@ -14,7 +14,7 @@ use crate::initialization::Initialization;
 use crate::operators::{self, Rates};
 use crate::phenotype::{LinkerPrograms, Phenotype};
 use crate::rng::{Purpose, stream};
-use crate::selection::{Selection, elite, rank};
+use crate::selection::{Selection, TournamentSize, elite, rank};
 use crate::stats::{GenerationRecord, MutationEffect, quantile_sorted};
 
 /// Parameters of a run.
@@ -90,6 +90,17 @@ impl EngineConfig {
             }
         }
         self.rates.check()?;
+        if let Selection::Tournament(TournamentSize::Absolute(k)) = self.selection
+            && k > self.population
+        {
+            return bad(
+                "selection.tournament",
+                format!(
+                    "size {k} is larger than the population {}; give at most {} (or a fraction)",
+                    self.population, self.population
+                ),
+            );
+        }
         self.selection.check()
     }
 }

@@ -2,8 +2,6 @@
 //! population, its best controller's replay and a summary in one MCAP file.
 
 use std::path::{Path, PathBuf};
-use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Instant, SystemTime, UNIX_EPOCH};
 
 use anyhow::{Context, anyhow, bail};
@@ -12,11 +10,13 @@ use gep_core::{Engine, GenerationRecord, rng::derive_seed};
 use super::Outcome;
 use crate::cli::EvolveArgs;
 use crate::config::Config;
-use crate::experiment::{Experiment, resolve};
+use crate::experiment::{Experiment, resolve_file};
+use crate::files::RunOutput;
 use crate::output;
 use crate::record::{
     ConfigMessage, PopulationMessage, RunData, RunFile, RunWriter, SummaryMessage, Time,
 };
+use crate::signals::Stop;
 use crate::simulate::{replay, write_scene};
 
 /// The seed of run `k` of an experiment with base seed `seed`.
@@ -42,8 +42,32 @@ fn shard(text: &str) -> anyhow::Result<(usize, usize)> {
     }
 }
 
+/// The config keys the flags set, with the flag as typed (for error messages).
+fn flags(a: &EvolveArgs) -> Vec<(&'static str, String)> {
+    let mut f = Vec::new();
+    let mut add = |key, flag: &str, v: Option<String>| {
+        if let Some(v) = v {
+            f.push((key, format!("{flag} {v}")));
+        }
+    };
+    add("runs", "--runs", a.runs.map(|v| v.to_string()));
+    add(
+        "evolution.generations",
+        "--generations",
+        a.generations.map(|v| v.to_string()),
+    );
+    add(
+        "evolution.population",
+        "--population",
+        a.population.map(|v| v.to_string()),
+    );
+    add("algorithm.head", "--head", a.head.map(|v| v.to_string()));
+    add("world.name", "--world", a.world.clone());
+    f
+}
+
 /// Applies the command-line overrides to the config.
-fn apply_overrides(c: &mut Config, a: &EvolveArgs) {
+fn apply_overrides(c: &mut Config, a: &EvolveArgs) -> anyhow::Result<()> {
     if let Some(r) = a.runs {
         c.runs = r;
     }
@@ -60,16 +84,28 @@ fn apply_overrides(c: &mut Config, a: &EvolveArgs) {
         c.algorithm.head = h;
     }
     if let Some(w) = &a.world {
-        c.set_world(w);
+        c.set_world(w).map_err(|e| anyhow!(e))?;
     }
+    Ok(())
+}
+
+/// The output the user asked for, or `runs/<config stem>.mcap`.
+fn target(a: &EvolveArgs) -> PathBuf {
+    a.out.clone().unwrap_or_else(|| {
+        let stem = a
+            .config
+            .file_stem()
+            .map_or("run".into(), |s| s.to_string_lossy().into_owned());
+        PathBuf::from("runs").join(format!("{stem}.mcap"))
+    })
 }
 
 /// Runs the command.
 pub fn run(a: EvolveArgs) -> anyhow::Result<Outcome> {
     let mut config = Config::load_with(&a.config, &a.sets)?;
-    apply_overrides(&mut config, &a);
+    apply_overrides(&mut config, &a)?;
+    let exp = resolve_file(&config, &a.config, &flags(&a))?;
     let base = a.config.parent().unwrap_or(Path::new("."));
-    let exp = resolve(&config, base).map_err(|e| anyhow!("{}: {e}", a.config.display()))?;
     // the recorded config must resolve from anywhere: world files become absolute paths
     if let Some(f) = &config.world.file {
         config.world.file =
@@ -88,20 +124,17 @@ pub fn run(a: EvolveArgs) -> anyhow::Result<Outcome> {
     let runs: Vec<usize> = (0..config.runs)
         .filter(|k| k % shard_n == shard_i)
         .collect();
-    let name = config.display_name(&a.config);
-    let out = a.out.clone().unwrap_or_else(|| {
-        let stem = a
-            .config
-            .file_stem()
-            .map_or("run".into(), |s| s.to_string_lossy().into_owned());
-        PathBuf::from("runs").join(format!("{stem}.mcap"))
-    });
-    let interrupted = Arc::new(AtomicBool::new(false));
-    {
-        let flag = interrupted.clone();
-        // a second handler cannot be installed in one process; evolve runs once per process
-        let _ = ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst));
+    if runs.is_empty() {
+        bail!(
+            "--shard {shard_i}/{shard_n}: the experiment has {} run(s), so this shard has none; use at most {} shards",
+            config.runs,
+            config.runs
+        );
     }
+    let name = config.display_name(&a.config);
+    let mut inputs: Vec<&Path> = vec![&a.config];
+    inputs.extend(config.world.file.as_deref());
+    let out = RunOutput::plan(&target(&a), &inputs, a.resume.as_deref(), a.force)?;
     let header = ConfigMessage {
         timestamp: Time::default(),
         config: config.to_toml(),
@@ -118,50 +151,70 @@ pub fn run(a: EvolveArgs) -> anyhow::Result<Outcome> {
         .as_ref()
         .map(|f| resumable(f, &config, &header.seeds))
         .transpose()?;
-    let mut writer = RunWriter::create(&out, &header)?;
+    let stop = Stop::install()?;
+    let mut writer = RunWriter::create(&out.temp, &header)?;
     let pb = output::progress((runs.len() * exp.engine.generations) as u64, a.quiet);
     let started = Instant::now();
-    let mut stopped = false;
     let mut lines = Vec::new();
     for &k in &runs {
-        let summary = evolve_one(
-            &exp,
-            &mut writer,
-            k,
-            run_seed(config.seed, k),
-            &pb,
-            &interrupted,
-            prior
-                .as_ref()
-                .and_then(|p| p.runs.iter().find(|r| r.run == k)),
-        )?;
-        stopped = summary.interrupted;
+        let prior_run = prior
+            .as_ref()
+            .and_then(|p| p.runs.iter().find(|r| r.run == k));
+        let seed = run_seed(config.seed, k);
+        let summary = evolve_one(&exp, &mut writer, (k, seed), &pb, &stop, prior_run)
+            .map_err(|e| kept(e, writer.generations(), lines.len(), &a.config, &out))?;
         lines.push(output::run_line(&summary, exp.task.success()));
-        if stopped {
+        if summary.interrupted {
             break;
         }
     }
     pb.finish_and_clear();
-    writer.finish(now(), stopped)?;
+    let generations = writer.generations();
+    writer
+        .finish(now(), stop.requested())
+        .map_err(|e| kept(e, generations, lines.len(), &a.config, &out))?;
     if !a.quiet {
         for l in &lines {
             println!("{l}");
         }
+    }
+    if stop.requested() {
+        eprintln!(
+            "gepbot: {}: stopped; {} holds every finished generation; continue with: gepbot evolve --config {} --resume {} --out {}",
+            stop.name(),
+            out.temp.display(),
+            a.config.display(),
+            out.temp.display(),
+            out.target.display()
+        );
+        return Ok(Outcome::Interrupted(stop.exit_code()));
+    }
+    out.complete()?;
+    if !a.quiet {
         println!(
             "{name}: {} run(s) in {:.1} s → {}",
             lines.len(),
             started.elapsed().as_secs_f64(),
-            out.display()
+            out.target.display()
         );
-    }
-    if stopped {
-        eprintln!(
-            "gepbot: interrupted; {} holds every finished generation",
-            out.display()
-        );
-        return Ok(Outcome::Interrupted);
     }
     Ok(Outcome::Done)
+}
+
+/// Adds to a failure what the partial file keeps and how to continue it.
+fn kept(
+    e: anyhow::Error,
+    generations: usize,
+    runs: usize,
+    config: &Path,
+    out: &RunOutput,
+) -> anyhow::Error {
+    let p = out.temp.display();
+    e.context(format!(
+        "{p} keeps {runs} finished run(s) and {generations} generation(s); `gepbot repair {p}` makes it a finished file, `gepbot evolve --config {} --resume {p} --out {}` continues it",
+        config.display(),
+        out.target.display()
+    ))
 }
 
 /// The run file to resume from, checked against the config: the same experiment (only
@@ -176,10 +229,20 @@ fn resumable(path: &Path, config: &Config, seeds: &[(usize, u64)]) -> anyhow::Re
     })?;
     old.evolution.generations = config.evolution.generations;
     old.runs = config.runs;
-    if old.to_toml() != config.to_toml() {
+    if let Some(key) = old.first_difference(config) {
         bail!(
-            "--resume {}: the file holds another experiment (only runs and evolution.generations may differ)",
+            "--resume {}: the file holds another experiment: `{key}` differs (only runs and evolution.generations may)",
             path.display()
+        );
+    }
+    let want = config.evolution.generations;
+    if let Some(r) = file.runs.iter().find(|r| r.generations.len() > want) {
+        bail!(
+            "--resume {}: run {} already holds {} generations, more than the {want} asked for; give --generations {} or more",
+            path.display(),
+            r.run,
+            r.generations.len(),
+            r.generations.len()
         );
     }
     for r in &file.runs {
@@ -197,13 +260,13 @@ fn resumable(path: &Path, config: &Config, seeds: &[(usize, u64)]) -> anyhow::Re
     Ok(file)
 }
 
+/// Evolves run `k` with its seed into the writer, continuing `prior` if given.
 fn evolve_one(
     exp: &Experiment,
     writer: &mut RunWriter,
-    k: usize,
-    seed: u64,
+    (k, seed): (usize, u64),
     pb: &indicatif::ProgressBar,
-    interrupted: &AtomicBool,
+    stop: &Stop,
     prior: Option<&RunData>,
 ) -> anyhow::Result<SummaryMessage> {
     let success = exp.task.success();
@@ -276,7 +339,7 @@ fn evolve_one(
             r.best, rate
         ));
         last = Some(r);
-        if interrupted.load(Ordering::SeqCst) {
+        if stop.requested() {
             break;
         }
     }
@@ -320,7 +383,7 @@ fn evolve_one(
         evaluations_to_success: first_success.map(|f| f.1),
         tests,
         gene_use: r.gene_use.clone(),
-        interrupted: interrupted.load(Ordering::SeqCst),
+        interrupted: stop.requested(),
     };
     writer.message(
         &format!("/run{k}/summary"),

@@ -3,6 +3,7 @@
 pub mod check;
 pub mod evolve;
 pub mod generalize;
+pub mod repair;
 pub mod replay;
 pub mod report;
 pub mod sample;
@@ -12,6 +13,6 @@ pub mod worlds;
 pub enum Outcome {
     /// It finished.
     Done,
-    /// Ctrl-C stopped it after closing its files.
-    Interrupted,
+    /// A signal stopped it after closing its files; the exit code (128 + the signal).
+    Interrupted(u8),
 }

@@ -9,11 +9,15 @@ use gep_sim::grid::render_ascii;
 use crate::cli::ReplayArgs;
 use crate::config::{Config, Physics};
 use crate::experiment::{Task, resolve};
+use crate::files;
 use crate::record::{ConfigMessage, RunFile, RunWriter, Time};
 use crate::simulate::{replay, write_scene};
 
 /// Runs the command.
 pub fn run(a: ReplayArgs) -> anyhow::Result<()> {
+    for out in a.svg.iter().chain(&a.mcap) {
+        files::check_new(out, &[&a.file], a.force)?;
+    }
     let file = RunFile::read(&a.file)?;
     let config = Config::parse(&file.config.config).map_err(|e| {
         anyhow!(
@@ -106,8 +110,7 @@ pub fn run(a: ReplayArgs) -> anyhow::Result<()> {
                 gep_sim::continuous::render_svg(t.world(), &path, t.robot().radius)
             }
         };
-        std::fs::write(svg, picture)
-            .map_err(|e| anyhow!("{}: cannot write the picture: {e}", svg.display()))?;
+        files::write_new(svg, picture.as_bytes(), &[&a.file], a.force)?;
     }
     if let Some(out) = &a.mcap {
         let header = ConfigMessage {
@@ -115,9 +118,17 @@ pub fn run(a: ReplayArgs) -> anyhow::Result<()> {
             seeds: file.config.seeds.clone(),
             ..file.config.clone()
         };
-        let mut w = RunWriter::create(out, &header)?;
+        let temp = files::partial_path(out);
+        let mut w = RunWriter::create(&temp, &header)?;
         write_scene(&mut w, "/replay", &task, &r, usize::MAX)?;
         w.finish(0, false)?;
+        std::fs::rename(&temp, out).map_err(|e| {
+            anyhow!(
+                "{}: cannot rename {} into place: {e}",
+                out.display(),
+                temp.display()
+            )
+        })?;
     }
     let world = task.world_name();
     if a.json {

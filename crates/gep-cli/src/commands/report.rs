@@ -30,6 +30,10 @@ pub struct Experiment {
     pub linkers: Vec<String>,
     /// Head length of the genes.
     pub head: usize,
+    /// What is scored (see `Task::task_name`).
+    pub task: &'static str,
+    /// Why the runs are not all complete: runs that end early, runs missing.
+    pub incomplete: Vec<String>,
 }
 
 /// Reads and merges the files of one experiment (a duplicate seed or a different config is
@@ -41,8 +45,10 @@ pub fn load(files: &[PathBuf], generations: Option<usize>) -> anyhow::Result<Exp
     let mut config_text = None;
     let mut runs: Vec<RunData> = Vec::new();
     let mut seeds: BTreeMap<u64, PathBuf> = BTreeMap::new();
+    let mut incomplete = Vec::new();
     for f in files {
         let file = RunFile::read(f)?;
+        incomplete.extend(partial_runs(f, &file, generations));
         match &config_text {
             None => config_text = Some(file.config.config.clone()),
             Some(c) if *c != file.config.config => bail!(
@@ -90,7 +96,47 @@ pub fn load(files: &[PathBuf], generations: Option<usize>) -> anyhow::Result<Exp
         success: exp.task.success(),
         linkers: config.algorithm.set.clone(),
         head: config.algorithm.head,
+        task: exp.task.task_name(),
+        incomplete,
     })
+}
+
+/// What of a file's runs is incomplete: runs that end early (no summary, or stopped by a
+/// signal) and runs of its seeds that are missing.
+fn partial_runs(f: &Path, file: &RunFile, generations: Option<usize>) -> Vec<String> {
+    let mut notes = Vec::new();
+    for r in &file.runs {
+        let reached = r.generations.last().map_or(0, |g| g.generation + 1);
+        let cut = generations.is_some_and(|n| reached >= n);
+        let stopped = r.summary.as_ref().is_none_or(|s| s.interrupted);
+        if stopped && !cut {
+            notes.push(format!(
+                "{}: run {} ends early, after {reached} generation(s)",
+                f.display(),
+                r.run
+            ));
+        }
+    }
+    let missing: Vec<String> = file
+        .config
+        .seeds
+        .iter()
+        .filter(|(k, _)| {
+            !file
+                .runs
+                .iter()
+                .any(|r| r.run == *k && !r.generations.is_empty())
+        })
+        .map(|(k, _)| k.to_string())
+        .collect();
+    if !missing.is_empty() {
+        notes.push(format!(
+            "{}: run(s) {} have no generation",
+            f.display(),
+            missing.join(", ")
+        ));
+    }
+    notes
 }
 
 /// Per-generation curves of one experiment.
@@ -253,6 +299,7 @@ fn summary(e: &Experiment) -> serde_json::Value {
         "mutation_effect": mutation,
         "orf_lengths": sizes,
         "terminal_root_share": (size > 0).then(|| mean(&roots) / size as f64),
+        "incomplete": e.incomplete,
         "generalisation": generalisation,
         "curves": c,
     })
@@ -301,6 +348,7 @@ fn sweep(args: &ReportArgs) -> anyhow::Result<()> {
         .collect();
     let mut report = json!({"by_head": rows});
     if let Some(dir) = &args.plots {
+        crate::files::check_folder(dir, args.force)?;
         let points: Vec<(f64, f64)> = exps
             .iter()
             .map(|e| {
@@ -345,6 +393,24 @@ pub fn run(args: ReportArgs) -> anyhow::Result<()> {
     } else {
         Some(load(&args.compare, args.generations)?)
     };
+    if let Some(b) = &b
+        && a.task != b.task
+    {
+        bail!(
+            "--compare {}: a {} run, but {} is {}; compare runs of one task",
+            b.files[0].display(),
+            b.task,
+            a.files[0].display(),
+            a.task
+        );
+    }
+    for note in a
+        .incomplete
+        .iter()
+        .chain(b.iter().flat_map(|b| &b.incomplete))
+    {
+        eprintln!("gepbot: partial: {note}");
+    }
     let mut report = json!({"experiments": [summary(&a)]});
     if let Some(b) = &b {
         if let Some(v) = report["experiments"].as_array_mut() {
@@ -354,6 +420,7 @@ pub fn run(args: ReportArgs) -> anyhow::Result<()> {
     }
     let mut pictures = Vec::new();
     if let Some(dir) = &args.plots {
+        crate::files::check_folder(dir, args.force)?;
         let exps: Vec<&Experiment> = std::iter::once(&a).chain(b.as_ref()).collect();
         pictures = plots::write_all(dir, &exps, report.get("comparison"))?;
         report["plots"] = json!(
@@ -538,7 +605,20 @@ fn text(report: &serde_json::Value) -> String {
         out.push_str(&format!("{k:<44} {}\n", v.join(" | ")));
     }
     out.push_str(&mann_whitney_line(report, &names));
+    out.push_str(&partial_lines(report, ""));
     out
+}
+
+/// One line per incomplete run, so partial statistics never pass for complete ones.
+fn partial_lines(report: &serde_json::Value, bullet: &str) -> String {
+    let notes: Vec<String> = report["experiments"]
+        .as_array()
+        .into_iter()
+        .flatten()
+        .flat_map(|e| e["incomplete"].as_array().cloned().unwrap_or_default())
+        .filter_map(|n| n.as_str().map(|s| format!("{bullet}PARTIAL: {s}\n")))
+        .collect();
+    notes.concat()
 }
 
 fn markdown(report: &serde_json::Value, pictures: &[PathBuf]) -> String {
@@ -553,6 +633,10 @@ fn markdown(report: &serde_json::Value, pictures: &[PathBuf]) -> String {
         out.push_str(&format!("| {k} | {} |\n", v.join(" | ")));
     }
     out.push_str(&mann_whitney_line(report, &names).replace("Mann-Whitney", "\nMann-Whitney"));
+    let partial = partial_lines(report, "- ");
+    if !partial.is_empty() {
+        out.push_str(&format!("\n{partial}"));
+    }
     for p in pictures {
         let name = p
             .file_stem()

@@ -1,8 +1,6 @@
 //! `gepbot sample`: scores random chromosomes drawn as the config's initial population is
 //! drawn, and says how often chance alone reaches the success predicate.
 
-use std::path::Path;
-
 use anyhow::{anyhow, bail};
 use gep_core::rng::{Purpose, stream};
 use gep_core::{Chromosome, LinkerPrograms, Phenotype};
@@ -11,7 +9,7 @@ use serde::Serialize;
 
 use crate::cli::SampleArgs;
 use crate::config::Config;
-use crate::experiment::resolve;
+use crate::experiment::resolve_file;
 
 /// What the sample showed.
 #[derive(Debug, Serialize)]
@@ -43,10 +41,16 @@ pub fn run(a: SampleArgs) -> anyhow::Result<()> {
         c.algorithm.head = h;
     }
     if let Some(w) = &a.world {
-        c.set_world(w);
+        c.set_world(w).map_err(|e| anyhow!(e))?;
     }
-    let base = a.config.parent().unwrap_or(Path::new("."));
-    let exp = resolve(&c, base).map_err(|e| anyhow!("{}: {e}", a.config.display()))?;
+    let mut flags = Vec::new();
+    flags.extend(a.head.map(|h| ("algorithm.head", format!("--head {h}"))));
+    flags.extend(
+        a.world
+            .as_ref()
+            .map(|w| ("world.name", format!("--world {w}"))),
+    );
+    let exp = resolve_file(&c, &a.config, &flags)?;
     let seed = a.seed.unwrap_or(c.seed);
     let linkers = LinkerPrograms::new(&exp.genome);
     let init = exp.engine.init;

@@ -1,6 +1,5 @@
 //! `gepbot worlds` and `gepbot show`: the built-in worlds, listed and drawn.
 
-use anyhow::anyhow;
 use gep_sim::continuous::{self, CONTINUOUS_WORLDS};
 use gep_sim::grid::{self, BUILTIN_ROOMS, Room};
 use serde_json::json;
@@ -70,7 +69,13 @@ pub fn show(a: ShowArgs) -> anyhow::Result<()> {
         print!("{}", r.to_text());
         grid::render_room_svg(&r, &[])
     } else {
-        let w = continuous::builtin(&a.world)?;
+        let w = continuous::builtin(&a.world).map_err(|_| {
+            anyhow::anyhow!(
+                "unknown world {:?}: built-in worlds are {}",
+                a.world,
+                crate::experiment::all_worlds()
+            )
+        })?;
         println!(
             "{}: {} x {} m, {} obstacles, {} food sources, {} start poses",
             w.name,
@@ -83,8 +88,7 @@ pub fn show(a: ShowArgs) -> anyhow::Result<()> {
         continuous::render_svg(&w, &[], 0.3)
     };
     if let Some(path) = &a.svg {
-        std::fs::write(path, svg)
-            .map_err(|e| anyhow!("{}: cannot write the picture: {e}", path.display()))?;
+        crate::files::write_new(path, svg.as_bytes(), &[], a.force)?;
     }
     Ok(())
 }

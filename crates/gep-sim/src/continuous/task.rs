@@ -145,9 +145,24 @@ pub enum TaskKind {
 }
 
 impl TaskKind {
-    /// Checks the parameters that have a range (wall coordinates, the stagnation rule).
+    /// Control steps of one start (the longest life in foraging).
+    pub fn steps(&self) -> usize {
+        match self {
+            TaskKind::ObstacleAvoidance(p) => p.steps,
+            TaskKind::WallFollowing(p) => p.steps,
+            TaskKind::Foraging(p) => p.steps,
+        }
+    }
+
+    /// Checks the parameters that have a range (steps, wall coordinates, the stagnation rule).
     pub fn check(&self) -> Result<(), SimError> {
         let bad = |key, reason: String| Err(SimError::Parameter { key, reason });
+        if self.steps() == 0 {
+            return bad(
+                "steps",
+                "must be at least 1 (the study's 1000, 3000 in foraging)".into(),
+            );
+        }
         match self {
             TaskKind::WallFollowing(p) => {
                 if !(p.resolution.is_finite() && p.resolution > 0.0) {

@@ -1,0 +1,60 @@
+//! Helpers shared by the end-to-end tests of `gepbot`.
+#![allow(dead_code)]
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+/// Runs gepbot from the repository root.
+pub fn gepbot(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_gepbot"))
+        .args(args)
+        .current_dir(root())
+        .output()
+        .expect("gepbot runs")
+}
+
+pub fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+/// A fresh folder for one test.
+pub fn scratch(name: &str) -> PathBuf {
+    let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+pub fn text(o: &[u8]) -> String {
+    String::from_utf8_lossy(o).into_owned()
+}
+
+/// Topic → messages (JSON) of a run file, read with the official mcap crate.
+pub fn messages(path: &Path) -> BTreeMap<String, Vec<serde_json::Value>> {
+    let buf = std::fs::read(path).unwrap();
+    let mut out: BTreeMap<String, Vec<serde_json::Value>> = BTreeMap::new();
+    for m in mcap::MessageStream::new(&buf).unwrap() {
+        let m = m.unwrap();
+        out.entry(m.channel.topic.clone())
+            .or_default()
+            .push(serde_json::from_slice(&m.data).unwrap());
+    }
+    out
+}
+
+pub fn evolve_smoke(dir: &Path, name: &str, extra: &[&str]) -> PathBuf {
+    let out = dir.join(name);
+    let mut args = vec![
+        "evolve",
+        "--config",
+        "configs/smoke.toml",
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    args.extend_from_slice(extra);
+    let o = gepbot(&args);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    out
+}

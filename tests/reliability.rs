@@ -1,0 +1,438 @@
+//! No run is ever lost: outputs are never overwritten without `--force`, a killed run's
+//! partial file is readable, repairable and resumable, a full disk says what was kept, and
+//! every bad input gets a one-line error before any work. The tables of
+//! `docs/RELIABILITY.md` are checked against what these tests observe.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::Duration;
+
+mod common;
+use common::*;
+
+/// A smoke run long enough to be killed at several moments (a few seconds in the test build).
+const LONG: [&str; 4] = ["--generations", "300", "--population", "400"];
+
+fn evolve(out: &Path, extra: &[&str]) -> std::process::Output {
+    let mut args = vec![
+        "evolve",
+        "--config",
+        "configs/smoke.toml",
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    args.extend_from_slice(extra);
+    gepbot(&args)
+}
+
+fn partial(target: &Path) -> PathBuf {
+    let stem = target.file_stem().unwrap().to_string_lossy();
+    target.with_file_name(format!("{stem}.partial.mcap"))
+}
+
+/// Starts a long run into `out` and kills it with `signal` after `ms`.
+fn kill_after(out: &Path, signal: &str, ms: u64, extra: &[&str]) -> Option<i32> {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_gepbot"))
+        .args([
+            "evolve",
+            "--config",
+            "configs/smoke.toml",
+            "--quiet",
+            "--out",
+        ])
+        .arg(out)
+        .args(LONG)
+        .args(extra)
+        .current_dir(root())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(Duration::from_millis(ms));
+    let _ = Command::new("kill")
+        .args([signal, &child.id().to_string()])
+        .status();
+    child.wait().unwrap().code()
+}
+
+/// The records that must be identical between a resumed and an uninterrupted run.
+fn results(file: &Path) -> Vec<(String, Vec<serde_json::Value>)> {
+    messages(file)
+        .into_iter()
+        .filter(|(t, _)| {
+            ["evolution", "best", "population", "summary"]
+                .iter()
+                .any(|k| t.ends_with(k))
+        })
+        .collect()
+}
+
+#[test]
+fn an_existing_file_is_never_overwritten_without_force() {
+    let dir = scratch("overwrite");
+    let out = dir.join("a.mcap");
+    assert!(evolve(&out, &[]).status.success());
+    let before = std::fs::read(&out).unwrap();
+    let o = evolve(&out, &["--seed", "2"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(text(&o.stderr).contains("--force"), "{}", text(&o.stderr));
+    assert_eq!(std::fs::read(&out).unwrap(), before);
+    // the config itself is never an output
+    let config = root().join("configs/smoke.toml");
+    let o = evolve(&config, &["--force"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(text(&o.stderr).contains("also an input"));
+    assert!(
+        std::fs::read_to_string(&config)
+            .unwrap()
+            .contains("[evolution]")
+    );
+    // with --force the old file survives until the new one is complete
+    assert_eq!(kill_after(&out, "-KILL", 800, &["--force"]), None);
+    assert_eq!(std::fs::read(&out).unwrap(), before);
+    assert!(partial(&out).exists());
+    let o = evolve(&out, &["--force", "--seed", "2"]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    assert_ne!(std::fs::read(&out).unwrap(), before);
+    // pictures and charts are guarded the same way
+    let svg = dir.join("room.svg");
+    std::fs::write(&svg, "mine").unwrap();
+    let o = gepbot(&["show", "room2", "--svg", svg.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert_eq!(std::fs::read_to_string(&svg).unwrap(), "mine");
+    let o = gepbot(&[
+        "replay",
+        out.to_str().unwrap(),
+        "--mcap",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(text(&o.stderr).contains("also an input"));
+}
+
+#[test]
+fn a_killed_run_is_readable_repairable_and_resumes_identically() {
+    let dir = scratch("killed");
+    let whole = dir.join("whole.mcap");
+    assert!(evolve(&whole, &LONG).status.success());
+    let want = results(&whole);
+    let mut repaired_cuts = 0;
+    for ms in [300, 1200, 2500] {
+        let out = dir.join(format!("cut{ms}.mcap"));
+        let code = kill_after(&out, "-KILL", ms, &[]);
+        let part = partial(&out);
+        if code == Some(0) || !part.exists() {
+            continue; // done before the kill, or killed before the file was made
+        }
+        // report says which runs end early
+        let o = gepbot(&["report", part.to_str().unwrap()]);
+        if !o.status.success() {
+            // killed before the first generation was flushed: refused clearly
+            assert!(text(&o.stderr).contains("no finished generation"));
+            continue;
+        }
+        assert!(text(&o.stdout).contains("PARTIAL"), "{}", text(&o.stdout));
+        // repair makes a finished, indexed file that the mcap crate's summary reader opens
+        let fixed = dir.join(format!("cut{ms}.repaired.mcap"));
+        let o = gepbot(&["repair", part.to_str().unwrap()]);
+        assert!(o.status.success(), "{}", text(&o.stderr));
+        let bytes = std::fs::read(&fixed).unwrap();
+        let summary = mcap::Summary::read(&bytes)
+            .unwrap()
+            .expect("a summary section");
+        let stats = summary.stats.expect("statistics");
+        assert!(!summary.chunk_indexes.is_empty());
+        let repaired = messages(&fixed);
+        let kept: usize = repaired.values().map(Vec::len).sum();
+        assert_eq!(stats.message_count as usize, kept);
+        // what was kept is exactly the start of the uninterrupted run
+        for (topic, got) in results(&fixed) {
+            let all = &want.iter().find(|(t, _)| *t == topic).unwrap().1;
+            assert_eq!(got[..], all[..got.len()], "{topic} after {ms} ms");
+        }
+        // resume, from the partial and from the repaired file, equals the uninterrupted run
+        for from in [&part, &fixed] {
+            let done = dir.join(format!("done{ms}-{}.mcap", from == &fixed));
+            let o = evolve(
+                &done,
+                &[&LONG[..], &["--resume", from.to_str().unwrap()]].concat(),
+            );
+            assert!(o.status.success(), "{}", text(&o.stderr));
+            assert_eq!(
+                results(&done),
+                want,
+                "resumed after {ms} ms from {}",
+                from.display()
+            );
+        }
+        repaired_cuts += 1;
+    }
+    assert!(repaired_cuts >= 2, "the kills must land inside the run");
+}
+
+#[test]
+fn resuming_a_partial_file_into_its_target_replaces_it() {
+    let dir = scratch("resume-partial");
+    let out = dir.join("r.mcap");
+    assert_eq!(kill_after(&out, "-TERM", 800, &[]), Some(143));
+    let part = partial(&out);
+    let o = evolve(&out, &LONG);
+    assert_eq!(
+        o.status.code(),
+        Some(2),
+        "a partial file is not discarded silently"
+    );
+    assert!(text(&o.stderr).contains("--resume"), "{}", text(&o.stderr));
+    let o = evolve(
+        &out,
+        &[&LONG[..], &["--resume", part.to_str().unwrap()]].concat(),
+    );
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    assert!(out.exists() && !part.exists());
+    let m = messages(&out);
+    assert_eq!(m["/run1/evolution"].len(), 300);
+}
+
+#[test]
+fn a_full_disk_names_the_file_and_what_was_kept() {
+    let dir = scratch("full");
+    let out = dir.join("f.mcap");
+    // a file-size limit of 200 KiB fails the writes as a full disk does
+    let o = Command::new("bash")
+        .arg("-c")
+        .arg(format!(
+            "ulimit -f 200; exec {} evolve --config configs/smoke.toml --quiet --out {} {}",
+            env!("CARGO_BIN_EXE_gepbot"),
+            out.display(),
+            LONG.join(" ")
+        ))
+        .current_dir(root())
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let e = text(&o.stderr);
+    assert_eq!(e.trim_end().lines().count(), 1, "{e}");
+    assert!(
+        e.contains("f.partial.mcap keeps") && e.contains("gepbot repair"),
+        "{e}"
+    );
+    let o = gepbot(&["repair", partial(&out).to_str().unwrap()]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+}
+
+/// A bad input: what is typed and what the error must name.
+struct Bad {
+    case: &'static str,
+    args: Vec<String>,
+    names: &'static str,
+}
+
+fn bad(case: &'static str, args: &str, names: &'static str) -> Bad {
+    Bad {
+        case,
+        args: args.split_whitespace().map(String::from).collect(),
+        names,
+    }
+}
+
+fn bad_inputs(out: &str) -> Vec<Bad> {
+    let ev = format!("evolve --config configs/smoke.toml --quiet --out {out}");
+    let oa = format!("evolve --config configs/oa-ug.toml --quiet --out {out}");
+    vec![
+        bad("head of 10^9", &format!("{ev} --head 1000000000"), "--head"),
+        bad(
+            "10^12 runs",
+            &format!("{ev} --runs 1000000000000"),
+            "--runs",
+        ),
+        bad(
+            "10^10 steps a start",
+            &format!("{oa} --set task.steps=10000000000"),
+            "task.steps",
+        ),
+        bad("0 steps", &format!("{oa} --set task.steps=0"), "task.steps"),
+        bad(
+            "0 grid steps",
+            &format!("{ev} --set grid.steps=0"),
+            "grid.steps",
+        ),
+        bad(
+            "a population beyond memory",
+            &format!("{ev} --population 1000000 --set algorithm.head=1000"),
+            "--population",
+        ),
+        bad(
+            "runs too long to finish",
+            &format!("{oa} --generations 100000 --population 200000"),
+            "task.steps",
+        ),
+        bad(
+            "tournament larger than the population",
+            &format!("{ev} --set evolution.selection={{tournament={{absolute=1000}}}}"),
+            "evolution.selection.tournament",
+        ),
+        bad(
+            "10^9 mutations a chromosome",
+            &format!("{ev} --set evolution.rates.mutation={{per_chromosome=1e9}}"),
+            "evolution.rates.mutation",
+        ),
+        bad(
+            "a shard with no run",
+            &format!("{ev} --shard 5/10"),
+            "--shard",
+        ),
+        bad(
+            "0 generations",
+            &format!("{ev} --generations 0"),
+            "--generations",
+        ),
+        bad(
+            "a test world as a grid room",
+            &format!("{ev} --world test1"),
+            "--world",
+        ),
+        bad(
+            "a NaN constant",
+            &format!(
+                "evolve --config configs/adapt-complex.toml --quiet --out {out} --set terminals.constants=[nan]"
+            ),
+            "terminals.constants",
+        ),
+        bad("an unknown world to show", "show nosuch", "room1"),
+        bad(
+            "an output equal to the config",
+            "evolve --config configs/smoke.toml --out configs/smoke.toml",
+            "also an input",
+        ),
+    ]
+}
+
+#[test]
+fn every_bad_input_gets_one_line_before_any_work() {
+    let dir = scratch("bad-inputs");
+    let out = dir.join("never.mcap");
+    let mut rows = Vec::new();
+    for b in bad_inputs(out.to_str().unwrap()) {
+        let args: Vec<&str> = b.args.iter().map(String::as_str).collect();
+        let o = gepbot(&args);
+        let e = text(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{}: {e}", b.case);
+        assert_eq!(e.trim_end().lines().count(), 1, "{}: {e}", b.case);
+        assert!(e.contains(b.names), "{}: {e}", b.case);
+        assert!(
+            !out.exists() && !partial(&out).exists(),
+            "{}: no work started",
+            b.case
+        );
+        rows.push(format!(
+            "| {} | `gepbot {}` | {} |",
+            b.case,
+            b.args.join(" ").replace(out.to_str().unwrap(), "OUT"),
+            machine_free(&e.trim().replace(out.to_str().unwrap(), "OUT")).replace('|', "\\|")
+        ));
+    }
+    check_table("bad-inputs", &rows);
+}
+
+/// The message without this machine's memory size, so that the table holds on any machine.
+fn machine_free(e: &str) -> String {
+    match e.split_once("memory (") {
+        Some((a, b)) => format!("{a}memory (M){}", b.split_once(')').map_or("", |x| x.1)),
+        None => e.to_string(),
+    }
+}
+
+#[test]
+fn resume_report_and_replay_say_what_differs() {
+    let dir = scratch("say-what");
+    let short = dir.join("short.mcap");
+    assert!(evolve(&short, &["--generations", "6"]).status.success());
+    let o = evolve(
+        &dir.join("x.mcap"),
+        &["--head", "5", "--resume", short.to_str().unwrap()],
+    );
+    assert!(
+        text(&o.stderr).contains("`algorithm.head` differs"),
+        "{}",
+        text(&o.stderr)
+    );
+    let o = evolve(
+        &dir.join("y.mcap"),
+        &["--generations", "3", "--resume", short.to_str().unwrap()],
+    );
+    assert!(
+        text(&o.stderr).contains("--generations 6 or more"),
+        "{}",
+        text(&o.stderr)
+    );
+    let o = gepbot(&["replay", short.to_str().unwrap(), "--world", "test2"]);
+    assert!(
+        text(&o.stderr).contains("a grid world"),
+        "{}",
+        text(&o.stderr)
+    );
+    // runs of different tasks are not compared
+    let oa = dir.join("oa.mcap");
+    let o = gepbot(&[
+        "evolve",
+        "--config",
+        "configs/oa-ug.toml",
+        "--quiet",
+        "--runs",
+        "2",
+        "--generations",
+        "2",
+        "--out",
+        oa.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let o = gepbot(&[
+        "report",
+        short.to_str().unwrap(),
+        "--compare",
+        oa.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        text(&o.stderr).contains("compare runs of one task"),
+        "{}",
+        text(&o.stderr)
+    );
+}
+
+/// The fault table: each row is asserted by the tests above.
+const FAULTS: [&str; 7] = [
+    "| SIGINT (Ctrl-C) | during a generation | every finished generation; the generation in flight is finished, then the population, replay and summary of the run | `SIGINT: stopped; X.partial.mcap holds every finished generation; continue with: gepbot evolve ... --resume X.partial.mcap --out X.mcap`, exit 130 | yes |",
+    "| SIGTERM (`scancel`, a Slurm time limit) | during a generation | as SIGINT | as SIGINT, exit 143 | yes |",
+    "| a second SIGINT or SIGTERM | while closing | every flushed generation (no footer) | exit 130 / 143 at once; `gepbot repair` finishes the file | yes |",
+    "| kill -9, power loss | any moment | every flushed generation (one chunk per generation), no footer | `report` prints `PARTIAL: ... run k ends early, after n generation(s)`; `gepbot repair` writes a finished, indexed file | yes, from the partial or the repaired file |",
+    "| full disk, file-size limit | a write | every generation flushed before | one line: `X.partial.mcap keeps r finished run(s) and n generation(s); gepbot repair ... continues it: ... cannot write: ...`, exit 2 | yes |",
+    "| the same `--out` again | start | the existing file, untouched | `the file exists; choose another output, or add --force to replace it`, exit 2 | – |",
+    "| `--force` over a file, then killed | any moment | the old file, until the new one is complete (written as `X.partial.mcap`, renamed at the end) | the partial file stays beside it | yes |",
+];
+
+#[test]
+fn the_fault_table_is_current() {
+    check_table("faults", &FAULTS.map(String::from));
+}
+
+/// Compares the table between `<!-- NAME -->` and `<!-- /NAME -->` in docs/RELIABILITY.md
+/// with `rows`; `GEPBOT_BLESS=1` writes it.
+fn check_table(name: &str, rows: &[String]) {
+    let path = root().join("docs/RELIABILITY.md");
+    let doc = std::fs::read_to_string(&path).unwrap();
+    let (open, close) = (format!("<!-- {name} -->\n"), format!("<!-- /{name} -->"));
+    let a = doc.find(&open).expect("the table's start marker") + open.len();
+    let b = doc.find(&close).expect("the table's end marker");
+    let header = doc[a..b].lines().take(2).collect::<Vec<_>>().join("\n");
+    let table = format!("{header}\n{}\n", rows.join("\n"));
+    if std::env::var("GEPBOT_BLESS").is_ok() {
+        std::fs::write(&path, format!("{}{table}{}", &doc[..a], &doc[b..])).unwrap();
+        return;
+    }
+    assert_eq!(
+        doc[a..b],
+        table,
+        "docs/RELIABILITY.md table {name} is stale: run `GEPBOT_BLESS=1 cargo test --test reliability`"
+    );
+}
