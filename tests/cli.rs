@@ -172,7 +172,10 @@ fn with_a_fixed_clock_the_run_file_is_the_same_bytes_on_any_thread_count() {
         assert!(o.status.success(), "{}", text(&o.stderr));
         std::fs::read(out).unwrap()
     };
-    assert_eq!(run("t1.mcap", "1"), run("t2.mcap", "2"));
+    let one = run("t1.mcap", "1");
+    // a second later: the recorded clock must come from SOURCE_DATE_EPOCH, not the wall
+    std::thread::sleep(std::time::Duration::from_millis(1100));
+    assert_eq!(one, run("t2.mcap", "2"));
 }
 
 #[test]

@@ -24,7 +24,15 @@ pub fn run_seed(seed: u64, k: usize) -> u64 {
     derive_seed(seed, &[k as u64])
 }
 
+/// Wall-clock seconds since the Unix epoch, or `SOURCE_DATE_EPOCH` when set (reproducible
+/// files: the same config and seed give the same bytes).
 fn now() -> u64 {
+    if let Some(t) = std::env::var("SOURCE_DATE_EPOCH")
+        .ok()
+        .and_then(|v| v.trim().parse().ok())
+    {
+        return t;
+    }
     SystemTime::now()
         .duration_since(UNIX_EPOCH)
         .map_or(0, |d| d.as_secs())
