@@ -1,5 +1,8 @@
 # Shared by the fidelity scripts: the gepbot binary and one run file made at most once.
 B=${GEPBOT:-target/release/gepbot}
+# The tables of docs/FIDELITY.md were measured before recombination paired the odd one out
+# with a random partner; PAIRING=random-partner measures under today's default.
+PAIRING=${PAIRING:-in-order}
 
 # evolve_once FILE CONFIG [evolve flags...]: runs CONFIG into FILE unless FILE exists. gepbot
 # writes FILE only when its runs are complete (meanwhile X.partial.mcap), and a partial file of
@@ -10,9 +13,10 @@ evolve_once() {
   [[ -s $f ]] && return 0
   local part=${f%.mcap}.partial.mcap
   if [[ -s $part ]]; then
-    "$B" evolve --config "$config" --resume "$part" --out "$f" --quiet "$@"
+    "$B" evolve --config "$config" --resume "$part" --out "$f" --quiet \
+      --set "evolution.pairing=$PAIRING" "$@"
   else
-    "$B" evolve --config "$config" --out "$f" --quiet "$@"
+    "$B" evolve --config "$config" --out "$f" --quiet --set "evolution.pairing=$PAIRING" "$@"
   fi
 }
 

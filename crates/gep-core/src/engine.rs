@@ -33,6 +33,9 @@ pub struct EngineConfig {
     pub init: Initialization,
     /// Best individuals replicated unchanged. Default 1.
     pub elitism: usize,
+    /// How the individuals picked for a recombination are paired. Default: in pairs, the odd
+    /// one out with a random partner.
+    pub pairing: Pairing,
     /// Stop once the best fitness reaches this value. Default none (all generations run).
     pub target: Option<f64>,
     /// Fitness at or above which an individual counts as a success. Default none.
@@ -41,6 +44,19 @@ pub struct EngineConfig {
     pub mutation_effect: bool,
     /// Reuse the fitness of identical phenotypes when the problem is deterministic. Default on.
     pub cache: bool,
+}
+
+/// How the individuals picked for one recombination operator are paired.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Pairing {
+    /// In pairs in population order; an odd one out recombines with a random other
+    /// individual, and only its own child is kept. Every picked individual recombines.
+    #[default]
+    RandomPartner,
+    /// In pairs in population order; an odd one out stays unrecombined (gepbot 0.1's
+    /// behaviour, kept to reproduce its files).
+    InOrder,
 }
 
 impl Default for EngineConfig {
@@ -52,6 +68,7 @@ impl Default for EngineConfig {
             selection: Selection::Roulette,
             init: Initialization::Uniform,
             elitism: 1,
+            pairing: Pairing::default(),
             target: None,
             success: None,
             mutation_effect: false,
@@ -348,12 +365,14 @@ impl<P: Problem> Engine<P> {
     /// changed individual as (index, before mutation, after mutation).
     fn mutate(&self, pop: &mut [Chromosome], g: u64) -> Vec<(usize, Chromosome, Chromosome)> {
         let (seed, rates) = (self.seed, &self.config.rates);
-        let p = rates.mutation.per_position(self.genome.len());
+        let coding = self.genome.genes() * self.genome.gene().coding_len();
+        let p = rates.mutation.per_position(coding);
+        let p_dc = rates.dc_mutation.unwrap_or(p);
         let mut mutants = Vec::new();
         for (i, c) in pop.iter_mut().enumerate().skip(self.config.elitism) {
             let before = self.config.mutation_effect.then(|| c.clone());
             let mut rng = stream(seed, g, i as u64, Purpose::Mutation);
-            let mut changed = operators::mutate(&self.genome, c, p, &mut rng);
+            let mut changed = operators::mutate_with(&self.genome, c, p, p_dc, &mut rng);
             if self.genome.rnc().is_some() {
                 let mut rng = stream(seed, g, i as u64, Purpose::Constants);
                 let pc = rates.constant_mutation;
@@ -361,6 +380,10 @@ impl<P: Problem> Engine<P> {
                 if rng.random_bool(rates.dc_transposition) {
                     let lengths = &rates.transposon_lengths;
                     changed |= operators::dc_transposition(&self.genome, c, lengths, &mut rng);
+                }
+                let mut rng = stream(seed, g, i as u64, Purpose::DcInversion);
+                if rng.random_bool(rates.dc_inversion) {
+                    changed |= operators::dc_inversion(&self.genome, c, &mut rng);
                 }
             }
             if let (true, Some(b)) = (changed, before) {
@@ -375,6 +398,10 @@ impl<P: Problem> Engine<P> {
         let lengths = &rates.transposon_lengths;
         for (i, c) in pop.iter_mut().enumerate().skip(self.config.elitism) {
             let i = i as u64;
+            let mut rng = stream(seed, g, i, Purpose::Inversion);
+            if rng.random_bool(rates.inversion) {
+                operators::inversion(&self.genome, c, &mut rng);
+            }
             let mut rng = stream(seed, g, i, Purpose::Is);
             if rng.random_bool(rates.is) {
                 operators::is_transposition(&self.genome, c, lengths, &mut rng);
@@ -412,6 +439,17 @@ impl<P: Problem> Engine<P> {
                 let mut rng = stream(self.seed, g, (n + a) as u64, purpose);
                 let (left, right) = pop.split_at_mut(b);
                 cross(&self.genome, &mut left[a], &mut right[0], &mut rng);
+            }
+            if let (Pairing::RandomPartner, [.., a]) = (self.config.pairing, chosen.as_slice())
+                && chosen.len() % 2 == 1
+                && n > 1
+            {
+                let a = *a;
+                let mut rng = stream(self.seed, g, (n + a) as u64, purpose);
+                let mut pick = stream(self.seed, g, a as u64, Purpose::Pairing);
+                let b = (a + pick.random_range(1..n)) % n;
+                let mut partner = pop[b].clone();
+                cross(&self.genome, &mut pop[a], &mut partner, &mut rng);
             }
         }
     }
@@ -565,4 +603,160 @@ fn par_map<T: Sync, U: Send>(items: &[T], f: impl Fn(usize, &T) -> U + Sync + Se
 #[cfg(not(feature = "parallel"))]
 fn par_map<T: Sync, U: Send>(items: &[T], f: impl Fn(usize, &T) -> U + Sync + Send) -> Vec<U> {
     items.iter().enumerate().map(|(i, t)| f(i, t)).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::alphabet::{Alphabet, Symbol, TerminalKind};
+    use crate::linking::Linking;
+
+    struct Size;
+    impl Problem for Size {
+        fn evaluate(&self, p: &Phenotype, _: &mut EvalContext) -> f64 {
+            p.size() as f64
+        }
+    }
+
+    /// Six functions and six terminals, so that six individuals can differ at every position.
+    fn genome(rnc: bool) -> Genome {
+        let mut b = Alphabet::builder();
+        for f in ["+", "-", "*", "/", "&", "%"] {
+            b = b.function(f, 2);
+        }
+        for t in ["a", "b", "c", "d", "e", "f"] {
+            b = b.terminal(t, TerminalKind::Input);
+        }
+        if rnc {
+            b = b.terminal("?", TerminalKind::RandomConstant);
+        }
+        let rnc = rnc.then(|| crate::constants::RncConfig {
+            count: 10,
+            ..Default::default()
+        });
+        Genome::with_constants(b.build().unwrap(), 3, 1, Linking::Independent, rnc).unwrap()
+    }
+
+    fn engine(n: usize, rates: Rates, pairing: Pairing, rnc: bool) -> Engine<Size> {
+        let config = EngineConfig {
+            population: n,
+            elitism: 0,
+            rates,
+            pairing,
+            ..EngineConfig::default()
+        };
+        Engine::new(genome(rnc), Size, config, 3).unwrap()
+    }
+
+    fn no_rates() -> Rates {
+        Rates {
+            mutation: MutationRate::Rate(0.0),
+            inversion: 0.0,
+            dc_inversion: 0.0,
+            is: 0.0,
+            ris: 0.0,
+            gene_transposition: 0.0,
+            one_point: 0.0,
+            two_point: 0.0,
+            gene_recombination: 0.0,
+            constant_mutation: 0.0,
+            dc_transposition: 0.0,
+            ..Rates::default()
+        }
+    }
+
+    /// Individual i: head all function i, tail all terminal i.
+    fn distinct(e: &Engine<Size>, n: usize) -> Vec<Chromosome> {
+        let layout = e.genome().gene();
+        (0..n)
+            .map(|i| {
+                let mut c = e.population()[i].clone();
+                for (k, s) in c.symbols[..layout.coding_len()].iter_mut().enumerate() {
+                    *s = Symbol(if k < layout.head { i } else { 6 + i } as u16);
+                }
+                c
+            })
+            .collect()
+    }
+
+    use crate::operators::MutationRate;
+
+    #[test]
+    fn every_picked_individual_recombines_at_odd_and_even_sizes() {
+        for n in [4, 5, 6] {
+            let rates = Rates {
+                one_point: 1.0,
+                ..no_rates()
+            };
+            for (pairing, all) in [
+                (Pairing::RandomPartner, true),
+                (Pairing::InOrder, n % 2 == 0),
+            ] {
+                let e = engine(n, rates.clone(), pairing, false);
+                let before = distinct(&e, n);
+                let mut pop = before.clone();
+                e.recombine(&mut pop, 1);
+                let changed = before.iter().zip(&pop).filter(|(a, b)| a != b).count();
+                assert_eq!(
+                    changed == n,
+                    all,
+                    "n = {n}, {pairing:?}: {changed} recombined"
+                );
+                if pairing == Pairing::InOrder {
+                    assert_eq!(changed, n - n % 2);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_dc_rate_does_not_change_the_head_and_tail_rate() {
+        // 2 mutations per chromosome over heads and tails, whether or not Dc domains exist
+        let rates = Rates {
+            mutation: MutationRate::PerChromosome(2.0),
+            dc_mutation: Some(0.0),
+            ..no_rates()
+        };
+        let count = |rnc: bool, rates: Rates| {
+            let e = engine(2000, rates, Pairing::RandomPartner, rnc);
+            let coding = e.genome().gene().coding_len();
+            let mut pop = e.population().to_vec();
+            e.mutate(&mut pop, 1);
+            let diff = |range: std::ops::Range<usize>| -> usize {
+                e.population()
+                    .iter()
+                    .zip(&pop)
+                    .map(|(a, b)| {
+                        range
+                            .clone()
+                            .filter(|&k| a.symbols[k] != b.symbols[k])
+                            .count()
+                    })
+                    .sum()
+            };
+            let len = e.genome().gene().len();
+            (
+                diff(0..coding) as f64 / 2000.0,
+                diff(coding..len) as f64 / 2000.0,
+            )
+        };
+        let (plain, _) = count(false, rates.clone());
+        let (with_dc, dc) = count(true, rates.clone());
+        assert!((plain - 2.0).abs() < 0.15, "{plain}");
+        assert!(
+            (with_dc - 2.0).abs() < 0.15,
+            "{with_dc}: the Dc domain does not dilute it"
+        );
+        assert_eq!(dc, 0.0, "dc_mutation = 0 leaves the Dc domains alone");
+        // by default the Dc rate equals the head/tail rate per position: 2/7 per Dc symbol
+        let (_, dc) = count(
+            true,
+            Rates {
+                dc_mutation: None,
+                ..rates
+            },
+        );
+        let per_dc = dc / 4.0;
+        assert!((per_dc - 2.0 / 7.0).abs() < 0.03, "{per_dc}");
+    }
 }

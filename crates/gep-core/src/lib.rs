@@ -113,7 +113,7 @@ pub use alphabet::{
 };
 pub use chromosome::Chromosome;
 pub use constants::RncConfig;
-pub use engine::{Engine, EngineConfig};
+pub use engine::{Engine, EngineConfig, Pairing};
 pub use error::GepError;
 pub use eval::{Args, BatchPrimitives, Primitives};
 pub use fitness::{EvalContext, Problem};
@@ -124,6 +124,8 @@ pub use karva::Op;
 pub use linking::{LinkerTemplate, Linking, RegulatorRule, TemplateNode};
 pub use operators::{MutationRate, Rates};
 pub use phenotype::{LinkerPrograms, Phenotype};
+/// Seeding a [`Prng`] (`Prng::seed_from_u64`) without a direct `rand` dependency.
+pub use rand::SeedableRng;
 pub use rng::{Prng, Purpose};
 pub use selection::{Selection, TournamentSize};
 pub use stats::{GenerationRecord, MutationEffect};

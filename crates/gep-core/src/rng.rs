@@ -36,6 +36,12 @@ pub enum Purpose {
     MutationEffect = 12,
     /// Anything a user derives for their own needs.
     User = 13,
+    /// Inversion.
+    Inversion = 14,
+    /// Dc-specific inversion.
+    DcInversion = 15,
+    /// The random partner of the odd one out in recombination.
+    Pairing = 16,
 }
 
 /// SplitMix64's finaliser: a strong 64-bit mix.

@@ -152,3 +152,86 @@ fn constants_travel_with_their_genes() {
     let ph = Phenotype::express(&g, &LinkerPrograms::new(&g), &c);
     assert_eq!(ph.ops()[ph.ops().len() - 2], Op::Constant(0.2));
 }
+
+#[test]
+fn inversion_reverses_a_head_segment_and_nothing_else() {
+    let g = genome(2, Linking::Independent);
+    let mut c = chrom(&g, "+*ab2abc2 | *+cba2cab");
+    // positions 0..=2 of gene 2's head: "*+c" → "c+*"
+    assert!(inversion_at(&g, &mut c, 1, 0, 2));
+    assert_eq!(karva(&g, &c), "+*ab2abc2 | c+*ba2cab");
+    // a segment needs two symbols inside the head
+    assert!(!inversion_at(&g, &mut c, 0, 2, 2));
+    assert!(
+        !inversion_at(&g, &mut c, 0, 2, 4),
+        "the tail is never inverted"
+    );
+    // random inversions keep every chromosome valid and the tails untouched
+    let mut rng = <Prng as SeedableRng>::seed_from_u64(3);
+    for _ in 0..200 {
+        let before = c.clone();
+        assert!(inversion(&g, &mut c, &mut rng));
+        c.validate(&g).unwrap();
+        for gene in 0..2 {
+            let tail = gene * 9 + 4..gene * 9 + 9;
+            assert_eq!(c.symbols[tail.clone()], before.symbols[tail]);
+        }
+    }
+}
+
+#[test]
+fn dc_inversion_reverses_a_dc_segment() {
+    let a = Alphabet::builder()
+        .function("+", 2)
+        .terminal("a", TerminalKind::Input)
+        .terminal("?", TerminalKind::RandomConstant)
+        .build()
+        .unwrap();
+    let rnc = RncConfig {
+        count: 10,
+        ..Default::default()
+    };
+    let g = Genome::with_constants(a, 3, 1, Linking::Independent, Some(rnc)).unwrap();
+    let mut rng = <Prng as SeedableRng>::seed_from_u64(4);
+    let mut c = Chromosome::random(&g, &mut rng);
+    let coding = g.gene().coding_len();
+    let before = c.symbols.clone();
+    assert!(dc_inversion_at(&g, &mut c, 0, 1, 3));
+    let mut want = before.clone();
+    want[coding + 1..=coding + 3].reverse();
+    assert_eq!(c.symbols, want);
+    assert!(!dc_inversion_at(&g, &mut c, 0, 3, 4), "past the Dc domain");
+    // without random constants there is no Dc domain to invert
+    let plain = genome(1, Linking::Independent);
+    let mut p = chrom(&plain, "+*ab2abc2");
+    assert!(!dc_inversion(&plain, &mut p, &mut rng));
+}
+
+#[test]
+fn dc_positions_mutate_at_their_own_rate() {
+    let a = Alphabet::builder()
+        .function("+", 2)
+        .terminal("a", TerminalKind::Input)
+        .terminal("?", TerminalKind::RandomConstant)
+        .build()
+        .unwrap();
+    let rnc = RncConfig {
+        count: 10,
+        ..Default::default()
+    };
+    let g = Genome::with_constants(a, 3, 1, Linking::Independent, Some(rnc)).unwrap();
+    let mut rng = <Prng as SeedableRng>::seed_from_u64(5);
+    let coding = g.gene().coding_len();
+    for _ in 0..100 {
+        let mut c = Chromosome::random(&g, &mut rng);
+        let before = c.clone();
+        mutate_with(&g, &mut c, 0.0, 1.0, &mut rng);
+        assert_eq!(c.symbols[..coding], before.symbols[..coding]);
+        assert!(
+            c.symbols[coding..]
+                .iter()
+                .zip(&before.symbols[coding..])
+                .all(|(x, y)| x != y)
+        );
+    }
+}

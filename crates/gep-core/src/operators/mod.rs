@@ -1,10 +1,12 @@
 //! Ferreira's genetic operators, one file per family, and the rates that drive them.
 
+mod inversion;
 mod mutation;
 mod recombination;
 mod transposition;
 
-pub use mutation::{mutate, mutate_constants};
+pub use inversion::{dc_inversion, dc_inversion_at, inversion, inversion_at};
+pub use mutation::{mutate, mutate_constants, mutate_with};
 pub use recombination::{
     gene_recombination, gene_recombination_at, one_point, one_point_at, two_point, two_point_at,
 };
@@ -23,12 +25,13 @@ use crate::error::GepError;
 pub enum MutationRate {
     /// Each position changes with this probability.
     Rate(f64),
-    /// k mutations per chromosome: p = k / (genes × gene length).
+    /// k mutations per chromosome: p = k / (genes × (h + t)), over heads and tails (the Dc
+    /// domains have their own rate, [`Rates::dc_mutation`]).
     PerChromosome(f64),
 }
 
 impl MutationRate {
-    /// The per-position probability for a chromosome of `len` gene symbols.
+    /// The per-position probability for a chromosome of `len` head and tail symbols.
     pub fn per_position(&self, len: usize) -> f64 {
         match *self {
             MutationRate::Rate(p) => p,
@@ -41,8 +44,16 @@ impl MutationRate {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Rates {
-    /// Point mutation. Default: 2 per chromosome.
+    /// Point mutation of heads, tails and the linker. Default: 2 per chromosome.
     pub mutation: MutationRate,
+    /// Point mutation of the Dc domains (GEP-RNC), per position. Default: none, i.e. the
+    /// per-position rate of `mutation`.
+    pub dc_mutation: Option<f64>,
+    /// Inversion rate (a head segment reversed). Default 0.1 (Ferreira, GeneXproTools); the
+    /// study does not use it.
+    pub inversion: f64,
+    /// Dc-specific inversion rate (GEP-RNC). Default 0.1.
+    pub dc_inversion: f64,
     /// IS transposition rate. Default 0.1.
     pub is: f64,
     /// RIS transposition rate. Default 0.1.
@@ -67,6 +78,9 @@ impl Default for Rates {
     fn default() -> Self {
         Rates {
             mutation: MutationRate::PerChromosome(2.0),
+            dc_mutation: None,
+            inversion: 0.1,
+            dc_inversion: 0.1,
             is: 0.1,
             ris: 0.1,
             transposon_lengths: vec![1, 2, 3],
@@ -83,7 +97,7 @@ impl Default for Rates {
 impl Rates {
     /// Checks that every rate is a probability and the transposon lengths are usable.
     pub fn check(&self) -> Result<(), GepError> {
-        let probs: [(&'static str, f64); 9] = [
+        let probs: [(&'static str, f64); 12] = [
             (
                 "rates.mutation",
                 match self.mutation {
@@ -91,6 +105,9 @@ impl Rates {
                     MutationRate::PerChromosome(_) => 0.0,
                 },
             ),
+            ("rates.dc_mutation", self.dc_mutation.unwrap_or(0.0)),
+            ("rates.inversion", self.inversion),
+            ("rates.dc_inversion", self.dc_inversion),
             ("rates.is", self.is),
             ("rates.ris", self.ris),
             ("rates.gene_transposition", self.gene_transposition),

@@ -12,7 +12,13 @@ use crate::rng::Prng;
 /// Mutates each position with probability `p`, always to a different symbol of its region;
 /// returns whether any symbol changed.
 pub fn mutate(genome: &Genome, c: &mut Chromosome, p: f64, rng: &mut Prng) -> bool {
-    if p <= 0.0 {
+    mutate_with(genome, c, p, p, rng)
+}
+
+/// Mutates each head and tail position and the linker with probability `p`, each Dc
+/// position with probability `p_dc`; returns whether any symbol changed.
+pub fn mutate_with(genome: &Genome, c: &mut Chromosome, p: f64, p_dc: f64, rng: &mut Prng) -> bool {
+    if p <= 0.0 && p_dc <= 0.0 {
         return false;
     }
     let a = genome.alphabet();
@@ -20,11 +26,13 @@ pub fn mutate(genome: &Genome, c: &mut Chromosome, p: f64, rng: &mut Prng) -> bo
     let l = layout.len();
     let mut changed = false;
     for i in 0..c.symbols.len() {
-        if rng.random::<f64>() >= p {
+        let region = layout.region(i % l);
+        let rate = if region == Region::Dc { p_dc } else { p };
+        if rng.random::<f64>() >= rate {
             continue;
         }
         let cur = c.symbols[i];
-        let new = match layout.region(i % l) {
+        let new = match region {
             Region::Head => other(a.head_set(), cur, rng),
             Region::Tail => other(a.tail_set(), cur, rng),
             Region::Dc => other_index(genome.constants_per_gene(), cur.0, rng).map(Symbol),
