@@ -31,9 +31,9 @@ pub fn inversion(genome: &Genome, c: &mut Chromosome, rng: &mut Prng) -> bool {
 ///     .terminal("a", TerminalKind::Input).terminal("b", TerminalKind::Input)
 ///     .build()?;
 /// let genome = Genome::new(a, 4, 1, Linking::Independent)?;
-/// let mut c = Chromosome::parse("+*-aabab", &genome, Vec::new())?;
+/// let mut c = Chromosome::parse("+*-aababa", &genome, Vec::new())?;
 /// assert!(inversion_at(&genome, &mut c, 0, 1, 3));
-/// assert_eq!(c.to_karva(&genome), "+a-*abab");
+/// assert_eq!(c.to_karva(&genome), "+a-*ababa");
 /// # Ok::<(), gep_core::GepError>(())
 /// ```
 pub fn inversion_at(
