@@ -21,6 +21,9 @@ impl Primitives for Arith {
         c
     }
     #[inline]
+    fn symbol_of(&self, _value: &f64) -> Option<Symbol> {
+        None
+    }
     fn function(&self, f: FunctionId, a: &Args<'_, Self>) -> f64 {
         match f.0 {
             0 => a.get(0) + a.get(1),
@@ -84,6 +87,9 @@ impl Primitives for Dual<'_> {
         0
     }
     #[inline]
+    fn symbol_of(&self, _value: &u16) -> Option<Symbol> {
+        None
+    }
     fn function(&self, _f: FunctionId, a: &Args<'_, Self>) -> u16 {
         if let Some(v) = self.visited {
             v.set(v.get() + 1);

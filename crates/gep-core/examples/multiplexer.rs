@@ -30,6 +30,9 @@ impl Primitives for Bits {
     fn constant(&self, c: f64) -> u64 {
         if c != 0.0 { u64::MAX } else { 0 }
     }
+    fn symbol_of(&self, _value: &u64) -> Option<Symbol> {
+        None
+    }
     fn function(&self, f: FunctionId, a: &Args<'_, Self>) -> u64 {
         match f.0 {
             0 => a.get(0) & a.get(1),

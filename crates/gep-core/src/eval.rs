@@ -10,7 +10,24 @@ use crate::karva::Op;
 ///
 /// Functions receive their arguments lazily through [`Args`], so a conditional evaluates
 /// only the branch it takes. Evaluation is statically dispatched: `function` is usually a
-/// `match` on the function's index.
+/// `match` on a [`FunctionTable`](crate::FunctionTable) entry (looked up by name, so the
+/// alphabet's order does not matter) or on the function's index.
+///
+/// Every method but [`fixed_constant`](Primitives::fixed_constant) is required, `symbol_of`
+/// included, so that the regulator of mgGEP-RG cannot be left routing by default:
+///
+/// ```compile_fail
+/// use gep_core::*;
+/// struct Arith;
+/// impl Primitives for Arith {
+///     type Value = f64;
+///     type Env = f64;
+///     fn terminal(&self, _t: TerminalId, x: &f64) -> f64 { *x }
+///     fn constant(&self, c: f64) -> f64 { c }
+///     fn function(&self, _f: FunctionId, a: &Args<'_, Self>) -> f64 { a.get(0) + a.get(1) }
+///     // no symbol_of: does not compile
+/// }
+/// ```
 pub trait Primitives: Sized {
     /// The value a program computes (f64, bool, a bit mask, a returned terminal, ...).
     type Value: Copy;
@@ -20,16 +37,26 @@ pub trait Primitives: Sized {
     /// The value of a terminal.
     fn terminal(&self, t: TerminalId, env: &Self::Env) -> Self::Value;
 
-    /// The value of a random numerical constant.
+    /// The value of a constant: a random numerical constant, or (by default) a terminal of
+    /// kind [`TerminalKind::Constant`](crate::TerminalKind::Constant).
     fn constant(&self, c: f64) -> Self::Value;
+
+    /// The value of terminal `t` of kind `Constant(value)`: by default `constant(value)`,
+    /// so `terminal` is never called for constants. Semantics whose values name terminals
+    /// (a dual "returned terminal" type) override it.
+    #[inline]
+    fn fixed_constant(&self, _t: TerminalId, value: f64, _env: &Self::Env) -> Self::Value {
+        self.constant(value)
+    }
 
     /// Applies function `f`; `args.get(i)` evaluates argument `i` when asked.
     fn function(&self, f: FunctionId, args: &Args<'_, Self>) -> Self::Value;
 
-    /// The symbol a value stands for, if any (used by the regulator of mgGEP-RG).
-    fn symbol_of(&self, _value: &Self::Value) -> Option<Symbol> {
-        None
-    }
+    /// The symbol a value stands for, if any: the regulator gene of mgGEP-RG routes by it
+    /// (a value that names no symbol goes to the rule's `otherwise` gene). Required, so that
+    /// semantics used with a regulator cannot forget it; return `None` where values are plain
+    /// numbers.
+    fn symbol_of(&self, value: &Self::Value) -> Option<Symbol>;
 }
 
 /// Column-wise semantics: every node is computed over all fitness cases at once.
@@ -111,6 +138,7 @@ impl<'a, P: Primitives> Evaluator<'a, P> {
                 },
             ),
             Op::Terminal(t) => self.prims.terminal(t, self.env),
+            Op::FixedConstant(t, v) => self.prims.fixed_constant(t, v, self.env),
             Op::Constant(c) => self.prims.constant(c),
             Op::Gene(g) => {
                 let v = self.node(self.roots[g as usize] as usize);
@@ -144,7 +172,9 @@ pub(crate) fn eval_range_columns<B: BatchPrimitives>(
                 prims.function_column(id, &hi[..arity as usize * n], &mut lo[k * n..(k + 1) * n]);
             }
             Op::Terminal(t) => prims.terminal_column(t, cases, &mut scratch[k * n..(k + 1) * n]),
-            Op::Constant(c) => scratch[k * n..(k + 1) * n].fill(prims.constant(c)),
+            Op::Constant(c) | Op::FixedConstant(_, c) => {
+                scratch[k * n..(k + 1) * n].fill(prims.constant(c));
+            }
             Op::Gene(g) => {
                 let r = roots[g as usize] as usize;
                 scratch.copy_within(r * n..(r + 1) * n, k * n);

@@ -18,8 +18,11 @@ pub enum Op {
         /// Index of the first child in the program.
         children: u32,
     },
-    /// A terminal of the alphabet.
+    /// A terminal of the alphabet (an input, action or dual terminal).
     Terminal(TerminalId),
+    /// A terminal of kind [`TerminalKind::Constant`](crate::TerminalKind::Constant) and its
+    /// value; evaluated by [`Primitives::fixed_constant`](crate::Primitives::fixed_constant).
+    FixedConstant(TerminalId, f64),
     /// A random numerical constant, taken from the gene's constants via its Dc domain.
     Constant(f64),
     /// The result of gene `i` (in linker programs only).
@@ -71,10 +74,18 @@ pub fn decode_gene(
                 dc += 1;
                 ops.push(Op::Constant(c));
             }
-            SymbolKind::Terminal(t) => ops.push(Op::Terminal(t)),
+            SymbolKind::Terminal(t) => ops.push(terminal_op(alphabet, t)),
         }
     }
     end
+}
+
+/// The node of terminal `t`: its value itself for a constant, else the terminal.
+fn terminal_op(alphabet: &Alphabet, t: TerminalId) -> Op {
+    match alphabet.terminals()[t.0 as usize].kind {
+        crate::TerminalKind::Constant(v) => Op::FixedConstant(t, v),
+        _ => Op::Terminal(t),
+    }
 }
 
 /// The breadth-first (Karva) order of a tree given in prefix order by its nodes' arities,
@@ -129,7 +140,7 @@ pub fn template_ops(alphabet: &Alphabet, template: &LinkerTemplate) -> Vec<Op> {
                     next_child += a;
                     op
                 }
-                SymbolKind::Terminal(t) => Op::Terminal(t),
+                SymbolKind::Terminal(t) => terminal_op(alphabet, t),
             },
         });
     }
@@ -170,7 +181,7 @@ mod tests {
                 },
                 t("a"),
                 t("b"),
-                t("2"),
+                Op::FixedConstant(a.terminal("2").unwrap(), 2.0),
             ]
         );
     }

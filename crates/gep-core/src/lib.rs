@@ -38,13 +38,14 @@
 //! impl Primitives for Arith {
 //!     type Value = f64;
 //!     type Env = [f64; 3];
-//!     fn terminal(&self, t: TerminalId, env: &[f64; 3]) -> f64 {
-//!         if t.0 < 3 { env[t.0 as usize] } else { 2.0 }
-//!     }
+//!     // the constant 2 never comes here: it is evaluated by `constant(2.0)`
+//!     fn terminal(&self, t: TerminalId, env: &[f64; 3]) -> f64 { env[t.0 as usize] }
 //!     fn constant(&self, c: f64) -> f64 { c }
 //!     fn function(&self, f: FunctionId, args: &Args<'_, Self>) -> f64 {
 //!         match f.0 { 0 => args.get(0) + args.get(1), _ => args.get(0) * args.get(1) }
 //!     }
+//!     // numbers name no symbol (only a regulator gene of mgGEP-RG asks)
+//!     fn symbol_of(&self, _v: &f64) -> Option<Symbol> { None }
 //! }
 //! assert_eq!(phenotype.eval(&Arith, &[1.0, 3.0, 0.0]), 7.0);
 //! # Ok::<(), gep_core::GepError>(())
@@ -55,22 +56,30 @@
 //! use gep_core::*;
 //!
 //! // Find f(x) = x² + x from five points, with F = {+, -, *}, T = {x}.
-//! struct Arith;
+//! #[derive(Clone, Copy)]
+//! enum Op { Add, Sub, Mul }
+//! // functions are looked up by name: reordering the alphabet cannot change their meaning
+//! struct Arith(FunctionTable<Op>);
 //! impl Primitives for Arith {
 //!     type Value = f64;
 //!     type Env = f64;
 //!     fn terminal(&self, _t: TerminalId, x: &f64) -> f64 { *x }
 //!     fn constant(&self, c: f64) -> f64 { c }
 //!     fn function(&self, f: FunctionId, a: &Args<'_, Self>) -> f64 {
-//!         match f.0 { 0 => a.get(0) + a.get(1), 1 => a.get(0) - a.get(1), _ => a.get(0) * a.get(1) }
+//!         match self.0[f] {
+//!             Op::Add => a.get(0) + a.get(1),
+//!             Op::Sub => a.get(0) - a.get(1),
+//!             Op::Mul => a.get(0) * a.get(1),
+//!         }
 //!     }
+//!     fn symbol_of(&self, _v: &f64) -> Option<Symbol> { None }
 //! }
-//! struct Fit;
+//! struct Fit(Arith);
 //! impl Problem for Fit {
 //!     fn evaluate(&self, p: &Phenotype, _ctx: &mut EvalContext) -> f64 {
 //!         let xs = [-2.0, -1.0, 0.5, 1.0, 3.0];
 //!         xs.iter().map(|&x| {
-//!             let err = (p.eval(&Arith, &x) - (x * x + x)).abs();
+//!             let err = (p.eval(&self.0, &x) - (x * x + x)).abs();
 //!             if err < 0.01 { 100.0 } else { (100.0 - err).max(0.0) }
 //!         }).sum()
 //!     }
@@ -78,11 +87,13 @@
 //! let alphabet = Alphabet::builder()
 //!     .function("+", 2).function("-", 2).function("*", 2)
 //!     .terminal("x", TerminalKind::Input).build()?;
+//! let ops = FunctionTable::new(&alphabet, [("+", Op::Add), ("-", Op::Sub), ("*", Op::Mul)])?;
+//! let fit = Fit(Arith(ops));
 //! let genome = Genome::new(alphabet, 4, 2, Linking::Fixed(
 //!     LinkerTemplate::fold("+", Symbol(0), 2)))?;
 //! let config = EngineConfig { population: 50, generations: 50, target: Some(500.0),
 //!                             ..EngineConfig::default() };
-//! let mut engine = Engine::new(genome, Fit, config, 42)?;
+//! let mut engine = Engine::new(genome, fit, config, 42)?;
 //! let last = engine.run(|_record| {}).unwrap();
 //! assert_eq!(last.best, 500.0, "best: {}", last.best_expression);
 //! # Ok::<(), gep_core::GepError>(())
@@ -107,6 +118,7 @@ pub mod phenotype;
 pub mod rng;
 pub mod selection;
 pub mod stats;
+pub mod table;
 
 pub use alphabet::{
     Alphabet, AlphabetBuilder, FunctionId, Symbol, SymbolKind, TerminalId, TerminalKind,
@@ -129,3 +141,4 @@ pub use rand::SeedableRng;
 pub use rng::{Prng, Purpose};
 pub use selection::{Selection, TournamentSize};
 pub use stats::{GenerationRecord, MutationEffect};
+pub use table::{FunctionTable, TerminalTable};

@@ -173,7 +173,7 @@ impl Phenotype {
         for op in &self.ops {
             k.push(match *op {
                 Op::Function { id, .. } => id.0 as u64,
-                Op::Terminal(t) => (1 << 32) | t.0 as u64,
+                Op::Terminal(t) | Op::FixedConstant(t, _) => (1 << 32) | t.0 as u64,
                 Op::Constant(c) => c.to_bits() ^ (3 << 60),
                 Op::Gene(g) => (2 << 32) | g as u64,
             });
@@ -327,7 +327,7 @@ impl Phenotype {
                     format!("{name}({})", args.join(", "))
                 }
             }
-            Op::Terminal(t) => a.terminals()[t.0 as usize].name.clone(),
+            Op::Terminal(t) | Op::FixedConstant(t, _) => a.terminals()[t.0 as usize].name.clone(),
             Op::Constant(c) => format!("{c:.4}")
                 .trim_end_matches('0')
                 .trim_end_matches('.')

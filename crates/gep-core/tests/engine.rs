@@ -14,6 +14,9 @@ impl Primitives for Arith {
     fn constant(&self, c: f64) -> f64 {
         c
     }
+    fn symbol_of(&self, _value: &f64) -> Option<Symbol> {
+        None
+    }
     fn function(&self, f: FunctionId, a: &Args<'_, Self>) -> f64 {
         match f.0 {
             0 => a.get(0) + a.get(1),

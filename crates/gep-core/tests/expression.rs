@@ -183,6 +183,9 @@ impl Primitives for Arith {
     fn constant(&self, c: f64) -> f64 {
         c
     }
+    fn symbol_of(&self, _value: &f64) -> Option<Symbol> {
+        None
+    }
     fn function(&self, f: FunctionId, a: &Args<'_, Self>) -> f64 {
         match f.0 {
             0 => a.get(0) + a.get(1),
@@ -237,5 +240,66 @@ fn random_constants_and_columns_agree_with_scalar_evaluation() {
     for (x, y) in xs.iter().zip(&col) {
         assert_eq!(ph.eval(&Arith, x), *y);
         assert_eq!(*y, x * 0.5 - 2.0 + x);
+    }
+}
+
+/// Semantics that read every terminal as x and look functions up by name.
+struct ByName(FunctionTable<char>);
+
+impl Primitives for ByName {
+    type Value = f64;
+    type Env = f64;
+    fn terminal(&self, _t: TerminalId, x: &f64) -> f64 {
+        *x
+    }
+    fn constant(&self, c: f64) -> f64 {
+        c
+    }
+    fn function(&self, f: FunctionId, a: &Args<'_, Self>) -> f64 {
+        match self.0[f] {
+            '+' => a.get(0) + a.get(1),
+            '-' => a.get(0) - a.get(1),
+            _ => a.get(0) * a.get(1),
+        }
+    }
+    fn symbol_of(&self, _value: &f64) -> Option<Symbol> {
+        None
+    }
+}
+
+fn by_name(order: &[&str]) -> (Genome, ByName) {
+    let mut b = Alphabet::builder();
+    for f in order {
+        b = b.function(f, 2);
+    }
+    let a = b
+        .terminal("x", TerminalKind::Input)
+        .terminal("2", TerminalKind::Constant(2.0))
+        .build()
+        .unwrap();
+    let table = FunctionTable::new(&a, order.iter().map(|&f| (f, f.chars().next().unwrap())));
+    let g = Genome::new(a, 3, 1, Linking::Independent).unwrap();
+    (g, ByName(table.unwrap()))
+}
+
+#[test]
+fn constant_terminals_need_no_user_code() {
+    // terminal() reads x for every terminal; the constant 2 still counts 2: +x2 at x = 10 is 12
+    let (g, p) = by_name(&["+", "-", "*"]);
+    let c = Chromosome::parse("+x2xxxx", &g, vec![]).unwrap();
+    let ph = Phenotype::express(&g, &LinkerPrograms::new(&g), &c);
+    assert_eq!(ph.eval(&p, &10.0), 12.0);
+}
+
+#[test]
+fn reordering_the_alphabet_keeps_the_semantics() {
+    let (g1, p1) = by_name(&["+", "-", "*"]);
+    let (g2, p2) = by_name(&["*", "+", "-"]);
+    for text in ["-*x2xxx", "+-xx2xx", "*+-x2xx"] {
+        let value = |g: &Genome, p: &ByName| {
+            let c = Chromosome::parse(text, g, vec![]).unwrap();
+            Phenotype::express(g, &LinkerPrograms::new(g), &c).eval(p, &3.0)
+        };
+        assert_eq!(value(&g1, &p1), value(&g2, &p2), "{text}");
     }
 }

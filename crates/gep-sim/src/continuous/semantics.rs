@@ -107,6 +107,12 @@ impl Primitives for DualPrimitives {
         0
     }
 
+    /// A constant terminal returns itself: its value sits in the readings at its index.
+    #[inline]
+    fn fixed_constant(&self, t: TerminalId, _value: f64, _r: &[f32]) -> u16 {
+        t.0
+    }
+
     #[inline]
     fn function(&self, _f: FunctionId, a: &Args<'_, Self>) -> u16 {
         let r = a.env();
