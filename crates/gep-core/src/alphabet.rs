@@ -19,6 +19,7 @@ pub struct TerminalId(pub u16);
 
 /// What a terminal stands for.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[non_exhaustive]
 pub enum TerminalKind {
     /// A sensor or variable, read as a value.
     Input,

@@ -49,6 +49,7 @@ pub struct EngineConfig {
 /// How the individuals picked for one recombination operator are paired.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
+#[non_exhaustive]
 pub enum Pairing {
     /// In pairs in population order; an odd one out recombines with a random other
     /// individual, and only its own child is kept. Every picked individual recombines.

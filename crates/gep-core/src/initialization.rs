@@ -11,6 +11,7 @@ use crate::rng::Prng;
 /// How the heads of the initial population are drawn (`[evolution] init`).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
+#[non_exhaustive]
 pub enum Initialization {
     /// Every head position uniformly from the head set (functions and terminals alike).
     #[default]

@@ -8,6 +8,7 @@ use crate::linking::{LinkerTemplate, TemplateNode};
 
 /// One node of a decoded program.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
 pub enum Op {
     /// A function; its `arity` children start at node index `children`.
     Function {

@@ -100,6 +100,11 @@
 //! ```
 #![deny(missing_docs)]
 
+/// The README's quick start, compiled and run as a doc test.
+#[doc = include_str!("../README.md")]
+#[cfg(doctest)]
+pub struct ReadmeDoctests;
+
 pub mod alphabet;
 pub mod analysis;
 pub mod chromosome;

@@ -182,6 +182,7 @@ impl RegulatorRule {
 
 /// How the genes of a chromosome make the program's output(s).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[non_exhaustive]
 pub enum Linking {
     /// Gene i drives output i (a unigenic chromosome is the one-gene case).
     Independent,

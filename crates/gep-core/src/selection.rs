@@ -20,6 +20,7 @@ pub enum TournamentSize {
 /// How parents are chosen.
 #[derive(Clone, Copy, Debug, PartialEq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
+#[non_exhaustive]
 pub enum Selection {
     /// Fitness-proportional, as in Ferreira's GEP: the raw fitness when none is negative;
     /// otherwise every fitness is shifted by the minimum (the worst gets weight 0).
