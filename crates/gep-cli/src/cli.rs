@@ -196,9 +196,13 @@ pub struct ReportArgs {
     /// Run files of a second experiment to compare with (Mann-Whitney U).
     #[arg(long, num_args = 1..)]
     pub compare: Vec<PathBuf>,
-    /// Write SVG charts into this folder.
+    /// Write the charts into this folder (SVG and PNG).
     #[arg(long)]
     pub plots: Option<PathBuf>,
+    /// Write tidy CSV tables into this folder: generations.csv (run × generation), runs.csv
+    /// (one row per run), tests.csv (run × test world).
+    #[arg(long)]
+    pub csv: Option<PathBuf>,
     /// Print JSON.
     #[arg(long)]
     pub json: bool,
@@ -212,7 +216,7 @@ pub struct ReportArgs {
     /// Treat each file as its own experiment and report against head size (a head sweep).
     #[arg(long, conflicts_with = "compare")]
     pub by_head: bool,
-    /// Replace existing charts in `--plots`.
+    /// Replace existing charts in `--plots` and tables in `--csv`.
     #[arg(long)]
     pub force: bool,
 }

@@ -19,6 +19,7 @@ mod record;
 mod scene;
 mod signals;
 mod simulate;
+mod tables;
 
 fn main() -> ExitCode {
     let cli = cli::Cli::parse();

@@ -1,21 +1,105 @@
 //! Progress and summaries for the terminal, so commands never format text themselves.
 
+use std::cell::Cell;
+use std::io::IsTerminal;
+use std::time::{Duration, Instant};
+
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use crate::record::SummaryMessage;
 
-/// A progress bar over runs × generations (hidden when quiet).
-pub fn progress(total: u64, quiet: bool) -> ProgressBar {
-    let pb = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::stderr());
-    if quiet {
-        pb.set_draw_target(ProgressDrawTarget::hidden());
+/// Progress over runs × generations: a bar on a terminal; elsewhere (Slurm logs, pipes) a
+/// line every `GEPBOT_PROGRESS_SECS` seconds (default 10); nothing when quiet.
+pub struct Progress {
+    bar: ProgressBar,
+    lines: Option<Lines>,
+}
+
+/// The state of line progress.
+struct Lines {
+    every: Duration,
+    started: Instant,
+    last: Cell<Instant>,
+    done: Cell<u64>,
+    total: u64,
+}
+
+impl Progress {
+    /// Progress over `total` generations.
+    pub fn new(total: u64, quiet: bool) -> Self {
+        let terminal = std::io::stderr().is_terminal();
+        let bar = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::stderr());
+        if quiet || !terminal {
+            bar.set_draw_target(ProgressDrawTarget::hidden());
+        }
+        let style = ProgressStyle::with_template(
+            "{spinner} [{elapsed_precise}] {bar:30} {pos}/{len} generations  {msg}",
+        )
+        .unwrap_or_else(|_| ProgressStyle::default_bar());
+        bar.set_style(style);
+        let every = std::env::var("GEPBOT_PROGRESS_SECS")
+            .ok()
+            .and_then(|v| v.parse::<f64>().ok())
+            .filter(|v| v.is_finite() && *v >= 0.0)
+            .unwrap_or(10.0);
+        let now = Instant::now();
+        let lines = (!quiet && !terminal).then(|| Lines {
+            every: Duration::from_secs_f64(every),
+            started: now,
+            last: Cell::new(now),
+            done: Cell::new(0),
+            total,
+        });
+        Progress { bar, lines }
     }
-    let style = ProgressStyle::with_template(
-        "{spinner} [{elapsed_precise}] {bar:30} {pos}/{len} generations  {msg}",
-    )
-    .unwrap_or_else(|_| ProgressStyle::default_bar());
-    pb.set_style(style);
-    pb
+
+    /// Counts generations copied from a resumed file.
+    pub fn skip(&self, n: u64) {
+        self.bar.inc(n);
+        if let Some(l) = &self.lines {
+            l.done.set(l.done.get() + n);
+        }
+    }
+
+    /// Counts one evolved generation of run `k`.
+    pub fn generation(&self, k: usize, generation: usize, best: f64, rate: f64) {
+        self.bar.inc(1);
+        self.bar
+            .set_message(format!("run {k} best {best:.1}  {rate:.0} evaluations/s"));
+        let Some(l) = &self.lines else {
+            return;
+        };
+        l.done.set(l.done.get() + 1);
+        let now = Instant::now();
+        if now - l.last.get() < l.every {
+            return;
+        }
+        l.last.set(now);
+        let (done, total) = (l.done.get(), l.total.max(1));
+        let elapsed = (now - l.started).as_secs_f64();
+        let eta = elapsed / done.max(1) as f64 * total.saturating_sub(done) as f64;
+        eprintln!(
+            "gepbot: {done}/{total} generations ({:.0}%), run {k} generation {generation}, best {best:.2}, {rate:.0} evaluations/s, ETA {}",
+            100.0 * done as f64 / total as f64,
+            clock(eta)
+        );
+    }
+
+    /// Prints a line (on stdout) above the bar.
+    pub fn bar_println(&self, line: &str) {
+        self.bar.suspend(|| println!("{line}"));
+    }
+
+    /// Removes the bar.
+    pub fn finish(&self) {
+        self.bar.finish_and_clear();
+    }
+}
+
+/// Seconds as h:mm:ss.
+fn clock(secs: f64) -> String {
+    let s = secs.round() as u64;
+    format!("{}:{:02}:{:02}", s / 3600, s / 60 % 60, s % 60)
 }
 
 /// One line per finished run.

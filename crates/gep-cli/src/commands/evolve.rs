@@ -161,7 +161,7 @@ pub fn run(a: EvolveArgs) -> anyhow::Result<Outcome> {
         .transpose()?;
     let stop = Stop::install()?;
     let mut writer = RunWriter::create(&out.temp, &header)?;
-    let pb = output::progress((runs.len() * exp.engine.generations) as u64, a.quiet);
+    let pb = output::Progress::new((runs.len() * exp.engine.generations) as u64, a.quiet);
     let started = Instant::now();
     let mut lines = Vec::new();
     for &k in &runs {
@@ -171,21 +171,20 @@ pub fn run(a: EvolveArgs) -> anyhow::Result<Outcome> {
         let seed = run_seed(config.seed, k);
         let summary = evolve_one(&exp, &mut writer, (k, seed), &pb, &stop, prior_run)
             .map_err(|e| kept(e, writer.generations(), lines.len(), &a.config, &out))?;
-        lines.push(output::run_line(&summary, exp.task.success()));
+        let line = output::run_line(&summary, exp.task.success());
+        if !a.quiet {
+            pb.bar_println(&line);
+        }
+        lines.push(line);
         if summary.interrupted {
             break;
         }
     }
-    pb.finish_and_clear();
+    pb.finish();
     let generations = writer.generations();
     writer
         .finish(now(), stop.requested())
         .map_err(|e| kept(e, generations, lines.len(), &a.config, &out))?;
-    if !a.quiet {
-        for l in &lines {
-            println!("{l}");
-        }
-    }
     if stop.requested() {
         eprintln!(
             "gepbot: {}: stopped; {} holds every finished generation; continue with: gepbot evolve --config {} --resume {} --out {}",
@@ -273,7 +272,7 @@ fn evolve_one(
     exp: &Experiment,
     writer: &mut RunWriter,
     (k, seed): (usize, u64),
-    pb: &indicatif::ProgressBar,
+    pb: &output::Progress,
     stop: &Stop,
     prior: Option<&RunData>,
 ) -> anyhow::Result<SummaryMessage> {
@@ -304,7 +303,7 @@ fn evolve_one(
                 if first_success.is_none() && g.best >= success {
                     first_success = Some((g.generation, g.evaluations));
                 }
-                pb.inc(1);
+                pb.skip(1);
             }
             writer.flush()?;
             let mut e = Engine::resume(
@@ -340,12 +339,8 @@ fn evolve_one(
         if first_success.is_none() && r.best >= success {
             first_success = Some((r.generation, r.evaluations));
         }
-        pb.inc(1);
         let rate = r.evaluations as f64 / tick.elapsed().as_secs_f64().max(1e-9);
-        pb.set_message(format!(
-            "run {k} best {:.1}  {:.0} evaluations/s",
-            r.best, rate
-        ));
+        pb.generation(k, r.generation, r.best, rate);
         last = Some(r);
         if stop.requested() {
             break;

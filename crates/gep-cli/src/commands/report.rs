@@ -430,6 +430,16 @@ pub fn run(args: ReportArgs) -> anyhow::Result<()> {
                 .collect::<Vec<_>>()
         );
     }
+    if let Some(dir) = &args.csv {
+        let exps: Vec<&Experiment> = std::iter::once(&a).chain(b.as_ref()).collect();
+        let written = crate::tables::write(dir, &exps, args.force)?;
+        report["csv"] = json!(
+            written
+                .iter()
+                .map(|p| p.display().to_string())
+                .collect::<Vec<_>>()
+        );
+    }
     if args.json {
         println!("{}", serde_json::to_string_pretty(&report)?);
     } else if args.markdown {
