@@ -106,15 +106,10 @@ pub fn check(c: &Config, exp: &Experiment) -> Result<(), ConfigError> {
             ),
         ));
     }
-    let head = c.algorithm.head;
-    if let Some(&t) = rates
-        .transposon_lengths
-        .iter()
-        .find(|&&t| t == 0 || t > head)
-    {
+    if let Some(&t) = rates.transposon_lengths.iter().find(|&&t| t > len) {
         return Err(bad(
             "evolution.rates.transposon_lengths",
-            format!("{t} must be between 1 and the head length {head} (Ferreira: 1, 2, 3)"),
+            format!("{t} is longer than the chromosome ({len} positions); Ferreira uses 1, 2, 3"),
         ));
     }
     // chromosomes of parents and offspring, their phenotypes, and the records read back

@@ -206,20 +206,22 @@ fn arena(task: &Task) -> Arena {
     }
 }
 
-/// Writes the Foxglove scene of a replay: the arena (topic `<prefix>/arena`), the robot per
-/// frame (`<prefix>/robot`, at most `max_frames`), its transform (`<prefix>/tf`) and its path.
+/// Writes the Foxglove scene of a replay starting at log time `start` (s): the arena (topic
+/// `<prefix>/arena`), the robot per frame (`<prefix>/robot`, at most `max_frames`), its
+/// transform (`<prefix>/tf`) and its path.
 pub fn write_scene(
     w: &mut RunWriter,
     prefix: &str,
     task: &Task,
     r: &Replay,
     max_frames: usize,
+    start: f64,
 ) -> anyhow::Result<()> {
     let (boxes, discs, food) = arena(task);
     w.message(
         &format!("{prefix}/arena"),
         "foxglove.SceneUpdate",
-        0,
+        Time::from_secs(start).nanos(),
         &scene::arena(&boxes, &discs, &food),
     )?;
     let (radius, rim) = match task {
@@ -229,7 +231,7 @@ pub fn write_scene(
     let every = r.frames.len().div_ceil(max_frames.max(1)).max(1);
     let child = format!("{}robot", prefix.trim_start_matches('/').replace('/', "_"));
     for f in r.frames.iter().step_by(every) {
-        let t = Time::from_secs(f.t);
+        let t = Time::from_secs(start + f.t);
         let rays: Vec<(f64, f64, f64)> = f
             .readings
             .iter()
@@ -249,7 +251,7 @@ pub fn write_scene(
             &scene::transform(t, &child, f.x, f.y, f.theta),
         )?;
     }
-    let end = Time::from_secs(r.frames.last().map_or(0.0, |f| f.t));
+    let end = Time::from_secs(start + r.frames.last().map_or(0.0, |f| f.t));
     let points: Vec<(f64, f64)> = r.frames.iter().map(|f| (f.x, f.y)).collect();
     w.message(
         &format!("{prefix}/path"),

@@ -51,7 +51,10 @@ fn runs(e: &Experiment) -> Rows {
                 first.map_or(String::new(), |g| g.generation.to_string()),
                 first.map_or(String::new(), |g| g.evaluations.to_string()),
                 orfs,
-                r.summary.as_ref().is_some_and(|s| !s.interrupted).to_string(),
+                r.summary
+                    .as_ref()
+                    .is_some_and(|s| !s.interrupted)
+                    .to_string(),
             ]
         })
         .collect()
@@ -89,16 +92,33 @@ pub fn write(dir: &Path, exps: &[&Experiment], force: bool) -> anyhow::Result<Ve
         (
             "generations.csv",
             &[
-                "experiment", "run", "seed", "generation", "best", "mean", "median", "worst",
-                "evaluations", "computed", "successes", "mean_size",
+                "experiment",
+                "run",
+                "seed",
+                "generation",
+                "best",
+                "mean",
+                "median",
+                "worst",
+                "evaluations",
+                "computed",
+                "successes",
+                "mean_size",
             ],
             generations,
         ),
         (
             "runs.csv",
             &[
-                "experiment", "run", "seed", "generations", "final_best", "success_generation",
-                "evaluations_to_success", "best_orf_lengths", "complete",
+                "experiment",
+                "run",
+                "seed",
+                "generations",
+                "final_best",
+                "success_generation",
+                "evaluations_to_success",
+                "best_orf_lengths",
+                "complete",
             ],
             runs,
         ),

@@ -19,6 +19,9 @@ use crate::record::{
 use crate::signals::Stop;
 use crate::simulate::{replay, write_scene};
 
+/// Seconds of log time between the last generation record and the best controller's replay.
+pub const REPLAY_GAP: f64 = 10.0;
+
 /// The seed of run `k` of an experiment with base seed `seed`.
 pub fn run_seed(seed: u64, k: usize) -> u64 {
     derive_seed(seed, &[k as u64])
@@ -368,7 +371,9 @@ fn evolve_one(
     )?;
     let best = engine.express(&last.best_chromosome);
     let r = replay(&exp.task, &best);
-    write_scene(writer, &format!("/run{k}"), &exp.task, &r, 1000)?;
+    // the replay has its own time base: it starts REPLAY_GAP s after the last generation
+    let start = exp.engine.generations as f64 + REPLAY_GAP;
+    write_scene(writer, &format!("/run{k}"), &exp.task, &r, 1000, start)?;
     let tests = exp
         .tests
         .iter()

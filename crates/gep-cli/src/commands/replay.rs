@@ -120,7 +120,7 @@ pub fn run(a: ReplayArgs) -> anyhow::Result<()> {
         };
         let temp = files::partial_path(out);
         let mut w = RunWriter::create(&temp, &header)?;
-        write_scene(&mut w, "/replay", &task, &r, usize::MAX)?;
+        write_scene(&mut w, "/replay", &task, &r, usize::MAX, 0.0)?;
         w.finish(0, false)?;
         std::fs::rename(&temp, out).map_err(|e| {
             anyhow!(
