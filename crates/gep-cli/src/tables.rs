@@ -9,6 +9,9 @@ use crate::files;
 /// Rows of one CSV file.
 type Rows = Vec<Vec<String>>;
 
+/// A table: its file name, its header and how its rows are made.
+type Table = (&'static str, &'static [&'static str], fn(&Experiment) -> Rows);
+
 fn generations(e: &Experiment) -> Rows {
     let mut rows = Vec::new();
     for r in &e.runs {
@@ -88,7 +91,7 @@ fn csv_text(header: &[&str], rows: &Rows) -> anyhow::Result<Vec<u8>> {
 
 /// Writes `generations.csv`, `runs.csv` and `tests.csv` of the experiments into `dir`.
 pub fn write(dir: &Path, exps: &[&Experiment], force: bool) -> anyhow::Result<Vec<PathBuf>> {
-    let tables: [(&str, &[&str], fn(&Experiment) -> Rows); 3] = [
+    let tables: [Table; 3] = [
         (
             "generations.csv",
             &[
