@@ -137,3 +137,39 @@ fn the_replay_starts_after_the_last_generation() {
     assert_eq!(last_generation, 7.0);
     assert_eq!(first_frame, 8.0 + 10.0, "G + 10 s");
 }
+
+#[test]
+fn a_pasted_chromosome_replays_like_the_recorded_one() {
+    let dir = scratch("pasted");
+    let file = evolve_smoke(&dir, "s.mcap", &[]);
+    let o = gepbot(&["replay", file.to_str().unwrap(), "--json"]);
+    let rec: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let karva = rec["karva"].as_str().unwrap();
+    let o = gepbot(&[
+        "replay",
+        "--chromosome",
+        karva,
+        "--config",
+        "configs/smoke.toml",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let given: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(given["fitness"], rec["fitness"]);
+    assert_eq!(given["expression"], rec["expression"]);
+    assert_eq!(given["checked"], false);
+    // a chromosome that does not fit the config: one line naming the flag
+    let o = gepbot(&[
+        "replay",
+        "--chromosome",
+        "If F",
+        "--config",
+        "configs/smoke.toml",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    let e = text(&o.stderr);
+    assert!(
+        e.contains("--chromosome") && e.trim_end().lines().count() == 1,
+        "{e}"
+    );
+}

@@ -91,7 +91,15 @@ pub struct EvolveArgs {
 #[derive(Debug, Args)]
 pub struct ReplayArgs {
     /// A run file written by `gepbot evolve`.
-    pub file: PathBuf,
+    #[arg(required_unless_present = "chromosome")]
+    pub file: Option<PathBuf>,
+    /// Replay this chromosome (Karva notation, as `replay` prints it) instead of a recorded
+    /// one; needs `--config`.
+    #[arg(long, requires = "config", conflicts_with = "file")]
+    pub chromosome: Option<String>,
+    /// The experiment a `--chromosome` belongs to.
+    #[arg(long, short)]
+    pub config: Option<PathBuf>,
     /// Which run (default 0).
     #[arg(long, default_value_t = 0)]
     pub run: usize,

@@ -22,6 +22,12 @@ mod simulate;
 mod tables;
 
 fn main() -> ExitCode {
+    // output piped into `head` ends quietly, as other Unix tools do, instead of panicking
+    #[cfg(unix)]
+    // SAFETY: restoring the default action of SIGPIPE before any thread starts.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
     let cli = cli::Cli::parse();
     let result = match cli.command {
         cli::Command::Evolve(a) => commands::evolve::run(a),

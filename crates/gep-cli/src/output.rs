@@ -128,3 +128,12 @@ pub fn run_line(s: &SummaryMessage, success: f64) -> String {
         if s.interrupted { " [interrupted]" } else { "" }
     )
 }
+
+/// `n thing` or `n things`.
+pub fn count(n: usize, thing: &str) -> String {
+    if n == 1 {
+        format!("1 {thing}")
+    } else {
+        format!("{n} {thing}s")
+    }
+}

@@ -488,7 +488,11 @@ impl RunFile {
     pub fn run(&self, k: usize) -> anyhow::Result<&RunData> {
         self.runs.iter().find(|r| r.run == k).ok_or_else(|| {
             let have: Vec<String> = self.runs.iter().map(|r| r.run.to_string()).collect();
-            anyhow!("--run {k}: the file holds runs {}", have.join(", "))
+            if have.is_empty() {
+                anyhow!("--run {k}: the file holds no run with a generation")
+            } else {
+                anyhow!("--run {k}: the file holds runs {}", have.join(", "))
+            }
         })
     }
 }

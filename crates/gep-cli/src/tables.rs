@@ -10,7 +10,11 @@ use crate::files;
 type Rows = Vec<Vec<String>>;
 
 /// A table: its file name, its header and how its rows are made.
-type Table = (&'static str, &'static [&'static str], fn(&Experiment) -> Rows);
+type Table = (
+    &'static str,
+    &'static [&'static str],
+    fn(&Experiment) -> Rows,
+);
 
 fn generations(e: &Experiment) -> Rows {
     let mut rows = Vec::new();

@@ -183,7 +183,7 @@ impl Chromosome {
         let parts: Vec<&str> = genes_text.split('|').collect();
         if parts.len() != genome.genes() {
             return Err(GepError::Chromosome(format!(
-                "{} genes in {text:?}, the genome has {}",
+                "{} gene(s) in {text:?} (genes are separated by |), the genome has {}",
                 parts.len(),
                 genome.genes()
             )));

@@ -15,15 +15,15 @@ pub fn run(a: CheckArgs) -> anyhow::Result<()> {
         let base = path.parent().unwrap_or(Path::new("."));
         let exp = resolve(&c, base).map_err(|e| anyhow!("{}: {e}", path.display()))?;
         println!(
-            "ok {}: {} in {}, {} genes × head {}, population {} × {} generations, {} runs, success at {}",
+            "ok {}: {} in {}, {} × head {}, population {} × {}, {}, success at {}",
             path.display(),
             c.display_name(path),
             exp.task.world_name(),
-            exp.genome.genes(),
+            crate::output::count(exp.genome.genes(), "gene"),
             exp.genome.gene().head,
             exp.engine.population,
-            exp.engine.generations,
-            c.runs,
+            crate::output::count(exp.engine.generations, "generation"),
+            crate::output::count(c.runs, "run"),
             exp.task.success()
         );
     }

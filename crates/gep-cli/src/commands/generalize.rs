@@ -117,11 +117,15 @@ pub fn run(a: GeneralizeArgs) -> anyhow::Result<()> {
         p["train_mean"].as_f64().unwrap_or(f64::NAN),
         p["share_at_threshold"].as_f64().unwrap_or(0.0),
         p["correlation"]
+            .as_f64()
+            .map_or("undefined".to_string(), |r| format!("{r:.3}"))
     );
     if let Some(f) = report["test_vs_train_poly4"].as_object() {
         println!(
             "4th-order fit of test on train fitness: R² = {}",
             f["r_squared"]
+                .as_f64()
+                .map_or("undefined".to_string(), |r| format!("{r:.3}"))
         );
     }
     for (len, s) in report["successful_unique_by_length"]

@@ -32,6 +32,8 @@ pub struct Experiment {
     pub head: usize,
     /// What is scored (see `Task::task_name`).
     pub task: &'static str,
+    /// Genes per chromosome.
+    pub genes: usize,
     /// Why the runs are not all complete: runs that end early, runs missing.
     pub incomplete: Vec<String>,
 }
@@ -97,6 +99,7 @@ pub fn load(files: &[PathBuf], generations: Option<usize>) -> anyhow::Result<Exp
         linkers: config.algorithm.set.clone(),
         head: config.algorithm.head,
         task: exp.task.task_name(),
+        genes: exp.genome.genes(),
         incomplete,
     })
 }
@@ -283,6 +286,18 @@ fn summary(e: &Experiment) -> serde_json::Value {
         .iter()
         .find_map(|r| r.population.as_ref())
         .map_or(0, |p| p.chromosomes.len());
+    // whole controllers of one node per gene, in the final populations
+    let finals: Vec<&crate::record::PopulationMessage> = e
+        .runs
+        .iter()
+        .filter_map(|r| r.population.as_ref())
+        .collect();
+    let one_node = finals
+        .iter()
+        .flat_map(|p| &p.sizes)
+        .filter(|&&s| s <= e.genes)
+        .count();
+    let one_node_share = finals.iter().map(|p| p.sizes.len()).sum::<usize>();
     json!({
         "name": e.label,
         "files": e.files.iter().map(|f| f.display().to_string()).collect::<Vec<_>>(),
@@ -299,6 +314,7 @@ fn summary(e: &Experiment) -> serde_json::Value {
         "mutation_effect": mutation,
         "orf_lengths": sizes,
         "terminal_root_share": (size > 0).then(|| mean(&roots) / size as f64),
+        "one_node_controller_share": (one_node_share > 0).then(|| one_node as f64 / one_node_share as f64),
         "incomplete": e.incomplete,
         "generalisation": generalisation,
         "curves": c,
@@ -472,8 +488,12 @@ fn rows(report: &serde_json::Value) -> Vec<(String, Vec<String>)> {
         ),
         ("success rate".into(), col(&|e| num(&e["success_rate"]))),
         (
-            "one-node controllers in the last generation".into(),
+            "individuals with a one-node gene, last generation".into(),
             col(&|e| num(&e["terminal_root_share"])),
+        ),
+        (
+            "one-node controllers (every gene one node), last generation".into(),
+            col(&|e| num(&e["one_node_controller_share"])),
         ),
         (
             "mean evaluations to success".into(),

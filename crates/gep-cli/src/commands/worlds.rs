@@ -77,13 +77,13 @@ pub fn show(a: ShowArgs) -> anyhow::Result<()> {
             )
         })?;
         println!(
-            "{}: {} x {} m, {} obstacles, {} food sources, {} start poses",
+            "{}: {} x {} m, {}, {}, {}",
             w.name,
             w.width,
             w.height,
-            w.obstacles.len(),
-            w.food.len(),
-            w.starts.len()
+            crate::output::count(w.obstacles.len(), "obstacle"),
+            crate::output::count(w.food.len(), "food source"),
+            crate::output::count(w.starts.len(), "start pose")
         );
         continuous::render_svg(&w, &[], 0.3)
     };
