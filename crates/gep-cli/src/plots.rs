@@ -52,13 +52,18 @@ fn save(dir: &Path, stem: &str, chart: &impl Chart) -> anyhow::Result<PathBuf> {
     Ok(svg)
 }
 
-/// Lines over an x axis.
+/// Lines over an x axis of whole numbers (generations, head sizes), with the legend in a
+/// strip below the data.
 struct Lines<'a> {
     title: &'a str,
     x_label: &'a str,
     y_label: &'a str,
     series: Vec<Series>,
     y_range: Option<(f64, f64)>,
+    /// A logarithmic y axis (p values).
+    log_y: bool,
+    /// Said on the chart instead of data that is missing (e.g. every p undefined).
+    note: Option<String>,
 }
 
 impl Lines<'_> {
@@ -85,37 +90,39 @@ impl Lines<'_> {
             }
         })
     }
-}
 
-impl Chart for Lines<'_> {
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> anyhow::Result<()> {
-        root.fill(&WHITE).map_err(fail)?;
-        let x_min = self
-            .series
-            .iter()
-            .flat_map(|s| s.1.iter().map(|p| p.0))
-            .fold(f64::INFINITY, f64::min)
-            .min(0.0);
-        let x_max = self
-            .series
-            .iter()
-            .flat_map(|s| s.1.iter().map(|p| p.0))
-            .fold(1.0f64, f64::max);
-        let (y_min, y_max) = self.y_range();
-        let mut chart = ChartBuilder::on(root)
+    fn x_range(&self) -> (f64, f64) {
+        let xs = || self.series.iter().flat_map(|s| s.1.iter().map(|p| p.0));
+        (
+            xs().fold(f64::INFINITY, f64::min).min(0.0),
+            xs().fold(1.0f64, f64::max),
+        )
+    }
+
+    /// Draws axes and series into `area` on a y axis made by `y`.
+    fn plot<DB: DrawingBackend, Y>(&self, area: &DrawingArea<DB, Shift>, y: Y) -> anyhow::Result<()>
+    where
+        Y: plotters::coord::ranged1d::AsRangedCoord<Value = f64>,
+        Y::CoordDescType: plotters::coord::ranged1d::ValueFormatter<f64>,
+    {
+        let (x_min, x_max) = self.x_range();
+        let mut chart = ChartBuilder::on(area)
             .caption(self.title, ("sans-serif", 22))
             .margin(16)
             .x_label_area_size(40)
             .y_label_area_size(64)
-            .build_cartesian_2d(x_min..x_max, y_min..y_max)
+            .build_cartesian_2d(x_min..x_max, y)
             .map_err(fail)?;
+        let ticks = ((x_max - x_min).round() as usize + 1).clamp(2, 11);
         chart
             .configure_mesh()
             .x_desc(self.x_label)
             .y_desc(self.y_label)
+            .x_labels(ticks)
+            .x_label_formatter(&|x| format!("{x:.0}"))
             .draw()
             .map_err(fail)?;
-        for (i, (name, points, band)) in self.series.iter().enumerate() {
+        for (i, (_, points, band)) in self.series.iter().enumerate() {
             let c = COLORS[i % COLORS.len()];
             if let Some(band) = band {
                 let upper = band.iter().map(|b| (b.0, b.2));
@@ -127,19 +134,45 @@ impl Chart for Lines<'_> {
             }
             chart
                 .draw_series(LineSeries::new(points.iter().copied(), c.stroke_width(2)))
-                .map_err(fail)?
-                .label(name.as_str())
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
-                });
+                .map_err(fail)?;
         }
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .position(SeriesLabelPosition::LowerRight)
-            .draw()
+        Ok(())
+    }
+}
+
+impl Chart for Lines<'_> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> anyhow::Result<()> {
+        root.fill(&WHITE).map_err(fail)?;
+        let rows = self.series.len().div_ceil(2) as u32;
+        let (data, strip) = root.split_vertically(SIZE.1 - 8 - 22 * rows);
+        let (y_min, y_max) = self.y_range();
+        if self.log_y {
+            self.plot(&data, (y_min.max(1e-12)..y_max).log_scale())?;
+        } else {
+            self.plot(&data, y_min..y_max)?;
+        }
+        if let Some(note) = &self.note {
+            data.draw(&Text::new(
+                note.clone(),
+                (96, SIZE.1 as i32 / 3),
+                ("sans-serif", 18).into_font().color(&BLACK),
+            ))
             .map_err(fail)?;
+        }
+        // the legend: two entries a row, below the data
+        for (i, (name, _, _)) in self.series.iter().enumerate() {
+            let c = COLORS[i % COLORS.len()];
+            let (x, y) = (80 + (i as i32 % 2) * 360, 8 + (i as i32 / 2) * 22);
+            strip
+                .draw(&PathElement::new(
+                    vec![(x, y + 7), (x + 24, y + 7)],
+                    c.stroke_width(3),
+                ))
+                .map_err(fail)?;
+            strip
+                .draw(&Text::new(name.clone(), (x + 32, y), ("sans-serif", 15)))
+                .map_err(fail)?;
+        }
         Ok(())
     }
 }
@@ -208,6 +241,8 @@ pub fn head_sweep(dir: &Path, points: &[(f64, f64)]) -> anyhow::Result<PathBuf> 
         y_label: "share of runs successful",
         series: vec![("success rate".to_string(), points.to_vec(), None)],
         y_range: Some((0.0, 1.0)),
+        log_y: false,
+        note: None,
     };
     save(dir, "success-by-head", &chart)
 }
@@ -239,6 +274,8 @@ pub fn write_all(
         y_label,
         series,
         y_range,
+        log_y: false,
+        note: None,
     };
     let mut out = Vec::new();
     let success = exps
@@ -274,6 +311,12 @@ pub fn write_all(
             )
         })
         .collect();
+    let mut best: Vec<Series> = best;
+    if let Some(e) = exps.first() {
+        let last = cs.iter().map(|c| c.best.len()).max().unwrap_or(1).max(1) - 1;
+        let line = vec![(0.0, e.success), (last as f64, e.success)];
+        best.push((format!("success predicate {}", e.success), line, None));
+    }
     out.push(save(
         dir,
         "best",
@@ -298,7 +341,12 @@ pub fn write_all(
             .enumerate()
             .filter_map(|(g, v)| v.as_f64().map(|v| (g as f64, v)))
             .collect();
-        let threshold = pts.iter().map(|&(g, _)| (g, 0.05)).collect();
+        let last = p.len().max(1) - 1;
+        let threshold = vec![(0.0, 0.05), (last as f64, 0.05)];
+        let note = pts
+            .is_empty()
+            .then(|| "p is undefined in every generation (all values tied)".to_string());
+        let low = pts.iter().map(|q| q.1).fold(1e-4, f64::min).max(1e-12);
         let series = vec![
             ("two-tailed p".to_string(), pts, None),
             ("p = 0.05".to_string(), threshold, None),
@@ -306,12 +354,16 @@ pub fn write_all(
         out.push(save(
             dir,
             "pvalue",
-            &lines(
-                "Mann-Whitney p value per generation",
-                "p",
-                series,
-                Some((0.0, 1.0)),
-            ),
+            &Lines {
+                log_y: true,
+                note,
+                ..lines(
+                    "Mann-Whitney p value per generation",
+                    "p (log scale)",
+                    series,
+                    Some((low, 1.0)),
+                )
+            },
         )?);
     }
     let effects: Vec<(String, [f64; 3])> = exps.iter().filter_map(|e| mutation_shares(e)).collect();

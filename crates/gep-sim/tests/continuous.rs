@@ -523,4 +523,10 @@ fn the_svg_shows_the_world_and_the_path() {
     assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"));
     assert_eq!(svg.matches("fill=\"#777\"").count(), 13, "13 obstacles");
     assert!(svg.contains("<polyline"));
+    let starts = task.world().starts.len();
+    assert_eq!(
+        svg.matches("class=\"start\"").count(),
+        starts,
+        "every start pose marked"
+    );
 }

@@ -394,3 +394,19 @@ fn evolution_learns_to_follow_walls_in_room1() {
     assert!(first.mean < 0.0, "mean {}", first.mean);
     assert_eq!(last.best, task.success_fitness(), "best {}", last.best);
 }
+
+#[test]
+fn the_room_svg_marks_each_start_with_its_heading() {
+    let room = gep_sim::grid::Room::builtin("room2").unwrap();
+    let path: Vec<usize> = room.starts().iter().map(|s| s.cell).collect();
+    let svg = gep_sim::grid::render_room_svg(&room, &path);
+    assert_eq!(svg.matches("class=\"start\"").count(), room.starts().len());
+    let first = room.starts()[0].heading.arrow();
+    let arrow = match first {
+        '<' => "&lt;".to_string(),
+        '>' => "&gt;".to_string(),
+        c => c.to_string(),
+    };
+    assert!(svg.contains(&format!(">{arrow}</text>")));
+    assert!(svg.contains("<circle"), "the path's first cell is ringed");
+}

@@ -4,7 +4,8 @@ use std::fmt::Write;
 
 use super::world::{Pose, Shape, World};
 
-/// The world (walls, obstacles, food, scoring cells) and `path`, 40 px per metre, y up.
+/// The world (walls, obstacles, food, scoring cells, start poses as arrows in their heading)
+/// and `path` (its start a blue dot), 40 px per metre, y up.
 pub fn render_svg(world: &World, path: &[Pose], radius: f32) -> String {
     let s = 40.0;
     let (w, h) = (world.width * s, world.height * s);
@@ -21,6 +22,10 @@ pub fn render_svg(world: &World, path: &[Pose], radius: f32) -> String {
         h + 2.0 * m
     );
     let _ = writeln!(out, r#"<title>{}</title>"#, world.name);
+    let _ = writeln!(
+        out,
+        r##"<defs><marker id="head" markerWidth="6" markerHeight="6" refX="3" refY="3" orient="auto"><path d="M0,0 L6,3 L0,6 z" fill="#fb8c00"/></marker></defs>"##
+    );
     let _ = writeln!(
         out,
         r##"<rect x="{m}" y="{m}" width="{w}" height="{h}" fill="#fafafa" stroke="#333" stroke-width="4"/>"##
@@ -82,6 +87,19 @@ pub fn render_svg(world: &World, path: &[Pose], radius: f32) -> String {
             x(f[0]),
             y(f[1]),
             world.food_radius * s
+        );
+    }
+    for p in &world.starts {
+        let (tx, ty) = (p.x + 0.5 * p.theta.cos(), p.y + 0.5 * p.theta.sin());
+        let _ = writeln!(
+            out,
+            r##"<g class="start"><circle cx="{}" cy="{}" r="4" fill="#fb8c00"/><line x1="{}" y1="{}" x2="{}" y2="{}" stroke="#fb8c00" stroke-width="2" marker-end="url(#head)"/></g>"##,
+            x(p.x),
+            y(p.y),
+            x(p.x),
+            y(p.y),
+            x(tx),
+            y(ty)
         );
     }
     if let (Some(first), Some(last)) = (path.first(), path.last()) {

@@ -31,8 +31,9 @@ pub fn render_ascii(room: &Room, start: usize, path: &[GridStep]) -> String {
         + "\n"
 }
 
-/// The room as SVG (24 px per cell): walls dark, wall-adjacent cells tinted, starts marked,
-/// and the cells of `path` joined by a line.
+/// The room as SVG (24 px per cell): walls dark, wall-adjacent cells tinted, starts marked
+/// with their heading (`^ > v <`), and the cells of `path` joined by a line, its first cell
+/// ringed.
 pub fn render_room_svg(room: &Room, path: &[usize]) -> String {
     use std::fmt::Write;
     let s = 24;
@@ -55,6 +56,29 @@ pub fn render_room_svg(room: &Room, path: &[usize]) -> String {
         let _ = writeln!(
             out,
             r##"<rect x="{x}" y="{y}" width="{s}" height="{s}" fill="{fill}" stroke="#ddd"/>"##
+        );
+    }
+    for st in room.starts() {
+        let (x, y) = ((st.cell % room.width()) * s, (st.cell / room.width()) * s);
+        let _ = writeln!(
+            out,
+            r##"<text class="start" x="{}" y="{}" font-size="16" font-family="sans-serif" text-anchor="middle" fill="#0d47a1">{}</text>"##,
+            x + s / 2,
+            y + s * 3 / 4,
+            match st.heading.arrow() {
+                '<' => "&lt;".to_string(),
+                '>' => "&gt;".to_string(),
+                c => c.to_string(),
+            }
+        );
+    }
+    if let Some(&first) = path.first() {
+        let _ = writeln!(
+            out,
+            r##"<circle cx="{}" cy="{}" r="{}" fill="none" stroke="#e53935" stroke-width="3"/>"##,
+            (first % room.width()) * s + s / 2,
+            (first / room.width()) * s + s / 2,
+            s / 2 - 2
         );
     }
     if !path.is_empty() {
