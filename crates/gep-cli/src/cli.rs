@@ -22,6 +22,8 @@ pub enum Command {
     Replay(ReplayArgs),
     /// Rewrite the complete messages of a killed run's file as a finished, indexed MCAP file.
     Repair(RepairArgs),
+    /// Write a recorded controller as standalone code (Rust, C, Python) for a real robot.
+    Export(ExportArgs),
     /// The study's statistics over the runs of an experiment, optionally compared with another.
     Report(ReportArgs),
     /// Test every controller of the final populations in another world.
@@ -125,6 +127,34 @@ pub struct ReplayArgs {
     /// Print a JSON summary instead of text.
     #[arg(long)]
     pub json: bool,
+}
+
+/// Flags of `gepbot export`.
+#[derive(Debug, Args)]
+pub struct ExportArgs {
+    /// A run file written by `gepbot evolve`.
+    pub file: PathBuf,
+    /// Which run (default 0).
+    #[arg(long, default_value_t = 0)]
+    pub run: usize,
+    /// Which generation's best (default: the last recorded).
+    #[arg(long)]
+    pub generation: Option<usize>,
+    /// The language of the code.
+    #[arg(long, value_enum)]
+    pub lang: crate::export::Lang,
+    /// Add a main that reads one input per line on standard input and prints the output(s).
+    #[arg(long)]
+    pub main: bool,
+    /// Write here instead of standard output.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Also write test vectors (inputs;outputs per line, computed by gepbot) to this file.
+    #[arg(long)]
+    pub vectors: Option<PathBuf>,
+    /// Replace existing output files.
+    #[arg(long)]
+    pub force: bool,
 }
 
 /// Flags of `gepbot repair`.

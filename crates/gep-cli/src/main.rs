@@ -9,6 +9,7 @@ mod cli;
 mod commands;
 mod config;
 mod experiment;
+mod export;
 mod files;
 #[cfg(test)]
 mod fuzz;
@@ -31,6 +32,7 @@ fn main() -> ExitCode {
     let cli = cli::Cli::parse();
     let result = match cli.command {
         cli::Command::Evolve(a) => commands::evolve::run(a),
+        cli::Command::Export(a) => commands::export::run(a).map(|()| commands::Outcome::Done),
         cli::Command::Repair(a) => commands::repair::run(a).map(|()| commands::Outcome::Done),
         cli::Command::Replay(a) => commands::replay::run(a).map(|()| commands::Outcome::Done),
         cli::Command::Report(a) => commands::report::run(a).map(|()| commands::Outcome::Done),

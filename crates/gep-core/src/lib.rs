@@ -140,7 +140,9 @@ pub use initialization::Initialization;
 pub use karva::Op;
 pub use linking::{LinkerTemplate, Linking, RegulatorRule, TemplateNode};
 pub use operators::{MutationRate, Rates};
-pub use phenotype::{LinkerPrograms, Phenotype};
+pub use phenotype::{LinkerPrograms, OutputForm, Phenotype};
+/// Drawing from a [`Prng`] (`random_range`, `random_bool`) without a direct `rand` dependency.
+pub use rand::RngExt;
 /// Seeding a [`Prng`] (`Prng::seed_from_u64`) without a direct `rand` dependency.
 pub use rand::SeedableRng;
 pub use rng::{Prng, Purpose};

@@ -22,6 +22,19 @@ enum Output {
     Regulated(Arc<RegulatorRule>),
 }
 
+/// How a phenotype's output(s) are formed (for code generators and inspection).
+#[derive(Clone, Copy, Debug)]
+#[non_exhaustive]
+pub enum OutputForm<'a> {
+    /// The value of node `k` of [`Phenotype::ops`]: the single gene's root, or the root of
+    /// the linker program (which reads genes through [`Op::Gene`]).
+    Root(usize),
+    /// Gene i's value is output i.
+    Independent,
+    /// Gene 0 (the regulator) picks the structural gene through the rule.
+    Regulated(&'a RegulatorRule),
+}
+
 /// A chromosome decoded for evaluation.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Phenotype {
@@ -149,6 +162,20 @@ impl Phenotype {
     /// Whether gene `i` is a one-node program (a terminal root).
     pub fn terminal_root(&self, i: usize) -> bool {
         self.orf_len(i) == 1
+    }
+
+    /// How the output(s) are formed.
+    pub fn output_form(&self) -> OutputForm<'_> {
+        match &self.output {
+            Output::Root(r) => OutputForm::Root(*r as usize),
+            Output::Independent => OutputForm::Independent,
+            Output::Regulated(rule) => OutputForm::Regulated(rule),
+        }
+    }
+
+    /// The node of [`Phenotype::ops`] where gene `i`'s ORF starts (its root).
+    pub fn gene_root(&self, i: usize) -> usize {
+        self.roots[i] as usize
     }
 
     /// Number of outputs: genes for independent outputs, else 1.

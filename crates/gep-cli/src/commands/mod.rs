@@ -2,6 +2,7 @@
 
 pub mod check;
 pub mod evolve;
+pub mod export;
 pub mod generalize;
 pub mod repair;
 pub mod replay;
