@@ -1,10 +1,10 @@
 #!/usr/bin/env bash
 # Run files of killed, stopped and finished runs open with the official Python MCAP reader:
 # kill -9 at several moments, `gepbot repair`, then make_reader / NonSeekingReader.
-# Usage: tests/python/check.sh [GEPBOT]   (default target/debug/gepbot; a venv under target/)
+# Usage: tests/python/check.sh [GEPBOT]   (default target/release/gepbot; a venv under target/)
 set -euo pipefail
 cd "$(dirname "$0")/../.."
-B=${1:-target/debug/gepbot}
+B=${1:-target/release/gepbot}
 VENV=target/py-mcap
 [[ -x $VENV/bin/python ]] || python3 -m venv "$VENV"
 "$VENV/bin/pip" install --quiet --disable-pip-version-check mcap
