@@ -31,6 +31,9 @@ pub enum TerminalKind {
     Dual,
     /// Ferreira's `?`: a random numerical constant taken from the gene's Dc domain.
     RandomConstant,
+    /// A homeotic gene's reference to conventional gene `g` (0-based): Ferreira's ADF.
+    /// Declare it with [`AlphabetBuilder::linker_terminal`]; it stands only in homeotic genes.
+    Gene(u16),
 }
 
 /// A function of the alphabet: its name and arity.

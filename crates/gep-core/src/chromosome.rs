@@ -49,11 +49,13 @@ impl Chromosome {
         let layout = genome.gene();
         let head = HeadDraw::new(a, init);
         let mut symbols = Vec::with_capacity(genome.len());
-        for _ in 0..genome.genes() {
+        for g in 0..genome.genes() {
+            let homeotic = genome.is_homeotic(g);
             for pos in 0..layout.len() {
                 symbols.push(match layout.region(pos) {
+                    Region::Head if homeotic => pick(genome.head_set_of(g), rng),
                     Region::Head => head.draw(pos, rng),
-                    Region::Tail => pick(a.tail_set(), rng),
+                    Region::Tail => pick(genome.tail_set_of(g), rng),
                     Region::Dc => Symbol(rng.random_range(0..genome.constants_per_gene()) as u16),
                 });
             }
@@ -87,7 +89,6 @@ impl Chromosome {
 
     /// Checks that every symbol stands where the genome allows it.
     pub fn validate(&self, genome: &Genome) -> Result<(), GepError> {
-        let a = genome.alphabet();
         let layout = genome.gene();
         let err = |m: String| Err(GepError::Chromosome(m));
         if self.symbols.len() != genome.len() {
@@ -103,8 +104,8 @@ impl Chromosome {
         for (i, &s) in self.symbols.iter().enumerate() {
             let (g, pos) = (i / layout.len(), i % layout.len());
             let ok = match layout.region(pos) {
-                Region::Head => a.in_head(s),
-                Region::Tail => a.in_tail(s),
+                Region::Head => genome.head_set_of(g).contains(&s),
+                Region::Tail => genome.tail_set_of(g).contains(&s),
                 Region::Dc => (s.0 as usize) < genome.constants_per_gene(),
             };
             if !ok {
@@ -270,14 +271,15 @@ impl Chromosome {
             )));
         }
         let err = |e: &str, m: String| GepError::Chromosome(format!("expression {e:?}: {m}"));
-        let head_pad = a
-            .head_set()
-            .iter()
-            .copied()
-            .find(|&s| a.arity(s) == 0)
-            .unwrap_or(a.tail_set()[0]);
         let mut symbols = Vec::with_capacity(genome.len());
-        for e in expressions {
+        for (g, e) in expressions.iter().enumerate() {
+            let tail_pad = genome.tail_set_of(g)[0];
+            let head_pad = genome
+                .head_set_of(g)
+                .iter()
+                .copied()
+                .find(|&s| a.arity(s) == 0)
+                .unwrap_or(tail_pad);
             let t = LinkerTemplate::parse("", e, a)?;
             let prefix: Vec<Symbol> = t
                 .nodes
@@ -305,7 +307,7 @@ impl Chromosome {
                 symbols.push(if pos < layout.head {
                     head_pad
                 } else {
-                    a.tail_set()[0]
+                    tail_pad
                 });
             }
             symbols.extend(std::iter::repeat_n(Symbol(0), layout.dc));

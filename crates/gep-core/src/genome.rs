@@ -18,6 +18,72 @@ pub struct Genome {
     linking: Linking,
     rnc: Option<RncConfig>,
     head_ok: Vec<bool>,
+    homeotic: Option<HomeoticSets>,
+}
+
+/// The symbol sets of homeotic genes.
+#[derive(Clone, Debug, PartialEq)]
+struct HomeoticSets {
+    /// Index of the first homeotic gene.
+    first: usize,
+    head: Vec<Symbol>,
+    tail: Vec<Symbol>,
+    head_ok: Vec<bool>,
+}
+
+/// The sets of homeotic genes: `functions` and the gene references in heads, references in
+/// tails; every reference must name a conventional gene.
+fn homeotic_sets(
+    a: &Alphabet,
+    genes: usize,
+    cells: usize,
+    functions: &[Symbol],
+) -> Result<HomeoticSets, GepError> {
+    let first = genes - cells;
+    let mut tail = Vec::new();
+    for (i, t) in a.terminals().iter().enumerate() {
+        if let TerminalKind::Gene(g) = t.kind {
+            if g as usize >= first {
+                return Err(GepError::Genome(format!(
+                    "terminal {} refers to gene {}, but genes 1..={first} are the conventional ones",
+                    t.name,
+                    g + 1
+                )));
+            }
+            tail.push(Symbol((a.functions().len() + i) as u16));
+        }
+    }
+    if tail.is_empty() {
+        return Err(GepError::Genome(
+            "homeotic genes need TerminalKind::Gene terminals (linker_terminal(\"A1\", TerminalKind::Gene(0)))".into(),
+        ));
+    }
+    for &f in functions {
+        match a.kind(f) {
+            SymbolKind::Function(_) if a.arity(f) <= a.max_arity() => {}
+            _ => {
+                return Err(GepError::Genome(format!(
+                    "homeotic symbol {} must be a function of arity at most {}",
+                    a.name(f),
+                    a.max_arity()
+                )));
+            }
+        }
+    }
+    let head: Vec<Symbol> = functions
+        .iter()
+        .copied()
+        .chain(tail.iter().copied())
+        .collect();
+    let head_ok = (0..a.len() as u16)
+        .map(|s| head.contains(&Symbol(s)))
+        .collect();
+    Ok(HomeoticSets {
+        first,
+        head,
+        tail,
+        head_ok,
+    })
 }
 
 impl Genome {
@@ -61,6 +127,12 @@ impl Genome {
             (None, false) => {}
         }
         linking.check(genes)?;
+        let homeotic = match &linking {
+            Linking::Homeotic { cells, functions } => {
+                Some(homeotic_sets(&alphabet, genes, *cells, functions)?)
+            }
+            _ => None,
+        };
         let gene = GeneLayout::new(head, alphabet.max_arity(), rnc.is_some())?;
         let head_ok = (0..alphabet.len() as u16)
             .map(|s| alphabet.in_head(Symbol(s)))
@@ -72,6 +144,7 @@ impl Genome {
             linking,
             rnc,
             head_ok,
+            homeotic,
         })
     }
 
@@ -121,10 +194,40 @@ impl Genome {
         self.len() == 0
     }
 
-    /// Whether a symbol may stand in a head (fast look-up).
+    /// Whether a symbol may stand in gene `gene`'s head (fast look-up).
     #[inline]
-    pub(crate) fn head_allows(&self, s: Symbol) -> bool {
-        self.head_ok.get(s.0 as usize).copied().unwrap_or(false)
+    pub(crate) fn head_allows_in(&self, gene: usize, s: Symbol) -> bool {
+        let ok = match &self.homeotic {
+            Some(h) if gene >= h.first => &h.head_ok,
+            _ => &self.head_ok,
+        };
+        ok.get(s.0 as usize).copied().unwrap_or(false)
+    }
+
+    /// The conventional genes (all but the homeotic ones): ADFs under homeotic linking.
+    pub fn conventional_genes(&self) -> usize {
+        self.homeotic.as_ref().map_or(self.genes, |h| h.first)
+    }
+
+    /// Whether gene `gene` is a homeotic gene.
+    pub fn is_homeotic(&self, gene: usize) -> bool {
+        gene >= self.conventional_genes()
+    }
+
+    /// The symbols gene `gene`'s head may hold.
+    pub fn head_set_of(&self, gene: usize) -> &[Symbol] {
+        match &self.homeotic {
+            Some(h) if gene >= h.first => &h.head,
+            _ => self.alphabet.head_set(),
+        }
+    }
+
+    /// The symbols gene `gene`'s tail may hold.
+    pub fn tail_set_of(&self, gene: usize) -> &[Symbol] {
+        match &self.homeotic {
+            Some(h) if gene >= h.first => &h.tail,
+            _ => self.alphabet.tail_set(),
+        }
     }
 }
 

@@ -81,10 +81,12 @@ pub fn decode_gene(
     end
 }
 
-/// The node of terminal `t`: its value itself for a constant, else the terminal.
+/// The node of terminal `t`: its value itself for a constant, a call for a gene reference
+/// (homeotic genes), else the terminal.
 fn terminal_op(alphabet: &Alphabet, t: TerminalId) -> Op {
     match alphabet.terminals()[t.0 as usize].kind {
         crate::TerminalKind::Constant(v) => Op::FixedConstant(t, v),
+        crate::TerminalKind::Gene(g) => Op::Gene(g),
         _ => Op::Terminal(t),
     }
 }

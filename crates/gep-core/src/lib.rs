@@ -2,8 +2,9 @@
 //!
 //! A complete implementation of Ferreira's Gene Expression Programming (GEP): typed
 //! alphabets, genes with head and tail, Karva decoding, multigenic chromosomes with every
-//! kind of linking (independent outputs, a fixed linker, evolved linkers of mgGEP-LE and the
-//! regulator gene of mgGEP-RG), all seven operators, random numerical constants, roulette and
+//! kind of linking (independent outputs, a fixed linker, evolved linkers of mgGEP-LE, the
+//! regulator gene of mgGEP-RG, and homeotic genes calling automatically defined functions),
+//! all of Ferreira's operators (inversion included), random numerical constants, roulette and
 //! tournament selection with elitism, and a generational engine whose results depend only
 //! on its seed, never on the number of threads.
 //!

@@ -192,6 +192,16 @@ pub enum Linking {
     Evolved(Vec<LinkerTemplate>),
     /// mgGEP-RG: gene 0 is the regulator and picks one structural gene.
     Regulated(RegulatorRule),
+    /// Ferreira's homeotic genes: the last `cells` genes are homeotic, their heads drawn
+    /// from `functions` and the alphabet's [`TerminalKind::Gene`](crate::TerminalKind::Gene)
+    /// references, their tails from the references; each homeotic gene (a cell) is an output
+    /// that calls the conventional genes as automatically defined functions.
+    Homeotic {
+        /// Homeotic genes (cells), at the end of the chromosome.
+        cells: usize,
+        /// The functions homeotic heads may hold.
+        functions: Vec<Symbol>,
+    },
 }
 
 impl Linking {
@@ -217,6 +227,18 @@ impl Linking {
                     return bad("linking set too large".into());
                 }
                 set.iter().try_for_each(|t| check_template(t, genes))
+            }
+            Linking::Homeotic { cells, functions } => {
+                if *cells == 0 || *cells >= genes {
+                    return bad(format!(
+                        "homeotic genes: {cells} cell(s) in {genes} genes; give 1 to {} cells, leaving conventional genes",
+                        genes.saturating_sub(1)
+                    ));
+                }
+                if functions.is_empty() {
+                    return bad("homeotic genes need at least one linking function".into());
+                }
+                Ok(())
             }
             Linking::Regulated(rule) => {
                 if genes < 3 {

@@ -20,6 +20,8 @@ enum Output {
     Independent,
     /// Gene 0 picks the structural gene.
     Regulated(Arc<RegulatorRule>),
+    /// The roots of several homeotic genes (cells), each an output.
+    Cells(Vec<u32>),
 }
 
 /// How a phenotype's output(s) are formed (for code generators and inspection).
@@ -33,6 +35,8 @@ pub enum OutputForm<'a> {
     Independent,
     /// Gene 0 (the regulator) picks the structural gene through the rule.
     Regulated(&'a RegulatorRule),
+    /// Output i is the value of node `roots[i]`: the homeotic genes (cells).
+    Cells(&'a [u32]),
 }
 
 /// A chromosome decoded for evaluation.
@@ -69,7 +73,7 @@ impl LinkerPrograms {
                 programs: Vec::new(),
                 rule: Some(Arc::new(r.clone())),
             },
-            Linking::Independent => LinkerPrograms::default(),
+            _ => LinkerPrograms::default(),
         }
     }
 }
@@ -94,6 +98,8 @@ impl Phenotype {
         }
         let linker_start = ops.len();
         let output = match genome.linking() {
+            Linking::Homeotic { cells: 1, .. } => Output::Root(*roots.last().unwrap_or(&0)),
+            Linking::Homeotic { cells, .. } => Output::Cells(roots[roots.len() - cells..].to_vec()),
             Linking::Independent if genome.genes() == 1 => Output::Root(0),
             Linking::Independent => Output::Independent,
             Linking::Regulated(_) => Output::Regulated(
@@ -170,6 +176,7 @@ impl Phenotype {
             Output::Root(r) => OutputForm::Root(*r as usize),
             Output::Independent => OutputForm::Independent,
             Output::Regulated(rule) => OutputForm::Regulated(rule),
+            Output::Cells(c) => OutputForm::Cells(c),
         }
     }
 
@@ -180,8 +187,9 @@ impl Phenotype {
 
     /// Number of outputs: genes for independent outputs, else 1.
     pub fn outputs(&self) -> usize {
-        match self.output {
+        match &self.output {
             Output::Independent => self.genes(),
+            Output::Cells(c) => c.len(),
             _ => 1,
         }
     }
@@ -234,6 +242,10 @@ impl Phenotype {
                 (v, ev.active.get() as usize)
             }
             Output::Independent => (ev.node(0), 0),
+            Output::Cells(c) => {
+                let v = ev.node(c[0] as usize);
+                (v, ev.active.get() as usize)
+            }
             Output::Regulated(rule) => {
                 let reg = ev.node(0);
                 let g = rule.route(prims.symbol_of(&reg));
@@ -249,14 +261,17 @@ impl Phenotype {
 
     /// Evaluates every output into `out` (`out.len()` = [`Phenotype::outputs`]).
     pub fn eval_outputs<P: Primitives>(&self, prims: &P, env: &P::Env, out: &mut [P::Value]) {
-        match self.output {
-            Output::Independent => {
-                let ev = self.evaluator(prims, env);
-                for (o, &r) in out.iter_mut().zip(&self.roots) {
-                    *o = ev.node(r as usize);
-                }
+        let roots = match &self.output {
+            Output::Independent => &self.roots,
+            Output::Cells(c) => c,
+            _ => {
+                out[0] = self.eval(prims, env);
+                return;
             }
-            _ => out[0] = self.eval(prims, env),
+        };
+        let ev = self.evaluator(prims, env);
+        for (o, &r) in out.iter_mut().zip(roots) {
+            *o = ev.node(r as usize);
         }
     }
 
@@ -295,6 +310,7 @@ impl Phenotype {
             }
             Output::Root(r) => *r as usize,
             Output::Independent => 0,
+            Output::Cells(c) => c[0] as usize,
             Output::Regulated(rule) => {
                 let out = self.ops.len();
                 for j in 0..n {
@@ -325,6 +341,12 @@ impl Phenotype {
         match &self.output {
             Output::Root(r) => render(*r as usize),
             Output::Independent => (0..self.genes()).map(gene).collect::<Vec<_>>().join("; "),
+            Output::Cells(c) => c
+                .iter()
+                .enumerate()
+                .map(|(i, &r)| format!("cell {} = {}", i + 1, render(r as usize)))
+                .collect::<Vec<_>>()
+                .join("; "),
             Output::Regulated(_) => {
                 let regulator = format!("regulator = {}", render(self.roots[0] as usize));
                 std::iter::once(regulator)

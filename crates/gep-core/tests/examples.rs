@@ -39,3 +39,25 @@ fn six_multiplexer_is_solved() {
     assert_eq!(last.best, 64.0, "{}", last.best_expression);
     assert_eq!(multiplexer::target().count_ones(), 32);
 }
+
+#[path = "../examples/homeotic.rs"]
+mod homeotic;
+
+#[test]
+fn homeotic_genes_reuse_their_adfs_and_solve_the_factor_problem() {
+    let mut solved = 0;
+    for seed in 1..=10 {
+        let mut engine = homeotic::engine(true, seed, 300);
+        let last = engine.run(|_| {}).unwrap();
+        if last.best < 2000.0 {
+            continue;
+        }
+        solved += 1;
+        let ph = engine.express(&last.best_chromosome);
+        for x in [-1.7, -0.4, 0.3, 1.9] {
+            let got = ph.eval(&engine.problem().0, &x);
+            assert!((got - homeotic::target(x)).abs() < 1e-9, "{x}: {got}");
+        }
+    }
+    assert!(solved >= 5, "{solved} of 10 seeds solved it");
+}

@@ -235,3 +235,94 @@ fn dc_positions_mutate_at_their_own_rate() {
         );
     }
 }
+
+#[test]
+fn homeotic_genes_hold_only_functions_and_adf_references() {
+    let a = Alphabet::builder()
+        .function("+", 2)
+        .function("*", 2)
+        .terminal("x", TerminalKind::Input)
+        .linker_terminal("A1", TerminalKind::Gene(0))
+        .linker_terminal("A2", TerminalKind::Gene(1))
+        .build()
+        .unwrap();
+    let plus = a.symbol("+").unwrap();
+    let times = a.symbol("*").unwrap();
+    let g = Genome::new(
+        a,
+        3,
+        3,
+        Linking::Homeotic {
+            cells: 1,
+            functions: vec![plus, times],
+        },
+    )
+    .unwrap();
+    assert_eq!(g.conventional_genes(), 2);
+    // ADF 1 = x*x, ADF 2 = x+x; the cell *(A1, +(A1, A2)) = x²·(x² + 2x)
+    let c = Chromosome::parse("* x x x x x x | + x x x x x x | * A1 + A1 A2 A2 A2", &g, vec![]).unwrap();
+    let p = Phenotype::express(&g, &LinkerPrograms::new(&g), &c);
+    struct Arith;
+    impl Primitives for Arith {
+        type Value = f64;
+        type Env = f64;
+        fn terminal(&self, _t: TerminalId, x: &f64) -> f64 {
+            *x
+        }
+        fn constant(&self, c: f64) -> f64 {
+            c
+        }
+        fn function(&self, f: FunctionId, a: &Args<'_, Self>) -> f64 {
+            if f.0 == 0 {
+                a.get(0) + a.get(1)
+            } else {
+                a.get(0) * a.get(1)
+            }
+        }
+        fn symbol_of(&self, _v: &f64) -> Option<Symbol> {
+            None
+        }
+    }
+    assert_eq!(p.eval(&Arith, &3.0), 9.0 * (9.0 + 6.0));
+    assert_eq!(p.outputs(), 1);
+    // an ADF reference may not stand in a conventional gene, nor x in the homeotic one
+    assert!(Chromosome::parse("* A1 x x x x x | + x x x x x x | * A1 + A1 A2 A2 A2", &g, vec![]).is_err());
+    assert!(Chromosome::parse("* x x x x x x | + x x x x x x | * x + A1 A2 A2 A2", &g, vec![]).is_err());
+    // every operator keeps the homeotic gene homeotic
+    let mut rng = <Prng as SeedableRng>::seed_from_u64(9);
+    let mut c = Chromosome::random(&g, &mut rng);
+    c.validate(&g).unwrap();
+    for _ in 0..300 {
+        let mut d = Chromosome::random(&g, &mut rng);
+        mutate(&g, &mut c, 0.2, &mut rng);
+        is_transposition(&g, &mut c, &[1, 2, 3], &mut rng);
+        ris_transposition(&g, &mut c, &[1, 2, 3], &mut rng);
+        gene_transposition(&g, &mut c, &mut rng);
+        inversion(&g, &mut c, &mut rng);
+        one_point(&g, &mut c, &mut d, &mut rng);
+        two_point(&g, &mut c, &mut d, &mut rng);
+        gene_recombination(&g, &mut c, &mut d, &mut rng);
+        c.validate(&g).unwrap();
+        d.validate(&g).unwrap();
+    }
+    // references must name conventional genes
+    let bad = Alphabet::builder()
+        .function("+", 2)
+        .terminal("x", TerminalKind::Input)
+        .linker_terminal("A3", TerminalKind::Gene(2))
+        .build()
+        .unwrap();
+    let plus = bad.symbol("+").unwrap();
+    assert!(
+        Genome::new(
+            bad,
+            3,
+            3,
+            Linking::Homeotic {
+                cells: 1,
+                functions: vec![plus]
+            }
+        )
+        .is_err()
+    );
+}

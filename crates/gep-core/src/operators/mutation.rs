@@ -21,7 +21,6 @@ pub fn mutate_with(genome: &Genome, c: &mut Chromosome, p: f64, p_dc: f64, rng: 
     if p <= 0.0 && p_dc <= 0.0 {
         return false;
     }
-    let a = genome.alphabet();
     let layout = genome.gene();
     let l = layout.len();
     let mut changed = false;
@@ -32,9 +31,10 @@ pub fn mutate_with(genome: &Genome, c: &mut Chromosome, p: f64, p_dc: f64, rng: 
             continue;
         }
         let cur = c.symbols[i];
+        let gene = i / l;
         let new = match region {
-            Region::Head => other(a.head_set(), cur, rng),
-            Region::Tail => other(a.tail_set(), cur, rng),
+            Region::Head => other(genome.head_set_of(gene), cur, rng),
+            Region::Tail => other(genome.tail_set_of(gene), cur, rng),
             Region::Dc => other_index(genome.constants_per_gene(), cur.0, rng).map(Symbol),
         };
         if let Some(s) = new {

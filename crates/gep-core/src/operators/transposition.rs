@@ -43,7 +43,7 @@ pub fn is_transposition_at(
     let (h, coding, l) = (layout.head, layout.coding_len(), layout.len());
     let at = |q: usize| (q / coding) * l + q % coding;
     let run: Vec<_> = (source..source + len).map(|q| c.symbols[at(q)]).collect();
-    if point == 0 || point >= h || !run.iter().all(|&s| genome.head_allows(s)) {
+    if point == 0 || point >= h || !run.iter().all(|&s| genome.head_allows_in(gene, s)) {
         return false;
     }
     insert_into_head(&mut c.symbols[gene * l..gene * l + h], point, &run);
@@ -82,7 +82,7 @@ pub fn ris_transposition_at(
         return false;
     };
     let run: Vec<_> = symbols[f..(f + len).min(coding)].to_vec();
-    if !run.iter().all(|&s| genome.head_allows(s)) {
+    if !run.iter().all(|&s| genome.head_allows_in(gene, s)) {
         return false;
     }
     insert_into_head(&mut symbols[..h], 0, &run);
@@ -92,13 +92,14 @@ pub fn ris_transposition_at(
 /// Gene transposition: a random gene other than the first is moved to the front (and
 /// deleted where it was), as Ferreira describes; its constants move with it.
 pub fn gene_transposition(genome: &Genome, c: &mut Chromosome, rng: &mut Prng) -> bool {
-    let n = genome.genes();
+    // homeotic genes call the conventional ones by index: only those move
+    let n = genome.conventional_genes();
     n >= 2 && gene_transposition_at(genome, c, rng.random_range(1..n))
 }
 
 /// Gene transposition of gene `j` (≥ 1): genes 0..j shift one place right.
 pub fn gene_transposition_at(genome: &Genome, c: &mut Chromosome, j: usize) -> bool {
-    if j == 0 || j >= genome.genes() {
+    if j == 0 || j >= genome.conventional_genes() {
         return false;
     }
     let l = genome.gene().len();
