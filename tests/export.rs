@@ -28,22 +28,13 @@ fn run_with(program: &mut Command, input: &str) -> String {
 }
 
 fn check(dir: &Path, config: &str) {
-    let file = dir.join(format!("{config}.mcap"));
-    let o = gepbot(&[
-        "evolve",
-        "--config",
+    let flags = ["--runs", "1", "--generations", "2", "--population", "30"];
+    let file = evolve_config(
+        dir,
+        &format!("{config}.mcap"),
         &format!("configs/{config}.toml"),
-        "--quiet",
-        "--runs",
-        "1",
-        "--generations",
-        "2",
-        "--population",
-        "30",
-        "--out",
-        file.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", text(&o.stderr));
+        &flags,
+    );
     let vectors = dir.join(format!("{config}.vec"));
     let mut expected = String::new();
     for lang in ["c", "rust", "python"] {

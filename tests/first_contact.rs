@@ -83,20 +83,12 @@ fn the_foxglove_layout_names_topics_that_run_files_have() {
     )
     .unwrap();
     let dir = scratch("layout");
-    let file = dir.join("l.mcap");
-    let o = gepbot(&[
-        "evolve",
-        "--config",
+    let file = evolve_config(
+        &dir,
+        "l.mcap",
         "configs/oa-ug.toml",
-        "--quiet",
-        "--runs",
-        "1",
-        "--generations",
-        "2",
-        "--out",
-        file.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", text(&o.stderr));
+        &["--runs", "1", "--generations", "2"],
+    );
     let m = messages(&file);
     let panels = layout["configById"].as_object().unwrap();
     let mut topics: Vec<String> = Vec::new();

@@ -14,16 +14,7 @@ use common::*;
 const LONG: [&str; 4] = ["--generations", "300", "--population", "400"];
 
 fn evolve(out: &Path, extra: &[&str]) -> std::process::Output {
-    let mut args = vec![
-        "evolve",
-        "--config",
-        "configs/smoke.toml",
-        "--quiet",
-        "--out",
-        out.to_str().unwrap(),
-    ];
-    args.extend_from_slice(extra);
-    gepbot(&args)
+    evolve_raw("configs/smoke.toml", out, extra)
 }
 
 fn partial(target: &Path) -> PathBuf {
@@ -372,20 +363,12 @@ fn resume_report_and_replay_say_what_differs() {
         text(&o.stderr)
     );
     // runs of different tasks are not compared
-    let oa = dir.join("oa.mcap");
-    let o = gepbot(&[
-        "evolve",
-        "--config",
+    let oa = evolve_config(
+        &dir,
+        "oa.mcap",
         "configs/oa-ug.toml",
-        "--quiet",
-        "--runs",
-        "2",
-        "--generations",
-        "2",
-        "--out",
-        oa.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", text(&o.stderr));
+        &["--runs", "2", "--generations", "2"],
+    );
     let o = gepbot(&[
         "report",
         short.to_str().unwrap(),

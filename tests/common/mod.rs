@@ -43,18 +43,29 @@ pub fn messages(path: &Path) -> BTreeMap<String, Vec<serde_json::Value>> {
     out
 }
 
-pub fn evolve_smoke(dir: &Path, name: &str, extra: &[&str]) -> PathBuf {
-    let out = dir.join(name);
+/// Runs `evolve --quiet` of `config` into `out` with `extra` flags; its output.
+pub fn evolve_raw(config: &str, out: &Path, extra: &[&str]) -> Output {
     let mut args = vec![
         "evolve",
         "--config",
-        "configs/smoke.toml",
+        config,
         "--quiet",
         "--out",
         out.to_str().unwrap(),
     ];
     args.extend_from_slice(extra);
-    let o = gepbot(&args);
+    gepbot(&args)
+}
+
+/// `config` evolved into `dir/name` (which must succeed).
+pub fn evolve_config(dir: &Path, name: &str, config: &str, extra: &[&str]) -> PathBuf {
+    let out = dir.join(name);
+    let o = evolve_raw(config, &out, extra);
     assert!(o.status.success(), "{}", text(&o.stderr));
     out
+}
+
+/// The smoke config evolved into `dir/name`.
+pub fn evolve_smoke(dir: &Path, name: &str, extra: &[&str]) -> PathBuf {
+    evolve_config(dir, name, "configs/smoke.toml", extra)
 }

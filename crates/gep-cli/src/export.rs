@@ -112,44 +112,34 @@ fn grid(out: &mut String, t: &WallFollowing, p: &Phenotype, lang: Lang, main: bo
         ACTIONS[3],
         t.params().no_action,
     );
-    let table: Vec<String> = grid_table(p).iter().map(i8::to_string).collect();
-    let rows: Vec<String> = table.chunks(16).map(|r| r.join(", ")).collect();
-    match lang {
-        Lang::Rust => {
-            let _ = writeln!(
-                out,
-                "pub const TABLE: [i8; 256] = [\n    {},\n];",
-                rows.join(",\n    ")
-            );
-            let _ = writeln!(
-                out,
-                "\n/// The move for a sensor mask.\npub fn controller(mask: u8) -> i8 {{\n    TABLE[mask as usize]\n}}"
-            );
-            if main {
-                out.push_str(RUST_GRID_MAIN);
-            }
-        }
-        Lang::C => {
-            let _ = writeln!(
-                out,
-                "static const signed char TABLE[256] = {{\n    {},\n}};",
-                rows.join(",\n    ")
-            );
-            let _ = writeln!(
-                out,
-                "\nint controller(unsigned char mask) {{\n    return TABLE[mask];\n}}"
-            );
-            if main {
-                out.push_str(C_GRID_MAIN);
-            }
-        }
-        Lang::Python => {
-            let _ = writeln!(out, "TABLE = [\n    {},\n]", rows.join(",\n    "));
-            let _ = writeln!(out, "\n\ndef controller(mask):\n    return TABLE[mask]");
-            if main {
-                out.push_str(PY_GRID_MAIN);
-            }
-        }
+    let entries: Vec<String> = grid_table(p).iter().map(i8::to_string).collect();
+    let rows: Vec<String> = entries.chunks(16).map(|r| r.join(", ")).collect();
+    let (table, function, program) = match lang {
+        Lang::Rust => (
+            "pub const TABLE: [i8; 256] = [",
+            "\n/// The move for a sensor mask.\npub fn controller(mask: u8) -> i8 {\n    TABLE[mask as usize]\n}",
+            RUST_GRID_MAIN,
+        ),
+        Lang::C => (
+            "static const signed char TABLE[256] = {",
+            "\nint controller(unsigned char mask) {\n    return TABLE[mask];\n}",
+            C_GRID_MAIN,
+        ),
+        Lang::Python => (
+            "TABLE = [",
+            "\n\ndef controller(mask):\n    return TABLE[mask]",
+            PY_GRID_MAIN,
+        ),
+    };
+    let close = match lang {
+        Lang::Rust => "];",
+        Lang::C => "};",
+        Lang::Python => "]",
+    };
+    let _ = writeln!(out, "{table}\n    {},\n{close}", rows.join(",\n    "));
+    let _ = writeln!(out, "{function}");
+    if main {
+        out.push_str(program);
     }
 }
 

@@ -179,8 +179,8 @@ fn inversion_reverses_a_head_segment_and_nothing_else() {
     }
 }
 
-#[test]
-fn dc_inversion_reverses_a_dc_segment() {
+/// F = {+}, T = {a, ?}, h = 3, random constants on (10 per gene).
+fn rnc_genome() -> Genome {
     let a = Alphabet::builder()
         .function("+", 2)
         .terminal("a", TerminalKind::Input)
@@ -191,7 +191,12 @@ fn dc_inversion_reverses_a_dc_segment() {
         count: 10,
         ..Default::default()
     };
-    let g = Genome::with_constants(a, 3, 1, Linking::Independent, Some(rnc)).unwrap();
+    Genome::with_constants(a, 3, 1, Linking::Independent, Some(rnc)).unwrap()
+}
+
+#[test]
+fn dc_inversion_reverses_a_dc_segment() {
+    let g = rnc_genome();
     let mut rng = <Prng as SeedableRng>::seed_from_u64(4);
     let mut c = Chromosome::random(&g, &mut rng);
     let coding = g.gene().coding_len();
@@ -209,17 +214,7 @@ fn dc_inversion_reverses_a_dc_segment() {
 
 #[test]
 fn dc_positions_mutate_at_their_own_rate() {
-    let a = Alphabet::builder()
-        .function("+", 2)
-        .terminal("a", TerminalKind::Input)
-        .terminal("?", TerminalKind::RandomConstant)
-        .build()
-        .unwrap();
-    let rnc = RncConfig {
-        count: 10,
-        ..Default::default()
-    };
-    let g = Genome::with_constants(a, 3, 1, Linking::Independent, Some(rnc)).unwrap();
+    let g = rnc_genome();
     let mut rng = <Prng as SeedableRng>::seed_from_u64(5);
     let coding = g.gene().coding_len();
     for _ in 0..100 {
@@ -260,7 +255,12 @@ fn homeotic_genes_hold_only_functions_and_adf_references() {
     .unwrap();
     assert_eq!(g.conventional_genes(), 2);
     // ADF 1 = x*x, ADF 2 = x+x; the cell *(A1, +(A1, A2)) = x²·(x² + 2x)
-    let c = Chromosome::parse("* x x x x x x | + x x x x x x | * A1 + A1 A2 A2 A2", &g, vec![]).unwrap();
+    let c = Chromosome::parse(
+        "* x x x x x x | + x x x x x x | * A1 + A1 A2 A2 A2",
+        &g,
+        vec![],
+    )
+    .unwrap();
     let p = Phenotype::express(&g, &LinkerPrograms::new(&g), &c);
     struct Arith;
     impl Primitives for Arith {
@@ -286,8 +286,22 @@ fn homeotic_genes_hold_only_functions_and_adf_references() {
     assert_eq!(p.eval(&Arith, &3.0), 9.0 * (9.0 + 6.0));
     assert_eq!(p.outputs(), 1);
     // an ADF reference may not stand in a conventional gene, nor x in the homeotic one
-    assert!(Chromosome::parse("* A1 x x x x x | + x x x x x x | * A1 + A1 A2 A2 A2", &g, vec![]).is_err());
-    assert!(Chromosome::parse("* x x x x x x | + x x x x x x | * x + A1 A2 A2 A2", &g, vec![]).is_err());
+    assert!(
+        Chromosome::parse(
+            "* A1 x x x x x | + x x x x x x | * A1 + A1 A2 A2 A2",
+            &g,
+            vec![]
+        )
+        .is_err()
+    );
+    assert!(
+        Chromosome::parse(
+            "* x x x x x x | + x x x x x x | * x + A1 A2 A2 A2",
+            &g,
+            vec![]
+        )
+        .is_err()
+    );
     // every operator keeps the homeotic gene homeotic
     let mut rng = <Prng as SeedableRng>::seed_from_u64(9);
     let mut c = Chromosome::random(&g, &mut rng);

@@ -10,14 +10,36 @@ use crate::rng::Prng;
 /// Inverts a random segment (at least two symbols) of a random gene's head; returns whether
 /// a segment was inverted (a head of one symbol has none).
 pub fn inversion(genome: &Genome, c: &mut Chromosome, rng: &mut Prng) -> bool {
-    let h = genome.gene().head;
-    if h < 2 {
-        return false;
+    random_segment(genome, genome.gene().head, rng)
+        .is_some_and(|(gene, start, end)| inversion_at(genome, c, gene, start, end))
+}
+
+/// A random gene and segment `start < end` of a domain of `len` symbols, if it has two.
+fn random_segment(genome: &Genome, len: usize, rng: &mut Prng) -> Option<(usize, usize, usize)> {
+    if len < 2 {
+        return None;
     }
     let gene = rng.random_range(0..genome.genes());
-    let start = rng.random_range(0..h - 1);
-    let end = rng.random_range(start + 1..h);
-    inversion_at(genome, c, gene, start, end)
+    let start = rng.random_range(0..len - 1);
+    Some((gene, start, rng.random_range(start + 1..len)))
+}
+
+/// Reverses `start..=end` of the domain of `len` symbols at `offset` in `gene`; false unless
+/// `start < end < len`.
+fn reverse(
+    genome: &Genome,
+    c: &mut Chromosome,
+    gene: usize,
+    offset: usize,
+    len: usize,
+    (start, end): (usize, usize),
+) -> bool {
+    if start >= end || end >= len || gene >= genome.genes() {
+        return false;
+    }
+    let at = gene * genome.gene().len() + offset;
+    c.symbols[at + start..=at + end].reverse();
+    true
 }
 
 /// Reverses positions `start..=end` of `gene`'s head; false (nothing changed) unless
@@ -55,14 +77,8 @@ pub fn inversion_at(
 /// Inverts a random segment (at least two symbols) of a random gene's Dc domain; false when
 /// the genome has no Dc domain (no random constants).
 pub fn dc_inversion(genome: &Genome, c: &mut Chromosome, rng: &mut Prng) -> bool {
-    let dc = genome.gene().dc;
-    if dc < 2 {
-        return false;
-    }
-    let gene = rng.random_range(0..genome.genes());
-    let start = rng.random_range(0..dc - 1);
-    let end = rng.random_range(start + 1..dc);
-    dc_inversion_at(genome, c, gene, start, end)
+    random_segment(genome, genome.gene().dc, rng)
+        .is_some_and(|(gene, start, end)| dc_inversion_at(genome, c, gene, start, end))
 }
 
 /// Reverses positions `start..=end` of `gene`'s Dc domain; false unless `start < end < dc`.
@@ -74,10 +90,12 @@ pub fn dc_inversion_at(
     end: usize,
 ) -> bool {
     let layout = genome.gene();
-    if start >= end || end >= layout.dc || gene >= genome.genes() {
-        return false;
-    }
-    let at = gene * layout.len() + layout.coding_len();
-    c.symbols[at + start..=at + end].reverse();
-    true
+    reverse(
+        genome,
+        c,
+        gene,
+        layout.coding_len(),
+        layout.dc,
+        (start, end),
+    )
 }
