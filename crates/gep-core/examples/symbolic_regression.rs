@@ -136,12 +136,34 @@ pub fn engine(seed: u64, generations: usize) -> Engine<Sextic> {
     Engine::new(genome, problem, config, seed).expect("valid settings")
 }
 
+/// `--time SEED...`: each seed's whole run of 100 generations without the early stop, timed
+/// (the peer comparison of benches/peer/compare.sh); prints `seed seconds best`.
+fn time_runs(seeds: &[u64]) {
+    for &seed in seeds {
+        let mut engine = engine(seed, 100);
+        let mut config = engine.config().clone();
+        config.target = None;
+        let genome = engine.genome().clone();
+        engine = Engine::new(genome, Sextic::new(2001), config, seed).expect("valid settings");
+        let start = std::time::Instant::now();
+        let last = engine.run(|_| {}).expect("at least one generation");
+        println!(
+            "{seed} {:.6} {:.2}",
+            start.elapsed().as_secs_f64(),
+            last.best
+        );
+    }
+}
+
 #[allow(dead_code)]
 fn main() {
-    let seed = std::env::args()
-        .nth(1)
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(1);
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    if args.first().map(String::as_str) == Some("--time") {
+        let seeds: Vec<u64> = args[1..].iter().filter_map(|s| s.parse().ok()).collect();
+        time_runs(if seeds.is_empty() { &[1, 2, 3] } else { &seeds });
+        return;
+    }
+    let seed = args.first().and_then(|s| s.parse().ok()).unwrap_or(1);
     let mut engine = engine(seed, 1000);
     let last = engine
         .run(|r| {
