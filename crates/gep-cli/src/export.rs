@@ -5,7 +5,7 @@
 use std::fmt::Write;
 
 use anyhow::bail;
-use gep_core::{Op, OutputForm, Phenotype, Symbol};
+use gep_core::{Op, OutputForm, Phenotype, Primitives};
 use gep_sim::continuous::{ContinuousTask, DualPrimitives, Terminals};
 use gep_sim::grid::{ACTIONS, GridController, SENSORS, WallFollowing};
 
@@ -218,14 +218,17 @@ fn continuous(
         }
     }
     // the outputs as expressions; a regulated controller instead routes through ROUTE
-    let mut route: Option<Vec<String>> = None;
+    let mut regulated = false;
     let result: Vec<String> = match p.output_form() {
         OutputForm::Root(k) => vec![node(ops, k, lang)?],
         OutputForm::Independent => (0..genes).map(|g| lang.call(g)).collect(),
         OutputForm::Regulated(rule) => {
             // the regulator returns terminal v; DualPrimitives names it Symbol(1 + v)
             let r: Vec<String> = (0..n)
-                .map(|v| rule.route(DualPrimitives.symbol_of_index(v)).to_string())
+                .map(|v| {
+                    rule.route(DualPrimitives.symbol_of(&(v as u16)))
+                        .to_string()
+                })
                 .collect();
             let table = r.join(", ");
             let _ = match lang {
@@ -233,8 +236,7 @@ fn continuous(
                 Lang::C => writeln!(body, "static const int ROUTE[{n}] = {{{table}}};\n"),
                 Lang::Python => writeln!(body, "ROUTE = [{table}]\n\n"),
             };
-            route = Some(r);
-            let calls: Vec<String> = (1..genes).map(|g| lang.call(g)).collect();
+            regulated = true;
             vec![match lang {
                 Lang::Rust => {
                     let arms: Vec<String> = (1..genes)
@@ -245,14 +247,13 @@ fn continuous(
                 Lang::C => "routed(r)".to_string(),
                 Lang::Python => {
                     let fns: Vec<String> = (1..genes).map(|g| format!("gene_{g}")).collect();
-                    let _ = calls;
                     format!("[None, {}][ROUTE[gene_0(r)]](r)", fns.join(", "))
                 }
             }]
         }
         _ => bail!("this controller's output form is not exportable"),
     };
-    if route.is_some() && lang == Lang::C {
+    if regulated && lang == Lang::C {
         let arms: Vec<String> = (1..genes)
             .map(|g| format!("    case {g}: return gene_{g}(r);"))
             .collect();
@@ -494,15 +495,4 @@ pub fn vectors(task: &Task, p: &Phenotype, count: usize) -> String {
         }
     }
     out
-}
-
-/// The symbol a returned terminal index stands for (as [`DualPrimitives`] names it).
-trait SymbolOfIndex {
-    fn symbol_of_index(&self, v: usize) -> Option<Symbol>;
-}
-
-impl SymbolOfIndex for DualPrimitives {
-    fn symbol_of_index(&self, v: usize) -> Option<Symbol> {
-        gep_core::Primitives::symbol_of(self, &(v as u16))
-    }
 }

@@ -63,7 +63,12 @@ pub fn write_new(path: &Path, bytes: &[u8], inputs: &[&Path], force: bool) -> an
     create_parent(path)?;
     let temp = sibling(path, &format!(".tmp-{}", std::process::id()));
     std::fs::write(&temp, bytes).with_context(|| format!("{}: cannot write", temp.display()))?;
-    std::fs::rename(&temp, path).with_context(|| {
+    rename_into_place(&temp, path)
+}
+
+/// Renames a finished `temp` file to `path`.
+pub fn rename_into_place(temp: &Path, path: &Path) -> anyhow::Result<()> {
+    std::fs::rename(temp, path).with_context(|| {
         format!(
             "{}: cannot rename {} into place",
             path.display(),

@@ -33,13 +33,7 @@ pub fn run(a: RepairArgs) -> anyhow::Result<()> {
     let file = RunFile::from_bytes(&buf).map_err(|e| anyhow!("{}: {e}", a.file.display()))?;
     let temp = files::partial_path(&out);
     let (messages, truncated) = copy(&buf, &temp, &file.config)?;
-    std::fs::rename(&temp, &out).with_context(|| {
-        format!(
-            "{}: cannot rename {} into place",
-            out.display(),
-            temp.display()
-        )
-    })?;
+    files::rename_into_place(&temp, &out)?;
     let finished = file.runs.iter().filter(|r| r.summary.is_some()).count();
     println!(
         "{} → {}: {messages} messages kept{}, {finished} of {} run(s) finished",

@@ -186,13 +186,7 @@ pub fn run(a: ReplayArgs) -> anyhow::Result<()> {
         let mut w = RunWriter::create(&temp, &header)?;
         write_scene(&mut w, "/replay", &task, &r, usize::MAX, 0.0)?;
         w.finish(0, false)?;
-        std::fs::rename(&temp, out).map_err(|e| {
-            anyhow!(
-                "{}: cannot rename {} into place: {e}",
-                out.display(),
-                temp.display()
-            )
-        })?;
+        files::rename_into_place(&temp, out)?;
     }
     let world = task.world_name();
     if a.json {
