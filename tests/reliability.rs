@@ -22,8 +22,12 @@ fn partial(target: &Path) -> PathBuf {
     target.with_file_name(format!("{stem}.partial.mcap"))
 }
 
-/// Starts a long run into `out` and kills it with `signal` after `ms`.
-fn kill_after(out: &Path, signal: &str, ms: u64, extra: &[&str]) -> Option<i32> {
+/// Bytes of the LONG run's partial file at which the early kills land (about a sixth of it).
+const EARLY: u64 = 100_000;
+
+/// Starts a long run into `out` and kills it with `signal` once its partial file holds `bytes`
+/// (a moment fixed by the run's progress, not by the machine's speed); the run's exit code.
+fn kill_at(out: &Path, signal: &str, bytes: u64, extra: &[&str]) -> Option<i32> {
     let mut child = Command::new(env!("CARGO_BIN_EXE_gepbot"))
         .args([
             "evolve",
@@ -39,7 +43,13 @@ fn kill_after(out: &Path, signal: &str, ms: u64, extra: &[&str]) -> Option<i32> 
         .stderr(Stdio::null())
         .spawn()
         .unwrap();
-    std::thread::sleep(Duration::from_millis(ms));
+    let part = partial(out);
+    while std::fs::metadata(&part).map_or(0, |m| m.len()) < bytes {
+        if let Some(done) = child.try_wait().unwrap() {
+            return done.code();
+        }
+        std::thread::sleep(Duration::from_millis(1));
+    }
     let _ = Command::new("kill")
         .args([signal, &child.id().to_string()])
         .status();
@@ -79,7 +89,7 @@ fn an_existing_file_is_never_overwritten_without_force() {
             .contains("[evolution]")
     );
     // with --force the old file survives until the new one is complete
-    assert_eq!(kill_after(&out, "-KILL", 800, &["--force"]), None);
+    assert_eq!(kill_at(&out, "-KILL", EARLY, &["--force"]), None);
     assert_eq!(std::fs::read(&out).unwrap(), before);
     assert!(partial(&out).exists());
     let o = evolve(&out, &["--force", "--seed", "2"]);
@@ -107,24 +117,18 @@ fn a_killed_run_is_readable_repairable_and_resumes_identically() {
     let whole = dir.join("whole.mcap");
     assert!(evolve(&whole, &LONG).status.success());
     let want = results(&whole);
-    let mut repaired_cuts = 0;
-    for ms in [300, 1200, 2500] {
-        let out = dir.join(format!("cut{ms}.mcap"));
-        let code = kill_after(&out, "-KILL", ms, &[]);
+    let size = std::fs::metadata(&whole).unwrap().len();
+    for percent in [15, 45, 75] {
+        let out = dir.join(format!("cut{percent}.mcap"));
+        let code = kill_at(&out, "-KILL", size * percent / 100, &[]);
+        assert_eq!(code, None, "killed at {percent}% of the file");
         let part = partial(&out);
-        if code == Some(0) || !part.exists() {
-            continue; // done before the kill, or killed before the file was made
-        }
         // report says which runs end early
         let o = gepbot(&["report", part.to_str().unwrap()]);
-        if !o.status.success() {
-            // killed before the first generation was flushed: refused clearly
-            assert!(text(&o.stderr).contains("no finished generation"));
-            continue;
-        }
+        assert!(o.status.success(), "{}", text(&o.stderr));
         assert!(text(&o.stdout).contains("PARTIAL"), "{}", text(&o.stdout));
         // repair makes a finished, indexed file that the mcap crate's summary reader opens
-        let fixed = dir.join(format!("cut{ms}.repaired.mcap"));
+        let fixed = dir.join(format!("cut{percent}.repaired.mcap"));
         let o = gepbot(&["repair", part.to_str().unwrap()]);
         assert!(o.status.success(), "{}", text(&o.stderr));
         let bytes = std::fs::read(&fixed).unwrap();
@@ -139,11 +143,15 @@ fn a_killed_run_is_readable_repairable_and_resumes_identically() {
         // what was kept is exactly the start of the uninterrupted run
         for (topic, got) in results(&fixed) {
             let all = &want.iter().find(|(t, _)| *t == topic).unwrap().1;
-            assert_eq!(got[..], all[..got.len()], "{topic} after {ms} ms");
+            assert_eq!(
+                got[..],
+                all[..got.len()],
+                "{topic} after {percent}% of the file"
+            );
         }
         // resume, from the partial and from the repaired file, equals the uninterrupted run
         for from in [&part, &fixed] {
-            let done = dir.join(format!("done{ms}-{}.mcap", from == &fixed));
+            let done = dir.join(format!("done{percent}-{}.mcap", from == &fixed));
             let o = evolve(
                 &done,
                 &[&LONG[..], &["--resume", from.to_str().unwrap()]].concat(),
@@ -152,20 +160,18 @@ fn a_killed_run_is_readable_repairable_and_resumes_identically() {
             assert_eq!(
                 results(&done),
                 want,
-                "resumed after {ms} ms from {}",
+                "resumed after {percent}% from {}",
                 from.display()
             );
         }
-        repaired_cuts += 1;
     }
-    assert!(repaired_cuts >= 2, "the kills must land inside the run");
 }
 
 #[test]
 fn resuming_a_partial_file_into_its_target_replaces_it() {
     let dir = scratch("resume-partial");
     let out = dir.join("r.mcap");
-    assert_eq!(kill_after(&out, "-TERM", 800, &[]), Some(143));
+    assert_eq!(kill_at(&out, "-TERM", EARLY, &[]), Some(143));
     let part = partial(&out);
     let o = evolve(&out, &LONG);
     assert_eq!(

@@ -12,19 +12,22 @@ DIR=$(mktemp -d)
 trap 'rm -rf "$DIR"' EXIT
 "$B" evolve --config configs/smoke.toml --quiet --out "$DIR/done.mcap"
 partials=()
-for ms in 400 1500; do
+# kill -9 once the partial file holds so many bytes (of about 570 KB): a moment fixed by the
+# run's progress, not by the machine's speed
+for bytes in 100000 400000; do
   "$B" evolve --config configs/smoke.toml --quiet --generations 300 --population 400 \
-    --out "$DIR/cut$ms.mcap" &
+    --out "$DIR/cut$bytes.mcap" &
   pid=$!
-  sleep "$(awk "BEGIN { print $ms / 1000 }")"
+  part=$DIR/cut$bytes.partial.mcap
+  while kill -0 "$pid" 2>/dev/null && (( $(stat -c %s "$part" 2>/dev/null || echo 0) < bytes )); do
+    sleep 0.001
+  done
   kill -9 "$pid" 2>/dev/null || true
   wait "$pid" 2>/dev/null || true
-  if [[ -s $DIR/cut$ms.partial.mcap ]]; then
-    "$B" repair "$DIR/cut$ms.partial.mcap"
-    partials+=("$DIR/cut$ms.partial.mcap")
-  fi
+  [[ -s $part ]] || { echo "the run ended before $bytes bytes" >&2; exit 1; }
+  "$B" repair "$part"
+  partials+=("$part")
 done
-(( ${#partials[@]} > 0 )) || { echo "no kill landed inside a run" >&2; exit 1; }
 repaired=("${partials[@]/.partial.mcap/.repaired.mcap}")
 "$VENV/bin/python" tests/python/read_run_files.py "$DIR/done.mcap" "${repaired[@]}" \
   --partial "${partials[@]}"
