@@ -28,6 +28,8 @@ pub enum Command {
     Report(ReportArgs),
     /// Test every controller of the final populations in another world.
     Generalize(GeneralizeArgs),
+    /// Run the whole study (every experiment of SPEC §4) and write its report.
+    Study(StudyArgs),
     /// Check config files without running them.
     Check(CheckArgs),
     /// Score random chromosomes of a config's initial population: how often chance alone
@@ -273,4 +275,39 @@ pub struct GeneralizeArgs {
     /// Print JSON.
     #[arg(long)]
     pub json: bool,
+}
+
+/// Flags of `gepbot study`.
+#[derive(Debug, Args)]
+pub struct StudyArgs {
+    /// The study folder (runs/, REPORT.md, plots/, csv/); default `study`.
+    #[arg(conflicts_with = "out")]
+    pub folder: Option<PathBuf>,
+    /// The study folder (as the positional argument).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Only these experiments (with the run sets their tables need), e.g. `--only wall-grid forage`.
+    #[arg(long, num_args = 1..)]
+    pub only: Vec<String>,
+    /// Runs and generations of every experiment times this (runs at least 2), for a quick look.
+    #[arg(long, default_value_t = 1.0)]
+    pub scale: f64,
+    /// Worker threads (default: all cores); results do not depend on it.
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// The folder of the experiment configs.
+    #[arg(long, default_value = "configs")]
+    pub configs: PathBuf,
+    /// Write `study.sbatch` (a Slurm job array) and `report.sbatch` into the folder instead of running.
+    #[arg(long, conflicts_with = "report_only")]
+    pub slurm: bool,
+    /// Shards per run set in the Slurm array (at most its runs).
+    #[arg(long, default_value_t = 4, requires = "slurm")]
+    pub shards: usize,
+    /// Only write the report from the run files already in the folder.
+    #[arg(long)]
+    pub report_only: bool,
+    /// No progress lines.
+    #[arg(long, short)]
+    pub quiet: bool,
 }

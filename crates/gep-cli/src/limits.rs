@@ -76,6 +76,14 @@ fn gib(bytes: f64) -> String {
     format!("{:.1} GiB", bytes / (1u64 << 30) as f64)
 }
 
+/// Control steps of one run: generations × population × starts × steps.
+pub fn work_per_run(exp: &Experiment) -> f64 {
+    exp.engine.generations as f64
+        * exp.engine.population as f64
+        * starts(&exp.task) as f64
+        * steps(&exp.task) as f64
+}
+
 /// Checks an experiment against the ranges and this machine's memory and time.
 pub fn check(c: &Config, exp: &Experiment) -> Result<(), ConfigError> {
     if steps(&exp.task) == 0 {
@@ -133,7 +141,7 @@ pub fn check(c: &Config, exp: &Experiment) -> Result<(), ConfigError> {
             ),
         ));
     }
-    let per_run = gens * pop * starts(&exp.task) as f64 * steps(&exp.task) as f64;
+    let per_run = work_per_run(exp);
     if per_run > MAX_RUN_STEPS {
         return Err(bad(
             steps_key(&exp.task),

@@ -20,6 +20,7 @@ mod record;
 mod scene;
 mod signals;
 mod simulate;
+mod study;
 mod tables;
 
 fn main() -> ExitCode {
@@ -39,6 +40,7 @@ fn main() -> ExitCode {
         cli::Command::Generalize(a) => {
             commands::generalize::run(a).map(|()| commands::Outcome::Done)
         }
+        cli::Command::Study(a) => commands::study::run(a),
         cli::Command::Check(a) => commands::check::run(a).map(|()| commands::Outcome::Done),
         cli::Command::Sample(a) => commands::sample::run(a).map(|()| commands::Outcome::Done),
         cli::Command::Worlds(a) => commands::worlds::list(a).map(|()| commands::Outcome::Done),

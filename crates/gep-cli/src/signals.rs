@@ -3,8 +3,8 @@
 //! once (the file stays readable and repairable). SIGXFSZ is caught so that a file-size limit
 //! becomes a write error with a message instead of killing the process.
 
-use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::{Arc, OnceLock};
 
 use signal_hook::consts::{SIGINT, SIGTERM, SIGXFSZ};
 
@@ -16,8 +16,12 @@ pub struct Stop {
 }
 
 impl Stop {
-    /// Installs the handlers (once per process).
+    /// Installs the handlers (once per process; later calls share the first one's state).
     pub fn install() -> anyhow::Result<Self> {
+        static STOP: OnceLock<Stop> = OnceLock::new();
+        if let Some(stop) = STOP.get() {
+            return Ok(stop.clone());
+        }
         let stop = Stop {
             asked: Arc::new(AtomicBool::new(false)),
             signal: Arc::new(AtomicUsize::new(0)),
@@ -29,7 +33,7 @@ impl Stop {
             signal_hook::flag::register(sig, stop.asked.clone())?;
         }
         signal_hook::flag::register(SIGXFSZ, Arc::new(AtomicBool::new(false)))?;
-        Ok(stop)
+        Ok(STOP.get_or_init(|| stop).clone())
     }
 
     /// Whether a stop was asked for.

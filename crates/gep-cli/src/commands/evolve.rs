@@ -111,17 +111,24 @@ fn target(a: &EvolveArgs) -> PathBuf {
     })
 }
 
-/// Runs the command.
-pub fn run(a: EvolveArgs) -> anyhow::Result<Outcome> {
+/// The config a run with these flags records (overrides applied, world files absolute) and
+/// the experiment it resolves to.
+pub fn planned(a: &EvolveArgs) -> anyhow::Result<(Config, Experiment)> {
     let mut config = Config::load_with(&a.config, &a.sets)?;
-    apply_overrides(&mut config, &a)?;
-    let exp = resolve_file(&config, &a.config, &flags(&a))?;
+    apply_overrides(&mut config, a)?;
+    let exp = resolve_file(&config, &a.config, &flags(a))?;
     let base = a.config.parent().unwrap_or(Path::new("."));
     // the recorded config must resolve from anywhere: world files become absolute paths
     if let Some(f) = &config.world.file {
         config.world.file =
             Some(std::fs::canonicalize(base.join(f)).unwrap_or_else(|_| base.join(f)));
     }
+    Ok((config, exp))
+}
+
+/// Runs the command.
+pub fn run(a: EvolveArgs) -> anyhow::Result<Outcome> {
+    let (config, exp) = planned(&a)?;
     if let Some(t) = a.threads {
         if t == 0 {
             bail!("--threads 0: give at least 1 thread");

@@ -2,7 +2,7 @@
 //! with the study's generalisation statistics.
 
 use std::collections::{BTreeMap, BTreeSet};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use anyhow::anyhow;
 use gep_core::analysis::{histogram, pearson, polyfit};
@@ -28,24 +28,37 @@ fn stats(train: &[f64], test: &[f64], threshold: f64) -> serde_json::Value {
     })
 }
 
-/// Runs the command.
-pub fn run(a: GeneralizeArgs) -> anyhow::Result<()> {
-    let file = RunFile::read(&a.file)?;
-    let config = Config::parse(&file.config.config)
-        .map_err(|e| anyhow!("{}: recorded config: {e}", a.file.display()))?;
+/// Every controller of the final populations of `files` (one experiment) tested in `world`:
+/// the study's generalisation statistics as JSON.
+pub fn analyse(
+    files: &[PathBuf],
+    world: &str,
+    threshold: Option<f64>,
+) -> anyhow::Result<serde_json::Value> {
+    let first = files.first().ok_or_else(|| anyhow!("no run file given"))?;
+    let mut runs = Vec::new();
+    let mut recorded = String::new();
+    for f in files {
+        let file = RunFile::read(f)?;
+        recorded = file.config.config;
+        runs.extend(file.runs);
+    }
+    runs.sort_by_key(|r| r.run);
+    let config = Config::parse(&recorded)
+        .map_err(|e| anyhow!("{}: recorded config: {e}", first.display()))?;
     let exp = resolve(&config, Path::new("."))
-        .map_err(|e| anyhow!("{}: recorded config: {e}", a.file.display()))?;
+        .map_err(|e| anyhow!("{}: recorded config: {e}", first.display()))?;
     let test = exp
         .task
-        .in_world(&a.world)
-        .map_err(|e| anyhow!("--world {}: {e}", a.world))?;
-    let threshold = a.threshold.unwrap_or(0.95 * test.success());
+        .in_world(world)
+        .map_err(|e| anyhow!("--world {world}: {e}"))?;
+    let threshold = threshold.unwrap_or(0.95 * test.success());
     let linkers = LinkerPrograms::new(&exp.genome);
     let mut train = Vec::new();
     let mut tested = Vec::new();
     let mut sizes = Vec::new();
     let mut expressions = Vec::new();
-    for run in &file.runs {
+    for run in &runs {
         let Some(pop) = &run.population else { continue };
         let results: Vec<(f64, usize, String)> = pop
             .chromosomes
@@ -69,7 +82,7 @@ pub fn run(a: GeneralizeArgs) -> anyhow::Result<()> {
     if train.is_empty() {
         return Err(anyhow!(
             "{}: no final population in the file (were the runs interrupted?)",
-            a.file.display()
+            first.display()
         ));
     }
     // unique controllers that reached the maximum in training, grouped by phenotype length
@@ -92,8 +105,8 @@ pub fn run(a: GeneralizeArgs) -> anyhow::Result<()> {
         .collect();
     let length_fit = polyfit(&lengths, &all_test, 4);
     let fit = polyfit(&train, &tested, 4);
-    let report = json!({
-        "file": a.file.display().to_string(),
+    Ok(json!({
+        "file": first.display().to_string(),
         "train_world": exp.task.world_name(),
         "test_world": test.world_name(),
         "threshold": threshold,
@@ -102,7 +115,13 @@ pub fn run(a: GeneralizeArgs) -> anyhow::Result<()> {
         "successful_unique": stats(&all_train, &all_test, threshold),
         "successful_test_vs_length_poly4": length_fit,
         "successful_unique_by_length": groups.iter().map(|(len, (tr, te))| (len.to_string(), stats(tr, te, threshold))).collect::<BTreeMap<_, _>>(),
-    });
+    }))
+}
+
+/// Runs the command.
+pub fn run(a: GeneralizeArgs) -> anyhow::Result<()> {
+    let report = analyse(std::slice::from_ref(&a.file), &a.world, a.threshold)?;
+    let threshold = report["threshold"].as_f64().unwrap_or(0.0);
     if a.json {
         println!("{}", serde_json::to_string_pretty(&report)?);
         return Ok(());

@@ -8,6 +8,7 @@ pub mod repair;
 pub mod replay;
 pub mod report;
 pub mod sample;
+pub mod study;
 pub mod worlds;
 
 /// How a command ended when it did not fail.

@@ -184,7 +184,8 @@ pub fn run_averages(e: &Experiment) -> Vec<f64> {
     best_curves(e).iter().map(|c| mean(c)).collect()
 }
 
-fn summary(e: &Experiment) -> serde_json::Value {
+/// The study's statistics of one experiment as JSON.
+pub fn summary(e: &Experiment) -> serde_json::Value {
     let c = curves(e);
     let mut to_success = Vec::new();
     let mut successful = 0;

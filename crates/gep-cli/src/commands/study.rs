@@ -1,0 +1,128 @@
+//! `gepbot study`: runs every experiment of the study that is not finished in the study
+//! folder (or writes a Slurm job array for it), then writes the study's report.
+
+use std::path::PathBuf;
+
+use anyhow::{Context, bail};
+
+use super::Outcome;
+use crate::cli::StudyArgs;
+use crate::study::run::{Timing, duration, run_all};
+use crate::study::{plan, report, slurm};
+
+/// The wall time of each experiment as a Markdown table (what the performance budget is
+/// checked against).
+fn timing_table(timings: &[Timing]) -> String {
+    let mut s =
+        String::from("| experiment | run sets run | runs | wall time |\n|---|---|---|---|\n");
+    for t in timings {
+        s.push_str(&format!(
+            "| {} | {} | {} | {} |\n",
+            t.id,
+            t.sets,
+            t.runs,
+            duration(t.seconds)
+        ));
+    }
+    let total: f64 = timings.iter().map(|t| t.seconds).sum();
+    let runs: usize = timings.iter().map(|t| t.runs).sum();
+    let sets: usize = timings.iter().map(|t| t.sets).sum();
+    s.push_str(&format!(
+        "| all | {sets} | {runs} | {} |\n",
+        duration(total)
+    ));
+    s
+}
+
+/// The flags that fix the plan, for scripts that must make the same one.
+fn plan_flags(a: &StudyArgs) -> Vec<String> {
+    let mut f = vec!["--scale".to_string(), a.scale.to_string()];
+    if !a.only.is_empty() {
+        f.push("--only".into());
+        f.extend(a.only.iter().cloned());
+    }
+    f
+}
+
+/// Runs the command.
+pub fn run(a: StudyArgs) -> anyhow::Result<Outcome> {
+    let dir = a
+        .folder
+        .clone()
+        .or(a.out.clone())
+        .unwrap_or_else(|| PathBuf::from("study"));
+    if !a.configs.is_dir() {
+        bail!(
+            "--configs {}: no such folder; run from the gepbot repository or give --configs DIR",
+            a.configs.display()
+        );
+    }
+    let plan = plan::plan(&a.configs, a.scale)?;
+    let exps = plan::select(&plan, &a.only)?;
+    let sets = plan::needed(&plan, &exps);
+    let runs = dir.join("runs");
+    if a.slurm {
+        std::fs::create_dir_all(&runs)
+            .with_context(|| format!("{}: cannot create the folder", runs.display()))?;
+        let cluster = slurm::Cluster {
+            exe: std::env::current_exe().context("cannot find the gepbot binary")?,
+            dir: slurm::absolute(&dir)?,
+            configs: slurm::absolute(&a.configs)?,
+            plan_flags: plan_flags(&a),
+            cpus: a.threads.unwrap_or(1),
+            shards: a.shards,
+        };
+        let mut todo = Vec::new();
+        for &set in &sets {
+            let args = set.evolve_args(&a.configs, crate::study::run::target(&runs, set));
+            let (config, _) = super::evolve::planned(&args)?;
+            if !matches!(
+                crate::study::run::state(&runs, set, &config)?,
+                crate::study::run::State::Done(_)
+            ) {
+                todo.push(set);
+            }
+        }
+        if todo.is_empty() {
+            println!(
+                "every run set is finished; write the report with: gepbot study --report-only {}",
+                dir.display()
+            );
+            return Ok(Outcome::Done);
+        }
+        let n = slurm::write(&cluster, &todo)?;
+        println!(
+            "{}: {n} task(s) for {} run set(s); submit with: sbatch {}",
+            dir.join("study.sbatch").display(),
+            todo.len(),
+            cluster.dir.join("study.sbatch").display()
+        );
+        return Ok(Outcome::Done);
+    }
+    if !a.report_only {
+        if let Some(t) = a.threads {
+            if t == 0 {
+                bail!("--threads 0: give at least 1 thread");
+            }
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(t)
+                .build_global()
+                .context("cannot set up the thread pool")?;
+        }
+        std::fs::create_dir_all(&runs)
+            .with_context(|| format!("{}: cannot create the folder", runs.display()))?;
+        match run_all(&sets, &exps, &runs, &a.configs, a.quiet)? {
+            Err(code) => return Ok(Outcome::Interrupted(code)),
+            Ok(timings) => {
+                if !a.quiet {
+                    print!("{}", timing_table(&timings));
+                }
+            }
+        }
+    }
+    let path = report::write(&plan, &exps, &dir, &a.configs, &a.only)?;
+    if !a.quiet {
+        println!("report: {}", path.display());
+    }
+    Ok(Outcome::Done)
+}

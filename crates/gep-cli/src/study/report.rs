@@ -1,0 +1,773 @@
+//! `REPORT.md` of a study (with `plots/` and `csv/`): for every experiment, the study's
+//! tables computed from its run files. Only paths inside the study folder appear, so a
+//! local and a Slurm study of one plan give the same bytes.
+
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use anyhow::bail;
+use gep_core::analysis::{Quartiles, mann_whitney_u};
+use gep_core::stats::mean;
+
+use super::plan::{Pair, Plan, RunSet, StudyExperiment};
+use super::run::{State, state, target};
+use crate::commands::evolve;
+use crate::commands::generalize::analyse;
+use crate::commands::report::{self, Experiment, curves, run_averages};
+use crate::config::Config;
+
+/// Config keys whose reading of the study's text is a choice (docs/FIDELITY.md).
+const READINGS: [&str; 10] = [
+    "grid.heading",
+    "grid.wall_points",
+    "evolution.selection",
+    "evolution.pairing",
+    "task.points",
+    "task.distance",
+    "task.coordinates",
+    "task.stagnation",
+    "control.turn",
+    "robot.wheel_base",
+];
+
+/// Loaded run sets, each at the generation arms asked for.
+struct Loaded {
+    files: BTreeMap<String, Vec<PathBuf>>,
+    cache: BTreeMap<(String, usize), Experiment>,
+    sets: BTreeMap<String, RunSet>,
+    configs: BTreeMap<String, Config>,
+}
+
+impl Loaded {
+    /// The run set `name` cut to `arm` generations (0: all it has).
+    fn get(&mut self, name: &str, arm: usize) -> anyhow::Result<&Experiment> {
+        let set = &self.sets[name];
+        let arm = if arm == 0 || arm >= set.generations {
+            set.generations
+        } else {
+            arm
+        };
+        let key = (name.to_string(), arm);
+        if !self.cache.contains_key(&key) {
+            let cut = (arm < set.generations).then_some(arm);
+            let mut e = report::load(&self.files[name], cut)?;
+            e.label = name.to_string();
+            self.cache.insert(key.clone(), e);
+        }
+        Ok(&self.cache[&key])
+    }
+}
+
+fn num(v: f64, digits: usize) -> String {
+    if v.is_finite() {
+        format!("{v:.digits$}")
+    } else {
+        "–".into()
+    }
+}
+
+/// The generation of each successful run's first success.
+fn first_successes(e: &Experiment) -> Vec<usize> {
+    e.runs
+        .iter()
+        .filter_map(|r| {
+            r.generations
+                .iter()
+                .find(|g| g.best >= e.success)
+                .map(|g| g.generation)
+        })
+        .collect()
+}
+
+fn evaluations_to_success(e: &Experiment) -> Vec<f64> {
+    e.runs
+        .iter()
+        .filter_map(|r| {
+            r.generations
+                .iter()
+                .find(|g| g.best >= e.success)
+                .map(|g| g.evaluations as f64)
+        })
+        .collect()
+}
+
+fn median_range(mut v: Vec<usize>) -> String {
+    if v.is_empty() {
+        return "–".into();
+    }
+    v.sort_unstable();
+    format!("{} [{}–{}]", v[v.len() / 2], v[0], v[v.len() - 1])
+}
+
+fn quartiles(q: Option<&Quartiles>) -> String {
+    q.map_or("–".into(), |q| {
+        format!("{} [{}–{}]", num(q.median, 1), num(q.q1, 1), num(q.q3, 1))
+    })
+}
+
+/// Markdown table from a header and rows.
+fn table(out: &mut String, header: &[&str], rows: &[Vec<String>]) {
+    let _ = writeln!(out, "| {} |", header.join(" | "));
+    let _ = writeln!(out, "|{}", "---|".repeat(header.len()));
+    for r in rows {
+        let _ = writeln!(out, "| {} |", r.join(" | "));
+    }
+    out.push('\n');
+}
+
+fn world_of(set: &RunSet, config: &Config) -> String {
+    set.world
+        .clone()
+        .or_else(|| config.world.name.clone())
+        .unwrap_or_else(|| "its world file".into())
+}
+
+/// The arms to report (0 = everything a run set has).
+fn arms(e: &StudyExperiment) -> Vec<usize> {
+    if e.arms.is_empty() {
+        vec![0]
+    } else {
+        e.arms.clone()
+    }
+}
+
+fn arm_title(arm: usize) -> String {
+    if arm == 0 {
+        String::new()
+    } else {
+        format!(", first {arm} generations")
+    }
+}
+
+/// The rows that reach this arm (a 200-generation run set has no 500-generation arm).
+fn rows_at<'a>(l: &Loaded, e: &'a StudyExperiment, arm: usize) -> Vec<&'a String> {
+    e.rows
+        .iter()
+        .filter(|r| arm == 0 || l.sets[*r].generations >= arm)
+        .collect()
+}
+
+fn runs_table(
+    out: &mut String,
+    l: &mut Loaded,
+    e: &StudyExperiment,
+    arm: usize,
+) -> anyhow::Result<()> {
+    let mut rows = Vec::new();
+    for name in rows_at(l, e, arm) {
+        let world = world_of(&l.sets[name], &l.configs[name]);
+        let alg = l.sets[name].algorithm.clone();
+        let x = l.get(name, arm)?;
+        let c = curves(x);
+        let successes = first_successes(x);
+        let evals = evaluations_to_success(x);
+        rows.push(vec![
+            format!("`{name}`"),
+            alg,
+            world,
+            x.runs.len().to_string(),
+            format!("{}", successes.len()),
+            num(successes.len() as f64 / x.runs.len() as f64, 2),
+            median_range(successes),
+            if evals.is_empty() {
+                "–".into()
+            } else {
+                num(mean(&evals), 0)
+            },
+            quartiles(c.best.last()),
+            num(c.population_mean.last().map_or(f64::NAN, |q| q.mean), 1),
+        ]);
+    }
+    let _ = writeln!(out, "### Runs{}\n", arm_title(arm));
+    table(
+        out,
+        &[
+            "run set",
+            "algorithm",
+            "world",
+            "runs",
+            "successful",
+            "success rate",
+            "first success: median [min–max]",
+            "mean evaluations to success",
+            "final best: median [Q1–Q3]",
+            "final population mean",
+        ],
+        &rows,
+    );
+    Ok(())
+}
+
+/// Rows: worlds; columns: algorithms; cells: successful/runs and mean evaluations to success.
+fn room_table(
+    out: &mut String,
+    l: &mut Loaded,
+    e: &StudyExperiment,
+    arm: usize,
+) -> anyhow::Result<()> {
+    let mut algs: Vec<String> = Vec::new();
+    let mut worlds: Vec<String> = Vec::new();
+    let mut cells: BTreeMap<(String, String), String> = BTreeMap::new();
+    for name in rows_at(l, e, arm) {
+        let world = world_of(&l.sets[name], &l.configs[name]);
+        let alg = l.sets[name].algorithm.clone();
+        let x = l.get(name, arm)?;
+        let evals = evaluations_to_success(x);
+        let cell = format!(
+            "{}/{} · {}",
+            evals.len(),
+            x.runs.len(),
+            if evals.is_empty() {
+                "–".into()
+            } else {
+                num(mean(&evals), 0)
+            }
+        );
+        if !algs.contains(&alg) {
+            algs.push(alg.clone());
+        }
+        if !worlds.contains(&world) {
+            worlds.push(world.clone());
+        }
+        cells.insert((world, alg), cell);
+    }
+    let _ = writeln!(
+        out,
+        "### Per world{}: successful runs · mean evaluations to success\n",
+        arm_title(arm)
+    );
+    let mut header = vec!["world"];
+    header.extend(algs.iter().map(String::as_str));
+    let rows: Vec<Vec<String>> = worlds
+        .iter()
+        .map(|w| {
+            std::iter::once(w.clone())
+                .chain(algs.iter().map(|a| {
+                    cells
+                        .get(&(w.clone(), a.clone()))
+                        .cloned()
+                        .unwrap_or("".into())
+                }))
+                .collect()
+        })
+        .collect();
+    table(out, &header, &rows);
+    Ok(())
+}
+
+fn pairs_table(
+    out: &mut String,
+    l: &mut Loaded,
+    e: &StudyExperiment,
+    arm: usize,
+) -> anyhow::Result<()> {
+    let reach = rows_at(l, e, arm);
+    let pairs: Vec<&Pair> = e
+        .pairs
+        .iter()
+        .filter(|p| reach.contains(&&p.a) && reach.contains(&&p.b))
+        .collect();
+    if pairs.is_empty() {
+        return Ok(());
+    }
+    let mut rows = Vec::new();
+    for p in pairs {
+        let a = run_averages(l.get(&p.a, arm)?);
+        let b = run_averages(l.get(&p.b, arm)?);
+        let (ma, mb) = (mean(&a), mean(&b));
+        let cells = match mann_whitney_u(&a, &b) {
+            Some(m) => vec![
+                num(m.z, 2),
+                format!("{:.2e}", m.p_two_sided),
+                format!("{:.2e}", m.p_greater),
+                if m.p_two_sided < 0.05 {
+                    if m.z > 0.0 {
+                        format!("`{}`", p.a)
+                    } else {
+                        format!("`{}`", p.b)
+                    }
+                } else {
+                    "neither (p ≥ 0.05)".into()
+                },
+            ],
+            None => vec!["–".into(), "–".into(), "–".into(), "all tied".into()],
+        };
+        let mut row = vec![
+            format!("`{}`", p.a),
+            format!("`{}`", p.b),
+            num(ma, 1),
+            num(mb, 1),
+        ];
+        row.extend(cells);
+        rows.push(row);
+    }
+    let _ = writeln!(
+        out,
+        "### Mann-Whitney U{} (each run's average best fitness)\n",
+        arm_title(arm)
+    );
+    table(
+        out,
+        &[
+            "A",
+            "B",
+            "mean of A",
+            "mean of B",
+            "z",
+            "p two-tailed",
+            "p one-tailed (A > B)",
+            "better",
+        ],
+        &rows,
+    );
+    Ok(())
+}
+
+/// Shares of the linkers among successful individuals, by run set (LE).
+fn linker_table(out: &mut String, l: &mut Loaded, e: &StudyExperiment) -> anyhow::Result<()> {
+    let mut rows = Vec::new();
+    for name in &e.rows {
+        let x = l.get(name, 0)?;
+        if x.linkers.is_empty() {
+            continue;
+        }
+        let s = report::summary(x);
+        let shares = s["linker_usage_successful"]
+            .as_object()
+            .cloned()
+            .unwrap_or_default();
+        let cells = x
+            .linkers
+            .iter()
+            .map(|k| {
+                format!(
+                    "{k} {}",
+                    num(shares.get(k).and_then(|v| v.as_f64()).unwrap_or(0.0), 2)
+                )
+            })
+            .collect::<Vec<_>>()
+            .join(", ");
+        rows.push(vec![format!("`{name}`"), cells]);
+    }
+    if !rows.is_empty() {
+        let _ = writeln!(
+            out,
+            "### Linkers among the successful individuals of the last generation\n"
+        );
+        table(out, &["run set", "share of each linker"], &rows);
+    }
+    Ok(())
+}
+
+fn mutation_table(out: &mut String, l: &mut Loaded, e: &StudyExperiment) -> anyhow::Result<()> {
+    let mut rows = Vec::new();
+    for name in &e.rows {
+        let s = report::summary(l.get(name, 0)?);
+        let m = &s["mutation_effect"];
+        if m.is_null() {
+            continue;
+        }
+        let f = |k: &str| num(m[k].as_f64().unwrap_or(f64::NAN), 3);
+        rows.push(vec![
+            format!("`{name}`"),
+            m["mutants"].to_string(),
+            f("positive"),
+            f("neutral"),
+            f("negative"),
+            f("mean_effect"),
+        ]);
+    }
+    if !rows.is_empty() {
+        let _ = writeln!(
+            out,
+            "### Mutation effect (share of mutants by effect on fitness)\n"
+        );
+        table(
+            out,
+            &[
+                "run set",
+                "mutants",
+                "positive",
+                "neutral",
+                "negative",
+                "mean effect",
+            ],
+            &rows,
+        );
+    }
+    Ok(())
+}
+
+/// The best controller of each run scored in the config's test worlds (cross-room tests).
+fn tests_table(out: &mut String, l: &mut Loaded, e: &StudyExperiment) -> anyhow::Result<()> {
+    let mut rows = Vec::new();
+    for name in &e.rows {
+        let s = report::summary(l.get(name, 0)?);
+        for (world, g) in s["generalisation"].as_object().into_iter().flatten() {
+            let f = |k: &str| num(g[k].as_f64().unwrap_or(f64::NAN), 1);
+            let test = g["test"].as_array().cloned().unwrap_or_default();
+            rows.push(vec![
+                format!("`{name}`"),
+                world.clone(),
+                test.len().to_string(),
+                format!("{} ± {}", f("train_mean"), f("train_sd")),
+                format!("{} ± {}", f("test_mean"), f("test_sd")),
+                g["correlation"].as_f64().map_or("–".into(), |r| num(r, 2)),
+            ]);
+        }
+    }
+    if !rows.is_empty() {
+        let _ = writeln!(out, "### Each run's best controller in the test worlds\n");
+        table(
+            out,
+            &[
+                "run set",
+                "test world",
+                "controllers",
+                "train fitness (mean ± SD)",
+                "test fitness (mean ± SD)",
+                "train-test r",
+            ],
+            &rows,
+        );
+    }
+    Ok(())
+}
+
+/// The generalisation protocol: every controller of the final populations in a test world.
+fn generalise_tables(out: &mut String, l: &Loaded, e: &StudyExperiment) -> anyhow::Result<()> {
+    for (name, world) in &e.generalise {
+        let g = analyse(&l.files[name], world, None)?;
+        let f = |v: &serde_json::Value, k: &str, d| num(v[k].as_f64().unwrap_or(f64::NAN), d);
+        let _ = writeln!(
+            out,
+            "### Generalisation of `{name}` in {world} (threshold {})\n",
+            f(&g, "threshold", 0)
+        );
+        let mut rows = Vec::new();
+        for (label, s) in [
+            ("whole final populations", &g["final_population"]),
+            ("unique successful controllers", &g["successful_unique"]),
+        ] {
+            if s["count"].as_u64() == Some(0) {
+                rows.push(vec![
+                    label.to_string(),
+                    "0".into(),
+                    "–".into(),
+                    "–".into(),
+                    "–".into(),
+                    "–".into(),
+                ]);
+                continue;
+            }
+            rows.push(vec![
+                label.to_string(),
+                s["count"].to_string(),
+                format!("{} ± {}", f(s, "train_mean", 1), f(s, "train_sd", 1)),
+                format!("{} ± {}", f(s, "test_mean", 1), f(s, "test_sd", 1)),
+                f(s, "share_at_threshold", 3),
+                s["correlation"].as_f64().map_or("–".into(), |r| num(r, 2)),
+            ]);
+        }
+        for (len, s) in g["successful_unique_by_length"]
+            .as_object()
+            .into_iter()
+            .flatten()
+        {
+            rows.push(vec![
+                format!("successful, phenotype length {len}"),
+                s["count"].to_string(),
+                format!("{} ± {}", f(s, "train_mean", 1), f(s, "train_sd", 1)),
+                format!("{} ± {}", f(s, "test_mean", 1), f(s, "test_sd", 1)),
+                f(s, "share_at_threshold", 3),
+                s["correlation"].as_f64().map_or("–".into(), |r| num(r, 2)),
+            ]);
+        }
+        table(
+            out,
+            &[
+                "controllers",
+                "count",
+                "train (mean ± SD)",
+                "test (mean ± SD)",
+                "share ≥ threshold",
+                "train-test r",
+            ],
+            &rows,
+        );
+        let r2 = |k: &str| {
+            g[k]["r_squared"]
+                .as_f64()
+                .map_or("undefined".into(), |r| num(r, 3))
+        };
+        let _ = writeln!(
+            out,
+            "4th-order fit: test on train fitness (final populations) R² = {}; test fitness on phenotype length (successful) R² = {}.\n",
+            r2("test_vs_train_poly4"),
+            r2("successful_test_vs_length_poly4")
+        );
+    }
+    Ok(())
+}
+
+fn sweep_table(
+    out: &mut String,
+    l: &mut Loaded,
+    e: &StudyExperiment,
+    plots: &Path,
+) -> anyhow::Result<Option<PathBuf>> {
+    if e.sweep.is_empty() {
+        return Ok(None);
+    }
+    let mut rows = Vec::new();
+    let mut points = Vec::new();
+    for name in &e.sweep {
+        let x = l.get(name, 0)?;
+        let rate = curves(x).success_rate.last().copied().unwrap_or(0.0);
+        let evals = evaluations_to_success(x);
+        points.push((x.head as f64, rate));
+        rows.push(vec![
+            x.head.to_string(),
+            format!("`{name}`"),
+            x.runs.len().to_string(),
+            num(rate, 2),
+            if evals.is_empty() {
+                "–".into()
+            } else {
+                num(mean(&evals), 0)
+            },
+        ]);
+    }
+    let _ = writeln!(out, "### Success against head size\n");
+    table(
+        out,
+        &[
+            "head",
+            "run set",
+            "runs",
+            "success rate",
+            "mean evaluations to success",
+        ],
+        &rows,
+    );
+    Ok(Some(crate::plots::head_sweep(plots, &points)?))
+}
+
+/// The largest arm both run sets reach (0: all they have).
+fn common_arm(l: &Loaded, e: &StudyExperiment, names: &[&String]) -> usize {
+    arms(e)
+        .into_iter()
+        .rev()
+        .find(|&arm| arm == 0 || names.iter().all(|n| l.sets[*n].generations >= arm))
+        .unwrap_or(0)
+}
+
+/// Charts: each pair at the largest arm both reach, or all rows together when the
+/// experiment has no pair.
+fn figures(l: &mut Loaded, e: &StudyExperiment, dir: &Path) -> anyhow::Result<Vec<PathBuf>> {
+    let mut groups: Vec<(String, Vec<String>, bool)> = e
+        .pairs
+        .iter()
+        .map(|p| {
+            (
+                format!("{}--{}", p.a, p.b),
+                vec![p.a.clone(), p.b.clone()],
+                true,
+            )
+        })
+        .collect();
+    if groups.is_empty() && e.sweep.is_empty() {
+        groups.push(("all".into(), e.rows.clone(), false));
+    }
+    let mut out = Vec::new();
+    for (folder, names, pair) in groups {
+        let arm = common_arm(l, e, &names.iter().collect::<Vec<_>>());
+        let mut keys = Vec::new();
+        for n in &names {
+            let g = l.sets[n].generations;
+            l.get(n, arm)?;
+            keys.push((n.clone(), if arm == 0 || arm >= g { g } else { arm }));
+        }
+        let exps: Vec<&Experiment> = keys.iter().map(|k| &l.cache[k]).collect();
+        let cmp = pair.then(|| report::compare(exps[0], exps[1]));
+        out.extend(crate::plots::write_all(
+            &dir.join(folder),
+            &exps,
+            cmp.as_ref(),
+        )?);
+    }
+    Ok(out)
+}
+
+/// The files of every run set the experiments report, or an error naming what is missing.
+fn files(
+    plan: &Plan,
+    exps: &[StudyExperiment],
+    runs: &Path,
+    configs: &Path,
+) -> anyhow::Result<Loaded> {
+    let mut l = Loaded {
+        files: BTreeMap::new(),
+        cache: BTreeMap::new(),
+        sets: BTreeMap::new(),
+        configs: BTreeMap::new(),
+    };
+    let mut missing = Vec::new();
+    for set in super::plan::needed(plan, exps) {
+        let (config, _) = evolve::planned(&set.evolve_args(configs, target(runs, set)))?;
+        match state(runs, set, &config)? {
+            State::Done(f) => {
+                l.files.insert(set.name.clone(), f);
+            }
+            _ => missing.push(set.name.clone()),
+        }
+        l.sets.insert(set.name.clone(), set.clone());
+        l.configs.insert(set.name.clone(), config);
+    }
+    if !missing.is_empty() {
+        bail!(
+            "{}: {} run set(s) not finished ({}{}); run the study (gepbot study --out {}) first",
+            runs.display(),
+            missing.len(),
+            missing
+                .iter()
+                .take(3)
+                .cloned()
+                .collect::<Vec<_>>()
+                .join(", "),
+            if missing.len() > 3 { ", ..." } else { "" },
+            runs.parent().unwrap_or(runs).display()
+        );
+    }
+    Ok(l)
+}
+
+/// A config value as TOML, its numbers as written in the config (stored as f32).
+fn show(v: &toml::Value) -> String {
+    match v {
+        toml::Value::Float(f) => format!("{}", *f as f32),
+        toml::Value::Table(t) => {
+            let items: Vec<String> = t
+                .iter()
+                .map(|(k, v)| format!("{k} = {}", show(v)))
+                .collect();
+            format!("{{ {} }}", items.join(", "))
+        }
+        other => other.to_string(),
+    }
+}
+
+/// The readings of the open choices in force in an experiment's run sets.
+fn readings(l: &Loaded, e: &StudyExperiment) -> String {
+    let mut found: BTreeMap<&str, Vec<String>> = BTreeMap::new();
+    for name in &e.rows {
+        let Ok(v) = toml::Value::try_from(&l.configs[name]) else {
+            continue;
+        };
+        for key in READINGS {
+            let mut cur = Some(&v);
+            for part in key.split('.') {
+                cur = cur.and_then(|c| c.get(part));
+            }
+            if let Some(x) = cur {
+                let text = show(x);
+                let list = found.entry(key).or_default();
+                if !list.contains(&text) {
+                    list.push(text);
+                }
+            }
+        }
+    }
+    found
+        .iter()
+        .map(|(k, v)| format!("`{k} = {}`", v.join(" / ")))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// Writes `REPORT.md`, `plots/` and `csv/` into `dir` for the experiments; returns the report's path.
+pub fn write(
+    plan: &Plan,
+    exps: &[StudyExperiment],
+    dir: &Path,
+    configs: &Path,
+    only: &[String],
+) -> anyhow::Result<PathBuf> {
+    let runs = dir.join("runs");
+    let mut l = files(plan, exps, &runs, configs)?;
+    let mut out = String::new();
+    let scale = if plan.scale == 1.0 {
+        "the study's sizes (scale 1)".to_string()
+    } else {
+        format!(
+            "scale {}: runs × {} (at least 2) and generations × {} of every experiment, for a quick look",
+            plan.scale, plan.scale, plan.scale
+        )
+    };
+    let mut again = String::from("gepbot study --out STUDY");
+    if plan.scale != 1.0 {
+        let _ = write!(again, " --scale {}", plan.scale);
+    }
+    let _ = writeln!(out, "# The GEP-robotics study, reproduced by gepbot\n");
+    let _ = writeln!(
+        out,
+        "At {scale}. Every number below is computed from the run files under `runs/` (a Slurm study holds each as shards `NAME.shard-I-of-N.mcap`, merged by seed). STUDY is this folder; `{again}{}` runs what is missing and rewrites this report, its `plots/` and `csv/`; `--report-only` only rewrites them. Readings of the study's open choices: docs/FIDELITY.md.\n",
+        if only.is_empty() {
+            String::new()
+        } else {
+            format!(" --only {}", only.join(" "))
+        }
+    );
+    for (k, e) in exps.iter().enumerate() {
+        let _ = writeln!(out, "## {}. {}: {}\n", k + 1, e.id, e.title);
+        let names: Vec<String> = e.rows.iter().map(|r| format!("`runs/{r}.mcap`")).collect();
+        let _ = writeln!(out, "Run files: {}.\n", names.join(", "));
+        let _ = writeln!(out, "Regenerate: `{again} --only {}`.\n", e.id);
+        let r = readings(&l, e);
+        if !r.is_empty() {
+            let _ = writeln!(out, "Readings in force: {r}.\n");
+        }
+        for arm in arms(e) {
+            runs_table(&mut out, &mut l, e, arm)?;
+            if e.by_room {
+                room_table(&mut out, &mut l, e, arm)?;
+            }
+            pairs_table(&mut out, &mut l, e, arm)?;
+        }
+        linker_table(&mut out, &mut l, e)?;
+        mutation_table(&mut out, &mut l, e)?;
+        tests_table(&mut out, &mut l, e)?;
+        generalise_tables(&mut out, &l, e)?;
+        let plots = dir.join("plots").join(e.id);
+        let mut pictures = Vec::new();
+        pictures.extend(sweep_table(&mut out, &mut l, e, &plots)?);
+        pictures.extend(figures(&mut l, e, &plots)?);
+        let _ = writeln!(out, "### Figures\n");
+        for p in pictures {
+            let rel = p.strip_prefix(dir).unwrap_or(&p).display().to_string();
+            let _ = writeln!(out, "- [{rel}]({rel})");
+        }
+        out.push('\n');
+        let loaded: Vec<&Experiment> = {
+            for n in &e.rows {
+                l.get(n, 0)?;
+            }
+            e.rows
+                .iter()
+                .map(|n| &l.cache[&(n.clone(), l.sets[n].generations)])
+                .collect()
+        };
+        let csv = dir.join("csv").join(e.id);
+        std::fs::create_dir_all(&csv)?;
+        crate::tables::write(&csv, &loaded, true)?;
+        let _ = writeln!(
+            out,
+            "Tables as CSV: `csv/{}/` (generations.csv, runs.csv, tests.csv).\n",
+            e.id
+        );
+    }
+    let path = dir.join("REPORT.md");
+    crate::files::write_new(&path, out.as_bytes(), &[], true)?;
+    Ok(path)
+}

@@ -1,0 +1,251 @@
+//! Running the study's run sets on this machine: finished files are skipped, partial ones
+//! resumed, files of another config or version refused; progress for the whole study.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::{anyhow, bail};
+
+use super::plan::{RunSet, StudyExperiment};
+use crate::commands::{Outcome, evolve};
+use crate::config::Config;
+use crate::files::partial_path;
+use crate::record::RunFile;
+
+/// What exists of a run set's file.
+#[derive(Debug)]
+pub enum State {
+    /// Complete: the finished file, or every shard of a Slurm run.
+    Done(Vec<PathBuf>),
+    /// A partial file of a stopped run, to resume.
+    Partial(PathBuf),
+    /// Nothing yet.
+    Missing,
+}
+
+/// The finished file of a run set under `runs`.
+pub fn target(runs: &Path, set: &RunSet) -> PathBuf {
+    runs.join(format!("{}.mcap", set.name))
+}
+
+/// The file of shard `i` of `n` of a run set (a Slurm task's output).
+pub fn shard_file(runs: &Path, set: &RunSet, i: usize, n: usize) -> PathBuf {
+    runs.join(format!("{}.shard-{i}-of-{n}.mcap", set.name))
+}
+
+/// The shard files of a run set present under `runs`, with their count n, if any.
+fn shards(runs: &Path, set: &RunSet) -> anyhow::Result<Option<(usize, Vec<PathBuf>)>> {
+    let prefix = format!("{}.shard-", set.name);
+    let mut found: Vec<(usize, usize, PathBuf)> = Vec::new();
+    let Ok(entries) = std::fs::read_dir(runs) else {
+        return Ok(None);
+    };
+    for e in entries.flatten() {
+        let name = e.file_name().to_string_lossy().into_owned();
+        let Some(rest) = name
+            .strip_prefix(&prefix)
+            .and_then(|r| r.strip_suffix(".mcap"))
+        else {
+            continue;
+        };
+        if let Some((i, n)) = rest.split_once("-of-")
+            && let (Ok(i), Ok(n)) = (i.parse(), n.parse())
+        {
+            found.push((i, n, e.path()));
+        }
+    }
+    let Some(&(_, n, _)) = found.first() else {
+        return Ok(None);
+    };
+    found.sort();
+    let complete = found.len() == n && found.iter().enumerate().all(|(k, f)| f.0 == k && f.1 == n);
+    if !complete {
+        bail!(
+            "{}: shards of {} are incomplete ({} of {n}); finish the Slurm array (sbatch {}/study.sbatch) or remove them",
+            runs.display(),
+            set.name,
+            found.len(),
+            runs.parent().unwrap_or(runs).display()
+        );
+    }
+    Ok(Some((n, found.into_iter().map(|f| f.2).collect())))
+}
+
+/// What exists of `set` under `runs`, each file checked against the config it must hold.
+pub fn state(runs: &Path, set: &RunSet, config: &Config) -> anyhow::Result<State> {
+    let t = target(runs, set);
+    if t.exists() {
+        check_recorded(&t, config)?;
+        return Ok(State::Done(vec![t]));
+    }
+    if let Some((_, files)) = shards(runs, set)? {
+        for f in &files {
+            check_recorded(f, config)?;
+        }
+        return Ok(State::Done(files));
+    }
+    let p = partial_path(&t);
+    if p.exists() {
+        check_recorded(&p, config)?;
+        return Ok(State::Partial(p));
+    }
+    Ok(State::Missing)
+}
+
+/// Refuses a file made with another config or another version of gepbot.
+pub fn check_recorded(path: &Path, config: &Config) -> anyhow::Result<()> {
+    let file = RunFile::read(path)?;
+    let version = env!("CARGO_PKG_VERSION");
+    if file.config.version != version {
+        bail!(
+            "{}: made by gepbot {}, this is {version}; move it away (or use another --out) to rerun it",
+            path.display(),
+            file.config.version
+        );
+    }
+    if file.config.config != config.to_toml() {
+        let key = Config::parse(&file.config.config)
+            .ok()
+            .and_then(|old| old.first_difference(config))
+            .unwrap_or_else(|| "the config".into());
+        bail!(
+            "{}: made with another config than the study's ({key} differs); move it away (or use another --out) to rerun it",
+            path.display()
+        );
+    }
+    Ok(())
+}
+
+/// Wall time spent on one experiment's own run sets.
+pub struct Timing {
+    /// The experiment's id.
+    pub id: &'static str,
+    /// Run sets run (not skipped) and their runs.
+    pub sets: usize,
+    /// Runs run.
+    pub runs: usize,
+    /// Seconds.
+    pub seconds: f64,
+}
+
+/// A run set still to run, with its planned work.
+struct Pending<'a> {
+    set: &'a RunSet,
+    resume: Option<PathBuf>,
+    /// Control steps (runs × generations × population × starts × steps).
+    work: f64,
+}
+
+/// `12 min 5 s`, `3.2 s`.
+pub fn duration(s: f64) -> String {
+    if s < 60.0 {
+        format!("{s:.1} s")
+    } else if s < 3600.0 {
+        format!("{} min {} s", (s / 60.0) as u64, (s % 60.0) as u64)
+    } else {
+        format!(
+            "{} h {} min",
+            (s / 3600.0) as u64,
+            ((s % 3600.0) / 60.0) as u64
+        )
+    }
+}
+
+/// Runs every run set the experiments need that is not finished under `runs`; the timings
+/// per experiment, or the exit code when a signal stopped it.
+pub fn run_all(
+    sets: &[&RunSet],
+    exps: &[StudyExperiment],
+    runs: &Path,
+    configs: &Path,
+    quiet: bool,
+) -> anyhow::Result<Result<Vec<Timing>, u8>> {
+    // every existing file is checked before any work starts
+    let mut pending = Vec::new();
+    for &set in sets {
+        let args = set.evolve_args(configs, target(runs, set));
+        let (config, exp) = evolve::planned(&args)?;
+        let resume = match state(runs, set, &config)? {
+            State::Done(_) => continue,
+            State::Partial(p) => Some(p),
+            State::Missing => None,
+        };
+        let work = set.runs as f64 * crate::limits::work_per_run(&exp);
+        pending.push(Pending { set, resume, work });
+    }
+    let total: f64 = pending.iter().map(|p| p.work).sum();
+    let all_runs: usize = pending.iter().map(|p| p.set.runs).sum();
+    if !quiet {
+        eprintln!(
+            "study: {} of {} run set(s) to run ({} runs); {} finished",
+            pending.len(),
+            sets.len(),
+            all_runs,
+            sets.len() - pending.len()
+        );
+    }
+    let started = Instant::now();
+    let mut timings: Vec<Timing> = exps
+        .iter()
+        .map(|e| Timing {
+            id: e.id,
+            sets: 0,
+            runs: 0,
+            seconds: 0.0,
+        })
+        .collect();
+    let (mut done_work, mut done_runs) = (0.0, 0);
+    for (k, p) in pending.iter().enumerate() {
+        let t0 = Instant::now();
+        let mut args = p.set.evolve_args(configs, target(runs, p.set));
+        args.resume = p.resume.clone();
+        if let Outcome::Interrupted(code) = evolve::run(args)? {
+            eprintln!("study: stopped; the same command continues where it stopped");
+            return Ok(Err(code));
+        }
+        let secs = t0.elapsed().as_secs_f64();
+        done_work += p.work;
+        done_runs += p.set.runs;
+        let owner = exps
+            .iter()
+            .position(|e| e.owns.contains(&p.set.name))
+            .or_else(|| exps.iter().position(|e| e.rows.contains(&p.set.name)))
+            .ok_or_else(|| anyhow!("{}: no experiment reports it", p.set.name))?;
+        let t = &mut timings[owner];
+        t.sets += 1;
+        t.runs += p.set.runs;
+        t.seconds += secs;
+        if quiet {
+            continue;
+        }
+        let elapsed = started.elapsed().as_secs_f64();
+        let left = elapsed * (total - done_work).max(0.0) / done_work.max(1.0);
+        eprintln!(
+            "study: [{}/{} run sets, {done_runs}/{all_runs} runs] {}: {} runs in {}; {} elapsed, about {} left",
+            k + 1,
+            pending.len(),
+            p.set.name,
+            p.set.runs,
+            duration(secs),
+            duration(elapsed),
+            duration(left)
+        );
+        let finished = |e: &StudyExperiment| {
+            e.owns
+                .iter()
+                .all(|n| pending[k + 1..].iter().all(|q| q.set.name != *n))
+        };
+        if exps[owner].owns.contains(&p.set.name) && finished(&exps[owner]) {
+            let done = exps.iter().filter(|e| finished(e)).count();
+            eprintln!(
+                "study: experiment {} done ({}/{} experiments): {} run sets in {}",
+                exps[owner].id,
+                done,
+                exps.len(),
+                t.sets,
+                duration(t.seconds)
+            );
+        }
+    }
+    Ok(Ok(timings))
+}
