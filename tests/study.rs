@@ -1,0 +1,250 @@
+//! `gepbot study`: the whole study in one command. A killed study continues where it stopped
+//! and gives the same report as an uninterrupted one; the Slurm job array's tasks (run here
+//! without Slurm) give the same report byte for byte; a file of another config is refused.
+
+use std::path::Path;
+use std::process::{Command, Stdio};
+use std::time::Duration;
+
+mod common;
+use common::*;
+
+/// A tiny study: two experiments at 2% of their runs and generations.
+const TINY: [&str; 5] = ["--scale", "0.02", "--only", "wall-grid", "mutation-effect"];
+
+fn study(dir: &Path, extra: &[&str]) -> std::process::Output {
+    let mut args = vec!["study", dir.to_str().unwrap()];
+    args.extend_from_slice(&TINY);
+    args.extend_from_slice(extra);
+    gepbot(&args)
+}
+
+/// REPORT.md, every chart and every CSV table of a study folder.
+fn outputs(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    let mut out = vec![(
+        "REPORT.md".to_string(),
+        std::fs::read(dir.join("REPORT.md")).unwrap(),
+    )];
+    let mut stack = vec![dir.join("plots")];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).unwrap().flatten() {
+            let p = e.path();
+            if p.is_dir() {
+                stack.push(p);
+            } else {
+                let rel = p.strip_prefix(dir).unwrap().display().to_string();
+                out.push((rel, std::fs::read(&p).unwrap()));
+            }
+        }
+    }
+    out.sort();
+    for id in ["wall-grid", "mutation-effect"] {
+        for t in ["generations.csv", "runs.csv", "tests.csv"] {
+            let p = dir.join("csv").join(id).join(t);
+            out.push((format!("csv/{id}/{t}"), std::fs::read(p).unwrap()));
+        }
+    }
+    out
+}
+
+fn finished_files(dir: &Path) -> usize {
+    std::fs::read_dir(dir.join("runs")).map_or(0, |d| {
+        d.flatten()
+            .filter(|e| {
+                let n = e.file_name().to_string_lossy().into_owned();
+                n.ends_with(".mcap") && !n.contains(".partial")
+            })
+            .count()
+    })
+}
+
+#[test]
+fn a_study_writes_its_report_and_a_rerun_skips_every_finished_file() {
+    let dir = scratch("study-whole");
+    let o = study(&dir, &[]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let err = text(&o.stderr);
+    assert!(err.contains("run sets, "), "progress lines: {err}");
+    assert!(err.contains("experiment mutation-effect done (2/2 experiments)"));
+    // the wall time of each experiment, for the performance budget
+    let out = text(&o.stdout);
+    assert!(out.contains("| wall-grid | 10 | 20 |"), "{out}");
+    assert!(out.contains("| mutation-effect | 4 | 8 |"), "{out}");
+    let report = std::fs::read_to_string(dir.join("REPORT.md")).unwrap();
+    for want in [
+        "At scale 0.02",
+        "## 1. wall-grid",
+        "## 2. mutation-effect",
+        "`runs/wall-grid-mg-room3.mcap`",
+        "### Per world, first 4 generations",
+        "### Mann-Whitney U, first 10 generations",
+        "| `wall-grid-mg-room2` | `wall-grid-ug-room2` |",
+        "grid.heading = \"relative\"",
+        "### Mutation effect",
+        "plots/wall-grid/wall-grid-mg-room1--wall-grid-ug-room1/best.svg",
+        "gepbot study --out STUDY --scale 0.02 --only wall-grid",
+    ] {
+        assert!(report.contains(want), "REPORT.md lacks {want}");
+    }
+    assert!(
+        !report.contains(dir.to_str().unwrap()),
+        "only paths inside the folder"
+    );
+    let files = dir.join("plots/mutation-effect/all/mutation-effect.svg");
+    assert!(files.exists());
+    // again: nothing runs, the same report
+    let before = outputs(&dir);
+    let o = study(&dir, &[]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    assert!(
+        text(&o.stderr).contains("0 of 14 run set(s) to run"),
+        "{}",
+        text(&o.stderr)
+    );
+    assert_eq!(outputs(&dir), before);
+}
+
+#[test]
+fn a_killed_study_continues_where_it_stopped_and_reports_the_same() {
+    let whole = scratch("study-uninterrupted");
+    assert!(study(&whole, &["--quiet"]).status.success());
+    let dir = scratch("study-killed");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_gepbot"))
+        .args(["study", dir.to_str().unwrap()])
+        .args(TINY)
+        .current_dir(root())
+        .stderr(Stdio::null())
+        .stdout(Stdio::null())
+        .spawn()
+        .unwrap();
+    while finished_files(&dir) < 3 {
+        assert!(child.try_wait().unwrap().is_none(), "killed too late");
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    assert!(!dir.join("REPORT.md").exists());
+    let kept = finished_files(&dir);
+    // the report of a stopped study names what is missing
+    let o = study(&dir, &["--report-only"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        text(&o.stderr).contains("not finished"),
+        "{}",
+        text(&o.stderr)
+    );
+    let o = study(&dir, &[]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let err = text(&o.stderr);
+    assert!(
+        err.contains(&format!("{} of 14 run set(s) to run", 14 - kept)),
+        "{err}"
+    );
+    assert_eq!(outputs(&dir), outputs(&whole));
+}
+
+#[test]
+fn a_file_of_another_config_is_refused() {
+    let dir = scratch("study-foreign");
+    let runs = dir.join("runs");
+    std::fs::create_dir_all(&runs).unwrap();
+    // a wall-grid room 2 run at another size, where the study expects its own
+    let o = gepbot(&[
+        "evolve",
+        "--config",
+        "configs/wall-grid-mg.toml",
+        "--world",
+        "room2",
+        "--runs",
+        "2",
+        "--generations",
+        "3",
+        "--quiet",
+        "--out",
+        runs.join("wall-grid-mg-room2.mcap").to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let o = study(&dir, &[]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = text(&o.stderr);
+    assert!(
+        err.contains("wall-grid-mg-room2.mcap: made with another config")
+            && err.contains("evolution.generations differs"),
+        "{err}"
+    );
+    assert_eq!(finished_files(&dir), 1, "nothing ran");
+    let o = gepbot(&["study", dir.to_str().unwrap(), "--only", "nosuch"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(text(&o.stderr).contains("--only nosuch: no such experiment"));
+}
+
+#[test]
+fn the_slurm_array_gives_the_local_report_byte_for_byte() {
+    let local = scratch("study-local");
+    assert!(study(&local, &["--quiet"]).status.success());
+    let dir = scratch("study-slurm");
+    let o = study(&dir, &["--slurm", "--shards", "2"]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    assert!(text(&o.stdout).contains("28 task(s) for 14 run set(s)"));
+    let script = std::fs::read_to_string(dir.join("study.sbatch")).unwrap();
+    assert!(script.contains("#SBATCH --array=0-27"));
+    assert!(script.contains("sbatch --dependency=afterok:\"$SLURM_ARRAY_JOB_ID\""));
+    let tasks: Vec<&str> = script
+        .lines()
+        .filter(|l| l.contains(") evolve \"$D\"/runs/"))
+        .collect();
+    assert_eq!(tasks.len(), 28);
+    assert!(
+        tasks[0].starts_with(
+            "0) evolve \"$D\"/runs/wall-grid-ug-room1.shard-0-of-2.mcap 0/2 --config "
+        )
+    );
+    assert!(tasks[0].contains("--world room1") && tasks[0].contains("--generations 4"));
+    let report = std::fs::read_to_string(dir.join("report.sbatch")).unwrap();
+    assert!(report.contains("study --report-only"));
+    assert!(report.contains("--scale 0.02 --only wall-grid mutation-effect"));
+    // each task as Slurm would run it, with a stand-in sbatch that records the submission
+    let bin = dir.join("bin");
+    std::fs::create_dir_all(&bin).unwrap();
+    let log = dir.join("submitted");
+    std::fs::write(
+        bin.join("sbatch"),
+        format!("#!/bin/sh\necho \"$@\" >> {}\n", log.display()),
+    )
+    .unwrap();
+    let path = format!(
+        "{}:{}",
+        bin.display(),
+        std::env::var("PATH").unwrap_or_default()
+    );
+    let chmod = Command::new("chmod")
+        .args(["+x", bin.join("sbatch").to_str().unwrap()])
+        .status()
+        .unwrap();
+    assert!(chmod.success());
+    for k in 0..28 {
+        let o = Command::new("bash")
+            .arg(dir.join("study.sbatch"))
+            .env("SLURM_ARRAY_TASK_ID", k.to_string())
+            .env("SLURM_ARRAY_JOB_ID", "77")
+            .env("PATH", &path)
+            .current_dir("/")
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "task {k}: {}", text(&o.stderr));
+    }
+    let submitted = std::fs::read_to_string(&log).unwrap();
+    assert_eq!(submitted.lines().count(), 1, "task 0 submits the report");
+    assert!(submitted.contains("--dependency=afterok:77"));
+    let o = Command::new("bash")
+        .arg(dir.join("report.sbatch"))
+        .current_dir("/")
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    assert_eq!(outputs(&dir), outputs(&local));
+    // a second array after success has nothing to do
+    let o = study(&dir, &["--slurm"]);
+    assert!(o.status.success());
+    assert!(text(&o.stdout).contains("every run set is finished"));
+}
