@@ -2,6 +2,7 @@
 //! elitism, reproduction with modification, one record per generation.
 
 use std::collections::HashMap;
+use std::sync::Arc;
 
 use rand::RngExt;
 use serde::{Deserialize, Serialize};
@@ -123,8 +124,22 @@ impl EngineConfig {
     }
 }
 
+/// How the initial population is drawn and how selected parents are varied into offspring,
+/// when not by GEP's operators: tree GP ([`crate::gp::TreeGp`]) plugs in here, so that it
+/// shares the engine's selection, elitism, evaluation, records and seeding.
+pub trait Variation: Send + Sync {
+    /// The initial population of `population` chromosomes of `genome`.
+    fn initial(&self, genome: &Genome, population: usize, seed: u64) -> Vec<Chromosome>;
+    /// Varies the selected parents `next` (the first `elitism` are elites, left unchanged)
+    /// into generation `g`'s offspring, drawing from streams of (seed, g, index).
+    fn vary(&self, genome: &Genome, next: &mut [Chromosome], elitism: usize, seed: u64, g: u64);
+    /// What it is, for messages.
+    fn description(&self) -> String;
+}
+
 /// Runs GEP on a problem, one generation per [`Engine::step`].
 pub struct Engine<P: Problem> {
+    variation: Option<Arc<dyn Variation>>,
     genome: Genome,
     linkers: LinkerPrograms,
     problem: P,
@@ -180,6 +195,29 @@ impl<P: Problem> Engine<P> {
         ))
     }
 
+    /// An engine whose initial population and offspring come from `variation` instead of
+    /// GEP's initialisation and operators (selection, elitism, evaluation and records as
+    /// usual; `config.rates` unused). See [`crate::gp`].
+    pub fn with_variation(
+        genome: Genome,
+        problem: P,
+        config: EngineConfig,
+        seed: u64,
+        variation: Arc<dyn Variation>,
+    ) -> Result<Self, GepError> {
+        config.check()?;
+        let population = variation.initial(&genome, config.population, seed);
+        let mut e = Self::with_population(genome, problem, config, seed, 0, population);
+        e.variation = Some(variation);
+        Ok(e)
+    }
+
+    /// Uses `variation` for the offspring of a resumed engine (see [`Engine::resume`]).
+    pub fn varied_by(mut self, variation: Arc<dyn Variation>) -> Self {
+        self.variation = Some(variation);
+        self
+    }
+
     /// An engine resumed at a generation boundary: `population` is generation `generation`
     /// of a run with the same genome, config and seed; the next step re-evaluates it and the
     /// run continues exactly as the original did.
@@ -219,6 +257,7 @@ impl<P: Problem> Engine<P> {
         population: Vec<Chromosome>,
     ) -> Self {
         Engine {
+            variation: None,
             linkers: LinkerPrograms::new(&genome),
             genome,
             problem,
@@ -356,6 +395,10 @@ impl<P: Problem> Engine<P> {
             .map(|&p| self.population[p].clone())
             .collect();
         let before: Vec<f64> = parents.iter().map(|&p| self.fitness[p]).collect();
+        if let Some(v) = &self.variation {
+            v.vary(&self.genome, &mut next, e, self.seed, g);
+            return (next, before, Vec::new());
+        }
         let mutants = self.mutate(&mut next, g);
         self.transpose(&mut next, g);
         self.recombine(&mut next, g);

@@ -116,6 +116,7 @@ pub mod eval;
 pub mod fitness;
 pub mod gene;
 pub mod genome;
+pub mod gp;
 pub mod initialization;
 pub mod karva;
 pub mod linking;
@@ -131,7 +132,7 @@ pub use alphabet::{
 };
 pub use chromosome::Chromosome;
 pub use constants::RncConfig;
-pub use engine::{Engine, EngineConfig, Pairing};
+pub use engine::{Engine, EngineConfig, Pairing, Variation};
 pub use error::GepError;
 pub use eval::{Args, BatchPrimitives, Primitives};
 pub use fitness::{EvalContext, Problem};
