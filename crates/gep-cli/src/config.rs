@@ -50,6 +50,35 @@ pub struct Config {
     /// Population, generations, rates, selection.
     #[serde(default)]
     pub evolution: EngineConfig,
+    /// Tree GP (`algorithm.kind = "gp"`): depth limit, initial depths, crossover.
+    #[serde(default)]
+    pub gp: Option<GpSection>,
+}
+
+/// Tree GP's parameters beside the node limit (`algorithm.head`); Koza's defaults.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct GpSection {
+    /// The deepest a tree may be (a lone terminal has depth 0). Default 10.
+    pub max_depth: usize,
+    /// Depths of the initial trees (ramped half-and-half). Default [2, 6].
+    pub init_depth: [usize; 2],
+    /// Probability that a pair of selected parents is crossed. Default 0.9.
+    pub crossover: f64,
+    /// Probability that a crossover point is a function node. Default 0.9.
+    pub function_points: f64,
+}
+
+impl Default for GpSection {
+    fn default() -> Self {
+        let d = gep_core::gp::GpConfig::default();
+        GpSection {
+            max_depth: d.max_depth,
+            init_depth: d.init_depth,
+            crossover: d.crossover,
+            function_points: d.function_points,
+        }
+    }
 }
 
 fn one() -> usize {
@@ -100,6 +129,8 @@ pub enum AlgorithmKind {
     Regulated,
     /// One output per gene (differential drive).
     Independent,
+    /// Koza-style tree GP (the study's baseline): `head` is the most nodes a tree may have.
+    Gp,
 }
 
 /// The algorithm section.

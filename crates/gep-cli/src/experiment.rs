@@ -2,8 +2,10 @@
 //! and the engine parameters. All GEP and world logic stays in gep-core and gep-sim.
 
 use std::path::Path;
+use std::sync::Arc;
 
-use gep_core::{EngineConfig, Genome, Phenotype, Problem};
+use gep_core::gp::{GpConfig, TreeGp};
+use gep_core::{EngineConfig, Genome, Phenotype, Problem, Variation};
 use gep_sim::continuous::{self, ContinuousTask, ControlMode, RobotParams, TaskKind, World};
 use gep_sim::grid::{self, Room, WallFollowing};
 use gep_sim::{Algorithm, SimError};
@@ -125,6 +127,8 @@ fn kind_differs(t: &Task, name: &str) -> bool {
 
 /// Everything a run needs.
 pub struct Experiment {
+    /// Tree GP's initialisation and crossover instead of GEP's operators (`kind = "gp"`).
+    pub variation: Option<Arc<dyn Variation>>,
     /// The genome every chromosome shares.
     pub genome: Genome,
     /// The training task.
@@ -150,7 +154,7 @@ pub fn is_grid_world(name: &str) -> bool {
 fn algorithm(c: &Config) -> Result<(Algorithm, usize), ConfigError> {
     let a = &c.algorithm;
     let default_genes = match a.kind {
-        AlgorithmKind::Unigenic => 1,
+        AlgorithmKind::Unigenic | AlgorithmKind::Gp => 1,
         AlgorithmKind::Regulated => 3,
         _ => 2,
     };
@@ -178,7 +182,7 @@ fn algorithm(c: &Config) -> Result<(Algorithm, usize), ConfigError> {
         ));
     }
     let alg = match a.kind {
-        AlgorithmKind::Unigenic => {
+        AlgorithmKind::Unigenic | AlgorithmKind::Gp => {
             if genes != 1 {
                 return Err(bad(
                     "algorithm.genes",
@@ -367,7 +371,9 @@ pub fn resolve(c: &Config, base: &Path) -> Result<Experiment, ConfigError> {
         gep_core::GepError::Parameter { key, reason } => bad(&format!("evolution.{key}"), reason),
         other => bad("evolution", other.to_string()),
     })?;
+    let variation = gp_variation(c)?;
     let exp = Experiment {
+        variation,
         genome,
         task,
         tests,
@@ -375,6 +381,36 @@ pub fn resolve(c: &Config, base: &Path) -> Result<Experiment, ConfigError> {
     };
     limits::check(c, &exp)?;
     Ok(exp)
+}
+
+/// Tree GP's variation for `kind = "gp"` (its node limit is `algorithm.head`).
+fn gp_variation(c: &Config) -> Result<Option<Arc<dyn Variation>>, ConfigError> {
+    if c.algorithm.kind != AlgorithmKind::Gp {
+        return match c.gp {
+            Some(_) => Err(bad(
+                "gp",
+                "[gp] is for algorithm kind = \"gp\" (tree GP); remove it",
+            )),
+            None => Ok(None),
+        };
+    }
+    let g = c.gp.clone().unwrap_or_default();
+    let config = GpConfig {
+        max_nodes: c.algorithm.head,
+        max_depth: g.max_depth,
+        init_depth: g.init_depth,
+        crossover: g.crossover,
+        function_points: g.function_points,
+    };
+    config.check().map_err(|e| match e {
+        gep_core::GepError::Parameter {
+            key: "gp.max_nodes",
+            reason,
+        } => bad("algorithm.head", reason),
+        gep_core::GepError::Parameter { key, reason } => bad(key, reason),
+        other => bad("gp", other.to_string()),
+    })?;
+    Ok(Some(Arc::new(TreeGp::new(config))))
 }
 
 fn check_constants(constants: &[f64]) -> Result<(), ConfigError> {

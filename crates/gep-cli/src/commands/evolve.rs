@@ -324,6 +324,9 @@ fn evolve_one(
                 pop.generation,
                 pop.chromosomes.clone(),
             )?;
+            if let Some(v) = &exp.variation {
+                e = e.varied_by(v.clone());
+            }
             last = e.step();
             // the re-evaluation of the recorded generation is not counted twice
             let recorded = run
@@ -336,12 +339,21 @@ fn evolve_one(
             }
             e
         }
-        None => Engine::new(
-            exp.genome.clone(),
-            exp.task.clone(),
-            exp.engine.clone(),
-            seed,
-        )?,
+        None => match &exp.variation {
+            Some(v) => Engine::with_variation(
+                exp.genome.clone(),
+                exp.task.clone(),
+                exp.engine.clone(),
+                seed,
+                v.clone(),
+            )?,
+            None => Engine::new(
+                exp.genome.clone(),
+                exp.task.clone(),
+                exp.engine.clone(),
+                seed,
+            )?,
+        },
     };
     let tick = Instant::now();
     while let Some(r) = engine.step() {

@@ -54,13 +54,22 @@ pub fn run(a: SampleArgs) -> anyhow::Result<()> {
     let seed = a.seed.unwrap_or(c.seed);
     let linkers = LinkerPrograms::new(&exp.genome);
     let init = exp.engine.init;
-    let fitness: Vec<f64> = (0..a.count)
-        .into_par_iter()
-        .map(|i| {
-            let mut rng = stream(seed, 0, i as u64, Purpose::Init);
-            let chromosome = Chromosome::random_with(&exp.genome, init, &mut rng);
+    // tree GP draws its ramped half-and-half population, GEP its random chromosomes
+    let chromosomes: Vec<Chromosome> = match &exp.variation {
+        Some(v) => v.initial(&exp.genome, a.count, seed),
+        None => (0..a.count)
+            .into_par_iter()
+            .map(|i| {
+                let mut rng = stream(seed, 0, i as u64, Purpose::Init);
+                Chromosome::random_with(&exp.genome, init, &mut rng)
+            })
+            .collect(),
+    };
+    let fitness: Vec<f64> = chromosomes
+        .par_iter()
+        .map(|c| {
             exp.task
-                .fitness(&Phenotype::express(&exp.genome, &linkers, &chromosome))
+                .fitness(&Phenotype::express(&exp.genome, &linkers, c))
         })
         .collect();
     let success = exp.task.success();
