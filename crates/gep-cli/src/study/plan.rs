@@ -100,6 +100,9 @@ pub struct StudyExperiment {
     pub pairs: Vec<Pair>,
     /// Generation arms reported (e.g. 200 and 500 at scale 1), ascending; empty: all.
     pub arms: Vec<usize>,
+    /// Rows shorter than an arm are reported whole instead of left out (tree GP's 100
+    /// generations of 1000 are the evaluations of GEP's 200 of 500).
+    pub budget_arms: bool,
     /// A per-room table (rows: worlds, columns: algorithms) of success and evaluations.
     pub by_room: bool,
     /// Run sets that form a head sweep (reported against head size).
@@ -128,13 +131,14 @@ impl Plan {
 }
 
 /// Every experiment id, in the study's order.
-pub const IDS: [&str; 12] = [
+pub const IDS: [&str; 13] = [
     "oa-ug",
     "adapt-similar",
     "adapt-complex",
     "sensor-vel",
     "multi-out",
     "wall-grid",
+    "gp",
     "wall-cont",
     "forage",
     "le-grid",
@@ -232,6 +236,7 @@ pub fn plan(configs: &Path, scale: f64) -> anyhow::Result<Plan> {
         owns: Vec::new(),
         pairs: Vec::new(),
         arms: Vec::new(),
+        budget_arms: false,
         by_room: false,
         sweep: Vec::new(),
         generalise: Vec::new(),
@@ -368,6 +373,43 @@ pub fn plan(configs: &Path, scale: f64) -> anyhow::Result<Plan> {
         ..blank(
             "wall-grid",
             "grid wall following (Lazarus & Hu's rooms), ugGEP 1×16 against mgGEP 2×8",
+        )
+    };
+    push(&mut all, &mut b, e);
+    // the GP baseline of Table 4.3, run instead of quoted
+    for room in rooms5 {
+        let f = Flags {
+            world: Some(room),
+            ..Flags::default()
+        };
+        b.add(&format!("wall-grid-gp-{room}"), "wall-grid-gp", "GP", f)?;
+    }
+    b.add("oa-gp", "oa-gp", "GP", Flags::default())?;
+    let mut rows: Vec<String> = b.sets.iter().map(|s| s.name.clone()).collect();
+    let mut gp_pairs = Vec::new();
+    for r in rooms5 {
+        for alg in ["ug", "mg"] {
+            rows.push(format!("wall-grid-{alg}-{r}"));
+            gp_pairs.push(Pair {
+                a: format!("wall-grid-gp-{r}"),
+                b: format!("wall-grid-{alg}-{r}"),
+            });
+        }
+    }
+    rows.push("oa-ug-h4".into());
+    gp_pairs.push(Pair {
+        a: "oa-gp".into(),
+        b: "oa-ug-h4".into(),
+    });
+    let e = StudyExperiment {
+        rows,
+        pairs: gp_pairs,
+        arms: vec![scaled(200, scale)],
+        budget_arms: true,
+        by_room: true,
+        ..blank(
+            "gp",
+            "the GP baseline (Table 4.3): tree GP against ugGEP and mgGEP per room, at equal evaluations; GP obstacle avoidance",
         )
     };
     push(&mut all, &mut b, e);
@@ -725,6 +767,18 @@ mod tests {
             b: "sensor-vel-sensor".into()
         }));
         assert_eq!(e("oa-ug").sweep.len(), 9);
+        let gp = e("gp");
+        assert_eq!(
+            gp.pairs.len(),
+            11,
+            "GP against ugGEP and mgGEP in rooms 1-5, and in test2"
+        );
+        assert!(gp.budget_arms);
+        let g = set("wall-grid-gp-room4");
+        assert_eq!(
+            (g.runs, g.generations, g.algorithm.as_str()),
+            (50, 100, "GP")
+        );
         assert_eq!(e("multi-out").sweep.len(), 9);
     }
 

@@ -132,11 +132,13 @@ fn arms(e: &StudyExperiment) -> Vec<usize> {
     }
 }
 
-fn arm_title(arm: usize) -> String {
-    if arm == 0 {
-        String::new()
-    } else {
-        format!(", first {arm} generations")
+fn arm_title(e: &StudyExperiment, arm: usize) -> String {
+    match (arm, e.budget_arms) {
+        (0, _) => String::new(),
+        (_, false) => format!(", first {arm} generations"),
+        (_, true) => format!(
+            ", first {arm} generations of GEP (tree GP: all of its generations, the same number of evaluations)"
+        ),
     }
 }
 
@@ -144,7 +146,7 @@ fn arm_title(arm: usize) -> String {
 fn rows_at<'a>(l: &Loaded, e: &'a StudyExperiment, arm: usize) -> Vec<&'a String> {
     e.rows
         .iter()
-        .filter(|r| arm == 0 || l.sets[*r].generations >= arm)
+        .filter(|r| arm == 0 || e.budget_arms || l.sets[*r].generations >= arm)
         .collect()
 }
 
@@ -179,7 +181,7 @@ fn runs_table(
             num(c.population_mean.last().map_or(f64::NAN, |q| q.mean), 1),
         ]);
     }
-    let _ = writeln!(out, "### Runs{}\n", arm_title(arm));
+    let _ = writeln!(out, "### Runs{}\n", arm_title(e, arm));
     table(
         out,
         &[
@@ -235,7 +237,7 @@ fn room_table(
     let _ = writeln!(
         out,
         "### Per world{}: successful runs · mean evaluations to success\n",
-        arm_title(arm)
+        arm_title(e, arm)
     );
     let mut header = vec!["world"];
     header.extend(algs.iter().map(String::as_str));
@@ -305,7 +307,7 @@ fn pairs_table(
     let _ = writeln!(
         out,
         "### Mann-Whitney U{} (each run's average best fitness)\n",
-        arm_title(arm)
+        arm_title(e, arm)
     );
     table(
         out,
@@ -559,7 +561,9 @@ fn common_arm(l: &Loaded, e: &StudyExperiment, names: &[&String]) -> usize {
     arms(e)
         .into_iter()
         .rev()
-        .find(|&arm| arm == 0 || names.iter().all(|n| l.sets[*n].generations >= arm))
+        .find(|&arm| {
+            arm == 0 || e.budget_arms || names.iter().all(|n| l.sets[*n].generations >= arm)
+        })
         .unwrap_or(0)
 }
 
