@@ -105,6 +105,43 @@ def pairs_table(pairs, gens=None):
     return ("| comparison (a vs b) | z | p (two-sided) |\n|---|---|---|\n" + "\n".join(rows)) if rows else ""
 
 
+def gp_table():
+    """Table 4.3: tree GP (1000 x 100) against ugGEP and mgGEP (500 x 200) per room."""
+    d, g = f"{ROOT}/gp", f"{ROOT}/grid"
+    rows = []
+    for room in ["room1", "room2", "room3", "room4", "room5"]:
+        gp = f"{d}/gp-{room}.mcap"
+        if not have(gp):
+            continue
+        cells = []
+        e = exp(gp)
+        cells.append(f"{e['successful_runs']}/{e['runs']} · {f0(e['mean_evaluations_to_success'])}")
+        zs = []
+        for alg in ["ug", "mg"]:
+            f = f"{g}/roulette-{alg}-{room}.mcap"
+            if not have(f):
+                cells.append("–")
+                zs.append("–")
+                continue
+            gens = None if room == "room1" else 200
+            x = exp(f, gens)
+            cells.append(f"{x['successful_runs']}/{x['runs']} · {f0(x['mean_evaluations_to_success'])}")
+            z, p = mw(gp, f, gens)
+            zs.append(f"{f0(z, 2)} (p {f0(p, 4)})")
+        rows.append(f"| {room} | " + " | ".join(cells) + " | " + " | ".join(zs) + " |")
+    if not rows:
+        return ""
+    head = ("| room | GP: successes · mean evaluations to success | ugGEP | mgGEP | z GP vs ugGEP | z GP vs mgGEP |\n"
+            "|---|---|---|---|---|---|")
+    oa = f"{d}/oa-gp.mcap"
+    tail = ""
+    if have(oa):
+        e = exp(oa)
+        tail = (f"\n\noa-gp (test2, 20 runs of 1000 x 100): {e['successful_runs']}/{e['runs']} successes, "
+                f"mean evaluations to success {f0(e['mean_evaluations_to_success'])}, first success {gen_summary(e)}.")
+    return head + "\n" + "\n".join(rows) + tail
+
+
 def mutation_table():
     d = f"{ROOT}/mutation-effect"
     rows = []
@@ -262,6 +299,9 @@ def main():
     lp += [(f"rg vs mgl {room}", f"{c}/lerg-rg-{room}.mcap", f"{c}/lerg-mgl-{room}.mcap") for room in ["wall2", "wall3", "wall4", "wall5"]]
     lp += [(f"{alg} vs mg wall2, within 0.5 m", f"{c}/lerg-half-{alg}-wall2.mcap", f"{c}/lerg-half-mg-wall2.mcap") for alg in ["le", "rg", "mgl", "le-ifand"]]
     lp += [("rg vs mgl wall2, within 0.5 m", f"{c}/lerg-half-rg-wall2.mcap", f"{c}/lerg-half-mgl-wall2.mcap")]
+    gp = gp_table()
+    if gp:
+        out.append("## Tree GP against ugGEP and mgGEP (Table 4.3; GEP's first 200 generations)\n\n" + gp)
     out.append("## Continuous LE / RG (20 runs of 500 x 500)\n\n" + simple_table(lr) + "\n\n" + pairs_table(lp) +
                "\n\nThe 200-generation arm:\n\n" + pairs_table(lp, 200))
     print("\n\n".join(x for x in out if x.strip()))
