@@ -13,32 +13,11 @@ use std::sync::Arc;
 use gep_core::gp::{self, GpConfig, TreeGp};
 use gep_core::*;
 
-/// Arithmetic on one x with Koza's protected division (x / 0 = 1).
-struct Arith;
-
-impl Primitives for Arith {
-    type Value = f64;
-    type Env = f64;
-    fn terminal(&self, _t: TerminalId, x: &f64) -> f64 {
-        *x
-    }
-    fn constant(&self, c: f64) -> f64 {
-        c
-    }
-    fn symbol_of(&self, _value: &f64) -> Option<Symbol> {
-        None
-    }
-    fn function(&self, f: FunctionId, a: &Args<'_, Self>) -> f64 {
-        let (x, y) = (a.get(0), a.get(1));
-        match f.0 {
-            0 => x + y,
-            1 => x - y,
-            2 => x * y,
-            _ if y == 0.0 => 1.0,
-            _ => x / y,
-        }
-    }
-}
+/// +, −, ×, protected ÷ (x / 0 = 1), as in the sextic example.
+#[path = "symbolic_regression.rs"]
+#[allow(dead_code)]
+mod sextic;
+use sextic::Arith;
 
 /// The fitness cases.
 struct Quartic {

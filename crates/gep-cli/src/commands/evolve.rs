@@ -126,10 +126,9 @@ pub fn planned(a: &EvolveArgs) -> anyhow::Result<(Config, Experiment)> {
     Ok((config, exp))
 }
 
-/// Runs the command.
-pub fn run(a: EvolveArgs) -> anyhow::Result<Outcome> {
-    let (config, exp) = planned(&a)?;
-    if let Some(t) = a.threads {
+/// Sets the worker threads of the process (`--threads`; default: all cores).
+pub fn thread_pool(threads: Option<usize>) -> anyhow::Result<()> {
+    if let Some(t) = threads {
         if t == 0 {
             bail!("--threads 0: give at least 1 thread");
         }
@@ -138,6 +137,13 @@ pub fn run(a: EvolveArgs) -> anyhow::Result<Outcome> {
             .build_global()
             .context("cannot set up the thread pool")?;
     }
+    Ok(())
+}
+
+/// Runs the command.
+pub fn run(a: EvolveArgs) -> anyhow::Result<Outcome> {
+    let (config, exp) = planned(&a)?;
+    thread_pool(a.threads)?;
     let (shard_i, shard_n) = a.shard.as_deref().map(shard).transpose()?.unwrap_or((0, 1));
     let runs: Vec<usize> = (0..config.runs)
         .filter(|k| k % shard_n == shard_i)

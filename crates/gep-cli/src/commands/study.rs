@@ -100,15 +100,7 @@ pub fn run(a: StudyArgs) -> anyhow::Result<Outcome> {
         return Ok(Outcome::Done);
     }
     if !a.report_only {
-        if let Some(t) = a.threads {
-            if t == 0 {
-                bail!("--threads 0: give at least 1 thread");
-            }
-            rayon::ThreadPoolBuilder::new()
-                .num_threads(t)
-                .build_global()
-                .context("cannot set up the thread pool")?;
-        }
+        super::evolve::thread_pool(a.threads)?;
         std::fs::create_dir_all(&runs)
             .with_context(|| format!("{}: cannot create the folder", runs.display()))?;
         match run_all(&sets, &exps, &runs, &a.configs, a.quiet)? {
