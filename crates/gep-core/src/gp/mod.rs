@@ -134,9 +134,9 @@ impl TreeGp {
     pub fn ramped(&self, a: &Alphabet, i: usize, rng: &mut Prng) -> Tree {
         let [lo, hi] = self.config.init_depth;
         let mut depth = lo + (i / 2) % (hi - lo + 1);
-        let mut misses = 0;
+        let mut misses = 0usize;
         loop {
-            let t = if i % 2 == 0 {
+            let t = if i.is_multiple_of(2) {
                 Tree::full(a, depth, rng)
             } else {
                 Tree::grow(a, lo.min(depth), depth, rng)
@@ -145,7 +145,7 @@ impl TreeGp {
                 return t;
             }
             misses += 1;
-            if misses % 10 == 0 && depth > 0 {
+            if misses.is_multiple_of(10) && depth > 0 {
                 depth -= 1;
             }
         }
