@@ -53,6 +53,10 @@ impl Loaded {
             let cut = (arm < set.generations).then_some(arm);
             let mut e = report::load(&self.files[name], cut)?;
             e.label = name.to_string();
+            // the tables need no best chromosome of every generation: keep memory small
+            for r in &mut e.runs {
+                r.best = Vec::new();
+            }
             self.cache.insert(key.clone(), e);
         }
         Ok(&self.cache[&key])
@@ -770,6 +774,8 @@ pub fn write(
             "Tables as CSV: `csv/{}/` (generations.csv, runs.csv, tests.csv).\n",
             e.id
         );
+        // one experiment's run sets in memory at a time
+        l.cache.clear();
     }
     let path = dir.join("REPORT.md");
     crate::files::write_new(&path, out.as_bytes(), &[], true)?;
