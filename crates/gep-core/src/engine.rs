@@ -4,6 +4,7 @@
 use std::collections::HashMap;
 use std::sync::Arc;
 
+use foldhash::fast::FixedState;
 use rand::RngExt;
 use serde::{Deserialize, Serialize};
 
@@ -149,7 +150,7 @@ pub struct Engine<P: Problem> {
     population: Vec<Chromosome>,
     fitness: Vec<f64>,
     evaluated: bool,
-    cache: HashMap<Vec<u64>, f64>,
+    cache: HashMap<Vec<u64>, f64, FixedState>,
     evaluations: u64,
     computed: u64,
     effect: Option<MutationEffect>,
@@ -267,7 +268,7 @@ impl<P: Problem> Engine<P> {
             population,
             fitness: Vec::new(),
             evaluated: false,
-            cache: HashMap::new(),
+            cache: HashMap::default(),
             evaluations: 0,
             computed: 0,
             effect: None,
@@ -550,7 +551,7 @@ impl<P: Problem> Engine<P> {
             Vec::new()
         };
         if use_cache {
-            let mut first: HashMap<&[u64], usize> = HashMap::new();
+            let mut first: HashMap<&[u64], usize, FixedState> = HashMap::default();
             for (i, key) in keys.iter().enumerate() {
                 if let Some(&f) = self.cache.get(key) {
                     fitness[i] = f;
