@@ -415,8 +415,10 @@ pub fn plan(configs: &Path, scale: f64) -> anyhow::Result<Plan> {
     push(&mut all, &mut b, e);
     for room in WALLS {
         for (alg, label) in [("ug", "ugGEP"), ("mg", "mgGEP")] {
+            // cross-room tests in every other room (the config lists wall3-5 for wall2)
             let f = Flags {
                 world: Some(room),
+                sets: &[WALL_TESTS],
                 ..Flags::default()
             };
             b.add(
@@ -596,12 +598,20 @@ fn room_names(prefixes: &[&str]) -> Vec<String> {
         .collect()
 }
 
-/// LE or RG in grid rooms 2-5 at 500 generations.
+/// Test worlds of the cross-room tests: every room but the training one (which `--world`
+/// takes out).
+const ROOM_TESTS: &str = r#"world.test=["room2", "room3", "room4", "room5"]"#;
+/// See [`ROOM_TESTS`].
+const WALL_TESTS: &str = r#"world.test=["wall2", "wall3", "wall4", "wall5"]"#;
+
+/// LE or RG in grid rooms 2-5 at 500 generations (RG with its cross-room tests).
 fn lerg_grid(b: &mut Builder, config: &str, label: &str) -> anyhow::Result<()> {
+    let tests: &[&str] = if label == "RG" { &[ROOM_TESTS] } else { &[] };
     for room in ROOMS {
         let f = Flags {
             world: Some(room),
             generations: Some(500),
+            sets: tests,
             ..Flags::default()
         };
         b.add(&format!("{config}-{room}"), config, label, f)?;
@@ -749,6 +759,12 @@ mod tests {
             (2..=10).map(|h| set(&format!("oa-ug-h{h}")).head).collect();
         assert_eq!(heads, (2..=10).map(Some).collect::<Vec<_>>());
         assert_eq!(set("multi-out-ug-slow").sets, ["control.speed=0.8"]);
+        assert_eq!(
+            set("rg-grid-room3").sets,
+            [ROOM_TESTS],
+            "tests in every other room"
+        );
+        assert_eq!(set("wall-cont-mg-wall5").sets, [WALL_TESTS]);
         let e = |id: &str| p.experiments.iter().find(|e| e.id == id).unwrap().clone();
         assert_eq!(e("wall-grid").arms, [200, 500]);
         assert_eq!(
