@@ -301,7 +301,9 @@ def main():
     lp += [("rg vs mgl wall2, within 0.5 m", f"{c}/lerg-half-rg-wall2.mcap", f"{c}/lerg-half-mgl-wall2.mcap")]
     gp = gp_table()
     if gp:
-        out.append("## Tree GP against ugGEP and mgGEP (Table 4.3; GEP's first 200 generations)\n\n" + gp)
+        out.append("## Tree GP against ugGEP and mgGEP (Table 4.3; GEP's first 200 generations, roulette)\n\n"
+                   "`docs/fidelity/gp.sh` (50 runs of 1000 x 100 per room, Koza's defaults) against the roulette runs\n"
+                   "of `docs/fidelity/grid.sh`; z on each run's average best fitness.\n\n" + gp)
     out.append("## Continuous LE / RG (20 runs of 500 x 500)\n\n" + simple_table(lr) + "\n\n" + pairs_table(lp) +
                "\n\nThe 200-generation arm:\n\n" + pairs_table(lp, 200))
     print("\n\n".join(x for x in out if x.strip()))
