@@ -2,7 +2,8 @@
 # The continuous part of the study at full size (each config's own runs and sizes) under the
 # shipped readings, and under the earlier readings where docs/FIDELITY.md compares them.
 # Usage: docs/fidelity/continuous.sh [OUT] [PART...]   PART: wall chapter3 forage lerg (all),
-#   lerg-half (le-rg-cont in wall2 with points within 0.5 m)
+#   lerg-half (le-rg-cont in wall2 with points within 0.5 m), lerg-cells (wall2 under the earlier
+#   cell points)
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 # shellcheck source=docs/fidelity/lib.sh
@@ -53,11 +54,15 @@ for part in $PARTS; do
     done
     run lerg-le-ifand-wall2 le-rg-cont-le-ifand
     ;;
+  lerg-cells)
+    # the earlier reading of eq. 4.2 (a point per wall-adjacent 1 m cell entered: a lap per start)
+    for alg in mg le rg mgl; do run "lerg-cells-$alg-wall2" "le-rg-cont-$alg" --set task.points=cells; done
+    ;;
   lerg-half)
     # the study's other wording, "less than 0.5 metres away", in wall2
     for alg in mg le rg mgl; do run "lerg-half-$alg-wall2" "le-rg-cont-$alg" --set task.distance=0.5; done
     run lerg-half-le-ifand-wall2 le-rg-cont-le-ifand --set task.distance=0.5
     ;;
-  *) echo "unknown part $part: wall, chapter3, forage, lerg or lerg-half" >&2; exit 2 ;;
+  *) echo "unknown part $part: wall, chapter3, forage, lerg, lerg-half or lerg-cells" >&2; exit 2 ;;
   esac
 done

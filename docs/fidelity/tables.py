@@ -295,10 +295,13 @@ def main():
     lr = [(f"{alg} {room}", f"{c}/lerg-{alg}-{room}.mcap") for room in ["wall2", "wall3", "wall4", "wall5"] for alg in ["mg", "le", "rg", "mgl"]]
     lr.append(("le-ifand wall2", f"{c}/lerg-le-ifand-wall2.mcap"))
     lr += [(f"{alg} wall2, within 0.5 m", f"{c}/lerg-half-{alg}-wall2.mcap") for alg in ["mg", "le", "rg", "mgl", "le-ifand"]]
+    lr += [(f"{alg} wall2, cell points (earlier reading)", f"{c}/lerg-cells-{alg}-wall2.mcap") for alg in ["mg", "le", "rg", "mgl"]]
     lp = [(f"{alg} vs mg {room}", f"{c}/lerg-{alg}-{room}.mcap", f"{c}/lerg-mg-{room}.mcap") for room in ["wall2", "wall3", "wall4", "wall5"] for alg in ["le", "rg", "mgl"]]
     lp += [(f"rg vs mgl {room}", f"{c}/lerg-rg-{room}.mcap", f"{c}/lerg-mgl-{room}.mcap") for room in ["wall2", "wall3", "wall4", "wall5"]]
     lp += [(f"{alg} vs mg wall2, within 0.5 m", f"{c}/lerg-half-{alg}-wall2.mcap", f"{c}/lerg-half-mg-wall2.mcap") for alg in ["le", "rg", "mgl", "le-ifand"]]
     lp += [("rg vs mgl wall2, within 0.5 m", f"{c}/lerg-half-rg-wall2.mcap", f"{c}/lerg-half-mgl-wall2.mcap")]
+    lp += [(f"{alg} vs mg wall2, cell points", f"{c}/lerg-cells-{alg}-wall2.mcap", f"{c}/lerg-cells-mg-wall2.mcap") for alg in ["le", "rg", "mgl"]]
+    lp += [("rg vs mgl wall2, cell points", f"{c}/lerg-cells-rg-wall2.mcap", f"{c}/lerg-cells-mgl-wall2.mcap")]
     gp = gp_table()
     if gp:
         out.append("## Tree GP against ugGEP and mgGEP (Table 4.3; GEP's first 200 generations, roulette)\n\n"
