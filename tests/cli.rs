@@ -154,23 +154,8 @@ fn with_a_fixed_clock_the_run_file_is_the_same_bytes_on_any_thread_count() {
     let dir = scratch("bytes");
     let run = |name: &str, threads: &str| {
         let out = dir.join(name);
-        let o = Command::new(env!("CARGO_BIN_EXE_gepbot"))
-            .args([
-                "evolve",
-                "--config",
-                "configs/smoke.toml",
-                "--quiet",
-                "--threads",
-                threads,
-                "--out",
-            ])
-            .arg(&out)
-            .env("SOURCE_DATE_EPOCH", "1700000000")
-            .current_dir(root())
-            .output()
-            .unwrap();
-        assert!(o.status.success(), "{}", text(&o.stderr));
-        std::fs::read(out).unwrap()
+        let f = evolve_fixed_clock("configs/smoke.toml", &out, &["--threads", threads]);
+        std::fs::read(f).unwrap()
     };
     let one = run("t1.mcap", "1");
     // a second later: the recorded clock must come from SOURCE_DATE_EPOCH, not the wall

@@ -2,8 +2,6 @@
 //! exports like a GEP one, is the same on any thread count, resumes identically, and its
 //! config errors name the key.
 
-use std::process::Command;
-
 mod common;
 use common::*;
 
@@ -57,19 +55,8 @@ fn a_gp_run_replays_reports_and_exports_like_a_gep_run() {
 fn a_gp_run_is_the_same_bytes_on_any_thread_count_and_resumes_identically() {
     let dir = scratch("gp-threads");
     let run = |name: &str, extra: &[&str]| {
-        let out = dir.join(name);
-        let o = Command::new(env!("CARGO_BIN_EXE_gepbot"))
-            .args(["evolve", "--config", "configs/wall-grid-gp.toml", "--quiet"])
-            .args(SMALL)
-            .args(extra)
-            .arg("--out")
-            .arg(&out)
-            .env("SOURCE_DATE_EPOCH", "1700000000")
-            .current_dir(root())
-            .output()
-            .unwrap();
-        assert!(o.status.success(), "{}", text(&o.stderr));
-        out
+        let args = [&SMALL[..], extra].concat();
+        evolve_fixed_clock("configs/wall-grid-gp.toml", &dir.join(name), &args)
     };
     let six = ["--world", "room3", "--generations", "6"];
     let one = run("t1.mcap", &[&six[..], &["--threads", "1"]].concat());

@@ -69,3 +69,19 @@ pub fn evolve_config(dir: &Path, name: &str, config: &str, extra: &[&str]) -> Pa
 pub fn evolve_smoke(dir: &Path, name: &str, extra: &[&str]) -> PathBuf {
     evolve_config(dir, name, "configs/smoke.toml", extra)
 }
+
+/// `evolve --quiet` of `config` into `out` with the recorded clock fixed by
+/// SOURCE_DATE_EPOCH (byte-for-byte comparable files); fails the test if it fails.
+pub fn evolve_fixed_clock(config: &str, out: &Path, extra: &[&str]) -> PathBuf {
+    let o = Command::new(env!("CARGO_BIN_EXE_gepbot"))
+        .args(["evolve", "--config", config, "--quiet"])
+        .args(extra)
+        .arg("--out")
+        .arg(out)
+        .env("SOURCE_DATE_EPOCH", "1700000000")
+        .current_dir(root())
+        .output()
+        .expect("gepbot runs");
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    out.to_path_buf()
+}
