@@ -34,24 +34,23 @@ const READINGS: [&str; 10] = [
 /// Loaded run sets, each at the generation arms asked for.
 struct Loaded {
     files: BTreeMap<String, Vec<PathBuf>>,
-    cache: BTreeMap<(String, usize), Experiment>,
+    cache: BTreeMap<Key, Experiment>,
     sets: BTreeMap<String, RunSet>,
     configs: BTreeMap<String, Config>,
 }
 
+/// A loaded run set: its name and the generations it is cut to.
+type Key = (String, usize);
+
 impl Loaded {
-    /// The run set `name` cut to `arm` generations (0: all it has).
-    fn get(&mut self, name: &str, arm: usize) -> anyhow::Result<&Experiment> {
-        let set = &self.sets[name];
-        let arm = if arm == 0 || arm >= set.generations {
-            set.generations
-        } else {
-            arm
-        };
+    /// Loads the run set `name` cut to `arm` generations (0: all it has) unless it is
+    /// loaded already; its key into `cache`.
+    fn load(&mut self, name: &str, arm: usize) -> anyhow::Result<Key> {
+        let all = self.sets[name].generations;
+        let arm = if arm == 0 || arm >= all { all } else { arm };
         let key = (name.to_string(), arm);
         if !self.cache.contains_key(&key) {
-            let cut = (arm < set.generations).then_some(arm);
-            let mut e = report::load(&self.files[name], cut)?;
+            let mut e = report::load(&self.files[name], (arm < all).then_some(arm))?;
             e.label = name.to_string();
             // the tables need no best chromosome of every generation: keep memory small
             for r in &mut e.runs {
@@ -59,7 +58,22 @@ impl Loaded {
             }
             self.cache.insert(key.clone(), e);
         }
+        Ok(key)
+    }
+
+    /// The run set `name` cut to `arm` generations (0: all it has).
+    fn get(&mut self, name: &str, arm: usize) -> anyhow::Result<&Experiment> {
+        let key = self.load(name, arm)?;
         Ok(&self.cache[&key])
+    }
+
+    /// The run sets `names`, each cut to `arm` generations.
+    fn all(&mut self, names: &[String], arm: usize) -> anyhow::Result<Vec<&Experiment>> {
+        let keys = names
+            .iter()
+            .map(|n| self.load(n, arm))
+            .collect::<anyhow::Result<Vec<Key>>>()?;
+        Ok(keys.iter().map(|k| &self.cache[k]).collect())
     }
 }
 
@@ -591,13 +605,7 @@ fn figures(l: &mut Loaded, e: &StudyExperiment, dir: &Path) -> anyhow::Result<Ve
     let mut out = Vec::new();
     for (folder, names, pair) in groups {
         let arm = common_arm(l, e, &names.iter().collect::<Vec<_>>());
-        let mut keys = Vec::new();
-        for n in &names {
-            let g = l.sets[n].generations;
-            l.get(n, arm)?;
-            keys.push((n.clone(), if arm == 0 || arm >= g { g } else { arm }));
-        }
-        let exps: Vec<&Experiment> = keys.iter().map(|k| &l.cache[k]).collect();
+        let exps = l.all(&names, arm)?;
         let cmp = pair.then(|| report::compare(exps[0], exps[1]));
         out.extend(crate::plots::write_all(
             &dir.join(folder),
@@ -757,15 +765,7 @@ pub fn write(
             let _ = writeln!(out, "- [{rel}]({rel})");
         }
         out.push('\n');
-        let loaded: Vec<&Experiment> = {
-            for n in &e.rows {
-                l.get(n, 0)?;
-            }
-            e.rows
-                .iter()
-                .map(|n| &l.cache[&(n.clone(), l.sets[n].generations)])
-                .collect()
-        };
+        let loaded = l.all(&e.rows, 0)?;
         let csv = dir.join("csv").join(e.id);
         std::fs::create_dir_all(&csv)?;
         crate::tables::write(&csv, &loaded, true)?;
