@@ -7,7 +7,8 @@ use anyhow::{Context, bail};
 
 use super::Outcome;
 use crate::cli::StudyArgs;
-use crate::study::run::{Timing, duration, run_all};
+use crate::study::plan::RunSet;
+use crate::study::run::{State, Timing, duration, run_all, survey};
 use crate::study::{plan, report, slurm};
 
 /// The wall time of each experiment as a Markdown table (what the performance budget is
@@ -72,17 +73,11 @@ pub fn run(a: StudyArgs) -> anyhow::Result<Outcome> {
             cpus: a.threads.unwrap_or(1),
             shards: a.shards,
         };
-        let mut todo = Vec::new();
-        for &set in &sets {
-            let args = set.evolve_args(&a.configs, crate::study::run::target(&runs, set));
-            let (config, _) = super::evolve::planned(&args)?;
-            if !matches!(
-                crate::study::run::state(&runs, set, &config)?,
-                crate::study::run::State::Done(_)
-            ) {
-                todo.push(set);
-            }
-        }
+        let todo: Vec<&RunSet> = survey(&sets, &runs, &a.configs)?
+            .into_iter()
+            .filter(|f| !matches!(f.state, State::Done(_)))
+            .map(|f| f.set)
+            .collect();
         if todo.is_empty() {
             println!(
                 "every run set is finished; write the report with: gepbot study --report-only {}",

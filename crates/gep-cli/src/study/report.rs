@@ -11,8 +11,7 @@ use gep_core::analysis::{Quartiles, mann_whitney_u};
 use gep_core::stats::mean;
 
 use super::plan::{Pair, Plan, RunSet, StudyExperiment};
-use super::run::{State, state, target};
-use crate::commands::evolve;
+use super::run::{State, survey};
 use crate::commands::generalize::analyse;
 use crate::commands::report::{self, Experiment, curves, run_averages};
 use crate::config::Config;
@@ -630,16 +629,16 @@ fn files(
         configs: BTreeMap::new(),
     };
     let mut missing = Vec::new();
-    for set in super::plan::needed(plan, exps) {
-        let (config, _) = evolve::planned(&set.evolve_args(configs, target(runs, set)))?;
-        match state(runs, set, &config)? {
-            State::Done(f) => {
-                l.files.insert(set.name.clone(), f);
+    for f in survey(&super::plan::needed(plan, exps), runs, configs)? {
+        let name = f.set.name.clone();
+        match f.state {
+            State::Done(files) => {
+                l.files.insert(name.clone(), files);
             }
-            _ => missing.push(set.name.clone()),
+            _ => missing.push(name.clone()),
         }
-        l.sets.insert(set.name.clone(), set.clone());
-        l.configs.insert(set.name.clone(), config);
+        l.sets.insert(name.clone(), f.set.clone());
+        l.configs.insert(name, f.config);
     }
     if !missing.is_empty() {
         bail!(

@@ -9,6 +9,7 @@ use anyhow::{anyhow, bail};
 use super::plan::{RunSet, StudyExperiment};
 use crate::commands::{Outcome, evolve};
 use crate::config::Config;
+use crate::experiment::Experiment;
 use crate::files::partial_path;
 use crate::record::RunFile;
 
@@ -24,7 +25,7 @@ pub enum State {
 }
 
 /// The finished file of a run set under `runs`.
-pub fn target(runs: &Path, set: &RunSet) -> PathBuf {
+fn target(runs: &Path, set: &RunSet) -> PathBuf {
     runs.join(format!("{}.mcap", set.name))
 }
 
@@ -72,7 +73,7 @@ fn shards(runs: &Path, set: &RunSet) -> anyhow::Result<Option<(usize, Vec<PathBu
 }
 
 /// What exists of `set` under `runs`, each file checked against the config it must hold.
-pub fn state(runs: &Path, set: &RunSet, config: &Config) -> anyhow::Result<State> {
+fn state(runs: &Path, set: &RunSet, config: &Config) -> anyhow::Result<State> {
     let t = target(runs, set);
     if t.exists() {
         check_recorded(&t, config)?;
@@ -92,8 +93,41 @@ pub fn state(runs: &Path, set: &RunSet, config: &Config) -> anyhow::Result<State
     Ok(State::Missing)
 }
 
+/// A run set of the plan, the config its file must hold, the experiment that config resolves
+/// to, and what exists of the file.
+pub struct Found<'p> {
+    /// The run set.
+    pub set: &'p RunSet,
+    /// The config `gepbot evolve` records for it.
+    pub config: Config,
+    /// What that config resolves to.
+    pub exp: Experiment,
+    /// What exists of its file (checked against `config`).
+    pub state: State,
+}
+
+/// What exists of every run set under `runs`, each file checked before any work starts.
+pub fn survey<'p>(
+    sets: &[&'p RunSet],
+    runs: &Path,
+    configs: &Path,
+) -> anyhow::Result<Vec<Found<'p>>> {
+    sets.iter()
+        .map(|&set| {
+            let (config, exp) = evolve::planned(&set.evolve_args(configs, target(runs, set)))?;
+            let state = state(runs, set, &config)?;
+            Ok(Found {
+                set,
+                config,
+                exp,
+                state,
+            })
+        })
+        .collect()
+}
+
 /// Refuses a file made with another config or another version of gepbot.
-pub fn check_recorded(path: &Path, config: &Config) -> anyhow::Result<()> {
+fn check_recorded(path: &Path, config: &Config) -> anyhow::Result<()> {
     let file = RunFile::read(path)?;
     let version = env!("CARGO_PKG_VERSION");
     if file.config.version != version {
@@ -160,18 +194,19 @@ pub fn run_all(
     configs: &Path,
     quiet: bool,
 ) -> anyhow::Result<Result<Vec<Timing>, u8>> {
-    // every existing file is checked before any work starts
     let mut pending = Vec::new();
-    for &set in sets {
-        let args = set.evolve_args(configs, target(runs, set));
-        let (config, exp) = evolve::planned(&args)?;
-        let resume = match state(runs, set, &config)? {
+    for f in survey(sets, runs, configs)? {
+        let resume = match f.state {
             State::Done(_) => continue,
             State::Partial(p) => Some(p),
             State::Missing => None,
         };
-        let work = set.runs as f64 * crate::limits::work_per_run(&exp);
-        pending.push(Pending { set, resume, work });
+        let work = f.set.runs as f64 * crate::limits::work_per_run(&f.exp);
+        pending.push(Pending {
+            set: f.set,
+            resume,
+            work,
+        });
     }
     let total: f64 = pending.iter().map(|p| p.work).sum();
     let all_runs: usize = pending.iter().map(|p| p.set.runs).sum();
