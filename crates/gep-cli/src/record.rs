@@ -441,6 +441,39 @@ impl RunFile {
         Self::from_bytes(&buf).map_err(|e| anyhow!("{}: {e}", path.display()))
     }
 
+    /// Only the header of a run file (its config message, the first one written), without
+    /// parsing the records after it.
+    pub fn read_config(path: &Path) -> anyhow::Result<ConfigMessage> {
+        /// Ends the reading once the header is found.
+        #[derive(Debug)]
+        struct Found;
+        impl std::fmt::Display for Found {
+            fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str("header found")
+            }
+        }
+        impl std::error::Error for Found {}
+        let buf = std::fs::read(path)
+            .with_context(|| format!("{}: cannot read the run file", path.display()))?;
+        let mut config: Option<ConfigMessage> = None;
+        let read = each_message(&buf, |m| {
+            if m.topic != CONFIG_TOPIC {
+                return Ok(());
+            }
+            config =
+                Some(serde_json::from_slice(m.data).map_err(|e| {
+                    anyhow!("message on {CONFIG_TOPIC} is not valid gepbot JSON: {e}")
+                })?);
+            Err(anyhow::Error::new(Found))
+        });
+        match read {
+            Err(e) if !e.is::<Found>() => Err(anyhow!("{}: {e}", path.display())),
+            _ => config.ok_or_else(|| {
+                anyhow!("{}: an MCAP file but not a gepbot run file (no {CONFIG_TOPIC} message); give a file written by `gepbot evolve`", path.display())
+            }),
+        }
+    }
+
     /// Parses run-file bytes.
     pub fn from_bytes(buf: &[u8]) -> anyhow::Result<RunFile> {
         let mut config: Option<ConfigMessage> = None;

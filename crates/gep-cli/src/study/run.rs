@@ -4,7 +4,7 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use anyhow::{anyhow, bail};
+use anyhow::{Context, anyhow, bail};
 
 use super::plan::{RunSet, StudyExperiment};
 use crate::commands::{Outcome, evolve};
@@ -87,6 +87,13 @@ fn state(runs: &Path, set: &RunSet, config: &Config) -> anyhow::Result<State> {
     }
     let p = partial_path(&t);
     if p.exists() {
+        if holds_nothing(&p) {
+            // killed while the file was being created: not one complete record to keep
+            std::fs::remove_file(&p).with_context(|| {
+                format!("{}: cannot remove the empty partial file", p.display())
+            })?;
+            return Ok(State::Missing);
+        }
         check_recorded(&p, config)?;
         return Ok(State::Partial(p));
     }
@@ -126,19 +133,39 @@ pub fn survey<'p>(
         .collect()
 }
 
-/// Refuses a file made with another config or another version of gepbot.
+/// Whether a partial file holds no complete MCAP record: a prefix of the MCAP magic, or the
+/// magic followed by no complete message.
+fn holds_nothing(path: &Path) -> bool {
+    let Ok(buf) = std::fs::read(path) else {
+        return false;
+    };
+    if buf.len() < mcap::MAGIC.len() {
+        return mcap::MAGIC.starts_with(&buf);
+    }
+    let mut messages = 0usize;
+    buf.starts_with(mcap::MAGIC)
+        && crate::record::each_message(&buf, |_| {
+            messages += 1;
+            Ok(())
+        })
+        .is_ok()
+        && messages == 0
+}
+
+/// Refuses a file made with another config or another version of gepbot (reading only its
+/// header).
 fn check_recorded(path: &Path, config: &Config) -> anyhow::Result<()> {
-    let file = RunFile::read(path)?;
+    let header = RunFile::read_config(path)?;
     let version = env!("CARGO_PKG_VERSION");
-    if file.config.version != version {
+    if header.version != version {
         bail!(
             "{}: made by gepbot {}, this is {version}; move it away (or use another --out) to rerun it",
             path.display(),
-            file.config.version
+            header.version
         );
     }
-    if file.config.config != config.to_toml() {
-        let key = Config::parse(&file.config.config)
+    if header.config != config.to_toml() {
+        let key = Config::parse(&header.config)
             .ok()
             .and_then(|old| old.first_difference(config))
             .unwrap_or_else(|| "the config".into());
