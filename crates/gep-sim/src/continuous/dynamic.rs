@@ -75,7 +75,7 @@ impl Body for DynamicBody {
         }
     }
 
-    fn sense(&self, range: f32, out: &mut [f32; 8]) {
+    fn sense(&mut self, range: f32, out: &mut [f32; 8]) {
         let Pose { x, y, theta } = self.pose();
         let qp = self
             .world

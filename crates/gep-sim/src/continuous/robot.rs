@@ -96,7 +96,18 @@ pub trait Body {
     /// The current pose.
     fn pose(&self) -> Pose;
     /// The 8 range readings, capped at `range`.
-    fn sense(&self, range: f32, out: &mut [f32; 8]);
+    fn sense(&mut self, range: f32, out: &mut [f32; 8]);
+    /// The readings of the sensors whose bit is set in `used` (bit i: [`SENSOR_NAMES`]`[i]`);
+    /// the others are left as they are.
+    fn sense_some(&mut self, range: f32, used: u8, out: &mut [f32; 8]) {
+        let mut all = [0.0; 8];
+        self.sense(range, &mut all);
+        for (i, (o, a)) in out.iter_mut().zip(all).enumerate() {
+            if used & (1 << i) != 0 {
+                *o = a;
+            }
+        }
+    }
     /// Turns by `turn` (rad) at once, then moves for `dt` with velocities `v`, `omega`.
     fn advance(&mut self, v: f32, omega: f32, turn: f32, dt: f32) -> Advance;
 }
@@ -107,6 +118,46 @@ pub struct KinematicBody<'s> {
     scene: &'s Scene,
     radius: f32,
     pose: Pose,
+    rays: RayDirections,
+    heading: (f32, (f32, f32)),
+}
+
+/// The sensors' directions (sin, cos) for the last heading they were asked at, kept while
+/// the heading stays the same bits (a robot driving straight), so they are computed once.
+#[derive(Clone, Copy, Debug)]
+struct RayDirections {
+    theta: f32,
+    known: u8,
+    sin_cos: [(f32, f32); 8],
+}
+
+impl RayDirections {
+    fn new() -> Self {
+        RayDirections {
+            theta: f32::NAN,
+            known: 0,
+            sin_cos: [(0.0, 1.0); 8],
+        }
+    }
+
+    /// The directions at heading `theta`, computed for at least the sensors in `used`.
+    #[inline]
+    fn at(&mut self, theta: f32, used: u8) -> &[(f32, f32); 8] {
+        if theta.to_bits() != self.theta.to_bits() {
+            self.theta = theta;
+            self.known = 0;
+        }
+        let missing = used & !self.known;
+        if missing != 0 {
+            for (i, (sc, a)) in self.sin_cos.iter_mut().zip(SENSOR_ANGLES).enumerate() {
+                if missing & (1 << i) != 0 {
+                    *sc = (theta + a).sin_cos();
+                }
+            }
+            self.known |= missing;
+        }
+        &self.sin_cos
+    }
 }
 
 impl<'s> KinematicBody<'s> {
@@ -116,7 +167,18 @@ impl<'s> KinematicBody<'s> {
             scene,
             radius,
             pose: Pose::default(),
+            rays: RayDirections::new(),
+            heading: (f32::NAN, (0.0, 1.0)),
         }
+    }
+
+    /// (sin, cos) of the heading `theta`, computed again only when it changed.
+    #[inline]
+    fn heading(&mut self, theta: f32) -> (f32, f32) {
+        if theta.to_bits() != self.heading.0.to_bits() {
+            self.heading = (theta, theta.sin_cos());
+        }
+        self.heading.1
     }
 }
 
@@ -130,13 +192,20 @@ impl Body for KinematicBody<'_> {
     }
 
     #[inline]
-    fn sense(&self, range: f32, out: &mut [f32; 8]) {
+    fn sense(&mut self, range: f32, out: &mut [f32; 8]) {
+        self.sense_some(range, u8::MAX, out);
+    }
+
+    #[inline]
+    fn sense_some(&mut self, range: f32, used: u8, out: &mut [f32; 8]) {
         let Pose { x, y, theta } = self.pose;
         let near = self.scene.near(x, y);
-        for (o, a) in out.iter_mut().zip(SENSOR_ANGLES) {
-            let (s, c) = (theta + a).sin_cos();
-            let origin = [x + self.radius * c, y + self.radius * s];
-            *o = self.scene.cast(near, origin, [c, s], range);
+        let rays = self.rays.at(theta, used);
+        for (i, (o, &(s, c))) in out.iter_mut().zip(rays).enumerate() {
+            if used & (1 << i) != 0 {
+                let origin = [x + self.radius * c, y + self.radius * s];
+                *o = self.scene.cast(near, origin, [c, s], range);
+            }
         }
     }
 
@@ -147,7 +216,7 @@ impl Body for KinematicBody<'_> {
         if v == 0.0 {
             return Advance::default();
         }
-        let (s, c) = theta.sin_cos();
+        let (s, c) = self.heading(theta);
         let (nx, ny) = (self.pose.x + v * dt * c, self.pose.y + v * dt * s);
         if self
             .scene

@@ -1,5 +1,6 @@
-//! Static geometry of a world, built once and shared read-only: parry2d shapes for ray casts
-//! and overlap tests, and a coarse grid that lists the shapes within reach of each cell.
+//! Static geometry of a world, built once and shared read-only: axis-aligned boxes (adjacent
+//! ones merged into rectangles) and parry2d shapes for ray casts and overlap tests, and a
+//! coarse grid that lists the solids within reach of each cell.
 
 use parry2d::bounding_volume::Aabb;
 use parry2d::math::Vector;
@@ -8,31 +9,17 @@ use parry2d::shape::{Ball, Segment};
 
 use super::world::{Shape, World};
 
-/// One solid in world coordinates.
+/// A solid other than an axis-aligned box, in world coordinates.
 #[derive(Clone, Debug)]
 enum Solid {
-    Box(Aabb),
     Disc(Vector, Ball),
     Segment(Segment),
 }
 
 impl Solid {
-    fn new(s: &Shape) -> Self {
-        match *s {
-            Shape::Box { x, y, w, h } => {
-                Solid::Box(Aabb::new(Vector::new(x, y), Vector::new(x + w, y + h)))
-            }
-            Shape::Disc { x, y, r } => Solid::Disc(Vector::new(x, y), Ball::new(r)),
-            Shape::Segment { x1, y1, x2, y2 } => {
-                Solid::Segment(Segment::new(Vector::new(x1, y1), Vector::new(x2, y2)))
-            }
-        }
-    }
-
     #[inline]
     fn cast(&self, ray: &Ray, max: f32) -> Option<f32> {
         match self {
-            Solid::Box(b) => b.cast_local_ray(ray, max, true),
             Solid::Disc(c, ball) => {
                 let local = Ray::new(ray.origin - *c, ray.dir);
                 ball.cast_local_ray(&local, max, true)
@@ -44,10 +31,99 @@ impl Solid {
     #[inline]
     fn distance(&self, p: Vector) -> f32 {
         match self {
-            Solid::Box(b) => b.distance_to_local_point(p, true),
             Solid::Disc(c, ball) => ball.distance_to_local_point(p - *c, true),
             Solid::Segment(s) => s.distance_to_local_point(p, true),
         }
+    }
+}
+
+/// Merges boxes that share a whole edge into one rectangle, first along x, then along y.
+///
+/// The union is unchanged and every face lies on a plane of the input, so a ray's first hit
+/// and a point's distance are the same floats as with the separate boxes.
+fn merge_boxes(mut boxes: Vec<[f32; 4]>) -> Vec<[f32; 4]> {
+    for axis in [0, 1] {
+        let (along, across) = (axis, 1 - axis);
+        boxes.sort_by(|a, b| {
+            (a[across], a[across + 2], a[along])
+                .partial_cmp(&(b[across], b[across + 2], b[along]))
+                .unwrap_or(std::cmp::Ordering::Equal)
+        });
+        let mut merged: Vec<[f32; 4]> = Vec::with_capacity(boxes.len());
+        for b in boxes {
+            match merged.last_mut() {
+                Some(m)
+                    if m[across] == b[across]
+                        && m[across + 2] == b[across + 2]
+                        && m[along + 2] == b[along] =>
+                {
+                    m[along + 2] = b[along + 2];
+                }
+                _ => merged.push(b),
+            }
+        }
+        boxes = merged;
+    }
+    boxes
+}
+
+/// The first hit of a ray (origin `o`, inverse direction `inv`, `zero` where a direction
+/// component is 0) on an axis-aligned box, if before `max`: parry2d's slab test, inlined.
+#[inline(always)]
+fn cast_box(b: &[f32; 4], o: [f32; 2], inv: [f32; 2], zero: [bool; 2], max: f32) -> Option<f32> {
+    let mut tmin = 0.0f32;
+    let mut tmax = max;
+    for i in 0..2 {
+        if zero[i] {
+            if o[i] < b[i] || o[i] > b[i + 2] {
+                return None;
+            }
+        } else {
+            let mut near = (b[i] - o[i]) * inv[i];
+            let mut far = (b[i + 2] - o[i]) * inv[i];
+            if near > far {
+                std::mem::swap(&mut near, &mut far);
+            }
+            tmin = tmin.max(near);
+            tmax = tmax.min(far);
+            if tmin > tmax {
+                return None;
+            }
+        }
+    }
+    Some(tmin)
+}
+
+/// Side of the cells that list what lies within reach (m).
+const CELL: f32 = 1.0;
+
+/// The solids within reach of one cell: its boxes (copied, for locality) and other shapes.
+#[derive(Clone, Copy, Debug)]
+pub struct Near<'s> {
+    boxes: &'s [[f32; 4]],
+    others: &'s [u16],
+}
+
+/// Per-cell lists of what lies within reach: `starts[c]..starts[c + 1]` indexes `items`.
+#[derive(Clone, Debug, Default)]
+struct CellLists<T> {
+    starts: Vec<u32>,
+    items: Vec<T>,
+}
+
+impl<T> CellLists<T> {
+    fn push_cell(&mut self, items: impl IntoIterator<Item = T>) {
+        self.starts.push(self.items.len() as u32);
+        self.items.extend(items);
+    }
+
+    fn finish(&mut self) {
+        self.starts.push(self.items.len() as u32);
+    }
+
+    #[inline]
+    fn cell(&self, c: usize) -> &[T] {
+        &self.items[self.starts[c] as usize..self.starts[c + 1] as usize]
     }
 }
 
@@ -55,80 +131,117 @@ impl Solid {
 /// `reach` of it (so a query touches only the few that can matter).
 #[derive(Clone, Debug)]
 pub struct Scene {
+    boxes: Vec<[f32; 4]>,
     solids: Vec<Solid>,
     bounds: [f32; 4],
-    cell: f32,
     nx: usize,
     ny: usize,
-    starts: Vec<u32>,
-    lists: Vec<u16>,
-    all: Vec<u16>,
+    near_boxes: CellLists<[f32; 4]>,
+    near_solids: CellLists<u16>,
+    all_solids: Vec<u16>,
+}
+
+/// Distance from the cell `[x0, y0, x1, y1]` to the bounds `b` (0 when they touch).
+fn gap(cell: [f32; 4], b: [f32; 4]) -> f32 {
+    let dx = (b[0] - cell[2]).max(cell[0] - b[2]).max(0.0);
+    let dy = (b[1] - cell[3]).max(cell[1] - b[3]).max(0.0);
+    (dx * dx + dy * dy).sqrt()
 }
 
 impl Scene {
     /// Builds the scene of `world`; `reach` is the farthest a query looks from the robot's
     /// centre (sensor range + radius + a step).
     pub fn new(world: &World, reach: f32) -> Self {
-        let shapes = world.solids();
-        let solids: Vec<Solid> = shapes.iter().map(Solid::new).collect();
-        let cell = 1.0;
-        let bounds = [-1.0, -1.0, world.width + 1.0, world.height + 1.0];
-        let nx = ((bounds[2] - bounds[0]) / cell).ceil() as usize;
-        let ny = ((bounds[3] - bounds[1]) / cell).ceil() as usize;
-        let mut starts = Vec::with_capacity(nx * ny + 1);
-        let mut lists = Vec::new();
-        for j in 0..ny {
-            for i in 0..nx {
-                starts.push(lists.len() as u32);
-                let (x0, y0) = (bounds[0] + i as f32 * cell, bounds[1] + j as f32 * cell);
-                let (x1, y1) = (x0 + cell, y0 + cell);
-                for (k, s) in shapes.iter().enumerate() {
-                    let b = s.bounds();
-                    let dx = (b[0] - x1).max(x0 - b[2]).max(0.0);
-                    let dy = (b[1] - y1).max(y0 - b[3]).max(0.0);
-                    if (dx * dx + dy * dy).sqrt() <= reach {
-                        lists.push(k as u16);
-                    }
+        let mut boxes = Vec::new();
+        let mut solids = Vec::new();
+        let mut solid_bounds = Vec::new();
+        for s in world.solids() {
+            match s {
+                Shape::Box { .. } => boxes.push(s.bounds()),
+                Shape::Disc { x, y, r } => {
+                    solid_bounds.push(s.bounds());
+                    solids.push(Solid::Disc(Vector::new(x, y), Ball::new(r)));
+                }
+                Shape::Segment { x1, y1, x2, y2 } => {
+                    solid_bounds.push(s.bounds());
+                    solids.push(Solid::Segment(Segment::new(
+                        Vector::new(x1, y1),
+                        Vector::new(x2, y2),
+                    )));
                 }
             }
         }
-        starts.push(lists.len() as u32);
+        let boxes = merge_boxes(boxes);
+        let cell = CELL;
+        let bounds = [-1.0, -1.0, world.width + 1.0, world.height + 1.0];
+        let nx = ((bounds[2] - bounds[0]) / cell).ceil() as usize;
+        let ny = ((bounds[3] - bounds[1]) / cell).ceil() as usize;
+        let mut near_boxes = CellLists::default();
+        let mut near_solids = CellLists::default();
+        for j in 0..ny {
+            for i in 0..nx {
+                let (x0, y0) = (bounds[0] + i as f32 * cell, bounds[1] + j as f32 * cell);
+                let c = [x0, y0, x0 + cell, y0 + cell];
+                near_boxes.push_cell(boxes.iter().copied().filter(|&b| gap(c, b) <= reach));
+                near_solids.push_cell(
+                    (0..solids.len() as u16).filter(|&k| gap(c, solid_bounds[k as usize]) <= reach),
+                );
+            }
+        }
+        near_boxes.finish();
+        near_solids.finish();
         Scene {
-            all: (0..solids.len() as u16).collect(),
+            all_solids: (0..solids.len() as u16).collect(),
+            boxes,
             solids,
             bounds,
-            cell,
             nx,
             ny,
-            starts,
-            lists,
+            near_boxes,
+            near_solids,
         }
     }
 
     /// The solids that can matter for a robot centred at (x, y).
     #[inline]
-    pub fn near(&self, x: f32, y: f32) -> &[u16] {
-        let i = ((x - self.bounds[0]) / self.cell).floor();
-        let j = ((y - self.bounds[1]) / self.cell).floor();
-        if i < 0.0 || j < 0.0 || i as usize >= self.nx || j as usize >= self.ny {
-            return &self.all;
+    pub fn near(&self, x: f32, y: f32) -> Near<'_> {
+        let i = (x - self.bounds[0]) / CELL;
+        let j = (y - self.bounds[1]) / CELL;
+        // truncation is floor here: both are checked to be 0 or more first
+        if !(i >= 0.0 && j >= 0.0) || i as usize >= self.nx || j as usize >= self.ny {
+            return Near {
+                boxes: &self.boxes,
+                others: &self.all_solids,
+            };
         }
         let c = j as usize * self.nx + i as usize;
-        &self.lists[self.starts[c] as usize..self.starts[c + 1] as usize]
+        Near {
+            boxes: self.near_boxes.cell(c),
+            others: self.near_solids.cell(c),
+        }
     }
 
     /// Distance along the ray from `origin` in direction `dir` (unit) to the nearest solid
     /// among `near`, capped at `max` (0 when `origin` is inside a solid).
     #[inline]
-    pub fn cast(&self, near: &[u16], origin: [f32; 2], dir: [f32; 2], max: f32) -> f32 {
-        let ray = Ray::new(
-            Vector::new(origin[0], origin[1]),
-            Vector::new(dir[0], dir[1]),
-        );
+    pub fn cast(&self, near: Near<'_>, origin: [f32; 2], dir: [f32; 2], max: f32) -> f32 {
+        let zero = [dir[0] == 0.0, dir[1] == 0.0];
+        let inv = [1.0 / dir[0], 1.0 / dir[1]];
         let mut best = max;
-        for &k in near {
-            if let Some(t) = self.solids[k as usize].cast(&ray, best) {
+        for b in near.boxes {
+            if let Some(t) = cast_box(b, origin, inv, zero, best) {
                 best = best.min(t);
+            }
+        }
+        if !near.others.is_empty() {
+            let ray = Ray::new(
+                Vector::new(origin[0], origin[1]),
+                Vector::new(dir[0], dir[1]),
+            );
+            for &k in near.others {
+                if let Some(t) = self.solids[k as usize].cast(&ray, best) {
+                    best = best.min(t);
+                }
             }
         }
         best
@@ -136,28 +249,127 @@ impl Scene {
 
     /// Whether a disc of radius `r` at (x, y) overlaps any solid among `near`.
     #[inline]
-    pub fn overlaps(&self, near: &[u16], x: f32, y: f32, r: f32) -> bool {
+    pub fn overlaps(&self, near: Near<'_>, x: f32, y: f32, r: f32) -> bool {
         let p = Vector::new(x, y);
-        near.iter()
-            .any(|&k| self.solids[k as usize].distance(p) < r)
+        near.boxes.iter().any(|b| box_distance(b, p) < r)
+            || near
+                .others
+                .iter()
+                .any(|&k| self.solids[k as usize].distance(p) < r)
     }
 
     /// Distance from (x, y) to the nearest solid (0 inside one).
     pub fn distance(&self, x: f32, y: f32) -> f32 {
         let p = Vector::new(x, y);
-        self.solids
-            .iter()
-            .map(|s| s.distance(p))
+        let boxes = self.boxes.iter().map(|b| box_distance(b, p));
+        boxes
+            .chain(self.solids.iter().map(|s| s.distance(p)))
             .fold(f32::INFINITY, f32::min)
     }
 
-    /// Number of solids, boundary walls included.
+    /// Number of solids after merging, boundary walls included.
     pub fn len(&self) -> usize {
-        self.solids.len()
+        self.boxes.len() + self.solids.len()
     }
 
     /// Whether the scene has no solid (never: the walls are always there).
     pub fn is_empty(&self) -> bool {
-        self.solids.is_empty()
+        self.len() == 0
+    }
+}
+
+/// Distance from `p` to the box `b` (0 inside it), as parry2d computes it.
+#[inline]
+fn box_distance(b: &[f32; 4], p: Vector) -> f32 {
+    Aabb::new(Vector::new(b[0], b[1]), Vector::new(b[2], b[3])).distance_to_local_point(p, true)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::continuous::builtin;
+    use rand::{RngExt, SeedableRng};
+
+    /// The first hit among separate parry2d boxes, as the scene cast before boxes merged.
+    fn parry_cast(boxes: &[[f32; 4]], origin: [f32; 2], dir: [f32; 2], max: f32) -> f32 {
+        let ray = Ray::new(
+            Vector::new(origin[0], origin[1]),
+            Vector::new(dir[0], dir[1]),
+        );
+        let mut best = max;
+        for b in boxes {
+            let aabb = Aabb::new(Vector::new(b[0], b[1]), Vector::new(b[2], b[3]));
+            if let Some(t) = aabb.cast_local_ray(&ray, best, true) {
+                best = best.min(t);
+            }
+        }
+        best
+    }
+
+    #[test]
+    fn merged_boxes_give_the_same_bits_as_the_separate_ones() {
+        let mut rng = gep_core::Prng::seed_from_u64(7);
+        for room in ["wall2", "wall3", "wall4", "wall5", "test2"] {
+            let world = builtin(room).unwrap();
+            let separate: Vec<[f32; 4]> = world.solids().iter().map(|s| s.bounds()).collect();
+            let scene = Scene::new(&world, 10.0);
+            assert!(scene.len() <= separate.len());
+            for _ in 0..20_000 {
+                let x = rng.random_range(0.0..world.width);
+                let y = rng.random_range(0.0..world.height);
+                let a: f32 = rng.random_range(-3.2..3.2);
+                // a quarter of the rays along an axis, where the slab test takes its zero branch
+                let a = if rng.random_bool(0.25) {
+                    (a / std::f32::consts::FRAC_PI_2).round() * std::f32::consts::FRAC_PI_2
+                } else {
+                    a
+                };
+                let (s, c) = a.sin_cos();
+                let dir = if rng.random_bool(0.1) {
+                    [c.round(), s.round()]
+                } else {
+                    [c, s]
+                };
+                let near = scene.near(x, y);
+                let got = scene.cast(near, [x, y], dir, 1.5);
+                let want = parry_cast(&separate, [x, y], dir, 1.5);
+                assert_eq!(
+                    got.to_bits(),
+                    want.to_bits(),
+                    "{room} ({x}, {y}) dir {dir:?}"
+                );
+                let d = separate
+                    .iter()
+                    .map(|b| box_distance(b, Vector::new(x, y)))
+                    .fold(f32::INFINITY, f32::min);
+                assert_eq!(
+                    scene.distance(x, y).to_bits(),
+                    d.to_bits(),
+                    "{room} ({x}, {y})"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn adjacent_boxes_merge_into_rectangles() {
+        let unit = |x: f32, y: f32| [x, y, x + 1.0, y + 1.0];
+        // an L of three cells and a lone one
+        let merged = merge_boxes(vec![
+            unit(0.0, 0.0),
+            unit(1.0, 0.0),
+            unit(0.0, 1.0),
+            unit(5.0, 5.0),
+        ]);
+        assert_eq!(merged.len(), 3);
+        assert!(merged.contains(&[0.0, 0.0, 2.0, 1.0]));
+        // a 2 × 2 block becomes one box
+        let merged = merge_boxes(vec![
+            unit(0.0, 0.0),
+            unit(1.0, 0.0),
+            unit(0.0, 1.0),
+            unit(1.0, 1.0),
+        ]);
+        assert_eq!(merged, vec![[0.0, 0.0, 2.0, 2.0]]);
     }
 }

@@ -3,7 +3,7 @@
 
 use std::sync::Arc;
 
-use gep_core::{EvalContext, Phenotype, Problem};
+use gep_core::{EvalContext, Op, Phenotype, Problem};
 use serde::{Deserialize, Serialize};
 
 use super::control::ControlMode;
@@ -240,6 +240,15 @@ pub struct StepRecord {
     pub ate: Option<usize>,
 }
 
+/// Which readings an episode computes.
+#[derive(Clone, Copy, Debug)]
+struct Sensing {
+    /// Bit i: sensor i is cast.
+    used: u8,
+    /// Whether NEAR (the smallest reading) is computed.
+    near: bool,
+}
+
 /// What one episode (one start) earned.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct EpisodeOutcome {
@@ -412,10 +421,36 @@ impl ContinuousTask {
 
     /// The fitness: the sum over starts.
     pub fn fitness(&self, phenotype: &Phenotype) -> f64 {
-        self.run(phenotype, |_, _| {})
+        let mut body = KinematicBody::new(&self.scene, self.robot.radius);
+        let sensing = self.sensing(phenotype);
+        self.starts()
             .iter()
-            .map(|o| o.fitness)
+            .map(|&s| {
+                self.episode_sensing(phenotype, &mut body, s, sensing, |_| {})
+                    .fitness
+            })
             .sum()
+    }
+
+    /// The sensors a program can read (the terminals in its expressed code; all of them when
+    /// it reads NEAR), so that an unobserved episode casts only those rays.
+    fn sensing(&self, phenotype: &Phenotype) -> Sensing {
+        let mut used = 0u8;
+        let mut near = false;
+        for op in phenotype.ops() {
+            if let Op::Terminal(t) | Op::FixedConstant(t, _) = *op {
+                let i = t.0 as usize;
+                if i < 8 {
+                    used |= 1 << i;
+                } else if i == self.terminals.near {
+                    near = true;
+                }
+            }
+        }
+        if near {
+            used = u8::MAX;
+        }
+        Sensing { used, near }
     }
 
     /// One episode from `start` on any body (kinematic or dynamic).
@@ -424,6 +459,22 @@ impl ContinuousTask {
         phenotype: &Phenotype,
         body: &mut B,
         start: Pose,
+        observe: impl FnMut(&StepRecord),
+    ) -> EpisodeOutcome {
+        let all = Sensing {
+            used: u8::MAX,
+            near: true,
+        };
+        self.episode_sensing(phenotype, body, start, all, observe)
+    }
+
+    /// One episode that casts only the rays of `sensing` (the others read as 0).
+    fn episode_sensing<B: Body>(
+        &self,
+        phenotype: &Phenotype,
+        body: &mut B,
+        start: Pose,
+        sensing: Sensing,
         mut observe: impl FnMut(&StepRecord),
     ) -> EpisodeOutcome {
         let t = &*self.terminals;
@@ -470,9 +521,11 @@ impl ContinuousTask {
         let mut left_start = false;
         let mut still = 0usize;
         for step in 0..steps {
-            body.sense(self.robot.range, &mut sensed);
+            body.sense_some(self.robot.range, sensing.used, &mut sensed);
             readings[..8].copy_from_slice(&sensed);
-            readings[t.near] = sensed.iter().copied().fold(f32::INFINITY, f32::min);
+            if sensing.near {
+                readings[t.near] = sensed.iter().copied().fold(f32::INFINITY, f32::min);
+            }
             if let Some(e) = t.energy {
                 readings[e] = state.battery;
             }
