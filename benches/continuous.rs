@@ -1,6 +1,6 @@
-//! Continuous world throughput in test2: control steps per second per core (8 rays +
-//! program evaluation + fitness bookkeeping) and whole evaluations per second, kinematic and
-//! dynamic (rapier2d's full pipeline).
+//! Continuous world throughput: control steps per second per core (rays + program
+//! evaluation + fitness bookkeeping) and whole evaluations per second, in test2 (kinematic and
+//! dynamic, rapier2d's full pipeline) and in the wall rooms (mgGEP-RG's genome of le-rg-cont).
 
 use std::hint::black_box;
 
@@ -67,5 +67,61 @@ fn bench(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench);
+/// Random mgGEP-RG controllers (3 genes of head 4, constants 0.1-0.6) of wall `room` that run
+/// at least 5000 of their 10 × 1000 steps: like an evolved population, most of whose members
+/// follow walls for whole episodes.
+fn wall_survivors(room: &str, n: usize) -> (ContinuousTask, Vec<Phenotype>) {
+    let set = TerminalSet {
+        energy: false,
+        constants: vec![0.1, 0.2, 0.3, 0.4, 0.5, 0.6],
+    };
+    let (terminals, genome) = genome(&Algorithm::Regulated, 4, 3, &set).unwrap();
+    let linkers = LinkerPrograms::new(&genome);
+    let task = ContinuousTask::new(
+        builtin(room).unwrap(),
+        RobotParams::default(),
+        ControlMode::actions(2.0),
+        TaskKind::WallFollowing(WallParams::default()),
+        terminals,
+    )
+    .unwrap();
+    let mut rng = Prng::seed_from_u64(5);
+    let survivors = std::iter::repeat_with(|| {
+        Phenotype::express(&genome, &linkers, &Chromosome::random(&genome, &mut rng))
+    })
+    .filter(|p| steps(&task, p) >= 5000)
+    .take(n)
+    .collect();
+    (task, survivors)
+}
+
+/// Steps run by a controller over every start of its task.
+fn steps(task: &ContinuousTask, p: &Phenotype) -> usize {
+    task.run(p, |_, _| {}).iter().map(|o| o.steps).sum()
+}
+
+fn bench_walls(c: &mut Criterion) {
+    let mut g = c.benchmark_group("continuous_walls");
+    g.sample_size(20);
+    for room in ["wall2", "wall5"] {
+        let (task, survivors) = wall_survivors(room, 20);
+        let total: usize = survivors.iter().map(|p| steps(&task, p)).sum();
+        g.throughput(Throughput::Elements(total as u64));
+        g.bench_function(format!("{room}_rg_survivors_fitness_steps"), |b| {
+            b.iter(|| survivors.iter().map(|p| task.fitness(p)).sum::<f64>())
+        });
+        g.bench_function(format!("{room}_rg_survivors_observed_8_rays_steps"), |b| {
+            b.iter(|| {
+                let mut n = 0usize;
+                for p in &survivors {
+                    task.run(p, |_, r| n += r.readings.len());
+                }
+                black_box(n)
+            })
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, bench, bench_walls);
 criterion_main!(benches);
