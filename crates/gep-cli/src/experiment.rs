@@ -30,6 +30,13 @@ impl Problem for Task {
             Task::Continuous(t, Physics::Dynamic) => dynamic_fitness(t, p),
         }
     }
+
+    fn key(&self, p: &Phenotype) -> Vec<u64> {
+        match self {
+            Task::Grid(t) => t.key(p),
+            Task::Continuous(t, _) => t.key(p),
+        }
+    }
 }
 
 /// Fitness on rapier2d bodies (the dynamic mode).

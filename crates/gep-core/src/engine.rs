@@ -546,7 +546,7 @@ impl<P: Problem> Engine<P> {
         let mut todo: Vec<usize> = Vec::new();
         let mut alias: Vec<(usize, usize)> = Vec::new();
         let keys: Vec<Vec<u64>> = if use_cache {
-            phenotypes.iter().map(Phenotype::key).collect()
+            par_map(&phenotypes, |_, p| self.problem.key(p))
         } else {
             Vec::new()
         };

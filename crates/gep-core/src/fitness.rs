@@ -22,6 +22,14 @@ pub trait Problem: Sync {
     fn is_deterministic(&self) -> bool {
         true
     }
+
+    /// The fitness cache's key: equal keys must mean equal fitness. The default is the
+    /// phenotype's code ([`Phenotype::key`]); a problem that knows which programs behave the
+    /// same in it (the same move for every input its world can give) returns a key of that
+    /// behaviour, so neutral variants are not evaluated again.
+    fn key(&self, phenotype: &Phenotype) -> Vec<u64> {
+        phenotype.key()
+    }
 }
 
 impl<P: Problem + ?Sized> Problem for &P {
@@ -30,5 +38,8 @@ impl<P: Problem + ?Sized> Problem for &P {
     }
     fn is_deterministic(&self) -> bool {
         (**self).is_deterministic()
+    }
+    fn key(&self, phenotype: &Phenotype) -> Vec<u64> {
+        (**self).key(phenotype)
     }
 }

@@ -2,6 +2,7 @@
 //! scenes (parry2d queries), or dynamically on rapier2d; obstacle avoidance, wall following
 //! and foraging.
 
+mod behaviour;
 mod catalogue;
 mod control;
 mod controller;

@@ -6,6 +6,7 @@ use std::sync::Arc;
 use gep_core::{EvalContext, Op, Phenotype, Problem};
 use serde::{Deserialize, Serialize};
 
+use super::behaviour::behaviour_key;
 use super::control::ControlMode;
 use super::robot::{Body, KinematicBody, RobotParams, RobotState};
 use super::scene::Scene;
@@ -694,5 +695,9 @@ fn wall_mask(world: &World, scene: &Scene, robot: &RobotParams, p: &WallParams) 
 impl Problem for ContinuousTask {
     fn evaluate(&self, phenotype: &Phenotype, _ctx: &mut EvalContext) -> f64 {
         self.fitness(phenotype)
+    }
+
+    fn key(&self, phenotype: &Phenotype) -> Vec<u64> {
+        behaviour_key(&self.terminals, phenotype, self.mode.outputs())
     }
 }

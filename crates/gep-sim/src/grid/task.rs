@@ -112,6 +112,7 @@ pub struct StartOutcome {
 pub struct WallFollowing {
     room: Room,
     params: GridParams,
+    masks: Vec<u8>,
 }
 
 impl WallFollowing {
@@ -122,7 +123,17 @@ impl WallFollowing {
 
     /// The task with explicit parameters.
     pub fn with_params(room: Room, params: GridParams) -> Self {
-        WallFollowing { room, params }
+        let mut masks: Vec<u8> = (0..room.width() * room.height())
+            .filter(|&c| !room.is_wall(c))
+            .flat_map(|c| Heading::ALL.map(|h| params.heading.mask(room.sensor_mask(c), h)))
+            .collect();
+        masks.sort_unstable();
+        masks.dedup();
+        WallFollowing {
+            room,
+            params,
+            masks,
+        }
     }
 
     /// The room.
@@ -244,8 +255,27 @@ impl WallFollowing {
     }
 }
 
+impl WallFollowing {
+    /// A key of the program's behaviour in this room: its move for every sensor mask the room
+    /// can show (any free cell, any heading). Programs with the same key take the same moves
+    /// everywhere, so they have the same fitness.
+    pub fn behaviour_key(&self, phenotype: &Phenotype) -> Vec<u64> {
+        let mut controller = GridController::new(phenotype);
+        let mut key = vec![0u64; self.masks.len().div_ceil(21)];
+        for (i, &m) in self.masks.iter().enumerate() {
+            let code = controller.decide(m).0.map_or(4, |m| m as u64);
+            key[i / 21] |= code << (3 * (i % 21));
+        }
+        key
+    }
+}
+
 impl Problem for WallFollowing {
     fn evaluate(&self, phenotype: &Phenotype, _ctx: &mut EvalContext) -> f64 {
         self.fitness(phenotype)
+    }
+
+    fn key(&self, phenotype: &Phenotype) -> Vec<u64> {
+        self.behaviour_key(phenotype)
     }
 }

@@ -1,0 +1,423 @@
+//! The behaviour of a continuous controller as a reduced ordered decision diagram over the
+//! comparisons its IFLTE nodes make ("reading a ≤ reading b"), with the returned terminal at
+//! the leaves. Equal diagrams mean the same terminal for every readings, hence the same
+//! episode and the same fitness: the fitness cache keys on the diagram, so programs that
+//! differ only in code that never decides anything (a gene the regulator never picks, a
+//! comparison of two constants, an IFLTE whose branches agree) are evaluated once.
+//!
+//! Comparisons are treated as independent of each other (that F ≤ 0.2 implies F ≤ 0.3 is not
+//! used), so some equivalent programs keep different keys; never the other way round.
+
+use std::collections::HashMap;
+
+use gep_core::{Op, OutputForm, Phenotype, Primitives};
+
+use super::semantics::{DualPrimitives, Terminals};
+
+/// A diagram with more nodes than this falls back to the program's code as its key.
+const MAX_NODES: usize = 4096;
+
+/// Marks a behaviour key (the first word).
+const BEHAVIOUR: u64 = u64::MAX - 2;
+/// Marks a code key, used when the diagram grew too large (the first word).
+const CODE: u64 = u64::MAX - 1;
+/// A leaf: no variable.
+const LEAF: u32 = u32::MAX;
+
+/// A node: a leaf (`var == LEAF`, `lo` = the terminal), or a test of comparison `var` with the
+/// diagram `hi` where it holds and `lo` where it does not.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+struct Node {
+    var: u32,
+    lo: u32,
+    hi: u32,
+}
+
+/// What comparing two terminals is: known from the constants, or a variable.
+enum Comparison {
+    Known(bool),
+    Var(u32),
+}
+
+/// Builds the diagrams of one program (hash-consed nodes and memoised operations).
+struct Builder<'t> {
+    terminals: &'t Terminals,
+    nodes: Vec<Node>,
+    unique: HashMap<Node, u32>,
+    iflte: HashMap<[u32; 4], u32>,
+    select: HashMap<[u32; 3], u32>,
+    route: HashMap<Vec<u32>, u32>,
+    too_large: bool,
+}
+
+impl<'t> Builder<'t> {
+    fn new(terminals: &'t Terminals) -> Self {
+        Builder {
+            terminals,
+            nodes: Vec::new(),
+            unique: HashMap::new(),
+            iflte: HashMap::new(),
+            select: HashMap::new(),
+            route: HashMap::new(),
+            too_large: false,
+        }
+    }
+
+    fn mk(&mut self, var: u32, lo: u32, hi: u32) -> u32 {
+        if var != LEAF && lo == hi {
+            return lo;
+        }
+        let node = Node { var, lo, hi };
+        if let Some(&id) = self.unique.get(&node) {
+            return id;
+        }
+        let id = self.nodes.len() as u32;
+        self.nodes.push(node);
+        self.unique.insert(node, id);
+        self.too_large |= self.nodes.len() > MAX_NODES;
+        id
+    }
+
+    fn leaf(&mut self, terminal: u16) -> u32 {
+        self.mk(LEAF, terminal as u32, 0)
+    }
+
+    fn top(&self, n: u32) -> u32 {
+        self.nodes[n as usize].var
+    }
+
+    /// The diagram `n` where comparison `var` (at or above its top) is `holds`.
+    fn cofactor(&self, n: u32, var: u32, holds: bool) -> u32 {
+        let node = self.nodes[n as usize];
+        match (node.var == var, holds) {
+            (true, true) => node.hi,
+            (true, false) => node.lo,
+            _ => n,
+        }
+    }
+
+    fn compare(&self, a: u16, b: u16) -> Comparison {
+        if a == b {
+            return Comparison::Known(true);
+        }
+        let value = |t: u16| {
+            self.terminals
+                .constants
+                .iter()
+                .find(|&&(i, _)| i == t as usize)
+                .map(|&(_, v)| v)
+        };
+        match (value(a), value(b)) {
+            (Some(x), Some(y)) => Comparison::Known(x <= y),
+            _ => Comparison::Var(a as u32 * self.terminals.count as u32 + b as u32),
+        }
+    }
+
+    /// IFLTE(w, x, y, z): y where the terminal of w reads at most the terminal of x, else z.
+    fn iflte(&mut self, w: u32, x: u32, y: u32, z: u32) -> u32 {
+        if let Some(&r) = self.iflte.get(&[w, x, y, z]) {
+            return r;
+        }
+        let (tw, tx) = (self.top(w), self.top(x));
+        let r = if tw == LEAF && tx == LEAF {
+            let (a, b) = (self.nodes[w as usize].lo, self.nodes[x as usize].lo);
+            match self.compare(a as u16, b as u16) {
+                Comparison::Known(true) => y,
+                Comparison::Known(false) => z,
+                Comparison::Var(v) => self.select(v, y, z),
+            }
+        } else {
+            let v = tw.min(tx).min(self.top(y)).min(self.top(z));
+            let [w0, x0, y0, z0] = [w, x, y, z].map(|n| self.cofactor(n, v, false));
+            let [w1, x1, y1, z1] = [w, x, y, z].map(|n| self.cofactor(n, v, true));
+            let lo = self.iflte(w0, x0, y0, z0);
+            let hi = self.iflte(w1, x1, y1, z1);
+            self.mk(v, lo, hi)
+        };
+        self.iflte.insert([w, x, y, z], r);
+        r
+    }
+
+    /// `y` where comparison `v` holds, `z` where it does not.
+    fn select(&mut self, v: u32, y: u32, z: u32) -> u32 {
+        if let Some(&r) = self.select.get(&[v, y, z]) {
+            return r;
+        }
+        let t = v.min(self.top(y)).min(self.top(z));
+        let r = if t == v {
+            let (lo, hi) = (self.cofactor(z, v, false), self.cofactor(y, v, true));
+            self.mk(v, lo, hi)
+        } else {
+            let (y0, z0) = (self.cofactor(y, t, false), self.cofactor(z, t, false));
+            let (y1, z1) = (self.cofactor(y, t, true), self.cofactor(z, t, true));
+            let lo = self.select(v, y0, z0);
+            let hi = self.select(v, y1, z1);
+            self.mk(t, lo, hi)
+        };
+        self.select.insert([v, y, z], r);
+        r
+    }
+
+    /// The regulated output: where the regulator `reg` returns a terminal, the diagram of the
+    /// gene the rule routes it to (`genes[g]`, gene 0 being the regulator itself).
+    fn regulate(&mut self, reg: u32, genes: &[u32], rule: &gep_core::RegulatorRule) -> u32 {
+        let mut memo_key = Vec::with_capacity(genes.len() + 1);
+        memo_key.push(reg);
+        memo_key.extend_from_slice(genes);
+        if let Some(&r) = self.route.get(&memo_key) {
+            return r;
+        }
+        let top = genes.iter().fold(self.top(reg), |t, &g| t.min(self.top(g)));
+        let r = if top == LEAF {
+            let t = self.nodes[reg as usize].lo as u16;
+            genes[rule.route(DualPrimitives.symbol_of(&t))]
+        } else {
+            let lo: Vec<u32> = genes
+                .iter()
+                .map(|&g| self.cofactor(g, top, false))
+                .collect();
+            let hi: Vec<u32> = genes.iter().map(|&g| self.cofactor(g, top, true)).collect();
+            let (r0, r1) = (
+                self.cofactor(reg, top, false),
+                self.cofactor(reg, top, true),
+            );
+            let lo = self.regulate(r0, &lo, rule);
+            let hi = self.regulate(r1, &hi, rule);
+            self.mk(top, lo, hi)
+        };
+        self.route.insert(memo_key, r);
+        r
+    }
+
+    /// The diagram of node `k` of the program (its subtree).
+    fn program(&mut self, p: &Phenotype, k: usize) -> u32 {
+        match p.ops()[k] {
+            Op::Terminal(t) | Op::FixedConstant(t, _) => self.leaf(t.0),
+            Op::Constant(c) => self.leaf(DualPrimitives.constant(c)),
+            Op::Gene(g) => self.program(p, p.gene_root(g as usize)),
+            Op::Function {
+                arity, children, ..
+            } => {
+                let c = children as usize;
+                if arity != 4 {
+                    self.too_large = true;
+                    return self.leaf(0);
+                }
+                let args = [c, c + 1, c + 2, c + 3].map(|i| self.program(p, i));
+                if self.too_large {
+                    return args[0];
+                }
+                self.iflte(args[0], args[1], args[2], args[3])
+            }
+            _ => {
+                self.too_large = true;
+                self.leaf(0)
+            }
+        }
+    }
+
+    /// The diagram of each output the controller acts on (`outputs` = the mode's).
+    fn outputs(&mut self, p: &Phenotype, outputs: usize) -> Vec<u32> {
+        let both = outputs == 2 && p.outputs() == 2;
+        match p.output_form() {
+            OutputForm::Root(k) => vec![self.program(p, k)],
+            OutputForm::Independent if both => {
+                (0..2).map(|g| self.program(p, p.gene_root(g))).collect()
+            }
+            OutputForm::Independent => vec![self.program(p, p.gene_root(0))],
+            OutputForm::Cells(roots) if both => roots[..2]
+                .iter()
+                .map(|&r| self.program(p, r as usize))
+                .collect(),
+            OutputForm::Cells(roots) => vec![self.program(p, roots[0] as usize)],
+            OutputForm::Regulated(rule) => {
+                let genes: Vec<u32> = (0..p.genes())
+                    .map(|g| self.program(p, p.gene_root(g)))
+                    .collect();
+                vec![self.regulate(genes[0], &genes, rule)]
+            }
+            _ => {
+                self.too_large = true;
+                Vec::new()
+            }
+        }
+    }
+
+    /// The canonical words of the diagrams under `roots`: nodes numbered in the order a
+    /// depth-first walk first finishes them.
+    fn words(&self, roots: &[u32]) -> Vec<u64> {
+        let mut number: HashMap<u32, u64> = HashMap::new();
+        let mut words = vec![BEHAVIOUR];
+        for &r in roots {
+            let root = self.emit(r, &mut number, &mut words);
+            words.push(u64::MAX - 3);
+            words.push(root);
+        }
+        words
+    }
+
+    fn emit(&self, n: u32, number: &mut HashMap<u32, u64>, words: &mut Vec<u64>) -> u64 {
+        if let Some(&k) = number.get(&n) {
+            return k;
+        }
+        let node = self.nodes[n as usize];
+        let word = if node.var == LEAF {
+            (1 << 63) | node.lo as u64
+        } else {
+            let lo = self.emit(node.lo, number, words);
+            let hi = self.emit(node.hi, number, words);
+            (node.var as u64) << 40 | lo << 20 | hi
+        };
+        let k = number.len() as u64;
+        number.insert(n, k);
+        words.push(word);
+        k
+    }
+}
+
+/// The fitness cache's key of `p` driving a robot that takes `outputs` results a step: its
+/// decision diagram, or its code when the diagram would be too large.
+pub(crate) fn behaviour_key(terminals: &Terminals, p: &Phenotype, outputs: usize) -> Vec<u64> {
+    let mut b = Builder::new(terminals);
+    let roots = b.outputs(p, outputs);
+    if b.too_large {
+        let mut key = vec![CODE];
+        key.extend(p.key());
+        return key;
+    }
+    b.words(&roots)
+}
+
+/// The terminal(s) a diagram key's behaviour returns for `readings` (for tests): walks each
+/// output's diagram.
+#[cfg(test)]
+pub(crate) fn decide_by_key(key: &[u64], terminals: &Terminals, readings: &[f32]) -> Vec<u16> {
+    assert_eq!(key[0], BEHAVIOUR);
+    let nodes = &key[1..];
+    let mut out = Vec::new();
+    let mut i = 0;
+    let mut words = Vec::new();
+    while i < nodes.len() {
+        if nodes[i] == u64::MAX - 3 {
+            let mut k = nodes[i + 1] as usize;
+            loop {
+                let w: u64 = words[k];
+                if w >> 63 == 1 {
+                    out.push((w & 0xFFFF) as u16);
+                    break;
+                }
+                let var = (w >> 40) as usize;
+                let (a, b) = (var / terminals.count, var % terminals.count);
+                k = if readings[a] <= readings[b] {
+                    (w & 0xFFFFF) as usize
+                } else {
+                    ((w >> 20) & 0xFFFFF) as usize
+                };
+            }
+            i += 2;
+        } else {
+            words.push(nodes[i]);
+            i += 1;
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::Algorithm;
+    use crate::continuous::{TerminalSet, genome};
+    use gep_core::{Chromosome, LinkerPrograms, Prng};
+    use rand::{RngExt, SeedableRng};
+
+    /// What the robot acts on: the program's output(s), as the task's `decide` takes them.
+    fn decide(p: &Phenotype, readings: &[f32], outputs: usize) -> Vec<u16> {
+        if outputs == 2 && p.outputs() == 2 {
+            let mut out = [0u16; 2];
+            p.eval_outputs(&DualPrimitives, readings, &mut out);
+            out.to_vec()
+        } else {
+            vec![p.eval(&DualPrimitives, readings)]
+        }
+    }
+
+    fn algorithms() -> Vec<(Algorithm, usize, usize, usize)> {
+        let le = Algorithm::LinkerEvolution {
+            set: vec!["IF".into(), "AND".into(), "OR".into()],
+        };
+        let mg = Algorithm::Multigenic {
+            linker: "IF".into(),
+        };
+        // (algorithm, head, genes, outputs the robot takes)
+        vec![
+            (Algorithm::Unigenic, 8, 1, 1),
+            (Algorithm::Unigenic, 20, 1, 1),
+            (mg, 4, 2, 1),
+            (le, 4, 2, 1),
+            (Algorithm::Regulated, 4, 3, 1),
+            (Algorithm::Independent, 6, 2, 2),
+        ]
+    }
+
+    #[test]
+    fn the_diagram_returns_what_the_program_returns() {
+        let set = TerminalSet {
+            energy: true,
+            constants: vec![0.1, 0.2, 0.3, 0.4, 0.5, 0.6],
+        };
+        let mut rng = Prng::seed_from_u64(11);
+        for (algorithm, head, genes, outputs) in algorithms() {
+            let (terminals, genome) = genome(&algorithm, head, genes, &set).unwrap();
+            let linkers = LinkerPrograms::new(&genome);
+            let mut readings = terminals.readings();
+            for _ in 0..300 {
+                let c = Chromosome::random(&genome, &mut rng);
+                let p = Phenotype::express(&genome, &linkers, &c);
+                let key = behaviour_key(&terminals, &p, outputs);
+                assert_eq!(
+                    key[0], BEHAVIOUR,
+                    "{algorithm:?}: small programs get a diagram"
+                );
+                for _ in 0..200 {
+                    // few distinct values, so that ties (a ≤ b both ways) occur
+                    for r in readings[..8].iter_mut() {
+                        *r = rng.random_range(0..6) as f32 * 0.1 + 0.1;
+                    }
+                    readings[terminals.near] = readings[..8].iter().copied().fold(9.0, f32::min);
+                    readings[terminals.energy.unwrap()] = rng.random_range(0..8) as f32 * 0.1;
+                    let want = decide(&p, &readings, outputs);
+                    assert_eq!(
+                        decide_by_key(&key, &terminals, &readings),
+                        want,
+                        "{algorithm:?}"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn code_that_decides_nothing_does_not_change_the_key() {
+        let set = TerminalSet {
+            energy: false,
+            constants: vec![0.1, 0.2, 0.3],
+        };
+        let (terminals, genome) = genome(&Algorithm::Unigenic, 8, 1, &set).unwrap();
+        let linkers = LinkerPrograms::new(&genome);
+        let key = |e: &str| {
+            let c = Chromosome::from_expressions(&[e], &genome, None).unwrap();
+            behaviour_key(&terminals, &Phenotype::express(&genome, &linkers, &c), 1)
+        };
+        // a comparison of two constants, equal branches, a reading against itself
+        assert_eq!(key("IFLTE(0.1, 0.2, F, L)"), key("F"));
+        assert_eq!(key("IFLTE(FL, L, R, R)"), key("R"));
+        assert_eq!(key("IFLTE(L, L, F, B)"), key("F"));
+        assert_eq!(
+            key("IFLTE(F, 0.3, IFLTE(F, 0.3, L, B), R)"),
+            key("IFLTE(F, 0.3, L, R)")
+        );
+        assert_ne!(key("IFLTE(F, 0.3, L, R)"), key("IFLTE(F, 0.2, L, R)"));
+        assert_ne!(key("IFLTE(F, 0.3, L, R)"), key("IFLTE(F, 0.3, R, L)"));
+    }
+}
