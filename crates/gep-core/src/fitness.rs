@@ -27,6 +27,46 @@ pub trait Problem: Sync {
     /// phenotype's code ([`Phenotype::key`]); a problem that knows which programs behave the
     /// same in it (the same move for every input its world can give) returns a key of that
     /// behaviour, so neutral variants are not evaluated again.
+    ///
+    /// ```
+    /// use gep_core::*;
+    /// /// Parity of 2 bits: a program's behaviour is its output on the 4 inputs.
+    /// struct Parity;
+    /// struct Bits;
+    /// impl Primitives for Bits {
+    ///     type Value = bool;
+    ///     type Env = [bool; 2];
+    ///     fn terminal(&self, t: TerminalId, x: &[bool; 2]) -> bool { x[t.0 as usize] }
+    ///     fn constant(&self, c: f64) -> bool { c != 0.0 }
+    ///     fn function(&self, f: FunctionId, a: &Args<'_, Self>) -> bool {
+    ///         if f.0 == 0 { a.get(0) != a.get(1) } else { !a.get(0) }
+    ///     }
+    ///     fn symbol_of(&self, _v: &bool) -> Option<Symbol> { None }
+    /// }
+    /// const CASES: [[bool; 2]; 4] = [[false, false], [false, true], [true, false], [true, true]];
+    /// impl Problem for Parity {
+    ///     fn evaluate(&self, p: &Phenotype, _ctx: &mut EvalContext) -> f64 {
+    ///         CASES.iter().filter(|x| p.eval(&Bits, x) == (x[0] != x[1])).count() as f64
+    ///     }
+    ///     fn key(&self, p: &Phenotype) -> Vec<u64> {
+    ///         vec![CASES.iter().enumerate().map(|(i, x)| (p.eval(&Bits, x) as u64) << i).sum()]
+    ///     }
+    /// }
+    /// let a = Alphabet::builder()
+    ///     .function("xor", 2).function("not", 1)
+    ///     .terminal("a", TerminalKind::Input).terminal("b", TerminalKind::Input)
+    ///     .build()?;
+    /// let genome = Genome::new(a.clone(), 3, 1, Linking::Independent)?;
+    /// let linkers = LinkerPrograms::new(&genome);
+    /// let key = |e: &str| {
+    ///     let c = Chromosome::from_expressions(&[e], &genome, None).unwrap();
+    ///     Parity.key(&Phenotype::express(&genome, &linkers, &c))
+    /// };
+    /// // different code, same behaviour: one evaluation serves both
+    /// assert_eq!(key("xor(a, b)"), key("not(not(xor(b, a)))"));
+    /// assert_ne!(key("xor(a, b)"), key("not(xor(a, b))"));
+    /// # Ok::<(), gep_core::GepError>(())
+    /// ```
     fn key(&self, phenotype: &Phenotype) -> Vec<u64> {
         phenotype.key()
     }
