@@ -84,8 +84,17 @@ impl Sextic {
 
 impl Problem for Sextic {
     fn evaluate(&self, p: &Phenotype, _ctx: &mut EvalContext) -> f64 {
-        let mut scratch = Vec::new();
-        let out = p.eval_columns(&Arith, &self.xs[..], self.xs.len(), &mut scratch);
+        thread_local! {
+            // the column buffer, reused by every evaluation on this thread
+            static SCRATCH: std::cell::RefCell<Vec<f64>> = const { std::cell::RefCell::new(Vec::new()) };
+        }
+        SCRATCH.with_borrow_mut(|scratch| self.score(p, scratch))
+    }
+}
+
+impl Sextic {
+    fn score(&self, p: &Phenotype, scratch: &mut Vec<f64>) -> f64 {
+        let out = p.eval_columns(&Arith, &self.xs[..], self.xs.len(), scratch);
         out.iter()
             .zip(&self.ys)
             .map(|(o, y)| {

@@ -642,6 +642,10 @@ impl<P: Problem> Iterator for Engine<P> {
 #[cfg(feature = "parallel")]
 fn par_map<T: Sync, U: Send>(items: &[T], f: impl Fn(usize, &T) -> U + Sync + Send) -> Vec<U> {
     use rayon::prelude::*;
+    if rayon::current_num_threads() == 1 {
+        // one thread: no hand-over to the pool and back for every map
+        return items.iter().enumerate().map(|(i, t)| f(i, t)).collect();
+    }
     items.par_iter().enumerate().map(|(i, t)| f(i, t)).collect()
 }
 
