@@ -31,10 +31,10 @@ impl Problem for Task {
         }
     }
 
-    fn key(&self, p: &Phenotype) -> Vec<u64> {
+    fn behaviour_key(&self, p: &Phenotype) -> Option<Vec<u64>> {
         match self {
-            Task::Grid(t) => t.key(p),
-            Task::Continuous(t, _) => t.key(p),
+            Task::Grid(t) => t.behaviour_key(p),
+            Task::Continuous(t, _) => t.behaviour_key(p),
         }
     }
 }

@@ -138,6 +138,29 @@ pub trait Variation: Send + Sync {
     fn description(&self) -> String;
 }
 
+/// Every individual's code key and behaviour key (if the problem gives one).
+type Keys = (Vec<Vec<u64>>, Vec<Option<Vec<u64>>>);
+
+/// The fitness of the last generation's individuals, by code and by behaviour.
+#[derive(Default)]
+struct Cache {
+    codes: HashMap<Vec<u64>, (f64, Option<Vec<u64>>), FixedState>,
+    behaviours: HashMap<Vec<u64>, f64, FixedState>,
+}
+
+impl Cache {
+    fn of(codes: Vec<Vec<u64>>, behaviours: Vec<Option<Vec<u64>>>, fitness: &[f64]) -> Self {
+        let mut cache = Cache::default();
+        for ((code, behaviour), &f) in codes.into_iter().zip(behaviours).zip(fitness) {
+            if let Some(b) = &behaviour {
+                cache.behaviours.insert(b.clone(), f);
+            }
+            cache.codes.insert(code, (f, behaviour));
+        }
+        cache
+    }
+}
+
 /// Runs GEP on a problem, one generation per [`Engine::step`].
 pub struct Engine<P: Problem> {
     variation: Option<Arc<dyn Variation>>,
@@ -150,7 +173,7 @@ pub struct Engine<P: Problem> {
     population: Vec<Chromosome>,
     fitness: Vec<f64>,
     evaluated: bool,
-    cache: HashMap<Vec<u64>, f64, FixedState>,
+    cache: Cache,
     evaluations: u64,
     computed: u64,
     effect: Option<MutationEffect>,
@@ -268,7 +291,7 @@ impl<P: Problem> Engine<P> {
             population,
             fitness: Vec::new(),
             evaluated: false,
-            cache: HashMap::default(),
+            cache: Cache::default(),
             evaluations: 0,
             computed: 0,
             effect: None,
@@ -525,46 +548,30 @@ impl<P: Problem> Engine<P> {
         self.population = pop;
         self.evaluations += self.population.len() as u64;
         self.computed += computed;
-        if !keys.is_empty() {
-            self.cache = keys.into_iter().zip(fitness.iter().copied()).collect();
+        if let Some((codes, behaviours)) = keys {
+            self.cache = Cache::of(codes, behaviours, &fitness);
         }
         (fitness, phenotypes)
     }
 
     /// Scores chromosomes; returns fitness, phenotypes, the number actually computed and,
-    /// when the cache is on, each phenotype's cache key.
+    /// when the cache is on, each phenotype's code key and behaviour key.
     #[allow(clippy::type_complexity)]
     fn score(
         &self,
         chromosomes: &[Chromosome],
         purpose: Purpose,
-    ) -> (Vec<f64>, Vec<Phenotype>, u64, Vec<Vec<u64>>) {
+    ) -> (Vec<f64>, Vec<Phenotype>, u64, Option<Keys>) {
         let g = self.generation;
         let phenotypes = par_map(chromosomes, |_, c| self.express(c));
         let use_cache = self.config.cache && self.problem.is_deterministic();
         let mut fitness = vec![f64::NAN; chromosomes.len()];
-        let mut todo: Vec<usize> = Vec::new();
-        let mut alias: Vec<(usize, usize)> = Vec::new();
-        let keys: Vec<Vec<u64>> = if use_cache {
-            par_map(&phenotypes, |_, p| self.problem.key(p))
+        let (todo, alias, keys) = if use_cache {
+            let (todo, alias, codes, behaviours) = self.lookup(&phenotypes, &mut fitness);
+            (todo, alias, Some((codes, behaviours)))
         } else {
-            Vec::new()
+            ((0..chromosomes.len()).collect(), Vec::new(), None)
         };
-        if use_cache {
-            let mut first: HashMap<&[u64], usize, FixedState> = HashMap::default();
-            for (i, key) in keys.iter().enumerate() {
-                if let Some(&f) = self.cache.get(key) {
-                    fitness[i] = f;
-                } else if let Some(&j) = first.get(key.as_slice()) {
-                    alias.push((i, j));
-                } else {
-                    first.insert(key, i);
-                    todo.push(i);
-                }
-            }
-        } else {
-            todo = (0..chromosomes.len()).collect();
-        }
         let results = par_map(&todo, |_, &i| {
             let mut ctx = EvalContext {
                 rng: stream(self.seed, g as u64, i as u64, purpose),
@@ -580,6 +587,64 @@ impl<P: Problem> Engine<P> {
             fitness[i] = fitness[j];
         }
         (fitness, phenotypes, todo.len() as u64, keys)
+    }
+
+    /// Fills `fitness` from the cache: first by code, then, for code not seen, by the
+    /// problem's behaviour key. Returns the individuals to evaluate, the (copy, original)
+    /// pairs of duplicates within the population, and every individual's keys.
+    #[allow(clippy::type_complexity)]
+    fn lookup(
+        &self,
+        phenotypes: &[Phenotype],
+        fitness: &mut [f64],
+    ) -> (
+        Vec<usize>,
+        Vec<(usize, usize)>,
+        Vec<Vec<u64>>,
+        Vec<Option<Vec<u64>>>,
+    ) {
+        let codes: Vec<Vec<u64>> = par_map(phenotypes, |_, p| p.key());
+        let mut behaviours: Vec<Option<Vec<u64>>> = vec![None; phenotypes.len()];
+        let mut alias = Vec::new();
+        let mut unseen = Vec::new();
+        let mut first: HashMap<&[u64], usize, FixedState> = HashMap::default();
+        for (i, code) in codes.iter().enumerate() {
+            if let Some(c) = self.cache.codes.get(code) {
+                fitness[i] = c.0;
+                behaviours[i].clone_from(&c.1);
+            } else if let Some(&j) = first.get(code.as_slice()) {
+                alias.push((i, j));
+            } else {
+                first.insert(code, i);
+                unseen.push(i);
+            }
+        }
+        let found = par_map(&unseen, |_, &i| self.problem.behaviour_key(&phenotypes[i]));
+        let mut todo = Vec::new();
+        let mut first: HashMap<Vec<u64>, usize, FixedState> = HashMap::default();
+        for (&i, key) in unseen.iter().zip(found) {
+            match &key {
+                Some(k) => {
+                    if let Some(&f) = self.cache.behaviours.get(k) {
+                        fitness[i] = f;
+                    } else if let Some(&j) = first.get(k) {
+                        alias.push((i, j));
+                    } else {
+                        first.insert(k.clone(), i);
+                        todo.push(i);
+                    }
+                }
+                None => todo.push(i),
+            }
+            behaviours[i] = key;
+        }
+        for &(i, j) in &alias {
+            behaviours[i] = behaviours[j].clone();
+        }
+        // an alias may point at an individual that is itself resolved later: sort so that
+        // originals are filled before their copies
+        alias.sort_unstable();
+        (todo, alias, codes, behaviours)
     }
 
     fn record(&mut self, phenotypes: &[Phenotype]) -> GenerationRecord {
@@ -665,6 +730,40 @@ mod tests {
         fn evaluate(&self, p: &Phenotype, _: &mut EvalContext) -> f64 {
             p.size() as f64
         }
+    }
+
+    /// Size again, with a behaviour key (the size itself) and a count of evaluations.
+    struct KeyedSize(std::sync::atomic::AtomicUsize);
+    impl Problem for KeyedSize {
+        fn evaluate(&self, p: &Phenotype, _: &mut EvalContext) -> f64 {
+            self.0.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+            p.size() as f64
+        }
+        fn behaviour_key(&self, p: &Phenotype) -> Option<Vec<u64>> {
+            Some(vec![p.size() as u64])
+        }
+    }
+
+    #[test]
+    fn a_behaviour_key_saves_evaluations_and_changes_no_result() {
+        let config = EngineConfig {
+            population: 50,
+            generations: 20,
+            ..EngineConfig::default()
+        };
+        let mut by_code = Engine::new(genome(false), Size, config.clone(), 3).unwrap();
+        let keyed = KeyedSize(Default::default());
+        let mut by_behaviour = Engine::new(genome(false), &keyed, config, 3).unwrap();
+        let (mut a, mut b) = (Vec::new(), Vec::new());
+        by_code.run(|r| a.push((r.best, r.mean, r.best_karva.clone())));
+        by_behaviour.run(|r| b.push((r.best, r.mean, r.best_karva.clone())));
+        assert_eq!(a, b);
+        assert_eq!(by_behaviour.population(), by_code.population());
+        let evaluated = keyed.0.load(std::sync::atomic::Ordering::Relaxed) as u64;
+        assert_eq!(evaluated, by_behaviour.computed);
+        // sizes 1, 3, 5, 7: at most 4 behaviours per generation
+        assert!(evaluated <= 4 * 20, "{evaluated} evaluations");
+        assert!(by_code.computed > 4 * evaluated);
     }
 
     /// Six functions and six terminals, so that six individuals can differ at every position.

@@ -23,10 +23,12 @@ pub trait Problem: Sync {
         true
     }
 
-    /// The fitness cache's key: equal keys must mean equal fitness. The default is the
-    /// phenotype's code ([`Phenotype::key`]); a problem that knows which programs behave the
-    /// same in it (the same move for every input its world can give) returns a key of that
-    /// behaviour, so neutral variants are not evaluated again.
+    /// A key of the program's behaviour in this problem, for the fitness cache: equal keys
+    /// must mean equal fitness. The cache looks individuals up by their code
+    /// ([`Phenotype::key`]) first and asks for this key only for code it has not seen; a
+    /// problem that knows which programs behave the same (the same output for every input
+    /// its world can give) returns one, so neutral variants are not evaluated again. The
+    /// default, `None`, caches by code alone.
     ///
     /// ```
     /// use gep_core::*;
@@ -48,8 +50,8 @@ pub trait Problem: Sync {
     ///     fn evaluate(&self, p: &Phenotype, _ctx: &mut EvalContext) -> f64 {
     ///         CASES.iter().filter(|x| p.eval(&Bits, x) == (x[0] != x[1])).count() as f64
     ///     }
-    ///     fn key(&self, p: &Phenotype) -> Vec<u64> {
-    ///         vec![CASES.iter().enumerate().map(|(i, x)| (p.eval(&Bits, x) as u64) << i).sum()]
+    ///     fn behaviour_key(&self, p: &Phenotype) -> Option<Vec<u64>> {
+    ///         Some(vec![CASES.iter().enumerate().map(|(i, x)| (p.eval(&Bits, x) as u64) << i).sum()])
     ///     }
     /// }
     /// let a = Alphabet::builder()
@@ -60,15 +62,16 @@ pub trait Problem: Sync {
     /// let linkers = LinkerPrograms::new(&genome);
     /// let key = |e: &str| {
     ///     let c = Chromosome::from_expressions(&[e], &genome, None).unwrap();
-    ///     Parity.key(&Phenotype::express(&genome, &linkers, &c))
+    ///     Parity.behaviour_key(&Phenotype::express(&genome, &linkers, &c))
     /// };
     /// // different code, same behaviour: one evaluation serves both
     /// assert_eq!(key("xor(a, b)"), key("not(not(xor(b, a)))"));
     /// assert_ne!(key("xor(a, b)"), key("not(xor(a, b))"));
     /// # Ok::<(), gep_core::GepError>(())
     /// ```
-    fn key(&self, phenotype: &Phenotype) -> Vec<u64> {
-        phenotype.key()
+    fn behaviour_key(&self, phenotype: &Phenotype) -> Option<Vec<u64>> {
+        let _ = phenotype;
+        None
     }
 }
 
@@ -79,7 +82,7 @@ impl<P: Problem + ?Sized> Problem for &P {
     fn is_deterministic(&self) -> bool {
         (**self).is_deterministic()
     }
-    fn key(&self, phenotype: &Phenotype) -> Vec<u64> {
-        (**self).key(phenotype)
+    fn behaviour_key(&self, phenotype: &Phenotype) -> Option<Vec<u64>> {
+        (**self).behaviour_key(phenotype)
     }
 }

@@ -42,10 +42,11 @@ fn check(problem: &impl Problem, programs: &[Phenotype]) -> (usize, usize) {
             individual: 0,
         };
         let f = problem.evaluate(p, &mut ctx);
-        if let Some(&g) = by_key.get(&problem.key(p)) {
+        let key = problem.behaviour_key(p).expect("a behaviour key");
+        if let Some(&g) = by_key.get(&key) {
             assert_eq!(f.to_bits(), g.to_bits(), "same key, different fitness");
         } else {
-            by_key.insert(problem.key(p), f);
+            by_key.insert(key, f);
         }
     }
     (codes.len(), by_key.len())

@@ -19,8 +19,6 @@ const MAX_NODES: usize = 4096;
 
 /// Marks a behaviour key (the first word).
 const BEHAVIOUR: u64 = u64::MAX - 2;
-/// Marks a code key, used when the diagram grew too large (the first word).
-const CODE: u64 = u64::MAX - 1;
 /// A leaf: no variable.
 const LEAF: u32 = u32::MAX;
 
@@ -275,17 +273,16 @@ impl<'t> Builder<'t> {
     }
 }
 
-/// The fitness cache's key of `p` driving a robot that takes `outputs` results a step: its
-/// decision diagram, or its code when the diagram would be too large.
-pub(crate) fn behaviour_key(terminals: &Terminals, p: &Phenotype, outputs: usize) -> Vec<u64> {
+/// The behaviour key of `p` driving a robot that takes `outputs` results a step: its
+/// decision diagram; none when the diagram would be too large (the cache then goes by code).
+pub(crate) fn behaviour_key(
+    terminals: &Terminals,
+    p: &Phenotype,
+    outputs: usize,
+) -> Option<Vec<u64>> {
     let mut b = Builder::new(terminals);
     let roots = b.outputs(p, outputs);
-    if b.too_large {
-        let mut key = vec![CODE];
-        key.extend(p.key());
-        return key;
-    }
-    b.words(&roots)
+    (!b.too_large).then(|| b.words(&roots))
 }
 
 /// The terminal(s) a diagram key's behaviour returns for `readings` (for tests): walks each
@@ -374,11 +371,8 @@ mod tests {
             for _ in 0..300 {
                 let c = Chromosome::random(&genome, &mut rng);
                 let p = Phenotype::express(&genome, &linkers, &c);
-                let key = behaviour_key(&terminals, &p, outputs);
-                assert_eq!(
-                    key[0], BEHAVIOUR,
-                    "{algorithm:?}: small programs get a diagram"
-                );
+                let key = behaviour_key(&terminals, &p, outputs)
+                    .unwrap_or_else(|| panic!("{algorithm:?}: small programs get a diagram"));
                 for _ in 0..200 {
                     // few distinct values, so that ties (a ≤ b both ways) occur
                     for r in readings[..8].iter_mut() {
@@ -407,7 +401,7 @@ mod tests {
         let linkers = LinkerPrograms::new(&genome);
         let key = |e: &str| {
             let c = Chromosome::from_expressions(&[e], &genome, None).unwrap();
-            behaviour_key(&terminals, &Phenotype::express(&genome, &linkers, &c), 1)
+            behaviour_key(&terminals, &Phenotype::express(&genome, &linkers, &c), 1).unwrap()
         };
         // a comparison of two constants, equal branches, a reading against itself
         assert_eq!(key("IFLTE(0.1, 0.2, F, L)"), key("F"));

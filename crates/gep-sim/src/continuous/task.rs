@@ -697,7 +697,7 @@ impl Problem for ContinuousTask {
         self.fitness(phenotype)
     }
 
-    fn key(&self, phenotype: &Phenotype) -> Vec<u64> {
+    fn behaviour_key(&self, phenotype: &Phenotype) -> Option<Vec<u64>> {
         behaviour_key(&self.terminals, phenotype, self.mode.outputs())
     }
 }

@@ -259,7 +259,7 @@ impl WallFollowing {
     /// A key of the program's behaviour in this room: its move for every sensor mask the room
     /// can show (any free cell, any heading). Programs with the same key take the same moves
     /// everywhere, so they have the same fitness.
-    pub fn behaviour_key(&self, phenotype: &Phenotype) -> Vec<u64> {
+    pub fn moves_key(&self, phenotype: &Phenotype) -> Vec<u64> {
         let mut controller = GridController::new(phenotype);
         let mut key = vec![0u64; self.masks.len().div_ceil(21)];
         for (i, &m) in self.masks.iter().enumerate() {
@@ -275,7 +275,7 @@ impl Problem for WallFollowing {
         self.fitness(phenotype)
     }
 
-    fn key(&self, phenotype: &Phenotype) -> Vec<u64> {
-        self.behaviour_key(phenotype)
+    fn behaviour_key(&self, phenotype: &Phenotype) -> Option<Vec<u64>> {
+        Some(self.moves_key(phenotype))
     }
 }
