@@ -10,12 +10,14 @@
 
 use std::collections::HashMap;
 
+use foldhash::fast::FixedState;
+
 use gep_core::{Op, OutputForm, Phenotype, Primitives};
 
 use super::semantics::{DualPrimitives, Terminals};
 
 /// A diagram with more nodes than this falls back to the program's code as its key.
-const MAX_NODES: usize = 4096;
+const MAX_NODES: usize = 1024;
 
 /// Marks a behaviour key (the first word).
 const BEHAVIOUR: u64 = u64::MAX - 2;
@@ -41,10 +43,10 @@ enum Comparison {
 struct Builder<'t> {
     terminals: &'t Terminals,
     nodes: Vec<Node>,
-    unique: HashMap<Node, u32>,
-    iflte: HashMap<[u32; 4], u32>,
-    select: HashMap<[u32; 3], u32>,
-    route: HashMap<Vec<u32>, u32>,
+    unique: HashMap<Node, u32, FixedState>,
+    iflte: HashMap<[u32; 4], u32, FixedState>,
+    select: HashMap<[u32; 3], u32, FixedState>,
+    route: HashMap<Vec<u32>, u32, FixedState>,
     too_large: bool,
 }
 
@@ -53,10 +55,10 @@ impl<'t> Builder<'t> {
         Builder {
             terminals,
             nodes: Vec::new(),
-            unique: HashMap::new(),
-            iflte: HashMap::new(),
-            select: HashMap::new(),
-            route: HashMap::new(),
+            unique: HashMap::default(),
+            iflte: HashMap::default(),
+            select: HashMap::default(),
+            route: HashMap::default(),
             too_large: false,
         }
     }
@@ -244,7 +246,7 @@ impl<'t> Builder<'t> {
     /// The canonical words of the diagrams under `roots`: nodes numbered in the order a
     /// depth-first walk first finishes them.
     fn words(&self, roots: &[u32]) -> Vec<u64> {
-        let mut number: HashMap<u32, u64> = HashMap::new();
+        let mut number: HashMap<u32, u64, FixedState> = HashMap::default();
         let mut words = vec![BEHAVIOUR];
         for &r in roots {
             let root = self.emit(r, &mut number, &mut words);
@@ -254,7 +256,12 @@ impl<'t> Builder<'t> {
         words
     }
 
-    fn emit(&self, n: u32, number: &mut HashMap<u32, u64>, words: &mut Vec<u64>) -> u64 {
+    fn emit(
+        &self,
+        n: u32,
+        number: &mut HashMap<u32, u64, FixedState>,
+        words: &mut Vec<u64>,
+    ) -> u64 {
         if let Some(&k) = number.get(&n) {
             return k;
         }
