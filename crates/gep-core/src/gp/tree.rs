@@ -101,28 +101,32 @@ impl Tree {
 
     /// The tree read breadth-first: its Karva expression (the ORF of a GEP gene).
     pub fn karva(&self, a: &Alphabet) -> Vec<Symbol> {
-        // children of each node, in prefix order
-        let mut children: Vec<Vec<usize>> = vec![Vec::new(); self.nodes.len()];
-        let mut i = 0;
-        let mut stack: Vec<(usize, usize)> = Vec::new(); // (node, children still to come)
-        while i < self.nodes.len() {
-            if let Some(top) = stack.last_mut() {
-                children[top.0].push(i);
-                top.1 -= 1;
-            }
-            while stack.last().is_some_and(|t| t.1 == 0) {
-                stack.pop();
-            }
-            let n = a.arity(self.nodes[i]);
-            if n > 0 {
-                stack.push((i, n));
-            }
-            i += 1;
+        let n = self.nodes.len();
+        // end[i]: one past the last node of the subtree at i (prefix order), from the back
+        let mut end = vec![0usize; n];
+        let mut ends: Vec<usize> = Vec::with_capacity(n);
+        for i in (0..n).rev() {
+            let k = a.arity(self.nodes[i]);
+            end[i] = if k == 0 {
+                i + 1
+            } else {
+                let last = ends[ends.len() - k];
+                ends.truncate(ends.len() - k);
+                last
+            };
+            ends.push(end[i]);
         }
-        let mut order = vec![0usize];
+        // breadth first: the children of i start at i + 1, each after the previous one's end
+        let mut order = Vec::with_capacity(n);
+        order.push(0usize);
         let mut k = 0;
         while k < order.len() {
-            order.extend(children[order[k]].iter().copied());
+            let i = order[k];
+            let mut c = i + 1;
+            for _ in 0..a.arity(self.nodes[i]) {
+                order.push(c);
+                c = end[c];
+            }
             k += 1;
         }
         order.into_iter().map(|j| self.nodes[j]).collect()
