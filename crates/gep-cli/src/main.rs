@@ -23,6 +23,10 @@ mod simulate;
 mod study;
 mod tables;
 
+/// mimalloc: the engine allocates small vectors (genes, programs, keys) at a high rate.
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 fn main() -> ExitCode {
     // output piped into `head` ends quietly, as other Unix tools do, instead of panicking
     #[cfg(unix)]
