@@ -436,8 +436,9 @@ impl<P: Problem> Engine<P> {
         let coding = self.genome.genes() * self.genome.gene().coding_len();
         let p = rates.mutation.per_position(coding);
         let p_dc = rates.dc_mutation.unwrap_or(p);
-        let mut mutants = Vec::new();
-        for (i, c) in pop.iter_mut().enumerate().skip(self.config.elitism) {
+        let e = self.config.elitism.min(pop.len());
+        let mutants = par_map_mut(&mut pop[e..], |k, c| {
+            let i = e + k;
             let before = self.config.mutation_effect.then(|| c.clone());
             let mut rng = stream(seed, g, i as u64, Purpose::Mutation);
             let mut changed = operators::mutate_with(&self.genome, c, p, p_dc, &mut rng);
@@ -454,18 +455,20 @@ impl<P: Problem> Engine<P> {
                     changed |= operators::dc_inversion(&self.genome, c, &mut rng);
                 }
             }
-            if let (true, Some(b)) = (changed, before) {
-                mutants.push((i, b, c.clone()));
+            match (changed, before) {
+                (true, Some(b)) => Some((i, b, c.clone())),
+                _ => None,
             }
-        }
-        mutants
+        });
+        mutants.into_iter().flatten().collect()
     }
 
     fn transpose(&self, pop: &mut [Chromosome], g: u64) {
         let (seed, rates) = (self.seed, &self.config.rates);
         let lengths = &rates.transposon_lengths;
-        for (i, c) in pop.iter_mut().enumerate().skip(self.config.elitism) {
-            let i = i as u64;
+        let e = self.config.elitism.min(pop.len());
+        par_map_mut(&mut pop[e..], |k, c| {
+            let i = (e + k) as u64;
             let mut rng = stream(seed, g, i, Purpose::Inversion);
             if rng.random_bool(rates.inversion) {
                 operators::inversion(&self.genome, c, &mut rng);
@@ -482,7 +485,7 @@ impl<P: Problem> Engine<P> {
             if rng.random_bool(rates.gene_transposition) {
                 operators::gene_transposition(&self.genome, c, &mut rng);
             }
-        }
+        });
     }
 
     fn recombine(&self, pop: &mut [Chromosome], g: u64) {
@@ -712,6 +715,31 @@ fn par_map<T: Sync, U: Send>(items: &[T], f: impl Fn(usize, &T) -> U + Sync + Se
         return items.iter().enumerate().map(|(i, t)| f(i, t)).collect();
     }
     items.par_iter().enumerate().map(|(i, t)| f(i, t)).collect()
+}
+
+/// `f` applied to every item in place (in parallel), its results in order.
+#[cfg(feature = "parallel")]
+fn par_map_mut<T: Send, U: Send>(
+    items: &mut [T],
+    f: impl Fn(usize, &mut T) -> U + Sync + Send,
+) -> Vec<U> {
+    use rayon::prelude::*;
+    if rayon::current_num_threads() == 1 {
+        return items.iter_mut().enumerate().map(|(i, t)| f(i, t)).collect();
+    }
+    items
+        .par_iter_mut()
+        .enumerate()
+        .map(|(i, t)| f(i, t))
+        .collect()
+}
+
+#[cfg(not(feature = "parallel"))]
+fn par_map_mut<T: Send, U: Send>(
+    items: &mut [T],
+    f: impl Fn(usize, &mut T) -> U + Sync + Send,
+) -> Vec<U> {
+    items.iter_mut().enumerate().map(|(i, t)| f(i, t)).collect()
 }
 
 #[cfg(not(feature = "parallel"))]
