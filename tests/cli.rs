@@ -338,6 +338,10 @@ fn sigint_and_sigterm_finish_the_generation_and_close_the_file() {
                 "1000000",
                 "--population",
                 "400",
+                "--set",
+                "runs=4",
+                "--threads",
+                "2",
                 "--out",
             ])
             .arg(&out)
@@ -357,17 +361,20 @@ fn sigint_and_sigterm_finish_the_generation_and_close_the_file() {
             "the target appears only when the run is complete"
         );
         let m = messages(&dir.join(format!("long{signal}.partial.mcap")));
-        let n = m["/run0/evolution"].len();
-        assert!(n >= 1);
-        assert_eq!(
-            m["/run0/best"].len(),
-            n,
-            "every finished generation is complete"
-        );
-        assert_eq!(m["/run0/summary"][0]["interrupted"], true);
+        // with 2 threads runs 0 and 1 are computed side by side: both are closed
+        for run in ["/run0", "/run1"] {
+            let n = m[&format!("{run}/evolution")].len();
+            assert!(n >= 1, "{run}");
+            assert_eq!(
+                m[&format!("{run}/best")].len(),
+                n,
+                "every finished generation is complete"
+            );
+            assert_eq!(m[&format!("{run}/summary")][0]["interrupted"], true);
+        }
         assert!(
-            !m.contains_key("/run1/evolution"),
-            "the next run does not start"
+            !m.contains_key("/run2/evolution") && !m.contains_key("/run3/evolution"),
+            "no run starts after the signal"
         );
     }
 }

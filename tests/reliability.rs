@@ -120,7 +120,15 @@ fn a_killed_run_is_readable_repairable_and_resumes_identically() {
     let size = std::fs::metadata(&whole).unwrap().len();
     for percent in [15, 45, 75] {
         let out = dir.join(format!("cut{percent}.mcap"));
-        let code = kill_at(&out, "-KILL", size * percent / 100, &[]);
+        // two threads compute runs 0 and 1 side by side and write run 1 once run 0 is
+        // written, so from the end of run 0's generations on the file grows in one burst:
+        // the first cut lands in run 0 with run 1 in memory, the later ones on one thread
+        let threads: &[&str] = if percent > 15 {
+            &["--threads", "1"]
+        } else {
+            &[]
+        };
+        let code = kill_at(&out, "-KILL", size * percent / 100, threads);
         assert_eq!(code, None, "killed at {percent}% of the file");
         let part = partial(&out);
         // report says which runs end early
@@ -391,10 +399,10 @@ fn resume_report_and_replay_say_what_differs() {
 
 /// The fault table: each row is asserted by the tests above.
 const FAULTS: [&str; 7] = [
-    "| SIGINT (Ctrl-C) | during a generation | every finished generation; the generation in flight is finished, then the population, replay and summary of the run | `SIGINT: stopped; X.partial.mcap holds every finished generation; continue with: gepbot evolve ... --resume X.partial.mcap --out X.mcap`, exit 130 | yes |",
+    "| SIGINT (Ctrl-C) | during a generation | every finished generation; the generation in flight of each run being computed (one run per thread) is finished, then those runs' population, replay and summary; no run starts after it | `SIGINT: stopped; X.partial.mcap holds every finished generation; continue with: gepbot evolve ... --resume X.partial.mcap --out X.mcap`, exit 130 | yes |",
     "| SIGTERM (`scancel`, a Slurm time limit) | during a generation | as SIGINT | as SIGINT, exit 143 | yes |",
     "| a second SIGINT or SIGTERM | while closing | every flushed generation (no footer) | exit 130 / 143 at once; `gepbot repair` finishes the file | yes |",
-    "| kill -9, power loss | any moment | every flushed generation (one chunk per generation), no footer | `report` prints `PARTIAL: ... run k ends early, after n generation(s)`; `gepbot repair` writes a finished, indexed file | yes, from the partial or the repaired file |",
+    "| kill -9, power loss | any moment | every flushed generation (one chunk per generation, each written whole) of the runs before the one in flight and of that run; runs computed beside it on other threads are lost (they wait in memory for the runs before them) and are run again by the resume |  `report` prints `PARTIAL: ... run k ends early, after n generation(s)`; `gepbot repair` writes a finished, indexed file | yes, from the partial or the repaired file |",
     "| full disk, file-size limit | a write | every generation flushed before | one line: `X.partial.mcap keeps r finished run(s) and n generation(s); gepbot repair ... continues it: ... cannot write: ...`, exit 2 | yes |",
     "| the same `--out` again | start | the existing file, untouched | `the file exists; choose another output, or add --force to replace it`, exit 2 | – |",
     "| `--force` over a file, then killed | any moment | the old file, until the new one is complete (written as `X.partial.mcap`, renamed at the end) | the partial file stays beside it | yes |",

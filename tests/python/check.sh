@@ -14,9 +14,12 @@ trap 'rm -rf "$DIR"' EXIT
 partials=()
 # kill -9 once the partial file holds so many bytes (of about 570 KB): a moment fixed by the
 # run's progress, not by the machine's speed
+# (the later cut on one thread: two threads write run 1 in one burst once run 0 is written)
 for bytes in 100000 400000; do
+  threads=2
+  (( bytes > 100000 )) && threads=1
   "$B" evolve --config configs/smoke.toml --quiet --generations 300 --population 400 \
-    --out "$DIR/cut$bytes.mcap" &
+    --threads "$threads" --out "$DIR/cut$bytes.mcap" &
   pid=$!
   part=$DIR/cut$bytes.partial.mcap
   while kill -0 "$pid" 2>/dev/null && (( $(stat -c %s "$part" 2>/dev/null || echo 0) < bytes )); do

@@ -1,14 +1,15 @@
 //! Progress and summaries for the terminal, so commands never format text themselves.
 
-use std::cell::Cell;
 use std::io::IsTerminal;
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::{Duration, Instant};
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use crate::record::SummaryMessage;
 
-/// Progress over runs × generations: a bar on a terminal; elsewhere (Slurm logs, pipes) a
+/// Progress over runs × generations (runs may report from several threads): a bar on a terminal; elsewhere (Slurm logs, pipes) a
 /// line every `GEPBOT_PROGRESS_SECS` seconds (default 10); nothing when quiet.
 pub struct Progress {
     bar: ProgressBar,
@@ -19,8 +20,8 @@ pub struct Progress {
 struct Lines {
     every: Duration,
     started: Instant,
-    last: Cell<Instant>,
-    done: Cell<u64>,
+    last: Mutex<Instant>,
+    done: AtomicU64,
     total: u64,
 }
 
@@ -46,8 +47,8 @@ impl Progress {
         let lines = (!quiet && !terminal).then(|| Lines {
             every: Duration::from_secs_f64(every),
             started: now,
-            last: Cell::new(now),
-            done: Cell::new(0),
+            last: Mutex::new(now),
+            done: AtomicU64::new(0),
             total,
         });
         Progress { bar, lines }
@@ -57,7 +58,7 @@ impl Progress {
     pub fn skip(&self, n: u64) {
         self.bar.inc(n);
         if let Some(l) = &self.lines {
-            l.done.set(l.done.get() + n);
+            l.done.fetch_add(n, Ordering::Relaxed);
         }
     }
 
@@ -69,13 +70,16 @@ impl Progress {
         let Some(l) = &self.lines else {
             return;
         };
-        l.done.set(l.done.get() + 1);
+        let done = l.done.fetch_add(1, Ordering::Relaxed) + 1;
         let now = Instant::now();
-        if now - l.last.get() < l.every {
-            return;
+        {
+            let mut last = l.last.lock().unwrap_or_else(|e| e.into_inner());
+            if now - *last < l.every {
+                return;
+            }
+            *last = now;
         }
-        l.last.set(now);
-        let (done, total) = (l.done.get(), l.total.max(1));
+        let total = l.total.max(1);
         let elapsed = (now - l.started).as_secs_f64();
         let eta = elapsed / done.max(1) as f64 * total.saturating_sub(done) as f64;
         eprintln!(

@@ -191,6 +191,136 @@ fn object_schema(title: &str, required: &[&str]) -> String {
     .to_string()
 }
 
+/// Where a run's messages go: the run file itself, or a buffer that is copied into it later
+/// (a run computed beside another waits for the runs before it, so the file's order is the
+/// order of the runs).
+pub trait Sink {
+    /// Writes one message of JSON bytes on `topic` with schema `schema` at `log_ns`.
+    fn raw(&mut self, topic: &str, schema: &str, log_ns: u64, data: Vec<u8>) -> anyhow::Result<()>;
+
+    /// Ends a chunk: what was written so far reaches the disk.
+    fn flush(&mut self) -> anyhow::Result<()>;
+
+    /// Counts one more generation written.
+    fn generation_written(&mut self);
+
+    /// Writes one JSON message on `topic` with schema `schema` at `log_ns`.
+    fn message<T: Serialize>(
+        &mut self,
+        topic: &str,
+        schema: &str,
+        log_ns: u64,
+        msg: &T,
+    ) -> anyhow::Result<()> {
+        self.raw(topic, schema, log_ns, serde_json::to_vec(msg)?)
+    }
+
+    /// Writes a generation's statistics and best chromosome, then flushes to disk.
+    fn generation(&mut self, run: usize, seed: u64, r: &GenerationRecord) -> anyhow::Result<()> {
+        let t = Time::from_secs(r.generation as f64);
+        let g = GenerationMessage {
+            timestamp: t,
+            run,
+            seed,
+            generation: r.generation,
+            best: r.best,
+            mean: r.mean,
+            median: r.median,
+            worst: r.worst,
+            evaluations: r.evaluations,
+            computed: r.computed,
+            mean_size: r.mean_size,
+            terminal_roots: r.terminal_roots,
+            successes: r.successes,
+            best_orf_lengths: r.best_orf_lengths.clone(),
+            linker_usage: r.linker_usage.clone(),
+            linker_usage_successful: r.linker_usage_successful.clone(),
+            mutation_effect: r.mutation_effect.map(|e| EffectMessage {
+                positive: e.positive,
+                neutral: e.neutral,
+                negative: e.negative,
+                mean_effect: e.mean_effect(),
+            }),
+        };
+        self.message(
+            &format!("/run{run}/evolution"),
+            "gepbot.Generation",
+            t.nanos(),
+            &g,
+        )?;
+        let b = BestMessage {
+            timestamp: t,
+            run,
+            generation: r.generation,
+            fitness: r.best,
+            karva: r.best_karva.clone(),
+            expression: r.best_expression.clone(),
+            chromosome: r.best_chromosome.clone(),
+        };
+        self.message(&format!("/run{run}/best"), "gepbot.Best", t.nanos(), &b)?;
+        self.flush()?;
+        self.generation_written();
+        Ok(())
+    }
+}
+
+impl Sink for RunWriter {
+    fn raw(&mut self, topic: &str, schema: &str, log_ns: u64, data: Vec<u8>) -> anyhow::Result<()> {
+        self.write_raw(topic, schema, log_ns, &data)
+    }
+
+    fn flush(&mut self) -> anyhow::Result<()> {
+        self.write_flush()
+    }
+
+    fn generation_written(&mut self) {
+        self.generations += 1;
+    }
+}
+
+/// One thing a run did to its sink.
+#[derive(Debug)]
+pub enum SinkOp {
+    /// A message: topic, schema, log time, JSON bytes.
+    Message(String, String, u64, Vec<u8>),
+    /// The end of a chunk.
+    Flush,
+    /// One more generation.
+    Generation,
+}
+
+impl SinkOp {
+    /// Does this to `w`.
+    pub fn apply(self, w: &mut RunWriter) -> anyhow::Result<()> {
+        match self {
+            SinkOp::Message(topic, schema, t, data) => w.write_raw(&topic, &schema, t, &data),
+            SinkOp::Flush => w.write_flush(),
+            SinkOp::Generation => {
+                w.generations += 1;
+                Ok(())
+            }
+        }
+    }
+}
+
+/// A sink that hands every operation to `send` (a channel to the thread that owns the file).
+pub struct Forward<F: FnMut(SinkOp) -> anyhow::Result<()>>(pub F);
+
+impl<F: FnMut(SinkOp) -> anyhow::Result<()>> Sink for Forward<F> {
+    fn raw(&mut self, topic: &str, schema: &str, log_ns: u64, data: Vec<u8>) -> anyhow::Result<()> {
+        (self.0)(SinkOp::Message(topic.into(), schema.into(), log_ns, data))
+    }
+
+    fn flush(&mut self) -> anyhow::Result<()> {
+        (self.0)(SinkOp::Flush)
+    }
+
+    fn generation_written(&mut self) {
+        // a closed channel is reported by the next message or flush
+        let _ = (self.0)(SinkOp::Generation);
+    }
+}
+
 /// Writes a run file incrementally: each finished generation is flushed to disk as its own
 /// chunk, so an interrupted process leaves every finished generation readable.
 pub struct RunWriter {
@@ -212,6 +342,9 @@ impl RunWriter {
             .profile(PROFILE)
             .compression(Some(mcap::Compression::Zstd))
             .compression_threads(0)
+            // each chunk is built in memory and written whole: a killed run's file never
+            // ends in a chunk whose length is still the placeholder the writer seeks back to
+            .disable_seeking(true)
             .create(BufWriter::new(file))?;
         let mut w = RunWriter {
             out,
@@ -275,19 +408,8 @@ impl RunWriter {
         Ok(id)
     }
 
-    /// Writes one JSON message on `topic` with schema `schema` at `log_ns`.
-    pub fn message<T: Serialize>(
-        &mut self,
-        topic: &str,
-        schema: &str,
-        log_ns: u64,
-        msg: &T,
-    ) -> anyhow::Result<()> {
-        self.raw(topic, schema, log_ns, &serde_json::to_vec(msg)?)
-    }
-
     /// Writes one message of JSON bytes on `topic` with schema `schema` at `log_ns`.
-    pub fn raw(
+    fn write_raw(
         &mut self,
         topic: &str,
         schema: &str,
@@ -317,61 +439,8 @@ impl RunWriter {
             .with_context(|| format!("{}: cannot write", self.path.display()))
     }
 
-    /// Writes a generation's statistics and best chromosome, then flushes to disk.
-    pub fn generation(
-        &mut self,
-        run: usize,
-        seed: u64,
-        r: &GenerationRecord,
-    ) -> anyhow::Result<()> {
-        let t = Time::from_secs(r.generation as f64);
-        let g = GenerationMessage {
-            timestamp: t,
-            run,
-            seed,
-            generation: r.generation,
-            best: r.best,
-            mean: r.mean,
-            median: r.median,
-            worst: r.worst,
-            evaluations: r.evaluations,
-            computed: r.computed,
-            mean_size: r.mean_size,
-            terminal_roots: r.terminal_roots,
-            successes: r.successes,
-            best_orf_lengths: r.best_orf_lengths.clone(),
-            linker_usage: r.linker_usage.clone(),
-            linker_usage_successful: r.linker_usage_successful.clone(),
-            mutation_effect: r.mutation_effect.map(|e| EffectMessage {
-                positive: e.positive,
-                neutral: e.neutral,
-                negative: e.negative,
-                mean_effect: e.mean_effect(),
-            }),
-        };
-        self.message(
-            &format!("/run{run}/evolution"),
-            "gepbot.Generation",
-            t.nanos(),
-            &g,
-        )?;
-        let b = BestMessage {
-            timestamp: t,
-            run,
-            generation: r.generation,
-            fitness: r.best,
-            karva: r.best_karva.clone(),
-            expression: r.best_expression.clone(),
-            chromosome: r.best_chromosome.clone(),
-        };
-        self.message(&format!("/run{run}/best"), "gepbot.Best", t.nanos(), &b)?;
-        self.flush()?;
-        self.generations += 1;
-        Ok(())
-    }
-
     /// Flushes what has been written as a finished chunk.
-    pub fn flush(&mut self) -> anyhow::Result<()> {
+    fn write_flush(&mut self) -> anyhow::Result<()> {
         self.out
             .flush()
             .with_context(|| format!("{}: cannot write", self.path.display()))

@@ -8,7 +8,7 @@ use serde::Serialize;
 
 use crate::config::Physics;
 use crate::experiment::Task;
-use crate::record::{RunWriter, Time};
+use crate::record::{Sink, Time};
 use crate::scene;
 
 /// One recorded step of the first start.
@@ -210,7 +210,7 @@ fn arena(task: &Task) -> Arena {
 /// `<prefix>/arena`), the robot per frame (`<prefix>/robot`, at most `max_frames`), its
 /// transform (`<prefix>/tf`) and its path.
 pub fn write_scene(
-    w: &mut RunWriter,
+    w: &mut impl Sink,
     prefix: &str,
     task: &Task,
     r: &Replay,

@@ -1,7 +1,10 @@
 //! `gepbot evolve`: runs an experiment's seeds, recording every generation, each run's final
 //! population, its best controller's replay and a summary in one MCAP file.
 
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::mpsc;
 use std::time::{Instant, SystemTime, UNIX_EPOCH};
 
 use anyhow::{Context, anyhow, bail};
@@ -14,7 +17,8 @@ use crate::experiment::{Experiment, resolve_file};
 use crate::files::RunOutput;
 use crate::output;
 use crate::record::{
-    ConfigMessage, PopulationMessage, RunData, RunFile, RunWriter, SummaryMessage, Time,
+    ConfigMessage, Forward, PopulationMessage, RunData, RunFile, RunWriter, Sink, SinkOp,
+    SummaryMessage, Time,
 };
 use crate::signals::Stop;
 use crate::simulate::{replay, write_scene};
@@ -180,22 +184,22 @@ pub fn run(a: EvolveArgs) -> anyhow::Result<Outcome> {
     let pb = output::Progress::new((runs.len() * exp.engine.generations) as u64, a.quiet);
     let started = Instant::now();
     let mut lines = Vec::new();
-    for &k in &runs {
-        let prior_run = prior
-            .as_ref()
-            .and_then(|p| p.runs.iter().find(|r| r.run == k));
-        let seed = run_seed(config.seed, k);
-        let summary = evolve_one(&exp, &mut writer, (k, seed), &pb, &stop, prior_run)
-            .map_err(|e| kept(e, writer.generations(), lines.len(), &a.config, &out))?;
-        let line = output::run_line(&summary, exp.task.success());
-        if !a.quiet {
-            pb.bar_println(&line);
-        }
-        lines.push(line);
-        if summary.interrupted {
-            break;
-        }
-    }
+    let plan = RunPlan {
+        exp: &exp,
+        runs: &runs,
+        seed: config.seed,
+        prior: prior.as_ref(),
+        pb: &pb,
+        stop: &stop,
+        quiet: a.quiet,
+    };
+    let workers = rayon::current_num_threads().min(runs.len());
+    let done = if workers > 1 {
+        plan.side_by_side(workers, &mut writer, &mut lines)
+    } else {
+        plan.one_by_one(&mut writer, &mut lines)
+    };
+    done.map_err(|e| kept(e, writer.generations(), lines.len(), &a.config, &out))?;
     pb.finish();
     let generations = writer.generations();
     writer
@@ -222,6 +226,160 @@ pub fn run(a: EvolveArgs) -> anyhow::Result<Outcome> {
         );
     }
     Ok(Outcome::Done)
+}
+
+/// The runs of one `evolve` and what they share.
+struct RunPlan<'a> {
+    exp: &'a Experiment,
+    runs: &'a [usize],
+    seed: u64,
+    prior: Option<&'a RunFile>,
+    pb: &'a output::Progress,
+    stop: &'a Stop,
+    quiet: bool,
+}
+
+/// What a run computed beside others sends to the thread that writes the file.
+enum Event {
+    /// Something written to the run's sink.
+    Op(SinkOp),
+    /// The run ended.
+    Done(anyhow::Result<SummaryMessage>),
+}
+
+impl RunPlan<'_> {
+    /// Runs the `i`-th run of the plan into `sink`.
+    fn evolve(&self, i: usize, sink: &mut impl Sink) -> anyhow::Result<SummaryMessage> {
+        let k = self.runs[i];
+        let prior_run = self.prior.and_then(|p| p.runs.iter().find(|r| r.run == k));
+        let seed = run_seed(self.seed, k);
+        evolve_one(self.exp, sink, (k, seed), self.pb, self.stop, prior_run)
+    }
+
+    /// Notes a finished run's line; whether the run was interrupted.
+    fn finished(&self, summary: &SummaryMessage, lines: &mut Vec<String>) -> bool {
+        let line = output::run_line(summary, self.exp.task.success());
+        if !self.quiet {
+            self.pb.bar_println(&line);
+        }
+        lines.push(line);
+        summary.interrupted
+    }
+
+    /// The runs one after the other, each evaluating its populations on every thread.
+    fn one_by_one(&self, writer: &mut RunWriter, lines: &mut Vec<String>) -> anyhow::Result<()> {
+        for i in 0..self.runs.len() {
+            let summary = self.evolve(i, writer)?;
+            if self.finished(&summary, lines) {
+                break;
+            }
+        }
+        Ok(())
+    }
+
+    /// `workers` runs at a time, each on one thread; the file receives the oldest run's
+    /// messages as they come and the others' once the runs before them are written, so it
+    /// holds the same bytes as [`RunPlan::one_by_one`] would write.
+    fn side_by_side(
+        &self,
+        workers: usize,
+        writer: &mut RunWriter,
+        lines: &mut Vec<String>,
+    ) -> anyhow::Result<()> {
+        let next = AtomicUsize::new(0);
+        let abort = AtomicBool::new(false);
+        let (tx, rx) = mpsc::channel::<(usize, Event)>();
+        std::thread::scope(|s| {
+            for _ in 0..workers {
+                let tx = tx.clone();
+                let (next, abort) = (&next, &abort);
+                s.spawn(move || self.worker(next, abort, tx));
+            }
+            drop(tx);
+            let written = self.write_in_order(rx, writer, lines);
+            if written.is_err() {
+                abort.store(true, Ordering::Relaxed);
+            }
+            written
+        })
+    }
+
+    /// Takes the next run not yet started until none is left (or a stop or failure).
+    fn worker(&self, next: &AtomicUsize, abort: &AtomicBool, tx: mpsc::Sender<(usize, Event)>) {
+        let one = match rayon::ThreadPoolBuilder::new().num_threads(1).build() {
+            Ok(pool) => pool,
+            Err(e) => {
+                let _ = tx.send((usize::MAX, Event::Done(Err(e.into()))));
+                return;
+            }
+        };
+        one.install(|| {
+            while !abort.load(Ordering::Relaxed) && !self.stop.requested() {
+                let i = next.fetch_add(1, Ordering::Relaxed);
+                if i >= self.runs.len() {
+                    break;
+                }
+                let mut sink = Forward(|op| {
+                    tx.send((i, Event::Op(op)))
+                        .map_err(|_| anyhow!("the run file's writer stopped"))
+                });
+                let result = self.evolve(i, &mut sink);
+                let failed = result.is_err();
+                if tx.send((i, Event::Done(result))).is_err() || failed {
+                    break;
+                }
+            }
+        });
+    }
+
+    /// Writes the runs' events in run order; ends when every worker has ended.
+    fn write_in_order(
+        &self,
+        rx: mpsc::Receiver<(usize, Event)>,
+        writer: &mut RunWriter,
+        lines: &mut Vec<String>,
+    ) -> anyhow::Result<()> {
+        let mut waiting: BTreeMap<usize, Vec<Event>> = BTreeMap::new();
+        let mut at = 0;
+        for (i, event) in rx {
+            if i == usize::MAX {
+                // a worker that could not start
+                if let Event::Done(Err(e)) = event {
+                    return Err(e);
+                }
+                continue;
+            }
+            if i != at {
+                waiting.entry(i).or_default().push(event);
+                continue;
+            }
+            let mut done = self.write(event, writer, lines)?;
+            while done {
+                at += 1;
+                done = false;
+                for event in waiting.remove(&at).unwrap_or_default() {
+                    done = self.write(event, writer, lines)?;
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Writes one event; whether it ended its run.
+    fn write(
+        &self,
+        event: Event,
+        writer: &mut RunWriter,
+        lines: &mut Vec<String>,
+    ) -> anyhow::Result<bool> {
+        match event {
+            Event::Op(op) => op.apply(writer).map(|_| false),
+            Event::Done(summary) => {
+                self.finished(&summary?, lines);
+                Ok(true)
+            }
+        }
+    }
 }
 
 /// Adds to a failure what the partial file keeps and how to continue it.
@@ -286,7 +444,7 @@ fn resumable(path: &Path, config: &Config, seeds: &[(usize, u64)]) -> anyhow::Re
 /// Evolves run `k` with its seed into the writer, continuing `prior` if given.
 fn evolve_one(
     exp: &Experiment,
-    writer: &mut RunWriter,
+    writer: &mut impl Sink,
     (k, seed): (usize, u64),
     pb: &output::Progress,
     stop: &Stop,

@@ -9,7 +9,7 @@ use anyhow::{Context, anyhow};
 
 use crate::cli::RepairArgs;
 use crate::files;
-use crate::record::{CONFIG_TOPIC, ConfigMessage, RunFile, RunWriter, each_message};
+use crate::record::{CONFIG_TOPIC, ConfigMessage, RunFile, RunWriter, Sink, each_message};
 
 /// `x.partial.mcap` → `x.repaired.mcap`; `x.mcap` → `x.repaired.mcap`.
 fn default_out(file: &Path) -> PathBuf {
@@ -57,7 +57,7 @@ fn copy(buf: &[u8], temp: &Path, config: &ConfigMessage) -> anyhow::Result<(usiz
         if m.topic == CONFIG_TOPIC {
             return Ok(());
         }
-        w.raw(m.topic, m.schema, m.log_time, m.data)?;
+        w.raw(m.topic, m.schema, m.log_time, m.data.to_vec())?;
         n += 1;
         Ok(())
     })?;
