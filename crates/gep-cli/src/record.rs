@@ -142,12 +142,23 @@ pub struct PopulationMessage {
     pub run: usize,
     /// Generation.
     pub generation: usize,
-    /// Every chromosome.
+    /// Every chromosome (left out when read for the tables only).
+    #[serde(default)]
     pub chromosomes: Vec<Chromosome>,
     /// Their fitness.
     pub fitness: Vec<f64>,
     /// Their phenotype sizes (sum of ORF lengths).
     pub sizes: Vec<usize>,
+}
+
+/// A population message read without its chromosomes.
+#[derive(Deserialize)]
+struct PopulationSizes {
+    timestamp: Time,
+    run: usize,
+    generation: usize,
+    fitness: Vec<f64>,
+    sizes: Vec<usize>,
 }
 
 /// `/run<k>/summary`: how a run ended.
@@ -505,9 +516,16 @@ pub struct RunFile {
 impl RunFile {
     /// Reads a gepbot run file; a truncated file yields every complete chunk.
     pub fn read(path: &Path) -> anyhow::Result<RunFile> {
+        Self::read_parts(path, true)
+    }
+
+    /// Reads a gepbot run file; unless `chromosomes`, without the best chromosome of every
+    /// generation and the final population's chromosomes (the tables need neither, and they
+    /// are most of a long run's records).
+    pub fn read_parts(path: &Path, chromosomes: bool) -> anyhow::Result<RunFile> {
         let buf = std::fs::read(path)
             .with_context(|| format!("{}: cannot read the run file", path.display()))?;
-        Self::from_bytes(&buf).map_err(|e| anyhow!("{}: {e}", path.display()))
+        Self::parse(&buf, chromosomes).map_err(|e| anyhow!("{}: {e}", path.display()))
     }
 
     /// Only the header of a run file (its config message, the first one written), without
@@ -545,6 +563,11 @@ impl RunFile {
 
     /// Parses run-file bytes.
     pub fn from_bytes(buf: &[u8]) -> anyhow::Result<RunFile> {
+        Self::parse(buf, true)
+    }
+
+    /// Parses run-file bytes, the chromosomes only if `chromosomes`.
+    fn parse(buf: &[u8], chromosomes: bool) -> anyhow::Result<RunFile> {
         let mut config: Option<ConfigMessage> = None;
         let mut runs: BTreeMap<usize, RunData> = BTreeMap::new();
         let truncated = each_message(buf, |m| {
@@ -569,8 +592,23 @@ impl RunFile {
                     entry.seed = g.seed;
                     entry.generations.push(g);
                 }
-                "best" => entry.best.push(serde_json::from_slice(data).map_err(bad)?),
-                "population" => entry.population = Some(serde_json::from_slice(data).map_err(bad)?),
+                "best" if chromosomes => {
+                    entry.best.push(serde_json::from_slice(data).map_err(bad)?)
+                }
+                "population" if chromosomes => {
+                    entry.population = Some(serde_json::from_slice(data).map_err(bad)?)
+                }
+                "population" => {
+                    let p: PopulationSizes = serde_json::from_slice(data).map_err(bad)?;
+                    entry.population = Some(PopulationMessage {
+                        timestamp: p.timestamp,
+                        run: p.run,
+                        generation: p.generation,
+                        chromosomes: Vec::new(),
+                        fitness: p.fitness,
+                        sizes: p.sizes,
+                    });
+                }
                 "summary" => entry.summary = Some(serde_json::from_slice(data).map_err(bad)?),
                 _ => {}
             }
@@ -611,6 +649,13 @@ pub struct Message<'a> {
     pub data: &'a [u8],
 }
 
+thread_local! {
+    /// One zstd context per thread for every chunk (a run file has one chunk per generation,
+    /// and making a context is dearer than decompressing a small chunk).
+    static DECOMPRESSOR: std::cell::RefCell<Option<zstd::bulk::Decompressor<'static>>> =
+        const { std::cell::RefCell::new(None) };
+}
+
 /// The largest chunk that is decompressed (a run file's chunks hold one generation).
 const MAX_CHUNK: u64 = 256 << 20;
 
@@ -623,7 +668,13 @@ fn chunk_records(header: &mcap::records::ChunkHeader, data: &[u8]) -> anyhow::Re
     }
     let out = match header.compression.as_str() {
         "" => data.to_vec(),
-        "zstd" => zstd::bulk::decompress(data, size as usize)?,
+        "zstd" => DECOMPRESSOR.with_borrow_mut(|d| -> anyhow::Result<Vec<u8>> {
+            let d = match d {
+                Some(d) => d,
+                None => d.insert(zstd::bulk::Decompressor::new()?),
+            };
+            Ok(d.decompress(data, size as usize)?)
+        })?,
         other => bail!("chunks compressed with {other:?} are not gepbot's"),
     };
     if out.len() as u64 != size {

@@ -138,6 +138,10 @@ pub trait Variation: Send + Sync {
     fn description(&self) -> String;
 }
 
+/// Behaviours the engine remembers across generations (their fitness) before it forgets them
+/// all and starts again: a bound on memory (about 100 bytes a key).
+const MEMORY: usize = 200_000;
+
 /// Every individual's code key and behaviour key (if the problem gives one).
 type Keys = (Vec<Vec<u64>>, Vec<Option<Vec<u64>>>);
 
@@ -174,6 +178,7 @@ pub struct Engine<P: Problem> {
     fitness: Vec<f64>,
     evaluated: bool,
     cache: Cache,
+    memory: HashMap<Vec<u64>, f64, FixedState>,
     evaluations: u64,
     computed: u64,
     effect: Option<MutationEffect>,
@@ -292,6 +297,7 @@ impl<P: Problem> Engine<P> {
             fitness: Vec::new(),
             evaluated: false,
             cache: Cache::default(),
+            memory: HashMap::default(),
             evaluations: 0,
             computed: 0,
             effect: None,
@@ -552,6 +558,14 @@ impl<P: Problem> Engine<P> {
         self.evaluations += self.population.len() as u64;
         self.computed += computed;
         if let Some((codes, behaviours)) = keys {
+            if self.memory.len() + behaviours.len() > MEMORY {
+                self.memory.clear();
+            }
+            for (b, &f) in behaviours.iter().zip(&fitness) {
+                if let Some(b) = b {
+                    self.memory.insert(b.clone(), f);
+                }
+            }
             self.cache = Cache::of(codes, behaviours, &fitness);
         }
         (fitness, phenotypes)
@@ -575,7 +589,14 @@ impl<P: Problem> Engine<P> {
         } else {
             ((0..chromosomes.len()).collect(), Vec::new(), None)
         };
+        let behaviours = keys.as_ref().map(|k| &k.1);
         let results = par_map(&todo, |_, &i| {
+            // a behaviour met in an earlier generation: its fitness, not computed again (still
+            // counted as computed, so that the records do not depend on this memory)
+            let known = behaviours.and_then(|b| b[i].as_ref());
+            if let Some(&f) = known.and_then(|b| self.memory.get(b)) {
+                return f;
+            }
             let mut ctx = EvalContext {
                 rng: stream(self.seed, g as u64, i as u64, purpose),
                 generation: g,

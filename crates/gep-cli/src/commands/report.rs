@@ -43,13 +43,23 @@ pub struct Experiment {
 /// 200-generation arm of a 500-generation run); statistics of the final population and of
 /// the run's end (phenotype lengths, test worlds, gene shares) are then left out.
 pub fn load(files: &[PathBuf], generations: Option<usize>) -> anyhow::Result<Experiment> {
+    load_parts(files, generations, true)
+}
+
+/// As [`load`]; unless `chromosomes`, without the chromosomes (best of every generation,
+/// final populations), which no table needs.
+pub fn load_parts(
+    files: &[PathBuf],
+    generations: Option<usize>,
+    chromosomes: bool,
+) -> anyhow::Result<Experiment> {
     let first = files.first().ok_or_else(|| anyhow!("no run file given"))?;
     let mut config_text = None;
     let mut runs: Vec<RunData> = Vec::new();
     let mut seeds: BTreeMap<u64, PathBuf> = BTreeMap::new();
     let mut incomplete = Vec::new();
     for f in files {
-        let file = RunFile::read(f)?;
+        let file = RunFile::read_parts(f, chromosomes)?;
         incomplete.extend(partial_runs(f, &file, generations));
         match &config_text {
             None => config_text = Some(file.config.config.clone()),
@@ -286,7 +296,7 @@ pub fn summary(e: &Experiment) -> serde_json::Value {
         .runs
         .iter()
         .find_map(|r| r.population.as_ref())
-        .map_or(0, |p| p.chromosomes.len());
+        .map_or(0, |p| p.fitness.len());
     // whole controllers of one node per gene, in the final populations
     let finals: Vec<&crate::record::PopulationMessage> = e
         .runs

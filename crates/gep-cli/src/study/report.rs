@@ -49,12 +49,9 @@ impl Loaded {
         let arm = if arm == 0 || arm >= all { all } else { arm };
         let key = (name.to_string(), arm);
         if !self.cache.contains_key(&key) {
-            let mut e = report::load(&self.files[name], (arm < all).then_some(arm))?;
+            // the tables need no chromosome: keep memory small
+            let mut e = report::load_parts(&self.files[name], (arm < all).then_some(arm), false)?;
             e.label = name.to_string();
-            // the tables need no best chromosome of every generation: keep memory small
-            for r in &mut e.runs {
-                r.best = Vec::new();
-            }
             self.cache.insert(key.clone(), e);
         }
         Ok(key)
