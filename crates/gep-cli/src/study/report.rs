@@ -57,6 +57,14 @@ impl Loaded {
         Ok(key)
     }
 
+    /// Drops the run sets cut to fewer generations than they have: they serve one arm's
+    /// tables, and holding them beside the whole sets doubles the memory.
+    fn forget_cuts(&mut self) {
+        let sets = &self.sets;
+        self.cache
+            .retain(|(name, arm), _| sets[name].generations == *arm);
+    }
+
     /// The run set `name` cut to `arm` generations (0: all it has).
     fn get(&mut self, name: &str, arm: usize) -> anyhow::Result<&Experiment> {
         let key = self.load(name, arm)?;
@@ -746,6 +754,7 @@ pub fn write(
                 room_table(&mut out, &mut l, e, arm)?;
             }
             pairs_table(&mut out, &mut l, e, arm)?;
+            l.forget_cuts();
         }
         linker_table(&mut out, &mut l, e)?;
         mutation_table(&mut out, &mut l, e)?;
