@@ -17,6 +17,9 @@ fn progress_lines_appear_when_stderr_is_not_a_terminal() {
             "configs/smoke.toml",
             "--population",
             "100",
+            // one thread: the runs one after the other, so the last line is run 1's
+            "--threads",
+            "1",
             "--out",
         ])
         .arg(&out)

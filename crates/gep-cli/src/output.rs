@@ -2,7 +2,6 @@
 
 use std::io::IsTerminal;
 use std::sync::Mutex;
-use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::{Duration, Instant};
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
@@ -20,8 +19,9 @@ pub struct Progress {
 struct Lines {
     every: Duration,
     started: Instant,
-    last: Mutex<Instant>,
-    done: AtomicU64,
+    /// When the last line was printed, and the generations done; one lock for both, so that
+    /// runs reporting from several threads print their counts in order.
+    state: Mutex<(Instant, u64)>,
     total: u64,
 }
 
@@ -47,8 +47,7 @@ impl Progress {
         let lines = (!quiet && !terminal).then(|| Lines {
             every: Duration::from_secs_f64(every),
             started: now,
-            last: Mutex::new(now),
-            done: AtomicU64::new(0),
+            state: Mutex::new((now, 0)),
             total,
         });
         Progress { bar, lines }
@@ -58,7 +57,7 @@ impl Progress {
     pub fn skip(&self, n: u64) {
         self.bar.inc(n);
         if let Some(l) = &self.lines {
-            l.done.fetch_add(n, Ordering::Relaxed);
+            l.state.lock().unwrap_or_else(|e| e.into_inner()).1 += n;
         }
     }
 
@@ -70,15 +69,14 @@ impl Progress {
         let Some(l) = &self.lines else {
             return;
         };
-        let done = l.done.fetch_add(1, Ordering::Relaxed) + 1;
+        let mut state = l.state.lock().unwrap_or_else(|e| e.into_inner());
+        state.1 += 1;
         let now = Instant::now();
-        {
-            let mut last = l.last.lock().unwrap_or_else(|e| e.into_inner());
-            if now - *last < l.every {
-                return;
-            }
-            *last = now;
+        if now - state.0 < l.every {
+            return;
         }
+        let done = state.1;
+        state.0 = now;
         let total = l.total.max(1);
         let elapsed = (now - l.started).as_secs_f64();
         let eta = elapsed / done.max(1) as f64 * total.saturating_sub(done) as f64;
