@@ -142,8 +142,7 @@ pub struct PopulationMessage {
     pub run: usize,
     /// Generation.
     pub generation: usize,
-    /// Every chromosome (left out when read for the tables only).
-    #[serde(default)]
+    /// Every chromosome (left empty when read for the tables only).
     pub chromosomes: Vec<Chromosome>,
     /// Their fitness.
     pub fitness: Vec<f64>,
@@ -301,13 +300,13 @@ pub enum SinkOp {
 }
 
 impl SinkOp {
-    /// Does this to `w`.
-    pub fn apply(self, w: &mut RunWriter) -> anyhow::Result<()> {
+    /// Does this to `sink`.
+    pub fn apply(self, sink: &mut impl Sink) -> anyhow::Result<()> {
         match self {
-            SinkOp::Message(topic, schema, t, data) => w.write_raw(&topic, &schema, t, &data),
-            SinkOp::Flush => w.write_flush(),
+            SinkOp::Message(topic, schema, t, data) => sink.raw(&topic, &schema, t, data),
+            SinkOp::Flush => sink.flush(),
             SinkOp::Generation => {
-                w.generations += 1;
+                sink.generation_written();
                 Ok(())
             }
         }

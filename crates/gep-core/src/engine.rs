@@ -562,7 +562,9 @@ impl<P: Problem> Engine<P> {
                 self.memory.clear();
             }
             for (b, &f) in behaviours.iter().zip(&fitness) {
-                if let Some(b) = b {
+                if let Some(b) = b
+                    && !self.memory.contains_key(b)
+                {
                     self.memory.insert(b.clone(), f);
                 }
             }
