@@ -80,3 +80,82 @@ fn continuous_controllers_with_one_key_score_the_same() {
     let (codes, keys) = check(&task, &family(&genome, 30, 4));
     assert!(keys * 3 < codes * 2, "{keys} keys for {codes} codes");
 }
+
+/// The fitness path (which walks the decision diagram and casts only the rays it reads) earns
+/// what the observed episodes (which run the program and cast every ray) earn, bit for bit.
+#[test]
+fn the_fitness_path_scores_what_the_observed_episodes_score() {
+    let mg = |l: &str| Algorithm::Multigenic { linker: l.into() };
+    let le = Algorithm::LinkerEvolution {
+        set: vec!["IF".into(), "AND".into()],
+    };
+    let wall = TaskKind::WallFollowing(WallParams::default());
+    let avoid = TaskKind::ObstacleAvoidance(Default::default());
+    let forage = TaskKind::Foraging(Default::default());
+    let cases = [
+        (
+            "wall4",
+            Algorithm::Regulated,
+            3,
+            ControlMode::actions(2.0),
+            wall.clone(),
+        ),
+        (
+            "wall5",
+            mg("IF-L"),
+            2,
+            ControlMode::actions(2.0),
+            wall.clone(),
+        ),
+        ("wall2", le, 2, ControlMode::actions(2.0), wall),
+        (
+            "test2",
+            Algorithm::Unigenic,
+            1,
+            ControlMode::actions(2.0),
+            avoid.clone(),
+        ),
+        (
+            "train2",
+            Algorithm::Unigenic,
+            1,
+            ControlMode::sensor_velocity(),
+            avoid.clone(),
+        ),
+        (
+            "test2",
+            Algorithm::Independent,
+            2,
+            ControlMode::DifferentialDrive,
+            avoid,
+        ),
+        ("forage", mg("IF"), 2, ControlMode::actions(2.0), forage),
+    ];
+    for (world, algorithm, genes, mode, task) in cases {
+        let set = TerminalSet {
+            energy: matches!(task, TaskKind::Foraging(_)),
+            constants: vec![0.1, 0.2, 0.3, 0.4, 0.5, 0.6],
+        };
+        let (terminals, genome) = genome(&algorithm, 8, genes, &set).unwrap();
+        let task = ContinuousTask::new(
+            builtin(world).unwrap(),
+            RobotParams::default(),
+            mode,
+            task,
+            terminals,
+        )
+        .unwrap();
+        let mut distinct = std::collections::HashSet::new();
+        for p in family(&genome, 40, 9) {
+            let observed: f64 = task.run(&p, |_, _| {}).iter().map(|o| o.fitness).sum();
+            let fitness = task.fitness(&p);
+            assert_eq!(
+                fitness.to_bits(),
+                observed.to_bits(),
+                "{world} {algorithm:?}"
+            );
+            distinct.insert(fitness.to_bits());
+        }
+        assert!(distinct.len() >= 3, "{world}: {} fitnesses", distinct.len());
+    }
+}

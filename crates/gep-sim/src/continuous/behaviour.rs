@@ -280,6 +280,106 @@ impl<'t> Builder<'t> {
     }
 }
 
+/// A controller's decision diagram as the episode walks it: each step costs one comparison
+/// per level instead of a walk over the program's code.
+#[derive(Clone, Debug)]
+pub(crate) struct Diagram {
+    tests: Vec<Test>,
+    roots: Vec<u32>,
+}
+
+/// A node of a [`Diagram`]: readings `a` ≤ `b` leads to `hi`, else `lo`; a leaf (`a` =
+/// [`RETURN`]) returns terminal `lo`.
+#[derive(Clone, Copy, Debug)]
+struct Test {
+    a: u16,
+    b: u16,
+    lo: u32,
+    hi: u32,
+}
+
+/// Marks a leaf of a [`Diagram`].
+const RETURN: u16 = u16::MAX;
+
+impl Diagram {
+    /// The terminal(s) the controller returns for `readings`: both outputs of a two-output
+    /// controller, else the one result twice (as the task's program path gives them).
+    #[inline]
+    pub(crate) fn decide(&self, readings: &[f32], out: &mut [u16; 2]) {
+        out[0] = self.walk(self.roots[0], readings);
+        out[1] = match self.roots.get(1) {
+            Some(&r) => self.walk(r, readings),
+            None => out[0],
+        };
+    }
+
+    #[inline]
+    fn walk(&self, mut n: u32, readings: &[f32]) -> u16 {
+        loop {
+            let t = self.tests[n as usize];
+            if t.a == RETURN {
+                return t.lo as u16;
+            }
+            n = if readings[t.a as usize] <= readings[t.b as usize] {
+                t.hi
+            } else {
+                t.lo
+            };
+        }
+    }
+
+    /// The terminals whose readings some comparison reads (`compared`) and those some leaf
+    /// returns (`returned`), over the nodes reachable from the roots.
+    pub(crate) fn terminals(&self) -> (Vec<u16>, Vec<u16>) {
+        let (mut compared, mut returned) = (Vec::new(), Vec::new());
+        let mut seen = vec![false; self.tests.len()];
+        let mut stack = self.roots.clone();
+        while let Some(n) = stack.pop() {
+            if std::mem::replace(&mut seen[n as usize], true) {
+                continue;
+            }
+            let t = self.tests[n as usize];
+            if t.a == RETURN {
+                returned.push(t.lo as u16);
+            } else {
+                compared.extend([t.a, t.b]);
+                stack.extend([t.lo, t.hi]);
+            }
+        }
+        (compared, returned)
+    }
+}
+
+/// The decision diagram of `p` driving a robot that takes `outputs` results a step; none when
+/// it would be too large (the episode then runs the program).
+pub(crate) fn diagram(terminals: &Terminals, p: &Phenotype, outputs: usize) -> Option<Diagram> {
+    let mut b = Builder::new(terminals);
+    let roots = b.outputs(p, outputs);
+    if b.too_large || roots.is_empty() {
+        return None;
+    }
+    let count = terminals.count as u32;
+    let tests = b
+        .nodes
+        .iter()
+        .map(|n| match n.var {
+            LEAF => Test {
+                a: RETURN,
+                b: RETURN,
+                lo: n.lo,
+                hi: n.lo,
+            },
+            v => Test {
+                a: (v / count) as u16,
+                b: (v % count) as u16,
+                lo: n.lo,
+                hi: n.hi,
+            },
+        })
+        .collect();
+    Some(Diagram { tests, roots })
+}
+
 /// The behaviour key of `p` driving a robot that takes `outputs` results a step: its
 /// decision diagram; none when the diagram would be too large (the cache then goes by code).
 pub(crate) fn behaviour_key(
@@ -353,12 +453,20 @@ mod tests {
         let mg = Algorithm::Multigenic {
             linker: "IF".into(),
         };
+        let mgl = Algorithm::Multigenic {
+            linker: "IF-L".into(),
+        };
+        let le_ifand = Algorithm::LinkerEvolution {
+            set: vec!["IF".into(), "AND".into()],
+        };
         // (algorithm, head, genes, outputs the robot takes)
         vec![
             (Algorithm::Unigenic, 8, 1, 1),
             (Algorithm::Unigenic, 20, 1, 1),
             (mg, 4, 2, 1),
             (le, 4, 2, 1),
+            (mgl, 4, 2, 1),
+            (le_ifand, 4, 2, 1),
             (Algorithm::Regulated, 4, 3, 1),
             (Algorithm::Independent, 6, 2, 2),
         ]
@@ -380,6 +488,7 @@ mod tests {
                 let p = Phenotype::express(&genome, &linkers, &c);
                 let key = behaviour_key(&terminals, &p, outputs)
                     .unwrap_or_else(|| panic!("{algorithm:?}: small programs get a diagram"));
+                let diagram = super::diagram(&terminals, &p, outputs).unwrap();
                 for _ in 0..200 {
                     // few distinct values, so that ties (a ≤ b both ways) occur
                     for r in readings[..8].iter_mut() {
@@ -393,6 +502,9 @@ mod tests {
                         want,
                         "{algorithm:?}"
                     );
+                    let mut out = [0u16; 2];
+                    diagram.decide(&readings, &mut out);
+                    assert_eq!(out[..want.len()], want[..], "{algorithm:?}");
                 }
             }
         }

@@ -6,7 +6,7 @@ use std::sync::Arc;
 use gep_core::{EvalContext, Op, Phenotype, Problem};
 use serde::{Deserialize, Serialize};
 
-use super::behaviour::behaviour_key;
+use super::behaviour::{Diagram, behaviour_key, diagram};
 use super::control::ControlMode;
 use super::robot::{Body, KinematicBody, RobotParams, RobotState};
 use super::scene::Scene;
@@ -423,11 +423,22 @@ impl ContinuousTask {
     /// The fitness: the sum over starts.
     pub fn fitness(&self, phenotype: &Phenotype) -> f64 {
         let mut body = KinematicBody::new(&self.scene, self.robot.radius);
-        let sensing = self.sensing(phenotype);
+        let diagram = diagram(&self.terminals, phenotype, self.mode.outputs());
+        let sensing = match &diagram {
+            Some(d) => self.diagram_sensing(d),
+            None => self.sensing(phenotype),
+        };
+        let mut decide = |readings: &[f32], out: &mut [u16; 2]| match &diagram {
+            Some(d) => {
+                d.decide(readings, out);
+                0
+            }
+            None => self.decide(phenotype, readings, out),
+        };
         self.starts()
             .iter()
             .map(|&s| {
-                self.episode_sensing(phenotype, &mut body, s, sensing, |_| {})
+                self.episode_sensing(phenotype, &mut body, s, sensing, &mut decide, |_| {})
                     .fitness
             })
             .sum()
@@ -436,16 +447,32 @@ impl ContinuousTask {
     /// The sensors a program can read (the terminals in its expressed code; all of them when
     /// it reads NEAR), so that an unobserved episode casts only those rays.
     fn sensing(&self, phenotype: &Phenotype) -> Sensing {
+        let terminals = phenotype.ops().iter().filter_map(|op| match *op {
+            Op::Terminal(t) | Op::FixedConstant(t, _) => Some(t.0),
+            _ => None,
+        });
+        self.sensing_of(terminals)
+    }
+
+    /// The sensors a decision diagram reads: those it compares, and those it returns when the
+    /// control mode reads the returned terminal's value.
+    fn diagram_sensing(&self, diagram: &Diagram) -> Sensing {
+        let (compared, returned) = diagram.terminals();
+        let reads_returned = !matches!(self.mode, ControlMode::Actions { .. });
+        let returned = returned.into_iter().filter(|_| reads_returned);
+        self.sensing_of(compared.into_iter().chain(returned))
+    }
+
+    /// The rays to cast for readings of `terminals` (all of them when NEAR is among them).
+    fn sensing_of(&self, terminals: impl Iterator<Item = u16>) -> Sensing {
         let mut used = 0u8;
         let mut near = false;
-        for op in phenotype.ops() {
-            if let Op::Terminal(t) | Op::FixedConstant(t, _) = *op {
-                let i = t.0 as usize;
-                if i < 8 {
-                    used |= 1 << i;
-                } else if i == self.terminals.near {
-                    near = true;
-                }
+        for t in terminals {
+            let i = t as usize;
+            if i < 8 {
+                used |= 1 << i;
+            } else if i == self.terminals.near {
+                near = true;
             }
         }
         if near {
@@ -466,16 +493,19 @@ impl ContinuousTask {
             used: u8::MAX,
             near: true,
         };
-        self.episode_sensing(phenotype, body, start, all, observe)
+        let decide = |readings: &[f32], out: &mut [u16; 2]| self.decide(phenotype, readings, out);
+        self.episode_sensing(phenotype, body, start, all, decide, observe)
     }
 
-    /// One episode that casts only the rays of `sensing` (the others read as 0).
+    /// One episode that casts only the rays of `sensing` (the others read as 0) and acts on
+    /// what `decide` returns (the result(s) in `out`, and the gene that gave them).
     fn episode_sensing<B: Body>(
         &self,
         phenotype: &Phenotype,
         body: &mut B,
         start: Pose,
         sensing: Sensing,
+        mut decide: impl FnMut(&[f32], &mut [u16; 2]) -> usize,
         mut observe: impl FnMut(&StepRecord),
     ) -> EpisodeOutcome {
         let t = &*self.terminals;
@@ -530,7 +560,7 @@ impl ContinuousTask {
             if let Some(e) = t.energy {
                 readings[e] = state.battery;
             }
-            let gene = self.decide(phenotype, &readings, &mut out);
+            let gene = decide(&readings, &mut out);
             let last = o.gene_use.len() - 1;
             o.gene_use[gene.min(last)] += 1;
             let turn = self.mode.apply(&self.robot, &mut state, &out, &readings);
