@@ -37,6 +37,18 @@ impl Problem for Task {
             Task::Continuous(t, _) => t.behaviour_key(p),
         }
     }
+
+    fn evaluate_behaviour(
+        &self,
+        p: &Phenotype,
+        behaviour: &[u64],
+        ctx: &mut gep_core::EvalContext,
+    ) -> f64 {
+        match self {
+            Task::Continuous(t, Physics::Kinematic) => t.evaluate_behaviour(p, behaviour, ctx),
+            _ => self.evaluate(p, ctx),
+        }
+    }
 }
 
 /// Fitness on rapier2d bodies (the dynamic mode).

@@ -604,7 +604,10 @@ impl<P: Problem> Engine<P> {
                 generation: g,
                 individual: i,
             };
-            self.problem.evaluate(&phenotypes[i], &mut ctx)
+            match known {
+                Some(b) => self.problem.evaluate_behaviour(&phenotypes[i], b, &mut ctx),
+                None => self.problem.evaluate(&phenotypes[i], &mut ctx),
+            }
         });
         for (&i, f) in todo.iter().zip(results) {
             fitness[i] = f;
@@ -783,15 +786,21 @@ mod tests {
         }
     }
 
-    /// Size again, with a behaviour key (the size itself) and a count of evaluations.
-    struct KeyedSize(std::sync::atomic::AtomicUsize);
+    /// Size again, with a behaviour key (the size itself) that it scores from, and a count of
+    /// evaluations (from the key, and from the code).
+    #[derive(Default)]
+    struct KeyedSize(std::sync::atomic::AtomicUsize, std::sync::atomic::AtomicUsize);
     impl Problem for KeyedSize {
         fn evaluate(&self, p: &Phenotype, _: &mut EvalContext) -> f64 {
-            self.0.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+            self.1.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
             p.size() as f64
         }
         fn behaviour_key(&self, p: &Phenotype) -> Option<Vec<u64>> {
             Some(vec![p.size() as u64])
+        }
+        fn evaluate_behaviour(&self, _: &Phenotype, key: &[u64], _: &mut EvalContext) -> f64 {
+            self.0.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+            key[0] as f64
         }
     }
 
@@ -803,7 +812,7 @@ mod tests {
             ..EngineConfig::default()
         };
         let mut by_code = Engine::new(genome(false), Size, config.clone(), 3).unwrap();
-        let keyed = KeyedSize(Default::default());
+        let keyed = KeyedSize::default();
         let mut by_behaviour = Engine::new(genome(false), &keyed, config, 3).unwrap();
         let (mut a, mut b) = (Vec::new(), Vec::new());
         by_code.run(|r| a.push((r.best, r.mean, r.best_karva.clone())));
@@ -811,7 +820,10 @@ mod tests {
         assert_eq!(a, b);
         assert_eq!(by_behaviour.population(), by_code.population());
         let evaluated = keyed.0.load(std::sync::atomic::Ordering::Relaxed) as u64;
-        assert_eq!(evaluated, by_behaviour.computed);
+        // every evaluation was given its key; behaviours remembered from earlier generations
+        // are counted as computed without being evaluated again
+        assert_eq!(keyed.1.load(std::sync::atomic::Ordering::Relaxed), 0);
+        assert!(evaluated > 0 && evaluated <= by_behaviour.computed);
         // sizes 1, 3, 5, 7: at most 4 behaviours per generation
         assert!(evaluated <= 4 * 20, "{evaluated} evaluations");
         assert!(by_code.computed > 4 * evaluated);

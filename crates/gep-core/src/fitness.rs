@@ -73,6 +73,20 @@ pub trait Problem: Sync {
         let _ = phenotype;
         None
     }
+
+    /// The fitness of an individual whose [`behaviour_key`](Problem::behaviour_key) is
+    /// `behaviour` (the engine computes the key before it evaluates): a problem whose key
+    /// describes the behaviour whole may score from the key instead of the code. Must equal
+    /// [`evaluate`](Problem::evaluate); the default calls it.
+    fn evaluate_behaviour(
+        &self,
+        phenotype: &Phenotype,
+        behaviour: &[u64],
+        ctx: &mut EvalContext,
+    ) -> f64 {
+        let _ = behaviour;
+        self.evaluate(phenotype, ctx)
+    }
 }
 
 impl<P: Problem + ?Sized> Problem for &P {
@@ -84,5 +98,13 @@ impl<P: Problem + ?Sized> Problem for &P {
     }
     fn behaviour_key(&self, phenotype: &Phenotype) -> Option<Vec<u64>> {
         (**self).behaviour_key(phenotype)
+    }
+    fn evaluate_behaviour(
+        &self,
+        phenotype: &Phenotype,
+        behaviour: &[u64],
+        ctx: &mut EvalContext,
+    ) -> f64 {
+        (**self).evaluate_behaviour(phenotype, behaviour, ctx)
     }
 }

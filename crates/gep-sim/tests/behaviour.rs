@@ -43,6 +43,8 @@ fn check(problem: &impl Problem, programs: &[Phenotype]) -> (usize, usize) {
         };
         let f = problem.evaluate(p, &mut ctx);
         let key = problem.behaviour_key(p).expect("a behaviour key");
+        let by_behaviour = problem.evaluate_behaviour(p, &key, &mut ctx);
+        assert_eq!(by_behaviour.to_bits(), f.to_bits(), "scored from the key");
         if let Some(&g) = by_key.get(&key) {
             assert_eq!(f.to_bits(), g.to_bits(), "same key, different fitness");
         } else {

@@ -8,6 +8,7 @@
 //! Comparisons are treated as independent of each other (that F ≤ 0.2 implies F ≤ 0.3 is not
 //! used), so some equivalent programs keep different keys; never the other way round.
 
+use std::cell::RefCell;
 use std::collections::HashMap;
 
 use foldhash::fast::FixedState;
@@ -21,6 +22,8 @@ const MAX_NODES: usize = 1024;
 
 /// Marks a behaviour key (the first word).
 const BEHAVIOUR: u64 = u64::MAX - 2;
+/// Precedes an output's root in a behaviour key.
+const ROOT: u64 = u64::MAX - 3;
 /// A leaf: no variable.
 const LEAF: u32 = u32::MAX;
 
@@ -50,19 +53,51 @@ struct Builder<'t> {
     too_large: bool,
 }
 
-impl<'t> Builder<'t> {
-    fn new(terminals: &'t Terminals) -> Self {
-        Builder {
-            terminals,
-            nodes: Vec::new(),
-            unique: HashMap::default(),
-            iflte: HashMap::default(),
-            select: HashMap::default(),
-            route: HashMap::default(),
-            too_large: false,
-        }
-    }
+/// A builder's tables, kept per thread from one program to the next (cleared, not freed).
+#[derive(Default)]
+struct Tables {
+    nodes: Vec<Node>,
+    unique: HashMap<Node, u32, FixedState>,
+    iflte: HashMap<[u32; 4], u32, FixedState>,
+    select: HashMap<[u32; 3], u32, FixedState>,
+    route: HashMap<Vec<u32>, u32, FixedState>,
+}
 
+thread_local! {
+    static TABLES: RefCell<Tables> = RefCell::default();
+}
+
+/// Runs `f` on a builder for `terminals` made of this thread's tables.
+fn with_builder<R>(terminals: &Terminals, f: impl FnOnce(&mut Builder<'_>) -> R) -> R {
+    TABLES.with(|cell| {
+        let mut t = cell.take();
+        t.nodes.clear();
+        t.unique.clear();
+        t.iflte.clear();
+        t.select.clear();
+        t.route.clear();
+        let mut b = Builder {
+            terminals,
+            nodes: t.nodes,
+            unique: t.unique,
+            iflte: t.iflte,
+            select: t.select,
+            route: t.route,
+            too_large: false,
+        };
+        let r = f(&mut b);
+        cell.replace(Tables {
+            nodes: b.nodes,
+            unique: b.unique,
+            iflte: b.iflte,
+            select: b.select,
+            route: b.route,
+        });
+        r
+    })
+}
+
+impl<'t> Builder<'t> {
     fn mk(&mut self, var: u32, lo: u32, hi: u32) -> u32 {
         if var != LEAF && lo == hi {
             return lo;
@@ -115,6 +150,9 @@ impl<'t> Builder<'t> {
 
     /// IFLTE(w, x, y, z): y where the terminal of w reads at most the terminal of x, else z.
     fn iflte(&mut self, w: u32, x: u32, y: u32, z: u32) -> u32 {
+        if self.too_large {
+            return w;
+        }
         if let Some(&r) = self.iflte.get(&[w, x, y, z]) {
             return r;
         }
@@ -140,6 +178,9 @@ impl<'t> Builder<'t> {
 
     /// `y` where comparison `v` holds, `z` where it does not.
     fn select(&mut self, v: u32, y: u32, z: u32) -> u32 {
+        if self.too_large {
+            return y;
+        }
         if let Some(&r) = self.select.get(&[v, y, z]) {
             return r;
         }
@@ -161,6 +202,9 @@ impl<'t> Builder<'t> {
     /// The regulated output: where the regulator `reg` returns a terminal, the diagram of the
     /// gene the rule routes it to (`genes[g]`, gene 0 being the regulator itself).
     fn regulate(&mut self, reg: u32, genes: &[u32], rule: &gep_core::RegulatorRule) -> u32 {
+        if self.too_large {
+            return reg;
+        }
         let mut memo_key = Vec::with_capacity(genes.len() + 1);
         memo_key.push(reg);
         memo_key.extend_from_slice(genes);
@@ -199,7 +243,7 @@ impl<'t> Builder<'t> {
                 arity, children, ..
             } => {
                 let c = children as usize;
-                if arity != 4 {
+                if arity != 4 || self.too_large {
                     self.too_large = true;
                     return self.leaf(0);
                 }
@@ -250,7 +294,7 @@ impl<'t> Builder<'t> {
         let mut words = vec![BEHAVIOUR];
         for &r in roots {
             let root = self.emit(r, &mut number, &mut words);
-            words.push(u64::MAX - 3);
+            words.push(ROOT);
             words.push(root);
         }
         words
@@ -353,31 +397,73 @@ impl Diagram {
 /// The decision diagram of `p` driving a robot that takes `outputs` results a step; none when
 /// it would be too large (the episode then runs the program).
 pub(crate) fn diagram(terminals: &Terminals, p: &Phenotype, outputs: usize) -> Option<Diagram> {
-    let mut b = Builder::new(terminals);
-    let roots = b.outputs(p, outputs);
-    if b.too_large || roots.is_empty() {
-        return None;
+    with_builder(terminals, |b| b.diagram(p, outputs))
+}
+
+impl Builder<'_> {
+    fn diagram(&mut self, p: &Phenotype, outputs: usize) -> Option<Diagram> {
+        let b = self;
+        let roots = b.outputs(p, outputs);
+        if b.too_large || roots.is_empty() {
+            return None;
+        }
+        let count = b.terminals.count as u32;
+        let tests = b
+            .nodes
+            .iter()
+            .map(|n| match n.var {
+                LEAF => Test {
+                    a: RETURN,
+                    b: RETURN,
+                    lo: n.lo,
+                    hi: n.lo,
+                },
+                v => Test {
+                    a: (v / count) as u16,
+                    b: (v % count) as u16,
+                    lo: n.lo,
+                    hi: n.hi,
+                },
+            })
+            .collect();
+        Some(Diagram { tests, roots })
     }
-    let count = terminals.count as u32;
-    let tests = b
-        .nodes
-        .iter()
-        .map(|n| match n.var {
-            LEAF => Test {
-                a: RETURN,
-                b: RETURN,
-                lo: n.lo,
-                hi: n.lo,
-            },
-            v => Test {
-                a: (v / count) as u16,
-                b: (v % count) as u16,
-                lo: n.lo,
-                hi: n.hi,
-            },
-        })
-        .collect();
-    Some(Diagram { tests, roots })
+}
+
+impl Diagram {
+    /// The diagram a behaviour key describes (`count` terminals); none for a key of another
+    /// kind.
+    pub(crate) fn from_key(key: &[u64], count: usize) -> Option<Diagram> {
+        let (&first, words) = key.split_first()?;
+        if first != BEHAVIOUR {
+            return None;
+        }
+        let mut tests = Vec::with_capacity(words.len());
+        let mut roots = Vec::new();
+        let mut words = words.iter();
+        while let Some(&w) = words.next() {
+            if w == ROOT {
+                roots.push(*words.next()? as u32);
+            } else if w >> 63 == 1 {
+                let t = (w & 0xFFFF) as u32;
+                tests.push(Test {
+                    a: RETURN,
+                    b: RETURN,
+                    lo: t,
+                    hi: t,
+                });
+            } else {
+                let var = (w >> 40) as usize;
+                tests.push(Test {
+                    a: (var / count) as u16,
+                    b: (var % count) as u16,
+                    lo: ((w >> 20) & 0xFFFFF) as u32,
+                    hi: (w & 0xFFFFF) as u32,
+                });
+            }
+        }
+        (!roots.is_empty()).then_some(Diagram { tests, roots })
+    }
 }
 
 /// The behaviour key of `p` driving a robot that takes `outputs` results a step: its
@@ -387,44 +473,10 @@ pub(crate) fn behaviour_key(
     p: &Phenotype,
     outputs: usize,
 ) -> Option<Vec<u64>> {
-    let mut b = Builder::new(terminals);
-    let roots = b.outputs(p, outputs);
-    (!b.too_large).then(|| b.words(&roots))
-}
-
-/// The terminal(s) a diagram key's behaviour returns for `readings` (for tests): walks each
-/// output's diagram.
-#[cfg(test)]
-pub(crate) fn decide_by_key(key: &[u64], terminals: &Terminals, readings: &[f32]) -> Vec<u16> {
-    assert_eq!(key[0], BEHAVIOUR);
-    let nodes = &key[1..];
-    let mut out = Vec::new();
-    let mut i = 0;
-    let mut words = Vec::new();
-    while i < nodes.len() {
-        if nodes[i] == u64::MAX - 3 {
-            let mut k = nodes[i + 1] as usize;
-            loop {
-                let w: u64 = words[k];
-                if w >> 63 == 1 {
-                    out.push((w & 0xFFFF) as u16);
-                    break;
-                }
-                let var = (w >> 40) as usize;
-                let (a, b) = (var / terminals.count, var % terminals.count);
-                k = if readings[a] <= readings[b] {
-                    (w & 0xFFFFF) as usize
-                } else {
-                    ((w >> 20) & 0xFFFFF) as usize
-                };
-            }
-            i += 2;
-        } else {
-            words.push(nodes[i]);
-            i += 1;
-        }
-    }
-    out
+    with_builder(terminals, |b| {
+        let roots = b.outputs(p, outputs);
+        (!b.too_large).then(|| b.words(&roots))
+    })
 }
 
 #[cfg(test)]
@@ -489,6 +541,7 @@ mod tests {
                 let key = behaviour_key(&terminals, &p, outputs)
                     .unwrap_or_else(|| panic!("{algorithm:?}: small programs get a diagram"));
                 let diagram = super::diagram(&terminals, &p, outputs).unwrap();
+                let from_key = Diagram::from_key(&key, terminals.count).unwrap();
                 for _ in 0..200 {
                     // few distinct values, so that ties (a ≤ b both ways) occur
                     for r in readings[..8].iter_mut() {
@@ -497,14 +550,11 @@ mod tests {
                     readings[terminals.near] = readings[..8].iter().copied().fold(9.0, f32::min);
                     readings[terminals.energy.unwrap()] = rng.random_range(0..8) as f32 * 0.1;
                     let want = decide(&p, &readings, outputs);
-                    assert_eq!(
-                        decide_by_key(&key, &terminals, &readings),
-                        want,
-                        "{algorithm:?}"
-                    );
-                    let mut out = [0u16; 2];
-                    diagram.decide(&readings, &mut out);
-                    assert_eq!(out[..want.len()], want[..], "{algorithm:?}");
+                    for d in [&diagram, &from_key] {
+                        let mut out = [0u16; 2];
+                        d.decide(&readings, &mut out);
+                        assert_eq!(out[..want.len()], want[..], "{algorithm:?}");
+                    }
                 }
             }
         }

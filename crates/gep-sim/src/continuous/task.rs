@@ -422,8 +422,13 @@ impl ContinuousTask {
 
     /// The fitness: the sum over starts.
     pub fn fitness(&self, phenotype: &Phenotype) -> f64 {
-        let mut body = KinematicBody::new(&self.scene, self.robot.radius);
         let diagram = diagram(&self.terminals, phenotype, self.mode.outputs());
+        self.fitness_by(phenotype, diagram)
+    }
+
+    /// The fitness, deciding by `diagram` (the program's own) where there is one.
+    fn fitness_by(&self, phenotype: &Phenotype, diagram: Option<Diagram>) -> f64 {
+        let mut body = KinematicBody::new(&self.scene, self.robot.radius);
         let sensing = match &diagram {
             Some(d) => self.diagram_sensing(d),
             None => self.sensing(phenotype),
@@ -729,5 +734,11 @@ impl Problem for ContinuousTask {
 
     fn behaviour_key(&self, phenotype: &Phenotype) -> Option<Vec<u64>> {
         behaviour_key(&self.terminals, phenotype, self.mode.outputs())
+    }
+
+    fn evaluate_behaviour(&self, p: &Phenotype, behaviour: &[u64], _: &mut EvalContext) -> f64 {
+        let diagram = Diagram::from_key(behaviour, self.terminals.count)
+            .or_else(|| diagram(&self.terminals, p, self.mode.outputs()));
+        self.fitness_by(p, diagram)
     }
 }
