@@ -251,8 +251,14 @@ impl Scene {
     #[inline]
     pub fn overlaps(&self, near: Near<'_>, x: f32, y: f32, r: f32) -> bool {
         let p = Vector::new(x, y);
-        near.boxes.iter().any(|b| box_distance(b, p) < r)
-            || near
+        // a box whose squared distance is well beyond r² needs no square root: the root is
+        // correctly rounded and monotone, so the test below gives what `box_distance(b, p) < r`
+        // gives, bit for bit
+        let far = r * r * (1.0 + 1e-5);
+        near.boxes.iter().any(|b| {
+            let d2 = box_distance_squared(b, p);
+            d2 <= far && d2.sqrt() < r
+        }) || near
                 .others
                 .iter()
                 .any(|&k| self.solids[k as usize].distance(p) < r)
@@ -276,6 +282,15 @@ impl Scene {
     pub fn is_empty(&self) -> bool {
         self.len() == 0
     }
+}
+
+/// The squared distance from `p` to the box `b` (0 inside it), as parry2d sums it before its
+/// square root.
+#[inline]
+fn box_distance_squared(b: &[f32; 4], p: Vector) -> f32 {
+    let dx = (b[0] - p.x).max(p.x - b[2]).max(0.0);
+    let dy = (b[1] - p.y).max(p.y - b[3]).max(0.0);
+    dx * dx + dy * dy
 }
 
 /// Distance from `p` to the box `b` (0 inside it), as parry2d computes it.
@@ -347,6 +362,14 @@ mod tests {
                     d.to_bits(),
                     "{room} ({x}, {y})"
                 );
+                // the overlap test, at the robot's radius and one float either side of the
+                // distance itself, where skipping the square root would show
+                let bits = d.to_bits();
+                for r in [0.3, d, f32::from_bits(bits + 1), f32::from_bits(bits.max(1) - 1)] {
+                    let want = separate.iter().any(|b| box_distance(b, Vector::new(x, y)) < r);
+                    let got = scene.overlaps(near, x, y, r);
+                    assert_eq!(got, want, "{room} ({x}, {y}) r {r}");
+                }
             }
         }
     }
