@@ -45,8 +45,9 @@ impl Problem for Task {
         ctx: &mut gep_core::EvalContext,
     ) -> f64 {
         match self {
+            Task::Grid(t) => t.evaluate_behaviour(p, behaviour, ctx),
             Task::Continuous(t, Physics::Kinematic) => t.evaluate_behaviour(p, behaviour, ctx),
-            _ => self.evaluate(p, ctx),
+            Task::Continuous(_, Physics::Dynamic) => self.evaluate(p, ctx),
         }
     }
 }

@@ -456,8 +456,8 @@ impl<P: Problem> Engine<P> {
                     let lengths = &rates.transposon_lengths;
                     changed |= operators::dc_transposition(&self.genome, c, lengths, &mut rng);
                 }
-                let mut rng = stream(seed, g, i as u64, Purpose::DcInversion);
-                if rng.random_bool(rates.dc_inversion) {
+                let purpose = Purpose::DcInversion;
+                if let Some(mut rng) = applies(seed, g, i as u64, purpose, rates.dc_inversion) {
                     changed |= operators::dc_inversion(&self.genome, c, &mut rng);
                 }
             }
@@ -475,20 +475,17 @@ impl<P: Problem> Engine<P> {
         let e = self.config.elitism.min(pop.len());
         par_map_mut(&mut pop[e..], |k, c| {
             let i = (e + k) as u64;
-            let mut rng = stream(seed, g, i, Purpose::Inversion);
-            if rng.random_bool(rates.inversion) {
+            if let Some(mut rng) = applies(seed, g, i, Purpose::Inversion, rates.inversion) {
                 operators::inversion(&self.genome, c, &mut rng);
             }
-            let mut rng = stream(seed, g, i, Purpose::Is);
-            if rng.random_bool(rates.is) {
+            if let Some(mut rng) = applies(seed, g, i, Purpose::Is, rates.is) {
                 operators::is_transposition(&self.genome, c, lengths, &mut rng);
             }
-            let mut rng = stream(seed, g, i, Purpose::Ris);
-            if rng.random_bool(rates.ris) {
+            if let Some(mut rng) = applies(seed, g, i, Purpose::Ris, rates.ris) {
                 operators::ris_transposition(&self.genome, c, lengths, &mut rng);
             }
-            let mut rng = stream(seed, g, i, Purpose::GeneTransposition);
-            if rng.random_bool(rates.gene_transposition) {
+            let rate = rates.gene_transposition;
+            if let Some(mut rng) = applies(seed, g, i, Purpose::GeneTransposition, rate) {
                 operators::gene_transposition(&self.genome, c, &mut rng);
             }
         });
@@ -509,7 +506,7 @@ impl<P: Problem> Engine<P> {
         let n = pop.len();
         for (purpose, rate, cross) in ops {
             let chosen: Vec<usize> = (self.config.elitism..n)
-                .filter(|&i| stream(self.seed, g, i as u64, purpose).random_bool(rate))
+                .filter(|&i| applies(self.seed, g, i as u64, purpose, rate).is_some())
                 .collect();
             for pair in chosen.chunks_exact(2) {
                 let (a, b) = (pair[0], pair[1]);
@@ -771,6 +768,17 @@ fn par_map_mut<T: Send, U: Send>(
 #[cfg(not(feature = "parallel"))]
 fn par_map<T: Sync, U: Send>(items: &[T], f: impl Fn(usize, &T) -> U + Sync + Send) -> Vec<U> {
     items.iter().enumerate().map(|(i, t)| f(i, t)).collect()
+}
+
+/// The stream of `purpose` for individual `i` of generation `g` when its operator applies
+/// (a draw at `rate`), else none. A rate of 0 draws nothing: the stream would be dropped unused,
+/// so skipping it changes no result.
+fn applies(seed: u64, g: u64, i: u64, purpose: Purpose, rate: f64) -> Option<crate::rng::Prng> {
+    if rate <= 0.0 {
+        return None;
+    }
+    let mut rng = stream(seed, g, i, purpose);
+    rng.random_bool(rate).then_some(rng)
 }
 
 #[cfg(test)]

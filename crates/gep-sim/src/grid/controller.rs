@@ -59,6 +59,12 @@ impl<'p> GridController<'p> {
         }
     }
 
+    /// Takes the move of `mask` as known (`code`: a [`Move`] as its index, 4 for no action),
+    /// so that the program is not run for it; its gene reads as 0.
+    pub(crate) fn know(&mut self, mask: u8, code: u8) {
+        self.table[mask as usize] = code;
+    }
+
     /// The move for a sensor mask (`None`: the program returned no action) and the gene
     /// that produced it.
     #[inline]

@@ -223,9 +223,17 @@ impl WallFollowing {
     pub fn run_observed(
         &self,
         phenotype: &Phenotype,
+        observe: impl FnMut(usize, GridStep),
+    ) -> Vec<StartOutcome> {
+        self.run_controlled(GridController::new(phenotype), observe)
+    }
+
+    /// Runs every start with `controller`, as [`run_observed`](Self::run_observed) does.
+    fn run_controlled(
+        &self,
+        mut controller: GridController<'_>,
         mut observe: impl FnMut(usize, GridStep),
     ) -> Vec<StartOutcome> {
-        let mut controller = GridController::new(phenotype);
         let mut visited = Vec::new();
         let mut stopped = false;
         let mut outcomes = Vec::with_capacity(self.room.starts().len());
@@ -268,6 +276,19 @@ impl WallFollowing {
         }
         key
     }
+
+    /// The fitness of the program whose [`moves_key`](Self::moves_key) is `key`: the moves
+    /// are read from the key, so the program is not run again.
+    pub fn fitness_by_moves(&self, phenotype: &Phenotype, key: &[u64]) -> f64 {
+        let mut controller = GridController::new(phenotype);
+        if key.len() == self.masks.len().div_ceil(21) {
+            for (i, &m) in self.masks.iter().enumerate() {
+                controller.know(m, (key[i / 21] >> (3 * (i % 21))) as u8 & 7);
+            }
+        }
+        let outcomes = self.run_controlled(controller, |_, _| {});
+        outcomes.iter().map(|o| o.fitness).sum()
+    }
 }
 
 impl Problem for WallFollowing {
@@ -277,5 +298,9 @@ impl Problem for WallFollowing {
 
     fn behaviour_key(&self, phenotype: &Phenotype) -> Option<Vec<u64>> {
         Some(self.moves_key(phenotype))
+    }
+
+    fn evaluate_behaviour(&self, p: &Phenotype, key: &[u64], _: &mut EvalContext) -> f64 {
+        self.fitness_by_moves(p, key)
     }
 }
