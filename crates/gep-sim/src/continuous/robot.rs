@@ -218,10 +218,8 @@ impl Body for KinematicBody<'_> {
         }
         let (s, c) = self.heading(theta);
         let (nx, ny) = (self.pose.x + v * dt * c, self.pose.y + v * dt * s);
-        if self
-            .scene
-            .overlaps(self.scene.near(nx, ny), nx, ny, self.radius)
-        {
+        let near = self.scene.near(nx, ny);
+        if self.scene.overlaps(near, nx, ny, self.radius) {
             return Advance {
                 collided: true,
                 moved: 0.0,
@@ -239,6 +237,10 @@ impl Body for KinematicBody<'_> {
 /// An angle wrapped into (−π, π].
 #[inline]
 pub fn wrap(a: f32) -> f32 {
+    if a > -PI && a <= PI {
+        // already wrapped: the remainder below would return it unchanged (fmod is exact)
+        return a;
+    }
     let mut a = a % (2.0 * PI);
     if a > PI {
         a -= 2.0 * PI;
@@ -246,4 +248,35 @@ pub fn wrap(a: f32) -> f32 {
         a += 2.0 * PI;
     }
     a
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{RngExt, SeedableRng};
+
+    /// The remainder form of [`wrap`], without its shortcut.
+    fn wrap_by_remainder(a: f32) -> f32 {
+        let mut a = a % (2.0 * PI);
+        if a > PI {
+            a -= 2.0 * PI;
+        } else if a <= -PI {
+            a += 2.0 * PI;
+        }
+        a
+    }
+
+    #[test]
+    fn wrap_gives_the_remainder_form_bit_for_bit() {
+        let mut rng = gep_core::Prng::seed_from_u64(5);
+        let edges = [0.0, -0.0, PI, -PI, 2.0 * PI, -2.0 * PI, f32::NAN, f32::INFINITY];
+        let edges = edges.into_iter().flat_map(|e| {
+            let b = e.to_bits();
+            [e, f32::from_bits(b.wrapping_add(1)), f32::from_bits(b.wrapping_sub(1))]
+        });
+        let random = (0..100_000).map(|_| rng.random_range(-8.0f32..8.0));
+        for a in edges.chain(random) {
+            assert_eq!(wrap(a).to_bits(), wrap_by_remainder(a).to_bits(), "{a}");
+        }
+    }
 }

@@ -92,8 +92,10 @@ impl Lattice {
 
     #[inline]
     pub(crate) fn index(&self, p: Pose) -> usize {
-        let i = (p.x / self.side).floor().max(0.0) as usize;
-        let j = (p.y / self.side).floor().max(0.0) as usize;
+        // truncation is the floor for x ≥ 0 and saturates below 0 (and NaN) to 0, as
+        // `floor().max(0.0)` would
+        let i = (p.x / self.side) as usize;
+        let j = (p.y / self.side) as usize;
         (j * self.nx + i.min(self.nx - 1)).min(self.len() - 1)
     }
 
@@ -225,6 +227,24 @@ impl<'m> Scorer<'m> {
                 } else {
                     0.0
                 }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use rand::{RngExt, SeedableRng};
+
+    #[test]
+    fn truncation_gives_the_lattice_index_of_the_floor() {
+        let mut rng = gep_core::Prng::seed_from_u64(3);
+        let edges = [0.0, -0.0, -0.05, 0.1, 1e-30, -1e-30, f32::NAN, f32::INFINITY, 1e20];
+        let random = (0..100_000).map(|_| rng.random_range(-5.0f32..60.0));
+        for x in edges.into_iter().chain(random) {
+            for side in [0.1f32, 0.25, 1.0] {
+                let floor = (x / side).floor().max(0.0) as usize;
+                assert_eq!((x / side) as usize, floor, "{x} / {side}");
             }
         }
     }

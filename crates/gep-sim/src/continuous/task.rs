@@ -515,7 +515,6 @@ impl ContinuousTask {
     ) -> EpisodeOutcome {
         let t = &*self.terminals;
         let mut readings = t.readings();
-        let mut sensed = [0.0f32; 8];
         let mut out = [0u16; 2];
         let (steps, collision_penalty) = match &self.task {
             TaskKind::ObstacleAvoidance(p) => (p.steps, p.collision),
@@ -557,10 +556,12 @@ impl ContinuousTask {
         let mut left_start = false;
         let mut still = 0usize;
         for step in 0..steps {
-            body.sense_some(self.robot.range, sensing.used, &mut sensed);
-            readings[..8].copy_from_slice(&sensed);
+            // the rays straight into the readings (a copy from another array stalled on
+            // store forwarding)
+            let rays: &mut [f32; 8] = (&mut readings[..8]).try_into().expect("8 sensors");
+            body.sense_some(self.robot.range, sensing.used, rays);
             if sensing.near {
-                readings[t.near] = sensed.iter().copied().fold(f32::INFINITY, f32::min);
+                readings[t.near] = readings[..8].iter().copied().fold(f32::INFINITY, f32::min);
             }
             if let Some(e) = t.energy {
                 readings[e] = state.battery;
@@ -595,7 +596,7 @@ impl ContinuousTask {
             observe(&StepRecord {
                 step,
                 pose: state.pose,
-                readings: sensed,
+                readings: readings[..8].try_into().expect("8 sensors"),
                 action: out,
                 gene,
                 fitness: o.fitness,
