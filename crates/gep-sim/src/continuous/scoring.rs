@@ -4,6 +4,8 @@
 
 use std::collections::HashSet;
 
+use foldhash::fast::FixedState;
+
 use serde::{Deserialize, Serialize};
 
 use super::scene::Scene;
@@ -165,7 +167,7 @@ pub(crate) enum Scorer<'m> {
     /// Every new cell of a lattice earns a point.
     Cells(Lattice),
     /// Every new exact position earns a point.
-    Exact(HashSet<u64>),
+    Exact(HashSet<u64, FixedState>),
     /// New scoring cells of a mask earn a point, up to its cap.
     Masked {
         mask: &'m ScoringMask,
@@ -180,9 +182,12 @@ impl<'m> Scorer<'m> {
         Scorer::Cells(Lattice::new(world, side))
     }
 
-    /// A scorer over new exact positions.
-    pub(crate) fn exact() -> Self {
-        Scorer::Exact(HashSet::new())
+    /// A scorer over new exact positions, room made for those of `steps` steps.
+    pub(crate) fn exact(steps: usize) -> Self {
+        Scorer::Exact(HashSet::with_capacity_and_hasher(
+            steps + 1,
+            FixedState::default(),
+        ))
     }
 
     /// A scorer over a wall mask.

@@ -640,7 +640,7 @@ impl ContinuousTask {
         };
         match coordinates {
             Coordinates::Cells => Scorer::cells(&self.world, self.cell_side(cell)),
-            Coordinates::Exact => Scorer::exact(),
+            Coordinates::Exact => Scorer::exact(self.task.steps()),
         }
     }
 
