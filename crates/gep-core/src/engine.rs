@@ -797,7 +797,10 @@ mod tests {
     /// Size again, with a behaviour key (the size itself) that it scores from, and a count of
     /// evaluations (from the key, and from the code).
     #[derive(Default)]
-    struct KeyedSize(std::sync::atomic::AtomicUsize, std::sync::atomic::AtomicUsize);
+    struct KeyedSize(
+        std::sync::atomic::AtomicUsize,
+        std::sync::atomic::AtomicUsize,
+    );
     impl Problem for KeyedSize {
         fn evaluate(&self, p: &Phenotype, _: &mut EvalContext) -> f64 {
             self.1.fetch_add(1, std::sync::atomic::Ordering::Relaxed);

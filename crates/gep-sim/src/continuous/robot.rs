@@ -269,10 +269,23 @@ mod tests {
     #[test]
     fn wrap_gives_the_remainder_form_bit_for_bit() {
         let mut rng = gep_core::Prng::seed_from_u64(5);
-        let edges = [0.0, -0.0, PI, -PI, 2.0 * PI, -2.0 * PI, f32::NAN, f32::INFINITY];
+        let edges = [
+            0.0,
+            -0.0,
+            PI,
+            -PI,
+            2.0 * PI,
+            -2.0 * PI,
+            f32::NAN,
+            f32::INFINITY,
+        ];
         let edges = edges.into_iter().flat_map(|e| {
             let b = e.to_bits();
-            [e, f32::from_bits(b.wrapping_add(1)), f32::from_bits(b.wrapping_sub(1))]
+            [
+                e,
+                f32::from_bits(b.wrapping_add(1)),
+                f32::from_bits(b.wrapping_sub(1)),
+            ]
         });
         let random = (0..100_000).map(|_| rng.random_range(-8.0f32..8.0));
         for a in edges.chain(random) {

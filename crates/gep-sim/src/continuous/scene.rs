@@ -259,9 +259,9 @@ impl Scene {
             let d2 = box_distance_squared(b, p);
             d2 <= far && d2.sqrt() < r
         }) || near
-                .others
-                .iter()
-                .any(|&k| self.solids[k as usize].distance(p) < r)
+            .others
+            .iter()
+            .any(|&k| self.solids[k as usize].distance(p) < r)
     }
 
     /// Distance from (x, y) to the nearest solid (0 inside one).
@@ -365,8 +365,15 @@ mod tests {
                 // the overlap test, at the robot's radius and one float either side of the
                 // distance itself, where skipping the square root would show
                 let bits = d.to_bits();
-                for r in [0.3, d, f32::from_bits(bits + 1), f32::from_bits(bits.max(1) - 1)] {
-                    let want = separate.iter().any(|b| box_distance(b, Vector::new(x, y)) < r);
+                for r in [
+                    0.3,
+                    d,
+                    f32::from_bits(bits + 1),
+                    f32::from_bits(bits.max(1) - 1),
+                ] {
+                    let want = separate
+                        .iter()
+                        .any(|b| box_distance(b, Vector::new(x, y)) < r);
                     let got = scene.overlaps(near, x, y, r);
                     assert_eq!(got, want, "{room} ({x}, {y}) r {r}");
                 }

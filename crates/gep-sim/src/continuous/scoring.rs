@@ -244,7 +244,17 @@ mod tests {
     #[test]
     fn truncation_gives_the_lattice_index_of_the_floor() {
         let mut rng = gep_core::Prng::seed_from_u64(3);
-        let edges = [0.0, -0.0, -0.05, 0.1, 1e-30, -1e-30, f32::NAN, f32::INFINITY, 1e20];
+        let edges = [
+            0.0,
+            -0.0,
+            -0.05,
+            0.1,
+            1e-30,
+            -1e-30,
+            f32::NAN,
+            f32::INFINITY,
+            1e20,
+        ];
         let random = (0..100_000).map(|_| rng.random_range(-5.0f32..60.0));
         for x in edges.into_iter().chain(random) {
             for side in [0.1f32, 0.25, 1.0] {

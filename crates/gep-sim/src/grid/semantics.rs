@@ -1,7 +1,9 @@
 //! The grid alphabet and its meaning: Boolean sensors, move actions, and If/And/Or/Not in
 //! which an action returned by a first argument is passed straight through.
 
-use gep_core::{Alphabet, Args, FunctionId, Primitives, Symbol, TerminalId, TerminalKind};
+use gep_core::{
+    Alphabet, Args, BatchPrimitives, FunctionId, Primitives, Symbol, TerminalId, TerminalKind,
+};
 
 /// Sensor names, in sensor-mask bit order: clockwise from the robot's front (from north
 /// under the compass model).
@@ -54,6 +56,12 @@ pub enum GridValue {
     Sensor(u8, bool),
     /// A bare 0/1 computed by And, Or or Not.
     Bit(bool),
+}
+
+impl Default for GridValue {
+    fn default() -> Self {
+        GridValue::Bit(false)
+    }
 }
 
 impl GridValue {
@@ -137,6 +145,40 @@ impl Primitives for GridPrimitives {
             GridValue::Sensor(i, _) => Some(Symbol(NF + i as u16)),
             GridValue::Action(m) => Some(Symbol(NF + 8 + m as u16)),
             GridValue::Bit(_) => None,
+        }
+    }
+}
+
+/// The same semantics over many sensor masks at once (every node over all masks): the moves
+/// of a program for every mask a room can show in one pass.
+impl BatchPrimitives for GridPrimitives {
+    type Cases = [u8];
+
+    fn terminal_column(&self, t: TerminalId, masks: &[u8], out: &mut [GridValue]) {
+        for (o, m) in out.iter_mut().zip(masks) {
+            *o = self.terminal(t, m);
+        }
+    }
+
+    fn function_column(&self, f: FunctionId, children: &[GridValue], out: &mut [GridValue]) {
+        let n = out.len();
+        for (j, o) in out.iter_mut().enumerate() {
+            let arg = |i: usize| children[i * n + j];
+            let x = match arg(0) {
+                GridValue::Action(m) => {
+                    *o = GridValue::Action(m);
+                    continue;
+                }
+                GridValue::Sensor(_, b) | GridValue::Bit(b) => b,
+            };
+            *o = match f.0 {
+                0 => arg(if x { 1 } else { 2 }),
+                1 if x => arg(1),
+                1 => GridValue::Bit(false),
+                2 if x => GridValue::Bit(true),
+                2 => arg(1),
+                _ => GridValue::Bit(!x),
+            };
         }
     }
 }

@@ -8,7 +8,7 @@ use serde::{Deserialize, Serialize};
 use super::controller::GridController;
 use super::heading::{BackMove, Heading, HeadingModel};
 use super::room::{Room, Start};
-use super::semantics::Move;
+use super::semantics::{GridPrimitives, Move};
 
 /// What a step whose program returns no action does (`[grid] no_action`).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -268,10 +268,12 @@ impl WallFollowing {
     /// can show (any free cell, any heading). Programs with the same key take the same moves
     /// everywhere, so they have the same fitness.
     pub fn moves_key(&self, phenotype: &Phenotype) -> Vec<u64> {
-        let mut controller = GridController::new(phenotype);
-        let mut key = vec![0u64; self.masks.len().div_ceil(21)];
-        for (i, &m) in self.masks.iter().enumerate() {
-            let code = controller.decide(m).0.map_or(4, |m| m as u64);
+        let mut scratch = Vec::new();
+        let n = self.masks.len();
+        let values = phenotype.eval_columns(&GridPrimitives, &self.masks, n, &mut scratch);
+        let mut key = vec![0u64; n.div_ceil(21)];
+        for (i, v) in values.iter().enumerate() {
+            let code = v.action().map_or(4, |m| m as u64);
             key[i / 21] |= code << (3 * (i % 21));
         }
         key
@@ -302,5 +304,62 @@ impl Problem for WallFollowing {
 
     fn evaluate_behaviour(&self, p: &Phenotype, key: &[u64], _: &mut EvalContext) -> f64 {
         self.fitness_by_moves(p, key)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::Algorithm;
+    use crate::grid::genome;
+    use gep_core::{Chromosome, LinkerPrograms, Prng};
+    use rand::SeedableRng;
+
+    /// The moves key computed mask by mask with the controller (the program run once per mask).
+    fn key_by_controller(task: &WallFollowing, p: &Phenotype) -> Vec<u64> {
+        let mut controller = GridController::new(p);
+        let mut key = vec![0u64; task.masks.len().div_ceil(21)];
+        for (i, &m) in task.masks.iter().enumerate() {
+            let code = controller.decide(m).0.map_or(4, |m| m as u64);
+            key[i / 21] |= code << (3 * (i % 21));
+        }
+        key
+    }
+
+    #[test]
+    fn the_key_over_all_masks_at_once_is_the_key_mask_by_mask() {
+        let algorithms = [
+            (Algorithm::Unigenic, 1),
+            (
+                Algorithm::Multigenic {
+                    linker: "IF".into(),
+                },
+                2,
+            ),
+            (
+                Algorithm::LinkerEvolution {
+                    set: vec!["IF".into(), "AND".into(), "OR".into()],
+                },
+                2,
+            ),
+            (Algorithm::Regulated, 3),
+        ];
+        let mut rng = Prng::seed_from_u64(8);
+        for room in ["room1", "room3", "room5"] {
+            let task = WallFollowing::new(Room::builtin(room).unwrap());
+            for (algorithm, genes) in &algorithms {
+                let genome = genome(algorithm, 8, *genes).unwrap();
+                let linkers = LinkerPrograms::new(&genome);
+                for _ in 0..200 {
+                    let c = Chromosome::random(&genome, &mut rng);
+                    let p = Phenotype::express(&genome, &linkers, &c);
+                    assert_eq!(
+                        task.moves_key(&p),
+                        key_by_controller(&task, &p),
+                        "{algorithm:?}"
+                    );
+                }
+            }
+        }
     }
 }
