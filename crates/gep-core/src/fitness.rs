@@ -78,6 +78,46 @@ pub trait Problem: Sync {
     /// `behaviour` (the engine computes the key before it evaluates): a problem whose key
     /// describes the behaviour whole may score from the key instead of the code. Must equal
     /// [`evaluate`](Problem::evaluate); the default calls it.
+    ///
+    /// ```
+    /// use gep_core::*;
+    /// # use rand::SeedableRng;
+    /// /// Counts the inputs of 2 bits on which the program returns true; the key is its truth
+    /// /// table, from which the count follows without running the program again.
+    /// struct Ones;
+    /// struct Bits;
+    /// impl Primitives for Bits {
+    ///     type Value = bool;
+    ///     type Env = [bool; 2];
+    ///     fn terminal(&self, t: TerminalId, x: &[bool; 2]) -> bool { x[t.0 as usize] }
+    ///     fn constant(&self, c: f64) -> bool { c != 0.0 }
+    ///     fn function(&self, _f: FunctionId, a: &Args<'_, Self>) -> bool { a.get(0) != a.get(1) }
+    ///     fn symbol_of(&self, _v: &bool) -> Option<Symbol> { None }
+    /// }
+    /// const CASES: [[bool; 2]; 4] = [[false, false], [false, true], [true, false], [true, true]];
+    /// impl Problem for Ones {
+    ///     fn evaluate(&self, p: &Phenotype, _ctx: &mut EvalContext) -> f64 {
+    ///         CASES.iter().filter(|x| p.eval(&Bits, x)).count() as f64
+    ///     }
+    ///     fn behaviour_key(&self, p: &Phenotype) -> Option<Vec<u64>> {
+    ///         Some(vec![CASES.iter().enumerate().map(|(i, x)| (p.eval(&Bits, x) as u64) << i).sum()])
+    ///     }
+    ///     fn evaluate_behaviour(&self, _p: &Phenotype, key: &[u64], _ctx: &mut EvalContext) -> f64 {
+    ///         key[0].count_ones() as f64
+    ///     }
+    /// }
+    /// let a = Alphabet::builder()
+    ///     .function("xor", 2)
+    ///     .terminal("a", TerminalKind::Input).terminal("b", TerminalKind::Input)
+    ///     .build()?;
+    /// let genome = Genome::new(a, 3, 1, Linking::Independent)?;
+    /// let c = Chromosome::from_expressions(&["xor(a, b)"], &genome, None)?;
+    /// let p = Phenotype::express(&genome, &LinkerPrograms::new(&genome), &c);
+    /// let mut ctx = EvalContext { rng: Prng::seed_from_u64(0), generation: 0, individual: 0 };
+    /// let key = Ones.behaviour_key(&p).unwrap();
+    /// assert_eq!(Ones.evaluate_behaviour(&p, &key, &mut ctx), Ones.evaluate(&p, &mut ctx));
+    /// # Ok::<(), gep_core::GepError>(())
+    /// ```
     fn evaluate_behaviour(
         &self,
         phenotype: &Phenotype,
