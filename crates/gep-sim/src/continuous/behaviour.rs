@@ -45,11 +45,7 @@ enum Comparison {
 /// Builds the diagrams of one program (hash-consed nodes and memoised operations).
 struct Builder<'t> {
     terminals: &'t Terminals,
-    nodes: Vec<Node>,
-    unique: HashMap<Node, u32, FixedState>,
-    iflte: HashMap<[u32; 4], u32, FixedState>,
-    select: HashMap<[u32; 3], u32, FixedState>,
-    route: HashMap<Vec<u32>, u32, FixedState>,
+    t: Tables,
     too_large: bool,
 }
 
@@ -63,6 +59,16 @@ struct Tables {
     route: HashMap<Vec<u32>, u32, FixedState>,
 }
 
+impl Tables {
+    fn clear(&mut self) {
+        self.nodes.clear();
+        self.unique.clear();
+        self.iflte.clear();
+        self.select.clear();
+        self.route.clear();
+    }
+}
+
 thread_local! {
     static TABLES: RefCell<Tables> = RefCell::default();
 }
@@ -71,28 +77,14 @@ thread_local! {
 fn with_builder<R>(terminals: &Terminals, f: impl FnOnce(&mut Builder<'_>) -> R) -> R {
     TABLES.with(|cell| {
         let mut t = cell.take();
-        t.nodes.clear();
-        t.unique.clear();
-        t.iflte.clear();
-        t.select.clear();
-        t.route.clear();
+        t.clear();
         let mut b = Builder {
             terminals,
-            nodes: t.nodes,
-            unique: t.unique,
-            iflte: t.iflte,
-            select: t.select,
-            route: t.route,
+            t,
             too_large: false,
         };
         let r = f(&mut b);
-        cell.replace(Tables {
-            nodes: b.nodes,
-            unique: b.unique,
-            iflte: b.iflte,
-            select: b.select,
-            route: b.route,
-        });
+        cell.replace(b.t);
         r
     })
 }
@@ -103,13 +95,13 @@ impl<'t> Builder<'t> {
             return lo;
         }
         let node = Node { var, lo, hi };
-        if let Some(&id) = self.unique.get(&node) {
+        if let Some(&id) = self.t.unique.get(&node) {
             return id;
         }
-        let id = self.nodes.len() as u32;
-        self.nodes.push(node);
-        self.unique.insert(node, id);
-        self.too_large |= self.nodes.len() > MAX_NODES;
+        let id = self.t.nodes.len() as u32;
+        self.t.nodes.push(node);
+        self.t.unique.insert(node, id);
+        self.too_large |= self.t.nodes.len() > MAX_NODES;
         id
     }
 
@@ -118,12 +110,12 @@ impl<'t> Builder<'t> {
     }
 
     fn top(&self, n: u32) -> u32 {
-        self.nodes[n as usize].var
+        self.t.nodes[n as usize].var
     }
 
     /// The diagram `n` where comparison `var` (at or above its top) is `holds`.
     fn cofactor(&self, n: u32, var: u32, holds: bool) -> u32 {
-        let node = self.nodes[n as usize];
+        let node = self.t.nodes[n as usize];
         match (node.var == var, holds) {
             (true, true) => node.hi,
             (true, false) => node.lo,
@@ -153,12 +145,12 @@ impl<'t> Builder<'t> {
         if self.too_large {
             return w;
         }
-        if let Some(&r) = self.iflte.get(&[w, x, y, z]) {
+        if let Some(&r) = self.t.iflte.get(&[w, x, y, z]) {
             return r;
         }
         let (tw, tx) = (self.top(w), self.top(x));
         let r = if tw == LEAF && tx == LEAF {
-            let (a, b) = (self.nodes[w as usize].lo, self.nodes[x as usize].lo);
+            let (a, b) = (self.t.nodes[w as usize].lo, self.t.nodes[x as usize].lo);
             match self.compare(a as u16, b as u16) {
                 Comparison::Known(true) => y,
                 Comparison::Known(false) => z,
@@ -172,7 +164,7 @@ impl<'t> Builder<'t> {
             let hi = self.iflte(w1, x1, y1, z1);
             self.mk(v, lo, hi)
         };
-        self.iflte.insert([w, x, y, z], r);
+        self.t.iflte.insert([w, x, y, z], r);
         r
     }
 
@@ -181,7 +173,7 @@ impl<'t> Builder<'t> {
         if self.too_large {
             return y;
         }
-        if let Some(&r) = self.select.get(&[v, y, z]) {
+        if let Some(&r) = self.t.select.get(&[v, y, z]) {
             return r;
         }
         let t = v.min(self.top(y)).min(self.top(z));
@@ -195,7 +187,7 @@ impl<'t> Builder<'t> {
             let hi = self.select(v, y1, z1);
             self.mk(t, lo, hi)
         };
-        self.select.insert([v, y, z], r);
+        self.t.select.insert([v, y, z], r);
         r
     }
 
@@ -208,12 +200,12 @@ impl<'t> Builder<'t> {
         let mut memo_key = Vec::with_capacity(genes.len() + 1);
         memo_key.push(reg);
         memo_key.extend_from_slice(genes);
-        if let Some(&r) = self.route.get(&memo_key) {
+        if let Some(&r) = self.t.route.get(&memo_key) {
             return r;
         }
         let top = genes.iter().fold(self.top(reg), |t, &g| t.min(self.top(g)));
         let r = if top == LEAF {
-            let t = self.nodes[reg as usize].lo as u16;
+            let t = self.t.nodes[reg as usize].lo as u16;
             genes[rule.route(DualPrimitives.symbol_of(&t))]
         } else {
             let lo: Vec<u32> = genes
@@ -229,7 +221,7 @@ impl<'t> Builder<'t> {
             let hi = self.regulate(r1, &hi, rule);
             self.mk(top, lo, hi)
         };
-        self.route.insert(memo_key, r);
+        self.t.route.insert(memo_key, r);
         r
     }
 
@@ -309,7 +301,7 @@ impl<'t> Builder<'t> {
         if let Some(&k) = number.get(&n) {
             return k;
         }
-        let node = self.nodes[n as usize];
+        let node = self.t.nodes[n as usize];
         let word = if node.var == LEAF {
             (1 << 63) | node.lo as u64
         } else {
@@ -345,6 +337,28 @@ struct Test {
 /// Marks a leaf of a [`Diagram`].
 const RETURN: u16 = u16::MAX;
 
+impl Test {
+    /// A leaf returning terminal `t`.
+    fn leaf(t: u32) -> Self {
+        Test {
+            a: RETURN,
+            b: RETURN,
+            lo: t,
+            hi: t,
+        }
+    }
+
+    /// The test of comparison `var` (reading `var / count` ≤ reading `var % count`).
+    fn compare(var: usize, count: usize, lo: u32, hi: u32) -> Self {
+        Test {
+            a: (var / count) as u16,
+            b: (var % count) as u16,
+            lo,
+            hi,
+        }
+    }
+}
+
 impl Diagram {
     /// The terminal(s) the controller returns for `readings`: both outputs of a two-output
     /// controller, else the one result twice (as the task's program path gives them).
@@ -372,6 +386,29 @@ impl Diagram {
         }
     }
 
+    /// The diagram a behaviour key describes (`count` terminals); none for a key of another
+    /// kind.
+    pub(crate) fn from_key(key: &[u64], count: usize) -> Option<Diagram> {
+        let (&first, words) = key.split_first()?;
+        if first != BEHAVIOUR {
+            return None;
+        }
+        let mut tests = Vec::with_capacity(words.len());
+        let mut roots = Vec::new();
+        let mut words = words.iter();
+        while let Some(&w) = words.next() {
+            if w == ROOT {
+                roots.push(*words.next()? as u32);
+            } else if w >> 63 == 1 {
+                tests.push(Test::leaf((w & 0xFFFF) as u32));
+            } else {
+                let (lo, hi) = (((w >> 20) & 0xFFFFF) as u32, (w & 0xFFFFF) as u32);
+                tests.push(Test::compare((w >> 40) as usize, count, lo, hi));
+            }
+        }
+        (!roots.is_empty()).then_some(Diagram { tests, roots })
+    }
+
     /// The terminals whose readings some comparison reads (`compared`) and those some leaf
     /// returns (`returned`), over the nodes reachable from the roots.
     pub(crate) fn terminals(&self) -> (Vec<u16>, Vec<u16>) {
@@ -397,73 +434,21 @@ impl Diagram {
 /// The decision diagram of `p` driving a robot that takes `outputs` results a step; none when
 /// it would be too large (the episode then runs the program).
 pub(crate) fn diagram(terminals: &Terminals, p: &Phenotype, outputs: usize) -> Option<Diagram> {
-    with_builder(terminals, |b| b.diagram(p, outputs))
-}
-
-impl Builder<'_> {
-    fn diagram(&mut self, p: &Phenotype, outputs: usize) -> Option<Diagram> {
-        let b = self;
+    with_builder(terminals, |b| {
         let roots = b.outputs(p, outputs);
         if b.too_large || roots.is_empty() {
             return None;
         }
-        let count = b.terminals.count as u32;
-        let tests = b
-            .nodes
-            .iter()
-            .map(|n| match n.var {
-                LEAF => Test {
-                    a: RETURN,
-                    b: RETURN,
-                    lo: n.lo,
-                    hi: n.lo,
-                },
-                v => Test {
-                    a: (v / count) as u16,
-                    b: (v % count) as u16,
-                    lo: n.lo,
-                    hi: n.hi,
-                },
-            })
-            .collect();
-        Some(Diagram { tests, roots })
-    }
-}
-
-impl Diagram {
-    /// The diagram a behaviour key describes (`count` terminals); none for a key of another
-    /// kind.
-    pub(crate) fn from_key(key: &[u64], count: usize) -> Option<Diagram> {
-        let (&first, words) = key.split_first()?;
-        if first != BEHAVIOUR {
-            return None;
-        }
-        let mut tests = Vec::with_capacity(words.len());
-        let mut roots = Vec::new();
-        let mut words = words.iter();
-        while let Some(&w) = words.next() {
-            if w == ROOT {
-                roots.push(*words.next()? as u32);
-            } else if w >> 63 == 1 {
-                let t = (w & 0xFFFF) as u32;
-                tests.push(Test {
-                    a: RETURN,
-                    b: RETURN,
-                    lo: t,
-                    hi: t,
-                });
-            } else {
-                let var = (w >> 40) as usize;
-                tests.push(Test {
-                    a: (var / count) as u16,
-                    b: (var % count) as u16,
-                    lo: ((w >> 20) & 0xFFFFF) as u32,
-                    hi: (w & 0xFFFFF) as u32,
-                });
-            }
-        }
-        (!roots.is_empty()).then_some(Diagram { tests, roots })
-    }
+        let count = terminals.count;
+        let tests = b.t.nodes.iter().map(|n| match n.var {
+            LEAF => Test::leaf(n.lo),
+            v => Test::compare(v as usize, count, n.lo, n.hi),
+        });
+        Some(Diagram {
+            tests: tests.collect(),
+            roots,
+        })
+    })
 }
 
 /// The behaviour key of `p` driving a robot that takes `outputs` results a step: its

@@ -116,28 +116,7 @@ impl Primitives for GridPrimitives {
 
     #[inline]
     fn function(&self, f: FunctionId, a: &Args<'_, Self>) -> GridValue {
-        let x = match a.get(0) {
-            GridValue::Action(m) => return GridValue::Action(m),
-            GridValue::Sensor(_, b) | GridValue::Bit(b) => b,
-        };
-        match f.0 {
-            0 => a.get(if x { 1 } else { 2 }),
-            1 => {
-                if x {
-                    a.get(1)
-                } else {
-                    GridValue::Bit(false)
-                }
-            }
-            2 => {
-                if x {
-                    GridValue::Bit(true)
-                } else {
-                    a.get(1)
-                }
-            }
-            _ => GridValue::Bit(!x),
-        }
+        apply(f, |i| a.get(i))
     }
 
     fn symbol_of(&self, v: &GridValue) -> Option<Symbol> {
@@ -163,22 +142,26 @@ impl BatchPrimitives for GridPrimitives {
     fn function_column(&self, f: FunctionId, children: &[GridValue], out: &mut [GridValue]) {
         let n = out.len();
         for (j, o) in out.iter_mut().enumerate() {
-            let arg = |i: usize| children[i * n + j];
-            let x = match arg(0) {
-                GridValue::Action(m) => {
-                    *o = GridValue::Action(m);
-                    continue;
-                }
-                GridValue::Sensor(_, b) | GridValue::Bit(b) => b,
-            };
-            *o = match f.0 {
-                0 => arg(if x { 1 } else { 2 }),
-                1 if x => arg(1),
-                1 => GridValue::Bit(false),
-                2 if x => GridValue::Bit(true),
-                2 => arg(1),
-                _ => GridValue::Bit(!x),
-            };
+            *o = apply(f, |i| children[i * n + j]);
         }
+    }
+}
+
+/// Function `f` on its arguments, argument `i` being `arg(i)` (asked for only when it
+/// decides): an action returned by the first argument passes straight through; If picks its
+/// second or third argument, And and Or short-circuit, Not negates.
+#[inline]
+fn apply(f: FunctionId, arg: impl Fn(usize) -> GridValue) -> GridValue {
+    let x = match arg(0) {
+        GridValue::Action(m) => return GridValue::Action(m),
+        GridValue::Sensor(_, b) | GridValue::Bit(b) => b,
+    };
+    match f.0 {
+        0 => arg(if x { 1 } else { 2 }),
+        1 if x => arg(1),
+        1 => GridValue::Bit(false),
+        2 if x => GridValue::Bit(true),
+        2 => arg(1),
+        _ => GridValue::Bit(!x),
     }
 }

@@ -271,26 +271,39 @@ impl WallFollowing {
         let mut scratch = Vec::new();
         let n = self.masks.len();
         let values = phenotype.eval_columns(&GridPrimitives, &self.masks, n, &mut scratch);
-        let mut key = vec![0u64; n.div_ceil(21)];
-        for (i, v) in values.iter().enumerate() {
-            let code = v.action().map_or(4, |m| m as u64);
-            key[i / 21] |= code << (3 * (i % 21));
-        }
-        key
+        pack_moves(values.iter().map(|v| v.action()))
     }
 
     /// The fitness of the program whose [`moves_key`](Self::moves_key) is `key`: the moves
     /// are read from the key, so the program is not run again.
     pub fn fitness_by_moves(&self, phenotype: &Phenotype, key: &[u64]) -> f64 {
         let mut controller = GridController::new(phenotype);
-        if key.len() == self.masks.len().div_ceil(21) {
+        if key.len() == self.masks.len().div_ceil(MOVES_PER_WORD) {
             for (i, &m) in self.masks.iter().enumerate() {
-                controller.know(m, (key[i / 21] >> (3 * (i % 21))) as u8 & 7);
+                controller.know(m, move_code(key, i));
             }
         }
         let outcomes = self.run_controlled(controller, |_, _| {});
         outcomes.iter().map(|o| o.fitness).sum()
     }
+}
+
+/// Move codes (3 bits: a [`Move`]'s index, 4 for no action) in one word of a moves key.
+const MOVES_PER_WORD: usize = 21;
+
+/// The moves key of a program's moves, one per mask in the task's mask order.
+fn pack_moves(moves: impl ExactSizeIterator<Item = Option<Move>>) -> Vec<u64> {
+    let mut key = vec![0u64; moves.len().div_ceil(MOVES_PER_WORD)];
+    for (i, m) in moves.enumerate() {
+        let code = m.map_or(4, |m| m as u64);
+        key[i / MOVES_PER_WORD] |= code << (3 * (i % MOVES_PER_WORD));
+    }
+    key
+}
+
+/// The code of move `i` in a moves key (see [`pack_moves`]).
+fn move_code(key: &[u64], i: usize) -> u8 {
+    (key[i / MOVES_PER_WORD] >> (3 * (i % MOVES_PER_WORD))) as u8 & 7
 }
 
 impl Problem for WallFollowing {
@@ -318,12 +331,7 @@ mod tests {
     /// The moves key computed mask by mask with the controller (the program run once per mask).
     fn key_by_controller(task: &WallFollowing, p: &Phenotype) -> Vec<u64> {
         let mut controller = GridController::new(p);
-        let mut key = vec![0u64; task.masks.len().div_ceil(21)];
-        for (i, &m) in task.masks.iter().enumerate() {
-            let code = controller.decide(m).0.map_or(4, |m| m as u64);
-            key[i / 21] |= code << (3 * (i % 21));
-        }
-        key
+        pack_moves(task.masks.iter().map(|&m| controller.decide(m).0))
     }
 
     #[test]
