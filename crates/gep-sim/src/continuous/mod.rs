@@ -6,6 +6,7 @@ mod behaviour;
 mod catalogue;
 mod control;
 mod controller;
+mod cycle;
 #[cfg(feature = "dynamic")]
 mod dynamic;
 mod robot;

@@ -8,6 +8,7 @@ use serde::{Deserialize, Serialize};
 
 use super::behaviour::{Diagram, behaviour_key, diagram};
 use super::control::ControlMode;
+use super::cycle::{Cycle, CycleWatch, state_bits};
 use super::robot::{Body, KinematicBody, RobotParams, RobotState};
 use super::scene::Scene;
 use super::scoring::{Cap, Coordinates, MeasuredFrom, Scorer, ScoringMask, WallPoints};
@@ -443,8 +444,15 @@ impl ContinuousTask {
         self.starts()
             .iter()
             .map(|&s| {
-                self.episode_sensing(phenotype, &mut body, s, sensing, &mut decide, |_| {})
-                    .fitness
+                self.episode_sensing(
+                    phenotype,
+                    &mut body,
+                    s,
+                    sensing,
+                    &mut decide,
+                    None::<fn(&StepRecord)>,
+                )
+                .fitness
             })
             .sum()
     }
@@ -499,11 +507,13 @@ impl ContinuousTask {
             near: true,
         };
         let decide = |readings: &[f32], out: &mut [u16; 2]| self.decide(phenotype, readings, out);
-        self.episode_sensing(phenotype, body, start, all, decide, observe)
+        self.episode_sensing(phenotype, body, start, all, decide, Some(observe))
     }
 
     /// One episode that casts only the rays of `sensing` (the others read as 0) and acts on
-    /// what `decide` returns (the result(s) in `out`, and the gene that gave them).
+    /// what `decide` returns (the result(s) in `out`, and the gene that gave them). An
+    /// episode nobody observes ends, with the fitness it would have ended with, as soon as
+    /// its state repeats in a way that earns and loses nothing more.
     fn episode_sensing<B: Body>(
         &self,
         phenotype: &Phenotype,
@@ -511,7 +521,7 @@ impl ContinuousTask {
         start: Pose,
         sensing: Sensing,
         mut decide: impl FnMut(&[f32], &mut [u16; 2]) -> usize,
-        mut observe: impl FnMut(&StepRecord),
+        mut observe: Option<impl FnMut(&StepRecord)>,
     ) -> EpisodeOutcome {
         let t = &*self.terminals;
         let mut readings = t.readings();
@@ -555,7 +565,29 @@ impl ContinuousTask {
         }
         let mut left_start = false;
         let mut still = 0usize;
+        let mut cycles = match &self.task {
+            TaskKind::WallFollowing(p) if observe.is_none() => Some((CycleWatch::default(), p)),
+            _ => None,
+        };
         for step in 0..steps {
+            if let Some((watch, p)) = &mut cycles
+                && let Some(cycle) = watch.check(state_bits(&state))
+            {
+                match cycle {
+                    // the rest revisits what the cycle visited: no point, no collision, and
+                    // never long enough still to stagnate
+                    Cycle::Moving { longest_still } if longest_still < p.stagnation_steps => break,
+                    Cycle::Moving { .. } => cycles = None,
+                    Cycle::Still => {
+                        // the stagnation rule ends it, if the episode lasts long enough
+                        if step + (p.stagnation_steps - still) <= steps {
+                            o.fitness += p.stagnation;
+                            o.end = EndReason::Stagnation;
+                        }
+                        break;
+                    }
+                }
+            }
             // the rays straight into the readings (a copy from another array stalled on
             // store forwarding)
             let rays: &mut [f32; 8] = (&mut readings[..8]).try_into().expect("8 sensors");
@@ -585,6 +617,9 @@ impl ContinuousTask {
                 left_start |= key != start_key;
             }
             still = if adv.moved > 0.0 { 0 } else { still + 1 };
+            if let Some((watch, _)) = &mut cycles {
+                watch.stepped(adv.moved > 0.0);
+            }
             if let TaskKind::Foraging(p) = &self.task {
                 for k in self.eat(state.pose, &mut eaten) {
                     ate = Some(k);
@@ -593,17 +628,19 @@ impl ContinuousTask {
                 }
                 state.battery -= p.drain;
             }
-            observe(&StepRecord {
-                step,
-                pose: state.pose,
-                readings: readings[..8].try_into().expect("8 sensors"),
-                action: out,
-                gene,
-                fitness: o.fitness,
-                battery: state.battery,
-                collided: adv.collided,
-                ate,
-            });
+            if let Some(observe) = &mut observe {
+                observe(&StepRecord {
+                    step,
+                    pose: state.pose,
+                    readings: readings[..8].try_into().expect("8 sensors"),
+                    action: out,
+                    gene,
+                    fitness: o.fitness,
+                    battery: state.battery,
+                    collided: adv.collided,
+                    ate,
+                });
+            }
             if adv.collided && self.stops_on_collision() {
                 o.end = EndReason::Collision;
                 break;
