@@ -114,7 +114,7 @@ mod tests {
             .map(|s| (s, true))
             .chain((0..).flat_map(|_| (10..15).map(|s| (s, s == 12))));
         let (step, cycle) = watch(seq.take(200)).unwrap();
-        assert!(step >= 15 && step < 10 + 2 * 10 + 2 * 5, "{step}");
+        assert!((15..10 + 2 * 10 + 2 * 5).contains(&step), "{step}");
         // the still run 13, 14, 10, 11 goes across the cycle's end
         assert_eq!(cycle, Cycle::Moving { longest_still: 4 });
     }
