@@ -780,3 +780,76 @@ impl Problem for ContinuousTask {
         self.fitness_by(p, diagram)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::Algorithm;
+    use crate::continuous::{TerminalSet, builtin, genome};
+    use gep_core::{Chromosome, LinkerPrograms, Prng};
+    use rand::SeedableRng;
+
+    /// Every start of random wall-following controllers, unobserved (where an episode ends
+    /// at a cycle) and observed (every step): the same fitness, bit for bit, and some
+    /// unobserved episodes end early. Returns (episodes, episodes that ended early).
+    fn cycles_in(room: &str, mode: ControlMode, seed: u64) -> (usize, usize) {
+        let set = TerminalSet {
+            energy: false,
+            constants: vec![0.1, 0.2, 0.3, 0.4, 0.5, 0.6],
+        };
+        let (terminals, genome) = genome(&Algorithm::Regulated, 4, 3, &set).unwrap();
+        let linkers = LinkerPrograms::new(&genome);
+        let task = ContinuousTask::new(
+            builtin(room).unwrap(),
+            RobotParams::default(),
+            mode,
+            TaskKind::WallFollowing(WallParams::default()),
+            terminals,
+        )
+        .unwrap();
+        let mut rng = Prng::seed_from_u64(seed);
+        let (mut episodes, mut early) = (0, 0);
+        for _ in 0..60 {
+            let p = Phenotype::express(&genome, &linkers, &Chromosome::random(&genome, &mut rng));
+            let sensing = task.sensing(&p);
+            for &start in task.starts() {
+                let mut body = KinematicBody::new(&task.scene, task.robot.radius);
+                let decide = |r: &[f32], out: &mut [u16; 2]| task.decide(&p, r, out);
+                let cut = task.episode_sensing(
+                    &p,
+                    &mut body,
+                    start,
+                    sensing,
+                    decide,
+                    None::<fn(&StepRecord)>,
+                );
+                let whole = task.episode_sensing(
+                    &p,
+                    &mut body,
+                    start,
+                    sensing,
+                    decide,
+                    Some(|_: &StepRecord| {}),
+                );
+                assert_eq!(cut.fitness.to_bits(), whole.fitness.to_bits(), "{room}");
+                assert_eq!(cut.end, whole.end, "{room}");
+                episodes += 1;
+                early += usize::from(cut.steps < whole.steps);
+            }
+        }
+        (episodes, early)
+    }
+
+    #[test]
+    fn an_episode_ended_at_a_cycle_has_the_whole_episodes_fitness() {
+        for (k, room) in ["wall2", "wall3", "wall5"].into_iter().enumerate() {
+            for mode in [ControlMode::actions(2.0), ControlMode::sensor_velocity()] {
+                let (episodes, early) = cycles_in(room, mode, k as u64);
+                assert!(
+                    early * 10 >= episodes,
+                    "{room} {mode:?}: {early} of {episodes}"
+                );
+            }
+        }
+    }
+}
