@@ -143,6 +143,46 @@ fn a_killed_study_continues_where_it_stopped_and_reports_the_same() {
     assert_eq!(outputs(&dir), outputs(&whole));
 }
 
+/// SIGINT stops the run sets running side by side: each keeps its partial file, the study
+/// exits 130, and the same command finishes it with the uninterrupted study's files.
+#[test]
+fn an_interrupted_study_keeps_its_partial_files_and_finishes_the_same() {
+    let whole = scratch("study-whole-for-sigint");
+    assert!(study(&whole, &["--quiet"]).status.success());
+    let dir = scratch("study-sigint");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_gepbot"))
+        .args(["study", dir.to_str().unwrap(), "--threads", "2"])
+        .args(TINY)
+        .current_dir(root())
+        .stderr(Stdio::piped())
+        .stdout(Stdio::null())
+        .spawn()
+        .unwrap();
+    while finished_files(&dir) < 3 {
+        assert!(child.try_wait().unwrap().is_none(), "stopped too late");
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    let pid = child.id().to_string();
+    assert!(
+        Command::new("kill")
+            .args(["-INT", &pid])
+            .status()
+            .unwrap()
+            .success()
+    );
+    let o = child.wait_with_output().unwrap();
+    assert_eq!(o.status.code(), Some(130), "{}", text(&o.stderr));
+    assert!(
+        text(&o.stderr).contains("continues where it stopped"),
+        "{}",
+        text(&o.stderr)
+    );
+    assert!(!dir.join("REPORT.md").exists());
+    let o = study(&dir, &[]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    assert_eq!(outputs(&dir), outputs(&whole));
+}
+
 #[test]
 fn a_file_of_another_config_is_refused() {
     let dir = scratch("study-foreign");

@@ -20,6 +20,7 @@ mod record;
 mod scene;
 mod signals;
 mod simulate;
+mod slots;
 mod study;
 mod tables;
 

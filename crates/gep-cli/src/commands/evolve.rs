@@ -22,6 +22,7 @@ use crate::record::{
 };
 use crate::signals::Stop;
 use crate::simulate::{replay, write_scene};
+use crate::slots::SlotUser;
 
 /// Seconds of log time between the last generation record and the best controller's replay.
 pub const REPLAY_GAP: f64 = 10.0;
@@ -146,6 +147,12 @@ pub fn thread_pool(threads: Option<usize>) -> anyhow::Result<()> {
 
 /// Runs the command.
 pub fn run(a: EvolveArgs) -> anyhow::Result<Outcome> {
+    run_with(a, None)
+}
+
+/// Runs the command, each run computing only while it holds one of `slots` (shared with other
+/// run sets in this process).
+pub fn run_with(a: EvolveArgs, slots: Option<&SlotUser<'_>>) -> anyhow::Result<Outcome> {
     let (config, exp) = planned(&a)?;
     thread_pool(a.threads)?;
     let (shard_i, shard_n) = a.shard.as_deref().map(shard).transpose()?.unwrap_or((0, 1));
@@ -192,6 +199,7 @@ pub fn run(a: EvolveArgs) -> anyhow::Result<Outcome> {
         pb: &pb,
         stop: &stop,
         quiet: a.quiet,
+        slots,
     };
     let workers = rayon::current_num_threads().min(runs.len());
     let done = if workers > 1 {
@@ -237,6 +245,7 @@ struct RunPlan<'a> {
     pb: &'a output::Progress,
     stop: &'a Stop,
     quiet: bool,
+    slots: Option<&'a SlotUser<'a>>,
 }
 
 /// What a run computed beside others sends to the thread that writes the file.
@@ -269,7 +278,9 @@ impl RunPlan<'_> {
     /// The runs one after the other, each evaluating its populations on every thread.
     fn one_by_one(&self, writer: &mut RunWriter, lines: &mut Vec<String>) -> anyhow::Result<()> {
         for i in 0..self.runs.len() {
+            let held = self.slots.map(SlotUser::hold);
             let summary = self.evolve(i, writer)?;
+            drop(held);
             if self.finished(&summary, lines) {
                 break;
             }
@@ -315,8 +326,9 @@ impl RunPlan<'_> {
         };
         one.install(|| {
             while !abort.load(Ordering::Relaxed) && !self.stop.requested() {
+                let held = self.slots.map(SlotUser::hold);
                 let i = next.fetch_add(1, Ordering::Relaxed);
-                if i >= self.runs.len() {
+                if i >= self.runs.len() || self.stop.requested() {
                     break;
                 }
                 let mut sink = Forward(|op| {
@@ -324,6 +336,7 @@ impl RunPlan<'_> {
                         .map_err(|_| anyhow!("the run file's writer stopped"))
                 });
                 let result = self.evolve(i, &mut sink);
+                drop(held);
                 let failed = result.is_err();
                 if tx.send((i, Event::Done(result))).is_err() || failed {
                     break;

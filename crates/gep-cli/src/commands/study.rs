@@ -11,9 +11,9 @@ use crate::study::plan::RunSet;
 use crate::study::run::{State, Timing, duration, run_all, survey};
 use crate::study::{plan, report, slurm};
 
-/// The wall time of each experiment as a Markdown table (what the performance budget is
-/// checked against).
-fn timing_table(timings: &[Timing]) -> String {
+/// The time of each experiment and the wall time of the whole as a Markdown table (what the
+/// performance budget is checked against).
+fn timing_table(timings: &[Timing], wall: f64) -> String {
     let mut s =
         String::from("| experiment | run sets run | runs | wall time |\n|---|---|---|---|\n");
     for t in timings {
@@ -25,13 +25,12 @@ fn timing_table(timings: &[Timing]) -> String {
             duration(t.seconds)
         ));
     }
-    let total: f64 = timings.iter().map(|t| t.seconds).sum();
     let runs: usize = timings.iter().map(|t| t.runs).sum();
     let sets: usize = timings.iter().map(|t| t.sets).sum();
-    s.push_str(&format!(
-        "| all | {sets} | {runs} | {} |\n",
-        duration(total)
-    ));
+    s.push_str(&format!("| all | {sets} | {runs} | {} |\n", duration(wall)));
+    s.push_str(
+        "(run sets run side by side: an experiment's time is its runs' compute time over the cores)\n",
+    );
     s
 }
 
@@ -100,9 +99,9 @@ pub fn run(a: StudyArgs) -> anyhow::Result<Outcome> {
             .with_context(|| format!("{}: cannot create the folder", runs.display()))?;
         match run_all(&sets, &exps, &runs, &a.configs, a.quiet)? {
             Err(code) => return Ok(Outcome::Interrupted(code)),
-            Ok(timings) => {
+            Ok((timings, wall)) => {
                 if !a.quiet {
-                    print!("{}", timing_table(&timings));
+                    print!("{}", timing_table(&timings, wall));
                 }
             }
         }

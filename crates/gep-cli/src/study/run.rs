@@ -2,6 +2,8 @@
 //! resumed, files of another config or version refused; progress for the whole study.
 
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::mpsc;
 use std::time::Instant;
 
 use anyhow::{Context, anyhow, bail};
@@ -12,6 +14,7 @@ use crate::config::Config;
 use crate::experiment::Experiment;
 use crate::files::partial_path;
 use crate::record::RunFile;
+use crate::slots::Slots;
 
 /// What exists of a run set's file.
 #[derive(Debug)]
@@ -177,7 +180,8 @@ fn check_recorded(path: &Path, config: &Config) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Wall time spent on one experiment's own run sets.
+/// The share of the study's wall time spent on one experiment's own run sets (its runs'
+/// compute time over the cores, since run sets run side by side).
 pub struct Timing {
     /// The experiment's id.
     pub id: &'static str,
@@ -197,6 +201,70 @@ struct Pending<'a> {
     work: f64,
 }
 
+/// How a run set's `evolve` ended.
+enum SetDone {
+    /// Finished: its wall time, and its share of the study's wall time (the time its runs
+    /// held a compute slot, over the number of slots).
+    Finished { seconds: f64, share: f64 },
+    /// A signal stopped it; the exit code.
+    Interrupted(u8),
+}
+
+/// Runs the `pending` sets, `threads` of them side by side sharing `threads` compute slots
+/// (so the next sets' runs fill the cores the last runs of a set leave idle); `done` hears
+/// of each set as it ends, in the order they end. No set starts after a stop or a failure.
+fn run_side_by_side(
+    pending: &[Pending<'_>],
+    threads: usize,
+    configs: &Path,
+    runs: &Path,
+    mut done: impl FnMut(usize, SetDone) -> anyhow::Result<()>,
+) -> anyhow::Result<()> {
+    let stop = crate::signals::Stop::install()?;
+    let slots = Slots::new(threads);
+    let next = AtomicUsize::new(0);
+    let abort = AtomicBool::new(false);
+    let (tx, rx) = mpsc::channel::<(usize, anyhow::Result<SetDone>)>();
+    std::thread::scope(|s| {
+        for _ in 0..threads.min(pending.len()) {
+            let tx = tx.clone();
+            let (slots, next, abort, stop) = (&slots, &next, &abort, &stop);
+            s.spawn(move || {
+                while !abort.load(Ordering::Relaxed) && !stop.requested() {
+                    let k = next.fetch_add(1, Ordering::Relaxed);
+                    let Some(p) = pending.get(k) else { break };
+                    let mut args = p.set.evolve_args(configs, target(runs, p.set));
+                    args.resume = p.resume.clone();
+                    let user = slots.user();
+                    let t0 = Instant::now();
+                    let outcome = evolve::run_with(args, Some(&user)).map(|o| match o {
+                        Outcome::Done => SetDone::Finished {
+                            seconds: t0.elapsed().as_secs_f64(),
+                            share: user.seconds() / threads as f64,
+                        },
+                        Outcome::Interrupted(code) => SetDone::Interrupted(code),
+                    });
+                    let failed = outcome.is_err();
+                    if tx.send((k, outcome)).is_err() || failed {
+                        abort.store(true, Ordering::Relaxed);
+                        break;
+                    }
+                }
+            });
+        }
+        drop(tx);
+        let mut first_error = None;
+        for (k, outcome) in rx {
+            let heard = outcome.and_then(|o| done(k, o));
+            if let Err(e) = heard {
+                abort.store(true, Ordering::Relaxed);
+                first_error.get_or_insert(e);
+            }
+        }
+        first_error.map_or(Ok(()), Err)
+    })
+}
+
 /// `12 min 5 s`, `3.2 s`.
 pub fn duration(s: f64) -> String {
     if s < 60.0 {
@@ -212,15 +280,16 @@ pub fn duration(s: f64) -> String {
     }
 }
 
-/// Runs every run set the experiments need that is not finished under `runs`; the timings
-/// per experiment, or the exit code when a signal stopped it.
+/// Runs every run set the experiments need that is not finished under `runs`, side by side on
+/// the process's threads; the timings per experiment and the wall time of the whole, or the
+/// exit code when a signal stopped it.
 pub fn run_all(
     sets: &[&RunSet],
     exps: &[StudyExperiment],
     runs: &Path,
     configs: &Path,
     quiet: bool,
-) -> anyhow::Result<Result<Vec<Timing>, u8>> {
+) -> anyhow::Result<Result<(Vec<Timing>, f64), u8>> {
     let mut pending = Vec::new();
     for f in survey(sets, runs, configs)? {
         let resume = match f.state {
@@ -257,15 +326,19 @@ pub fn run_all(
         })
         .collect();
     let (mut done_work, mut done_runs) = (0.0, 0);
-    for (k, p) in pending.iter().enumerate() {
-        let t0 = Instant::now();
-        let mut args = p.set.evolve_args(configs, target(runs, p.set));
-        args.resume = p.resume.clone();
-        if let Outcome::Interrupted(code) = evolve::run(args)? {
-            eprintln!("study: stopped; the same command continues where it stopped");
-            return Ok(Err(code));
-        }
-        let secs = t0.elapsed().as_secs_f64();
+    let threads = rayon::current_num_threads();
+    let mut finished_sets = vec![false; pending.len()];
+    let mut stopped = None;
+    let each = run_side_by_side(&pending, threads, configs, runs, |k, done| {
+        let p = &pending[k];
+        let (secs, share) = match done {
+            SetDone::Interrupted(code) => {
+                stopped.get_or_insert(code);
+                return Ok(());
+            }
+            SetDone::Finished { seconds, share } => (seconds, share),
+        };
+        finished_sets[k] = true;
         done_work += p.work;
         done_runs += p.set.runs;
         let owner = exps
@@ -276,15 +349,15 @@ pub fn run_all(
         let t = &mut timings[owner];
         t.sets += 1;
         t.runs += p.set.runs;
-        t.seconds += secs;
+        t.seconds += share;
         if quiet {
-            continue;
+            return Ok(());
         }
         let elapsed = started.elapsed().as_secs_f64();
         let left = elapsed * (total - done_work).max(0.0) / done_work.max(1.0);
         eprintln!(
             "study: [{}/{} run sets, {done_runs}/{all_runs} runs] {}: {} runs in {}; {} elapsed, about {} left",
-            k + 1,
+            finished_sets.iter().filter(|&&f| f).count(),
             pending.len(),
             p.set.name,
             p.set.runs,
@@ -293,9 +366,12 @@ pub fn run_all(
             duration(left)
         );
         let finished = |e: &StudyExperiment| {
-            e.owns
-                .iter()
-                .all(|n| pending[k + 1..].iter().all(|q| q.set.name != *n))
+            e.owns.iter().all(|n| {
+                pending
+                    .iter()
+                    .zip(&finished_sets)
+                    .all(|(q, &f)| f || q.set.name != *n)
+            })
         };
         if exps[owner].owns.contains(&p.set.name) && finished(&exps[owner]) {
             let done = exps.iter().filter(|e| finished(e)).count();
@@ -308,6 +384,12 @@ pub fn run_all(
                 duration(t.seconds)
             );
         }
+        Ok(())
+    });
+    each?;
+    if let Some(code) = stopped {
+        eprintln!("study: stopped; the same command continues where it stopped");
+        return Ok(Err(code));
     }
-    Ok(Ok(timings))
+    Ok(Ok((timings, started.elapsed().as_secs_f64())))
 }
