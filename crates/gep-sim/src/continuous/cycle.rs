@@ -39,7 +39,9 @@ pub(crate) enum Cycle {
 /// steps is found within about 2·max(μ, P) + P steps; one comparison a step).
 #[derive(Clone, Debug, Default)]
 pub(crate) struct CycleWatch {
-    saved: Option<[u32; 8]>,
+    /// The saved state (`armed` once there is one).
+    saved: [u32; 8],
+    armed: bool,
     window: usize,
     since: usize,
     /// Steps without moving before the first move since the save (`None`: no move yet).
@@ -53,9 +55,11 @@ pub(crate) struct CycleWatch {
 impl CycleWatch {
     /// Compares the state at the top of a step with the saved one: the cycle, if they are the
     /// same bits.
-    #[inline]
-    pub(crate) fn check(&mut self, state: [u32; 8]) -> Option<Cycle> {
-        if self.saved == Some(state) {
+    #[inline(always)]
+    pub(crate) fn check(&mut self, state: &RobotState) -> Option<Cycle> {
+        // x first: it differs at almost every step, and the whole state is built only then
+        if state.pose.x.to_bits() == self.saved[0] && self.armed && state_bits(state) == self.saved
+        {
             return Some(match self.lead {
                 None => Cycle::Still,
                 Some(lead) => Cycle::Moving {
@@ -63,8 +67,9 @@ impl CycleWatch {
                 },
             });
         }
-        if self.saved.is_none() || self.since == self.window {
-            self.saved = Some(state);
+        if self.since == self.window {
+            self.saved = state_bits(state);
+            self.armed = true;
             self.window = (2 * self.window).max(1);
             self.since = 0;
             self.lead = None;
@@ -99,7 +104,9 @@ mod tests {
     fn watch(states: impl Iterator<Item = (u32, bool)>) -> Option<(usize, Cycle)> {
         let mut w = CycleWatch::default();
         for (step, (s, moved)) in states.enumerate() {
-            if let Some(c) = w.check([s, 0, 0, 0, 0, 0, 0, 0]) {
+            let mut state = RobotState::default();
+            state.pose.x = f32::from_bits(s);
+            if let Some(c) = w.check(&state) {
                 return Some((step, c));
             }
             w.stepped(moved);

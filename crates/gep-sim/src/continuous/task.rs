@@ -8,7 +8,7 @@ use serde::{Deserialize, Serialize};
 
 use super::behaviour::{Diagram, behaviour_key, diagram};
 use super::control::ControlMode;
-use super::cycle::{Cycle, CycleWatch, state_bits};
+use super::cycle::{Cycle, CycleWatch};
 use super::robot::{Body, KinematicBody, RobotParams, RobotState};
 use super::scene::Scene;
 use super::scoring::{Cap, Coordinates, MeasuredFrom, Scorer, ScoringMask, WallPoints};
@@ -571,7 +571,7 @@ impl ContinuousTask {
         };
         for step in 0..steps {
             if let Some((watch, p)) = &mut cycles
-                && let Some(cycle) = watch.check(state_bits(&state))
+                && let Some(cycle) = watch.check(&state)
             {
                 match cycle {
                     // the rest revisits what the cycle visited: no point, no collision, and
