@@ -104,29 +104,6 @@ pub struct Near<'s> {
     others: &'s [u16],
 }
 
-/// Per-cell lists of what lies within reach: `starts[c]..starts[c + 1]` indexes `items`.
-#[derive(Clone, Debug, Default)]
-struct CellLists<T> {
-    starts: Vec<u32>,
-    items: Vec<T>,
-}
-
-impl<T> CellLists<T> {
-    fn push_cell(&mut self, items: impl IntoIterator<Item = T>) {
-        self.starts.push(self.items.len() as u32);
-        self.items.extend(items);
-    }
-
-    fn finish(&mut self) {
-        self.starts.push(self.items.len() as u32);
-    }
-
-    #[inline]
-    fn cell(&self, c: usize) -> &[T] {
-        &self.items[self.starts[c] as usize..self.starts[c + 1] as usize]
-    }
-}
-
 /// The static scene of a world: every solid, and for each 1 m cell the solids within
 /// `reach` of it (so a query touches only the few that can matter).
 #[derive(Clone, Debug)]
@@ -135,9 +112,12 @@ pub struct Scene {
     solids: Vec<Solid>,
     bounds: [f32; 4],
     nx: usize,
-    ny: usize,
-    near_boxes: CellLists<[f32; 4]>,
-    near_solids: CellLists<u16>,
+    /// The grid's size in cells, as floats (the range check of [`Scene::near`]).
+    extent: [f32; 2],
+    /// Per cell: `near_boxes[c[0]..c[1]]` and `near_solids[c[2]..c[3]]` lie within reach.
+    cells: Vec<[u32; 4]>,
+    near_boxes: Vec<[f32; 4]>,
+    near_solids: Vec<u16>,
     all_solids: Vec<u16>,
 }
 
@@ -176,27 +156,27 @@ impl Scene {
         let bounds = [-1.0, -1.0, world.width + 1.0, world.height + 1.0];
         let nx = ((bounds[2] - bounds[0]) / cell).ceil() as usize;
         let ny = ((bounds[3] - bounds[1]) / cell).ceil() as usize;
-        let mut near_boxes = CellLists::default();
-        let mut near_solids = CellLists::default();
+        let (mut cells, mut near_boxes, mut near_solids) = (Vec::new(), Vec::new(), Vec::new());
         for j in 0..ny {
             for i in 0..nx {
                 let (x0, y0) = (bounds[0] + i as f32 * cell, bounds[1] + j as f32 * cell);
                 let c = [x0, y0, x0 + cell, y0 + cell];
-                near_boxes.push_cell(boxes.iter().copied().filter(|&b| gap(c, b) <= reach));
-                near_solids.push_cell(
+                let (b, s) = (near_boxes.len() as u32, near_solids.len() as u32);
+                near_boxes.extend(boxes.iter().copied().filter(|&b| gap(c, b) <= reach));
+                near_solids.extend(
                     (0..solids.len() as u16).filter(|&k| gap(c, solid_bounds[k as usize]) <= reach),
                 );
+                cells.push([b, near_boxes.len() as u32, s, near_solids.len() as u32]);
             }
         }
-        near_boxes.finish();
-        near_solids.finish();
         Scene {
             all_solids: (0..solids.len() as u16).collect(),
             boxes,
             solids,
             bounds,
             nx,
-            ny,
+            extent: [nx as f32, ny as f32],
+            cells,
             near_boxes,
             near_solids,
         }
@@ -207,17 +187,17 @@ impl Scene {
     pub fn near(&self, x: f32, y: f32) -> Near<'_> {
         let i = (x - self.bounds[0]) / CELL;
         let j = (y - self.bounds[1]) / CELL;
-        // truncation is floor here: both are checked to be 0 or more first
-        if !(i >= 0.0 && j >= 0.0) || i as usize >= self.nx || j as usize >= self.ny {
+        // within the grid (NaN is not); truncation is floor there
+        if !(i >= 0.0 && j >= 0.0 && i < self.extent[0] && j < self.extent[1]) {
             return Near {
                 boxes: &self.boxes,
                 others: &self.all_solids,
             };
         }
-        let c = j as usize * self.nx + i as usize;
+        let [b0, b1, s0, s1] = self.cells[j as usize * self.nx + i as usize];
         Near {
-            boxes: self.near_boxes.cell(c),
-            others: self.near_solids.cell(c),
+            boxes: &self.near_boxes[b0 as usize..b1 as usize],
+            others: &self.near_solids[s0 as usize..s1 as usize],
         }
     }
 
