@@ -17,6 +17,7 @@ use crate::operators::{self, Rates};
 use crate::phenotype::{LinkerPrograms, Phenotype};
 use crate::rng::{Purpose, stream};
 use crate::selection::{Selection, TournamentSize, elite, rank};
+use crate::shared::SharedBehaviours;
 use crate::stats::{GenerationRecord, MutationEffect, quantile_sorted};
 
 /// Parameters of a run.
@@ -179,6 +180,7 @@ pub struct Engine<P: Problem> {
     evaluated: bool,
     cache: Cache,
     memory: HashMap<Vec<u64>, f64, FixedState>,
+    shared: Option<Arc<SharedBehaviours>>,
     evaluations: u64,
     computed: u64,
     effect: Option<MutationEffect>,
@@ -298,11 +300,22 @@ impl<P: Problem> Engine<P> {
             evaluated: false,
             cache: Cache::default(),
             memory: HashMap::default(),
+            shared: None,
             evaluations: 0,
             computed: 0,
             effect: None,
             finished: false,
         }
+    }
+
+    /// Shares the behaviours this engine computes, and looks up those others computed, with
+    /// every engine given the same `shared` memory. Only for engines of the same problem:
+    /// fitness is read by behaviour key, so it must be a function of the key alone (it is
+    /// for any deterministic problem with a [`Problem::behaviour_key`]). Results are the same
+    /// with or without it; only the work differs.
+    pub fn share_behaviours(mut self, shared: Arc<SharedBehaviours>) -> Self {
+        self.shared = Some(shared);
+        self
     }
 
     /// Sets the count of evaluations actually computed so far, so that a resumed run goes
@@ -565,6 +578,10 @@ impl<P: Problem> Engine<P> {
                     self.memory.insert(b.clone(), f);
                 }
             }
+            if let Some(shared) = &self.shared {
+                let known = behaviours.iter().zip(&fitness);
+                shared.remember(known.filter_map(|(b, &f)| Some((b.as_deref()?, f))));
+            }
             self.cache = Cache::of(codes, behaviours, &fitness);
         }
         (fitness, phenotypes)
@@ -594,6 +611,12 @@ impl<P: Problem> Engine<P> {
             // counted as computed, so that the records do not depend on this memory)
             let known = behaviours.and_then(|b| b[i].as_ref());
             if let Some(&f) = known.and_then(|b| self.memory.get(b)) {
+                return f;
+            }
+            if let Some(f) = known
+                .zip(self.shared.as_ref())
+                .and_then(|(b, s)| s.fitness(b))
+            {
                 return f;
             }
             let mut ctx = EvalContext {
@@ -838,6 +861,43 @@ mod tests {
         // sizes 1, 3, 5, 7: at most 4 behaviours per generation
         assert!(evaluated <= 4 * 20, "{evaluated} evaluations");
         assert!(by_code.computed > 4 * evaluated);
+    }
+
+    #[test]
+    fn runs_sharing_behaviours_compute_less_and_give_the_same_results() {
+        let config = EngineConfig {
+            population: 50,
+            generations: 10,
+            ..EngineConfig::default()
+        };
+        let run = |seed: u64, shared: Option<Arc<SharedBehaviours>>| {
+            let keyed = KeyedSize::default();
+            let mut e = Engine::new(genome(false), &keyed, config.clone(), seed).unwrap();
+            if let Some(s) = shared {
+                e = e.share_behaviours(s);
+            }
+            let mut records = Vec::new();
+            e.run(|r| records.push((r.best, r.mean, r.computed, r.best_karva.clone())));
+            let evaluated = keyed.0.load(std::sync::atomic::Ordering::Relaxed);
+            (records, e.population().to_vec(), evaluated)
+        };
+        let shared = Arc::new(SharedBehaviours::new(1 << 20));
+        let first = run(1, Some(shared.clone()));
+        assert!(!shared.is_empty());
+        for seed in 2..5 {
+            let alone = run(seed, None);
+            let sharing = run(seed, Some(shared.clone()));
+            // the same records (the count of computed evaluations included) and population
+            assert_eq!((&sharing.0, &sharing.1), (&alone.0, &alone.1));
+            // sizes 1, 3, 5, 7: the first run has met them all
+            assert!(
+                alone.2 > 0 && sharing.2 < alone.2,
+                "{} {}",
+                sharing.2,
+                alone.2
+            );
+        }
+        assert_eq!(first.0, run(1, None).0);
     }
 
     /// Six functions and six terminals, so that six individuals can differ at every position.

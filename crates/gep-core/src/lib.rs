@@ -124,6 +124,7 @@ pub mod operators;
 pub mod phenotype;
 pub mod rng;
 pub mod selection;
+pub mod shared;
 pub mod stats;
 pub mod table;
 
@@ -149,5 +150,6 @@ pub use rand::RngExt;
 pub use rand::SeedableRng;
 pub use rng::{Prng, Purpose};
 pub use selection::{Selection, TournamentSize};
+pub use shared::SharedBehaviours;
 pub use stats::{GenerationRecord, MutationEffect};
 pub use table::{FunctionTable, TerminalTable};

@@ -4,11 +4,11 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
-use std::sync::mpsc;
+use std::sync::{Arc, mpsc};
 use std::time::{Instant, SystemTime, UNIX_EPOCH};
 
 use anyhow::{Context, anyhow, bail};
-use gep_core::{Engine, GenerationRecord, rng::derive_seed};
+use gep_core::{Engine, GenerationRecord, SharedBehaviours, rng::derive_seed};
 
 use super::Outcome;
 use crate::cli::EvolveArgs;
@@ -131,6 +131,10 @@ pub fn planned(a: &EvolveArgs) -> anyhow::Result<(Config, Experiment)> {
     Ok((config, exp))
 }
 
+/// Memory for the behaviours the runs of one `evolve` share (bytes): a behaviour one run has
+/// computed is read by the others instead of computed again.
+const SHARED_BEHAVIOURS: usize = 64 << 20;
+
 /// Sets the worker threads of the process (`--threads`; default: all cores).
 pub fn thread_pool(threads: Option<usize>) -> anyhow::Result<()> {
     if let Some(t) = threads {
@@ -200,6 +204,7 @@ pub fn run_with(a: EvolveArgs, slots: Option<&SlotUser<'_>>) -> anyhow::Result<O
         stop: &stop,
         quiet: a.quiet,
         slots,
+        shared: Arc::new(SharedBehaviours::new(SHARED_BEHAVIOURS)),
     };
     let workers = rayon::current_num_threads().min(runs.len());
     let done = if workers > 1 {
@@ -246,6 +251,8 @@ struct RunPlan<'a> {
     stop: &'a Stop,
     quiet: bool,
     slots: Option<&'a SlotUser<'a>>,
+    /// The behaviours the runs have computed, shared between them.
+    shared: Arc<SharedBehaviours>,
 }
 
 /// What a run computed beside others sends to the thread that writes the file.
@@ -262,7 +269,8 @@ impl RunPlan<'_> {
         let k = self.runs[i];
         let prior_run = self.prior.and_then(|p| p.runs.iter().find(|r| r.run == k));
         let seed = run_seed(self.seed, k);
-        evolve_one(self.exp, sink, (k, seed), self.pb, self.stop, prior_run)
+        let live = (self.pb, self.stop);
+        evolve_one(self.exp, sink, (k, seed), live, prior_run, &self.shared)
     }
 
     /// Notes a finished run's line; whether the run was interrupted.
@@ -459,9 +467,9 @@ fn evolve_one(
     exp: &Experiment,
     writer: &mut impl Sink,
     (k, seed): (usize, u64),
-    pb: &output::Progress,
-    stop: &Stop,
+    (pb, stop): (&output::Progress, &Stop),
     prior: Option<&RunData>,
+    shared: &Arc<SharedBehaviours>,
 ) -> anyhow::Result<SummaryMessage> {
     let success = exp.task.success();
     let mut last: Option<GenerationRecord> = None;
@@ -500,7 +508,8 @@ fn evolve_one(
                 seed,
                 pop.generation,
                 pop.chromosomes.clone(),
-            )?;
+            )?
+            .share_behaviours(shared.clone());
             if let Some(v) = &exp.variation {
                 e = e.varied_by(v.clone());
             }
@@ -523,13 +532,15 @@ fn evolve_one(
                 exp.engine.clone(),
                 seed,
                 v.clone(),
-            )?,
+            )?
+            .share_behaviours(shared.clone()),
             None => Engine::new(
                 exp.genome.clone(),
                 exp.task.clone(),
                 exp.engine.clone(),
                 seed,
-            )?,
+            )?
+            .share_behaviours(shared.clone()),
         },
     };
     let tick = Instant::now();
