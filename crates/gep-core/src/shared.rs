@@ -37,6 +37,10 @@ struct Remembered {
 /// Bytes a remembered behaviour costs beyond its key's words (map entry, vector header).
 const ENTRY: usize = 64;
 
+/// Keys longer than this many words are neither remembered nor looked up: behaviours that
+/// large seldom come back, and hashing and copying them costs more than it saves.
+pub const LONGEST_KEY: usize = 256;
+
 impl SharedBehaviours {
     /// An empty memory of at most about `budget` bytes.
     pub fn new(budget: usize) -> Self {
@@ -48,6 +52,9 @@ impl SharedBehaviours {
 
     /// The fitness of behaviour `key`, if an engine has computed it.
     pub fn fitness(&self, key: &[u64]) -> Option<f64> {
+        if key.len() > LONGEST_KEY {
+            return None;
+        }
         let r = self.remembered.read().unwrap_or_else(|e| e.into_inner());
         r.fitness.get(key).copied()
     }
@@ -56,7 +63,7 @@ impl SharedBehaviours {
     pub fn remember<'k>(&self, computed: impl IntoIterator<Item = (&'k [u64], f64)>) {
         let mut r = self.remembered.write().unwrap_or_else(|e| e.into_inner());
         for (key, f) in computed {
-            if r.fitness.contains_key(key) {
+            if key.len() > LONGEST_KEY || r.fitness.contains_key(key) {
                 continue;
             }
             let cost = key.len() * 8 + ENTRY;
@@ -93,6 +100,8 @@ mod tests {
         shared.remember([(&[2u64, 2][..], 9.0)]);
         // a known key is kept as it was, not counted twice
         assert_eq!((shared.len(), shared.fitness(&[2, 2])), (2, Some(2.0)));
+        shared.remember([(&[7u64; LONGEST_KEY + 1][..], 7.0)]);
+        assert_eq!(shared.fitness(&[7; LONGEST_KEY + 1]), None);
         shared.remember([(&[3u64, 3][..], 3.0)]);
         assert_eq!(shared.len(), 1);
         assert_eq!(shared.fitness(&[1, 1]), None);

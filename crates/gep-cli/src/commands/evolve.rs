@@ -13,7 +13,7 @@ use gep_core::{Engine, GenerationRecord, SharedBehaviours, rng::derive_seed};
 use super::Outcome;
 use crate::cli::EvolveArgs;
 use crate::config::Config;
-use crate::experiment::{Experiment, resolve_file};
+use crate::experiment::{Experiment, Task, resolve_file};
 use crate::files::RunOutput;
 use crate::output;
 use crate::record::{
@@ -204,7 +204,8 @@ pub fn run_with(a: EvolveArgs, slots: Option<&SlotUser<'_>>) -> anyhow::Result<O
         stop: &stop,
         quiet: a.quiet,
         slots,
-        shared: Arc::new(SharedBehaviours::new(SHARED_BEHAVIOURS)),
+        shared: matches!(exp.task, Task::Continuous(..))
+            .then(|| Arc::new(SharedBehaviours::new(SHARED_BEHAVIOURS))),
     };
     let workers = rayon::current_num_threads().min(runs.len());
     let done = if workers > 1 {
@@ -251,8 +252,9 @@ struct RunPlan<'a> {
     stop: &'a Stop,
     quiet: bool,
     slots: Option<&'a SlotUser<'a>>,
-    /// The behaviours the runs have computed, shared between them.
-    shared: Arc<SharedBehaviours>,
+    /// The behaviours the runs have computed, shared between them (continuous worlds, whose
+    /// evaluations are long enough to gain from it).
+    shared: Option<Arc<SharedBehaviours>>,
 }
 
 /// What a run computed beside others sends to the thread that writes the file.
@@ -270,7 +272,14 @@ impl RunPlan<'_> {
         let prior_run = self.prior.and_then(|p| p.runs.iter().find(|r| r.run == k));
         let seed = run_seed(self.seed, k);
         let live = (self.pb, self.stop);
-        evolve_one(self.exp, sink, (k, seed), live, prior_run, &self.shared)
+        evolve_one(
+            self.exp,
+            sink,
+            (k, seed),
+            live,
+            prior_run,
+            self.shared.as_ref(),
+        )
     }
 
     /// Notes a finished run's line; whether the run was interrupted.
@@ -469,8 +478,12 @@ fn evolve_one(
     (k, seed): (usize, u64),
     (pb, stop): (&output::Progress, &Stop),
     prior: Option<&RunData>,
-    shared: &Arc<SharedBehaviours>,
+    shared: Option<&Arc<SharedBehaviours>>,
 ) -> anyhow::Result<SummaryMessage> {
+    let share = |e: Engine<Task>| match shared {
+        Some(s) => e.share_behaviours(s.clone()),
+        None => e,
+    };
     let success = exp.task.success();
     let mut last: Option<GenerationRecord> = None;
     let mut first_success = None;
@@ -508,8 +521,8 @@ fn evolve_one(
                 seed,
                 pop.generation,
                 pop.chromosomes.clone(),
-            )?
-            .share_behaviours(shared.clone());
+            )
+            .map(share)?;
             if let Some(v) = &exp.variation {
                 e = e.varied_by(v.clone());
             }
@@ -532,15 +545,15 @@ fn evolve_one(
                 exp.engine.clone(),
                 seed,
                 v.clone(),
-            )?
-            .share_behaviours(shared.clone()),
+            )
+            .map(share)?,
             None => Engine::new(
                 exp.genome.clone(),
                 exp.task.clone(),
                 exp.engine.clone(),
                 seed,
-            )?
-            .share_behaviours(shared.clone()),
+            )
+            .map(share)?,
         },
     };
     let tick = Instant::now();
