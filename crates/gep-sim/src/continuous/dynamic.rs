@@ -1,8 +1,10 @@
 //! The dynamic mode: the robot as a 50 kg rapier2d rigid body whose velocities are targets
-//! each step, contacts resolved by rapier's full pipeline, sensors cast through its query
-//! pipeline. While the body is clear of every solid (no contact is possible within the
-//! step), the step is the integration rapier's solver does for a free body, done here
-//! without the pipeline: the same operations in the same order, so the same floats.
+//! each step, contacts resolved by rapier's full pipeline, sensors cast with parry on the
+//! colliders as rapier's query pipeline casts them. While the body is clear of every solid
+//! (no contact is possible within the step), the step is the integration rapier's solver does
+//! for a free body, done here without the pipeline: the same operations in the same order, so
+//! the same floats. The test `clear_steps_off_the_pipeline_give_rapiers_poses_bit_for_bit`
+//! holds this to the full pipeline: a rapier whose solver changes fails it.
 
 use rapier2d::prelude::*;
 
