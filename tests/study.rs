@@ -3,7 +3,8 @@
 //! without Slurm) give the same report byte for byte; a file of another config is refused.
 
 use std::path::Path;
-use std::process::{Command, Stdio};
+use std::process::{Child, Command, Stdio};
+use std::sync::OnceLock;
 use std::time::Duration;
 
 mod common;
@@ -45,6 +46,35 @@ fn outputs(dir: &Path) -> Vec<(String, Vec<u8>)> {
         }
     }
     out
+}
+
+/// The outputs of the tiny study run without a stop (run once for the tests that need it).
+fn uninterrupted() -> &'static [(String, Vec<u8>)] {
+    static WHOLE: OnceLock<Vec<(String, Vec<u8>)>> = OnceLock::new();
+    WHOLE.get_or_init(|| {
+        let whole = scratch("study-uninterrupted");
+        assert!(study(&whole, &["--quiet"]).status.success());
+        outputs(&whole)
+    })
+}
+
+/// The tiny study started in the background into `dir`, once it has finished three run
+/// files (it must still be running then).
+fn started_study(dir: &Path, extra: &[&str], stderr: Stdio) -> Child {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_gepbot"))
+        .args(["study", dir.to_str().unwrap()])
+        .args(extra)
+        .args(TINY)
+        .current_dir(root())
+        .stderr(stderr)
+        .stdout(Stdio::null())
+        .spawn()
+        .unwrap();
+    while finished_files(dir) < 3 {
+        assert!(child.try_wait().unwrap().is_none(), "stopped too late");
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    child
 }
 
 fn finished_files(dir: &Path) -> usize {
@@ -106,21 +136,8 @@ fn a_study_writes_its_report_and_a_rerun_skips_every_finished_file() {
 
 #[test]
 fn a_killed_study_continues_where_it_stopped_and_reports_the_same() {
-    let whole = scratch("study-uninterrupted");
-    assert!(study(&whole, &["--quiet"]).status.success());
     let dir = scratch("study-killed");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_gepbot"))
-        .args(["study", dir.to_str().unwrap()])
-        .args(TINY)
-        .current_dir(root())
-        .stderr(Stdio::null())
-        .stdout(Stdio::null())
-        .spawn()
-        .unwrap();
-    while finished_files(&dir) < 3 {
-        assert!(child.try_wait().unwrap().is_none(), "killed too late");
-        std::thread::sleep(Duration::from_millis(2));
-    }
+    let mut child = started_study(&dir, &[], Stdio::null());
     child.kill().unwrap();
     child.wait().unwrap();
     assert!(!dir.join("REPORT.md").exists());
@@ -140,28 +157,15 @@ fn a_killed_study_continues_where_it_stopped_and_reports_the_same() {
         err.contains(&format!("{} of 14 run set(s) to run", 14 - kept)),
         "{err}"
     );
-    assert_eq!(outputs(&dir), outputs(&whole));
+    assert_eq!(outputs(&dir), uninterrupted());
 }
 
 /// SIGINT stops the run sets running side by side: each keeps its partial file, the study
 /// exits 130, and the same command finishes it with the uninterrupted study's files.
 #[test]
 fn an_interrupted_study_keeps_its_partial_files_and_finishes_the_same() {
-    let whole = scratch("study-whole-for-sigint");
-    assert!(study(&whole, &["--quiet"]).status.success());
     let dir = scratch("study-sigint");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_gepbot"))
-        .args(["study", dir.to_str().unwrap(), "--threads", "2"])
-        .args(TINY)
-        .current_dir(root())
-        .stderr(Stdio::piped())
-        .stdout(Stdio::null())
-        .spawn()
-        .unwrap();
-    while finished_files(&dir) < 3 {
-        assert!(child.try_wait().unwrap().is_none(), "stopped too late");
-        std::thread::sleep(Duration::from_millis(2));
-    }
+    let child = started_study(&dir, &["--threads", "2"], Stdio::piped());
     let pid = child.id().to_string();
     assert!(
         Command::new("kill")
@@ -180,7 +184,7 @@ fn an_interrupted_study_keeps_its_partial_files_and_finishes_the_same() {
     assert!(!dir.join("REPORT.md").exists());
     let o = study(&dir, &[]);
     assert!(o.status.success(), "{}", text(&o.stderr));
-    assert_eq!(outputs(&dir), outputs(&whole));
+    assert_eq!(outputs(&dir), uninterrupted());
 }
 
 #[test]

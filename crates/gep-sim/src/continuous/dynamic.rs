@@ -9,6 +9,7 @@
 use rapier2d::prelude::*;
 
 use super::robot::{Advance, Body, SENSOR_ANGLES, wrap};
+use super::scene::box_distance_squared;
 use super::world::{Pose, Shape, World};
 
 /// A rapier2d world holding the static solids and the robot body.
@@ -184,13 +185,11 @@ impl DynamicBody {
     /// more than rapier's contact prediction distance, with room to spare.
     fn clear(&self, x: f32, y: f32, v: f32, dt: f32) -> bool {
         let margin = self.radius + 2.0 * v.abs() * dt + 0.1;
+        let at = Vector::new(x, y);
         let m2 = margin * margin;
-        self.solids.iter().all(|s| {
-            let b = &s.bounds;
-            let dx = (b[0] - x).max(x - b[2]).max(0.0);
-            let dy = (b[1] - y).max(y - b[3]).max(0.0);
-            dx * dx + dy * dy > m2
-        })
+        self.solids
+            .iter()
+            .all(|s| box_distance_squared(&s.bounds, at) > m2)
     }
 
     /// The body's pose as rapier holds it (or would, had it stepped the clear steps).
@@ -230,6 +229,15 @@ impl DynamicBody {
         }
     }
 
+    /// The ray of a sensor looking at `angle` from the rim of the robot centred at (x, y).
+    fn rim_ray(&self, x: f32, y: f32, angle: f32) -> Ray {
+        let (s, c) = angle.sin_cos();
+        Ray::new(
+            Vector::new(x + self.radius * c, y + self.radius * s),
+            Vector::new(c, s),
+        )
+    }
+
     /// The readings through rapier's query pipeline (the reference for [`Body::sense`]).
     fn sense_through_rapier(&self, range: f32, out: &mut [f32; 8]) {
         let Pose { x, y, theta } = self.pose();
@@ -237,11 +245,7 @@ impl DynamicBody {
             .world
             .query_pipeline_with_filter(QueryFilter::default().exclude_rigid_body(self.robot));
         for (o, a) in out.iter_mut().zip(SENSOR_ANGLES) {
-            let (s, c) = (theta + a).sin_cos();
-            let ray = Ray::new(
-                Vector::new(x + self.radius * c, y + self.radius * s),
-                Vector::new(c, s),
-            );
+            let ray = self.rim_ray(x, y, theta + a);
             *o = qp
                 .cast_ray(&ray, range, true)
                 .map_or(range, |(_, t)| t.min(range));
@@ -288,13 +292,11 @@ impl Body for DynamicBody {
         }
         // the solids a ray from the rim can reach: their bounds within range + radius
         let reach = range + self.radius;
+        let at = Vector::new(x, y);
         let mut near = [0u16; 64];
         let mut n = 0;
         for (k, s) in self.solids.iter().enumerate() {
-            let b = &s.bounds;
-            let dx = (b[0] - x).max(x - b[2]).max(0.0);
-            let dy = (b[1] - y).max(y - b[3]).max(0.0);
-            if dx * dx + dy * dy <= reach * reach * (1.0 + 1e-5) {
+            if box_distance_squared(&s.bounds, at) <= reach * reach * (1.0 + 1e-5) {
                 if n == near.len() {
                     return self.sense_through_rapier(range, out);
                 }
@@ -303,11 +305,7 @@ impl Body for DynamicBody {
             }
         }
         for (o, a) in out.iter_mut().zip(SENSOR_ANGLES) {
-            let (s, c) = (theta + a).sin_cos();
-            let ray = Ray::new(
-                Vector::new(x + self.radius * c, y + self.radius * s),
-                Vector::new(c, s),
-            );
+            let ray = self.rim_ray(x, y, theta + a);
             let mut best = range;
             for &k in &near[..n] {
                 let solid = &self.solids[k as usize];

@@ -267,7 +267,7 @@ impl Scene {
 /// The squared distance from `p` to the box `b` (0 inside it), as parry2d sums it before its
 /// square root.
 #[inline]
-fn box_distance_squared(b: &[f32; 4], p: Vector) -> f32 {
+pub(crate) fn box_distance_squared(b: &[f32; 4], p: Vector) -> f32 {
     let dx = (b[0] - p.x).max(p.x - b[2]).max(0.0);
     let dy = (b[1] - p.y).max(p.y - b[3]).max(0.0);
     dx * dx + dy * dy
