@@ -15,7 +15,7 @@ use crate::genome::Genome;
 use crate::initialization::Initialization;
 use crate::operators::{self, Rates};
 use crate::phenotype::{LinkerPrograms, Phenotype};
-use crate::rng::{Purpose, stream};
+use crate::rng::{GenerationStreams, IndividualStreams, Purpose, stream};
 use crate::selection::{Selection, TournamentSize, elite, rank};
 use crate::shared::SharedBehaviours;
 use crate::stats::{GenerationRecord, MutationEffect, quantile_sorted};
@@ -143,8 +143,8 @@ pub trait Variation: Send + Sync {
 /// all and starts again: a bound on memory (about 100 bytes a key).
 const MEMORY: usize = 200_000;
 
-/// Every individual's code key and behaviour key (if the problem gives one).
-type Keys = (Vec<Vec<u64>>, Vec<Option<Vec<u64>>>);
+/// Every individual's behaviour key (if the problem gives one).
+type Behaviours = Vec<Option<Vec<u64>>>;
 
 /// The fitness of the last generation's individuals, by code and by behaviour.
 #[derive(Default)]
@@ -154,15 +154,20 @@ struct Cache {
 }
 
 impl Cache {
-    fn of(codes: Vec<Vec<u64>>, behaviours: Vec<Option<Vec<u64>>>, fitness: &[f64]) -> Self {
-        let mut cache = Cache::default();
-        for ((code, behaviour), &f) in codes.into_iter().zip(behaviours).zip(fitness) {
+    /// Holds this generation's individuals instead of the last one's, reusing the memory of
+    /// the last one's keys.
+    fn refill(&mut self, phenotypes: &[Phenotype], behaviours: Behaviours, fitness: &[f64]) {
+        let mut spare: Vec<Vec<u64>> = self.codes.drain().map(|(code, _)| code).collect();
+        self.behaviours.clear();
+        for ((p, behaviour), &f) in phenotypes.iter().zip(behaviours).zip(fitness) {
             if let Some(b) = &behaviour {
-                cache.behaviours.insert(b.clone(), f);
+                self.behaviours.insert(b.clone(), f);
             }
-            cache.codes.insert(code, (f, behaviour));
+            let mut code = spare.pop().unwrap_or_default();
+            code.clear();
+            code.extend_from_slice(p.code_key());
+            self.codes.insert(code, (f, behaviour));
         }
-        cache
     }
 }
 
@@ -177,6 +182,7 @@ pub struct Engine<P: Problem> {
     generation: usize,
     population: Vec<Chromosome>,
     fitness: Vec<f64>,
+    phenotypes: Vec<Phenotype>,
     evaluated: bool,
     cache: Cache,
     memory: HashMap<Vec<u64>, f64, FixedState>,
@@ -297,6 +303,7 @@ impl<P: Problem> Engine<P> {
             generation,
             population,
             fitness: Vec::new(),
+            phenotypes: Vec::new(),
             evaluated: false,
             cache: Cache::default(),
             memory: HashMap::default(),
@@ -377,10 +384,11 @@ impl<P: Problem> Engine<P> {
             self.generation += 1;
             self.reproduce();
         }
-        let (fitness, phenotypes) = self.evaluate_population();
-        self.fitness = fitness;
+        let mut phenotypes = std::mem::take(&mut self.phenotypes);
+        self.fitness = self.evaluate_population(&mut phenotypes);
         self.evaluated = true;
         let record = self.record(&phenotypes);
+        self.phenotypes = phenotypes;
         if let Some(t) = self.config.target
             && record.best >= t
         {
@@ -456,21 +464,22 @@ impl<P: Problem> Engine<P> {
         let p = rates.mutation.per_position(coding);
         let p_dc = rates.dc_mutation.unwrap_or(p);
         let e = self.config.elitism.min(pop.len());
+        let streams = GenerationStreams::new(seed, g);
         let mutants = par_map_mut(&mut pop[e..], |k, c| {
             let i = e + k;
             let before = self.config.mutation_effect.then(|| c.clone());
-            let mut rng = stream(seed, g, i as u64, Purpose::Mutation);
+            let own = streams.individual(i as u64);
+            let mut rng = own.stream(Purpose::Mutation);
             let mut changed = operators::mutate_with(&self.genome, c, p, p_dc, &mut rng);
             if self.genome.rnc().is_some() {
-                let mut rng = stream(seed, g, i as u64, Purpose::Constants);
+                let mut rng = own.stream(Purpose::Constants);
                 let pc = rates.constant_mutation;
                 changed |= operators::mutate_constants(&self.genome, c, pc, &mut rng);
                 if rng.random_bool(rates.dc_transposition) {
                     let lengths = &rates.transposon_lengths;
                     changed |= operators::dc_transposition(&self.genome, c, lengths, &mut rng);
                 }
-                let purpose = Purpose::DcInversion;
-                if let Some(mut rng) = applies(seed, g, i as u64, purpose, rates.dc_inversion) {
+                if let Some(mut rng) = applies(own, Purpose::DcInversion, rates.dc_inversion) {
                     changed |= operators::dc_inversion(&self.genome, c, &mut rng);
                 }
             }
@@ -483,22 +492,23 @@ impl<P: Problem> Engine<P> {
     }
 
     fn transpose(&self, pop: &mut [Chromosome], g: u64) {
-        let (seed, rates) = (self.seed, &self.config.rates);
+        let rates = &self.config.rates;
         let lengths = &rates.transposon_lengths;
         let e = self.config.elitism.min(pop.len());
+        let streams = GenerationStreams::new(self.seed, g);
         par_map_mut(&mut pop[e..], |k, c| {
-            let i = (e + k) as u64;
-            if let Some(mut rng) = applies(seed, g, i, Purpose::Inversion, rates.inversion) {
+            let own = streams.individual((e + k) as u64);
+            if let Some(mut rng) = applies(own, Purpose::Inversion, rates.inversion) {
                 operators::inversion(&self.genome, c, &mut rng);
             }
-            if let Some(mut rng) = applies(seed, g, i, Purpose::Is, rates.is) {
+            if let Some(mut rng) = applies(own, Purpose::Is, rates.is) {
                 operators::is_transposition(&self.genome, c, lengths, &mut rng);
             }
-            if let Some(mut rng) = applies(seed, g, i, Purpose::Ris, rates.ris) {
+            if let Some(mut rng) = applies(own, Purpose::Ris, rates.ris) {
                 operators::ris_transposition(&self.genome, c, lengths, &mut rng);
             }
             let rate = rates.gene_transposition;
-            if let Some(mut rng) = applies(seed, g, i, Purpose::GeneTransposition, rate) {
+            if let Some(mut rng) = applies(own, Purpose::GeneTransposition, rate) {
                 operators::gene_transposition(&self.genome, c, &mut rng);
             }
         });
@@ -517,13 +527,14 @@ impl<P: Problem> Engine<P> {
             ),
         ];
         let n = pop.len();
+        let streams = GenerationStreams::new(self.seed, g);
         for (purpose, rate, cross) in ops {
             let chosen: Vec<usize> = (self.config.elitism..n)
-                .filter(|&i| applies(self.seed, g, i as u64, purpose, rate).is_some())
+                .filter(|&i| applies(streams.individual(i as u64), purpose, rate).is_some())
                 .collect();
             for pair in chosen.chunks_exact(2) {
                 let (a, b) = (pair[0], pair[1]);
-                let mut rng = stream(self.seed, g, (n + a) as u64, purpose);
+                let mut rng = streams.individual((n + a) as u64).stream(purpose);
                 let (left, right) = pop.split_at_mut(b);
                 cross(&self.genome, &mut left[a], &mut right[0], &mut rng);
             }
@@ -532,8 +543,8 @@ impl<P: Problem> Engine<P> {
                 && n > 1
             {
                 let a = *a;
-                let mut rng = stream(self.seed, g, (n + a) as u64, purpose);
-                let mut pick = stream(self.seed, g, a as u64, Purpose::Pairing);
+                let mut rng = streams.individual((n + a) as u64).stream(purpose);
+                let mut pick = streams.individual(a as u64).stream(Purpose::Pairing);
                 let b = (a + pick.random_range(1..n)) % n;
                 let mut partner = pop[b].clone();
                 cross(&self.genome, &mut pop[a], &mut partner, &mut rng);
@@ -547,12 +558,14 @@ impl<P: Problem> Engine<P> {
         mutants: &[(usize, Chromosome, Chromosome)],
     ) -> MutationEffect {
         let after: Vec<Chromosome> = mutants.iter().map(|m| m.2.clone()).collect();
-        let after = self.score(&after, Purpose::MutationEffect).0;
+        let after = self
+            .score(&after, Purpose::MutationEffect, &mut Vec::new())
+            .0;
         let before: Vec<f64> = if self.problem.is_deterministic() {
             mutants.iter().map(|m| parent_fitness[m.0]).collect()
         } else {
             let pre: Vec<Chromosome> = mutants.iter().map(|m| m.1.clone()).collect();
-            self.score(&pre, Purpose::MutationEffect).0
+            self.score(&pre, Purpose::MutationEffect, &mut Vec::new()).0
         };
         let mut effect = MutationEffect::default();
         for (b, a) in before.iter().zip(&after) {
@@ -561,13 +574,14 @@ impl<P: Problem> Engine<P> {
         effect
     }
 
-    fn evaluate_population(&mut self) -> (Vec<f64>, Vec<Phenotype>) {
+    /// The population's fitness, its phenotypes expressed into `phenotypes`.
+    fn evaluate_population(&mut self, phenotypes: &mut Vec<Phenotype>) -> Vec<f64> {
         let pop = std::mem::take(&mut self.population);
-        let (fitness, phenotypes, computed, keys) = self.score(&pop, Purpose::Evaluation);
+        let (fitness, computed, keys) = self.score(&pop, Purpose::Evaluation, phenotypes);
         self.population = pop;
         self.evaluations += self.population.len() as u64;
         self.computed += computed;
-        if let Some((codes, behaviours)) = keys {
+        if let Some(behaviours) = keys {
             if self.memory.len() + behaviours.len() > MEMORY {
                 self.memory.clear();
             }
@@ -582,30 +596,33 @@ impl<P: Problem> Engine<P> {
                 let known = behaviours.iter().zip(&fitness);
                 shared.remember(known.filter_map(|(b, &f)| Some((b.as_deref()?, f))));
             }
-            self.cache = Cache::of(codes, behaviours, &fitness);
+            self.cache.refill(phenotypes, behaviours, &fitness);
         }
-        (fitness, phenotypes)
+        fitness
     }
 
-    /// Scores chromosomes; returns fitness, phenotypes, the number actually computed and,
-    /// when the cache is on, each phenotype's code key and behaviour key.
+    /// Scores chromosomes, expressed into `phenotypes`; returns fitness, the number actually
+    /// computed and, when the cache is on, each phenotype's behaviour key.
     #[allow(clippy::type_complexity)]
     fn score(
         &self,
         chromosomes: &[Chromosome],
         purpose: Purpose,
-    ) -> (Vec<f64>, Vec<Phenotype>, u64, Option<Keys>) {
+        phenotypes: &mut Vec<Phenotype>,
+    ) -> (Vec<f64>, u64, Option<Behaviours>) {
         let g = self.generation;
-        let phenotypes = par_map(chromosomes, |_, c| self.express(c));
+        self.express_all(chromosomes, phenotypes);
+        let phenotypes = &phenotypes[..];
         let use_cache = self.config.cache && self.problem.is_deterministic();
         let mut fitness = vec![f64::NAN; chromosomes.len()];
         let (todo, alias, keys) = if use_cache {
-            let (todo, alias, codes, behaviours) = self.lookup(&phenotypes, &mut fitness);
-            (todo, alias, Some((codes, behaviours)))
+            let (todo, alias, behaviours) = self.lookup(phenotypes, &mut fitness);
+            (todo, alias, Some(behaviours))
         } else {
             ((0..chromosomes.len()).collect(), Vec::new(), None)
         };
-        let behaviours = keys.as_ref().map(|k| &k.1);
+        let behaviours = keys.as_ref();
+        let streams = GenerationStreams::new(self.seed, g as u64);
         let results = par_map(&todo, |_, &i| {
             // a behaviour met in an earlier generation: its fitness, not computed again (still
             // counted as computed, so that the records do not depend on this memory)
@@ -620,7 +637,7 @@ impl<P: Problem> Engine<P> {
                 return f;
             }
             let mut ctx = EvalContext {
-                rng: stream(self.seed, g as u64, i as u64, purpose),
+                rng: streams.individual(i as u64).stream(purpose),
                 generation: g,
                 individual: i,
             };
@@ -635,33 +652,39 @@ impl<P: Problem> Engine<P> {
         for (i, j) in alias {
             fitness[i] = fitness[j];
         }
-        (fitness, phenotypes, todo.len() as u64, keys)
+        (fitness, todo.len() as u64, keys)
+    }
+
+    /// Expresses every chromosome into `phenotypes`, reusing the phenotypes already there.
+    fn express_all(&self, chromosomes: &[Chromosome], phenotypes: &mut Vec<Phenotype>) {
+        phenotypes.truncate(chromosomes.len());
+        let reused = phenotypes.len();
+        par_map_mut(phenotypes, |i, p| {
+            p.reexpress(&self.genome, &self.linkers, &chromosomes[i])
+        });
+        phenotypes.extend(chromosomes[reused..].iter().map(|c| self.express(c)));
     }
 
     /// Fills `fitness` from the cache: first by code, then, for code not seen, by the
     /// problem's behaviour key. Returns the individuals to evaluate, the (copy, original)
-    /// pairs of duplicates within the population, and every individual's keys.
+    /// pairs of duplicates within the population, and every individual's behaviour key.
     #[allow(clippy::type_complexity)]
     fn lookup(
         &self,
         phenotypes: &[Phenotype],
         fitness: &mut [f64],
-    ) -> (
-        Vec<usize>,
-        Vec<(usize, usize)>,
-        Vec<Vec<u64>>,
-        Vec<Option<Vec<u64>>>,
-    ) {
-        let codes: Vec<Vec<u64>> = par_map(phenotypes, |_, p| p.key());
-        let mut behaviours: Vec<Option<Vec<u64>>> = vec![None; phenotypes.len()];
+    ) -> (Vec<usize>, Vec<(usize, usize)>, Behaviours) {
+        let n = phenotypes.len();
+        let mut behaviours: Behaviours = vec![None; n];
         let mut alias = Vec::new();
         let mut unseen = Vec::new();
-        let mut first: HashMap<&[u64], usize, FixedState> = HashMap::default();
-        for (i, code) in codes.iter().enumerate() {
+        let mut first: HashMap<&[u64], usize, FixedState> =
+            HashMap::with_capacity_and_hasher(n, FixedState::default());
+        for (i, code) in phenotypes.iter().map(Phenotype::code_key).enumerate() {
             if let Some(c) = self.cache.codes.get(code) {
                 fitness[i] = c.0;
                 behaviours[i].clone_from(&c.1);
-            } else if let Some(&j) = first.get(code.as_slice()) {
+            } else if let Some(&j) = first.get(code) {
                 alias.push((i, j));
             } else {
                 first.insert(code, i);
@@ -693,7 +716,7 @@ impl<P: Problem> Engine<P> {
         // an alias may point at an individual that is itself resolved later: sort so that
         // originals are filled before their copies
         alias.sort_unstable();
-        (todo, alias, codes, behaviours)
+        (todo, alias, behaviours)
     }
 
     fn record(&mut self, phenotypes: &[Phenotype]) -> GenerationRecord {
@@ -793,14 +816,14 @@ fn par_map<T: Sync, U: Send>(items: &[T], f: impl Fn(usize, &T) -> U + Sync + Se
     items.iter().enumerate().map(|(i, t)| f(i, t)).collect()
 }
 
-/// The stream of `purpose` for individual `i` of generation `g` when its operator applies
+/// The stream of `purpose` of an individual when its operator applies
 /// (a draw at `rate`), else none. A rate of 0 draws nothing: the stream would be dropped unused,
 /// so skipping it changes no result.
-fn applies(seed: u64, g: u64, i: u64, purpose: Purpose, rate: f64) -> Option<crate::rng::Prng> {
+fn applies(own: IndividualStreams, purpose: Purpose, rate: f64) -> Option<crate::rng::Prng> {
     if rate <= 0.0 {
         return None;
     }
-    let mut rng = stream(seed, g, i, purpose);
+    let mut rng = own.stream(purpose);
     rng.random_bool(rate).then_some(rng)
 }
 

@@ -7,6 +7,7 @@ use crate::alphabet::{Alphabet, Symbol, SymbolKind, TerminalKind};
 use crate::constants::RncConfig;
 use crate::error::GepError;
 use crate::gene::GeneLayout;
+use crate::karva::SymbolTable;
 use crate::linking::Linking;
 
 /// The shape shared by every chromosome of a population.
@@ -19,6 +20,7 @@ pub struct Genome {
     rnc: Option<RncConfig>,
     head_ok: Vec<bool>,
     homeotic: Option<HomeoticSets>,
+    symbols: SymbolTable,
 }
 
 /// The symbol sets of homeotic genes.
@@ -138,6 +140,7 @@ impl Genome {
             .map(|s| alphabet.in_head(Symbol(s)))
             .collect();
         Ok(Genome {
+            symbols: SymbolTable::new(&alphabet),
             alphabet,
             gene,
             genes,
@@ -146,6 +149,11 @@ impl Genome {
             head_ok,
             homeotic,
         })
+    }
+
+    /// What decoding needs of each symbol of the alphabet.
+    pub(crate) fn symbols(&self) -> &SymbolTable {
+        &self.symbols
     }
 
     /// The alphabet.

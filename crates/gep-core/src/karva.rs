@@ -52,31 +52,89 @@ pub fn decode_gene(
     constants: &[f64],
     ops: &mut Vec<Op>,
 ) -> usize {
-    let base = ops.len();
-    let end = orf_len(alphabet, &gene[..layout.coding_len()]);
-    let mut next_child = base + 1;
+    decode_with(&SymbolTable::new(alphabet), layout, gene, constants, ops)
+}
+
+/// What Karva decoding needs of each symbol of an alphabet, looked up by symbol.
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) struct SymbolTable {
+    nodes: Vec<SymbolNode>,
+}
+
+/// The node a symbol decodes to.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum SymbolNode {
+    /// A function of this arity; its children are placed when decoding.
+    Function(FunctionId, u16),
+    /// A random numerical constant, read through the Dc domain.
+    Rnc,
+    /// A terminal's node, the same wherever it stands.
+    Leaf(Op),
+}
+
+impl SymbolTable {
+    /// The table of `alphabet`'s symbols.
+    pub(crate) fn new(alphabet: &Alphabet) -> Self {
+        let nodes = (0..alphabet.len() as u16)
+            .map(Symbol)
+            .map(|s| match alphabet.kind(s) {
+                SymbolKind::Function(f) => {
+                    SymbolNode::Function(f, alphabet.functions()[f.0 as usize].arity as u16)
+                }
+                SymbolKind::Terminal(_) if is_rnc(alphabet, s) => SymbolNode::Rnc,
+                SymbolKind::Terminal(t) => SymbolNode::Leaf(terminal_op(alphabet, t)),
+            })
+            .collect();
+        SymbolTable { nodes }
+    }
+
+    #[inline]
+    fn arity(&self, s: Symbol) -> usize {
+        match self.nodes[s.0 as usize] {
+            SymbolNode::Function(_, arity) => arity as usize,
+            _ => 0,
+        }
+    }
+}
+
+/// [`decode_gene`] with the alphabet's symbol table built once.
+pub(crate) fn decode_with(
+    table: &SymbolTable,
+    layout: GeneLayout,
+    gene: &[Symbol],
+    constants: &[f64],
+    ops: &mut Vec<Op>,
+) -> usize {
+    let coding = &gene[..layout.coding_len()];
+    let mut end = 1;
+    let mut k = 0;
+    while k < end {
+        end += table.arity(coding[k]);
+        k += 1;
+    }
+    let mut next_child = (ops.len() + 1) as u32;
     let mut dc = layout.coding_len();
-    for &s in &gene[..end] {
-        match alphabet.kind(s) {
-            SymbolKind::Function(f) => {
-                let arity = alphabet.functions()[f.0 as usize].arity;
-                ops.push(Op::Function {
-                    id: f,
-                    arity: arity as u16,
-                    children: next_child as u32,
-                });
-                next_child += arity;
+    for &s in &coding[..end] {
+        ops.push(match table.nodes[s.0 as usize] {
+            SymbolNode::Function(id, arity) => {
+                let children = next_child;
+                next_child += u32::from(arity);
+                Op::Function {
+                    id,
+                    arity,
+                    children,
+                }
             }
-            SymbolKind::Terminal(_) if is_rnc(alphabet, s) => {
+            SymbolNode::Rnc => {
                 let c = constants
                     .get(gene.get(dc).map_or(0, |d| d.0 as usize))
                     .copied()
                     .unwrap_or(0.0);
                 dc += 1;
-                ops.push(Op::Constant(c));
+                Op::Constant(c)
             }
-            SymbolKind::Terminal(t) => ops.push(terminal_op(alphabet, t)),
-        }
+            SymbolNode::Leaf(op) => op,
+        });
     }
     end
 }

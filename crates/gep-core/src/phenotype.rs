@@ -4,11 +4,11 @@
 use std::cell::Cell;
 use std::sync::Arc;
 
-use crate::alphabet::Alphabet;
+use crate::alphabet::{Alphabet, Symbol};
 use crate::chromosome::Chromosome;
 use crate::eval::{BatchPrimitives, Evaluator, Primitives, eval_range_columns};
 use crate::genome::Genome;
-use crate::karva::{Op, decode_gene, template_ops};
+use crate::karva::{Op, decode_with, template_ops};
 use crate::linking::{Linking, RegulatorRule};
 
 /// How a phenotype's output is formed.
@@ -44,6 +44,9 @@ pub enum OutputForm<'a> {
 pub struct Phenotype {
     ops: Vec<Op>,
     roots: Vec<u32>,
+    /// The code key: the linker, then each gene's ORF length, symbols (four to a word) and
+    /// random constants.
+    code: Vec<u64>,
     linker_start: usize,
     linker: Option<u16>,
     output: Output,
@@ -83,18 +86,47 @@ impl Phenotype {
     ///
     /// `linkers` must come from the same genome ([`LinkerPrograms::new`]).
     pub fn express(genome: &Genome, linkers: &LinkerPrograms, c: &Chromosome) -> Self {
+        let mut p = Phenotype {
+            ops: Vec::new(),
+            roots: Vec::new(),
+            code: Vec::new(),
+            linker_start: 0,
+            linker: None,
+            output: Output::Independent,
+        };
+        p.reexpress(genome, linkers, c);
+        p
+    }
+
+    /// Expresses another chromosome of a genome in place of this phenotype, reusing its
+    /// memory; the same as [`Phenotype::express`].
+    pub fn reexpress(&mut self, genome: &Genome, linkers: &LinkerPrograms, c: &Chromosome) {
         let layout = genome.gene();
-        let a = genome.alphabet();
-        let mut ops = Vec::with_capacity(genome.genes() * 8);
-        let mut roots = Vec::with_capacity(genome.genes());
+        let (ops, roots, code) = (&mut self.ops, &mut self.roots, &mut self.code);
+        ops.clear();
+        roots.clear();
+        code.clear();
+        code.push(c.linker.map_or(u64::MAX, u64::from));
         for g in 0..genome.genes() {
-            roots.push(ops.len() as u32);
+            let root = ops.len();
+            roots.push(root as u32);
             let consts = if genome.rnc().is_some() {
                 c.gene_constants(genome, g)
             } else {
                 &[]
             };
-            decode_gene(a, layout, c.gene(genome, g), consts, &mut ops);
+            let gene = c.gene(genome, g);
+            let len = decode_with(genome.symbols(), layout, gene, consts, ops);
+            code.push(len as u64);
+            let pack =
+                |four: &[Symbol]| four.iter().rev().fold(0, |w, s| (w << 16) | u64::from(s.0));
+            code.extend(gene[..len].chunks(4).map(pack));
+            if !consts.is_empty() {
+                code.extend(ops[root..].iter().filter_map(|op| match op {
+                    Op::Constant(v) => Some(v.to_bits()),
+                    _ => None,
+                }));
+            }
         }
         let linker_start = ops.len();
         let output = match genome.linking() {
@@ -127,13 +159,9 @@ impl Phenotype {
                 Output::Root(linker_start as u32)
             }
         };
-        Phenotype {
-            ops,
-            roots,
-            linker_start,
-            linker: c.linker,
-            output,
-        }
+        self.linker_start = linker_start;
+        self.linker = c.linker;
+        self.output = output;
     }
 
     /// Number of genes.
@@ -199,21 +227,15 @@ impl Phenotype {
         &self.ops
     }
 
-    /// A key equal for phenotypes that compute the same thing (ORFs and linker), used by
-    /// the fitness cache.
+    /// A key equal for phenotypes of a genome that compute the same thing (ORFs, their
+    /// constants and the linker), used by the fitness cache.
     pub fn key(&self) -> Vec<u64> {
-        let mut k = Vec::with_capacity(self.ops.len() + self.roots.len() + 1);
-        k.push(self.linker.map_or(u64::MAX, u64::from));
-        k.extend(self.roots.iter().map(|&r| r as u64 | (1 << 62)));
-        for op in &self.ops {
-            k.push(match *op {
-                Op::Function { id, .. } => id.0 as u64,
-                Op::Terminal(t) | Op::FixedConstant(t, _) => (1 << 32) | t.0 as u64,
-                Op::Constant(c) => c.to_bits() ^ (3 << 60),
-                Op::Gene(g) => (2 << 32) | g as u64,
-            });
-        }
-        k
+        self.code.clone()
+    }
+
+    /// [`Phenotype::key`], borrowed.
+    pub fn code_key(&self) -> &[u64] {
+        &self.code
     }
 
     fn evaluator<'a, P: Primitives>(&'a self, prims: &'a P, env: &'a P::Env) -> Evaluator<'a, P> {

@@ -87,13 +87,19 @@ impl Selection {
 
 /// The best `count` individuals, best first (ties keep population order).
 pub fn elite(fitness: &[f64], count: usize) -> Vec<usize> {
+    let better = |a: &usize, b: &usize| {
+        rank(fitness[*b])
+            .total_cmp(&rank(fitness[*a]))
+            .then(a.cmp(b))
+    };
     let mut idx: Vec<usize> = (0..fitness.len()).collect();
-    idx.sort_by(|&a, &b| {
-        rank(fitness[b])
-            .total_cmp(&rank(fitness[a]))
-            .then(a.cmp(&b))
-    });
-    idx.truncate(count);
+    if count < idx.len() {
+        // the order is total (ties go to the lower index), so the best `count` are the same
+        // whether the rest is sorted or not
+        idx.select_nth_unstable_by(count, better);
+        idx.truncate(count);
+    }
+    idx.sort_unstable_by(better);
     idx
 }
 

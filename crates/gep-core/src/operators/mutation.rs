@@ -5,7 +5,6 @@ use rand::RngExt;
 
 use crate::alphabet::Symbol;
 use crate::chromosome::Chromosome;
-use crate::gene::Region;
 use crate::genome::Genome;
 use crate::rng::Prng;
 
@@ -22,25 +21,34 @@ pub fn mutate_with(genome: &Genome, c: &mut Chromosome, p: f64, p_dc: f64, rng: 
         return false;
     }
     let layout = genome.gene();
-    let l = layout.len();
+    let (h, t) = (layout.head, layout.tail);
     let mut changed = false;
-    for i in 0..c.symbols.len() {
-        let region = layout.region(i % l);
-        let rate = if region == Region::Dc { p_dc } else { p };
-        if rng.random::<f64>() >= rate {
-            continue;
-        }
-        let cur = c.symbols[i];
-        let gene = i / l;
-        let new = match region {
-            Region::Head => other(genome.head_set_of(gene), cur, rng),
-            Region::Tail => other(genome.tail_set_of(gene), cur, rng),
-            Region::Dc => other_index(genome.constants_per_gene(), cur.0, rng).map(Symbol),
-        };
-        if let Some(s) = new {
-            c.symbols[i] = s;
-            changed = true;
-        }
+    for (gene, symbols) in c.symbols.chunks_exact_mut(layout.len()).enumerate() {
+        let (head, rest) = symbols.split_at_mut(h);
+        let (tail, dc) = rest.split_at_mut(t);
+        let mut region =
+            |symbols: &mut [Symbol],
+             rate: f64,
+             draw: &dyn Fn(Symbol, &mut Prng) -> Option<Symbol>| {
+                for s in symbols {
+                    if rng.random::<f64>() < rate
+                        && let Some(new) = draw(*s, rng)
+                    {
+                        *s = new;
+                        changed = true;
+                    }
+                }
+            };
+        region(head, p, &|cur, rng| {
+            other(genome.head_set_of(gene), cur, rng)
+        });
+        region(tail, p, &|cur, rng| {
+            other(genome.tail_set_of(gene), cur, rng)
+        });
+        let dcs = genome.constants_per_gene();
+        region(dc, p_dc, &|cur, rng| {
+            other_index(dcs, cur.0, rng).map(Symbol)
+        });
     }
     let n = genome.linking().linking_set_len();
     if let Some(cur) = c.linker
