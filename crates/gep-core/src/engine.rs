@@ -183,6 +183,9 @@ pub struct Engine<P: Problem> {
     population: Vec<Chromosome>,
     fitness: Vec<f64>,
     phenotypes: Vec<Phenotype>,
+    /// The last recorded best chromosome, its Karva and its expression (elitism often
+    /// records the same one again).
+    best_text: Option<(Chromosome, String, String)>,
     evaluated: bool,
     cache: Cache,
     memory: HashMap<Vec<u64>, f64, FixedState>,
@@ -304,6 +307,7 @@ impl<P: Problem> Engine<P> {
             population,
             fitness: Vec::new(),
             phenotypes: Vec::new(),
+            best_text: None,
             evaluated: false,
             cache: Cache::default(),
             memory: HashMap::default(),
@@ -727,7 +731,7 @@ impl<P: Problem> Engine<P> {
             .copied()
             .filter(|f| f.is_finite())
             .collect();
-        finite.sort_by(f64::total_cmp);
+        finite.sort_unstable_by(f64::total_cmp);
         let mean = crate::stats::mean(&finite);
         let success = |f: f64| self.config.success.is_some_and(|s| f >= s);
         let links = self.genome.linking().linking_set_len();
@@ -743,6 +747,12 @@ impl<P: Problem> Engine<P> {
         }
         let sizes: Vec<f64> = phenotypes.iter().map(|p| p.size() as f64).collect();
         let best_c = self.population[best].clone();
+        if self.best_text.as_ref().is_none_or(|t| t.0 != best_c) {
+            let karva = best_c.to_karva(&self.genome);
+            let expression = phenotypes[best].expression(self.genome.alphabet());
+            self.best_text = Some((best_c.clone(), karva, expression));
+        }
+        let (_, best_karva, best_expression) = self.best_text.as_ref().expect("just set");
         GenerationRecord {
             generation: self.generation,
             best: self.fitness[best],
@@ -750,8 +760,8 @@ impl<P: Problem> Engine<P> {
             median: quantile_sorted(&finite, 0.5),
             worst: finite.first().copied().unwrap_or(f64::NAN),
             best_index: best,
-            best_karva: best_c.to_karva(&self.genome),
-            best_expression: phenotypes[best].expression(self.genome.alphabet()),
+            best_karva: best_karva.clone(),
+            best_expression: best_expression.clone(),
             best_orf_lengths: phenotypes[best].orf_lens(),
             best_chromosome: best_c,
             mean_size: crate::stats::mean(&sizes),
