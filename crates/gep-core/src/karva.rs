@@ -59,6 +59,14 @@ pub fn decode_gene(
 #[derive(Clone, Debug, PartialEq)]
 pub(crate) struct SymbolTable {
     nodes: Vec<SymbolNode>,
+    /// Each symbol's arity (0 for terminals).
+    arities: Vec<u16>,
+    /// Each symbol's node if it is a terminal of the same node everywhere, else `Op::Gene(0)`
+    /// (unused): with `arities`, decoding without random constants picks a node by arity alone.
+    leaves: Vec<Op>,
+    /// Each symbol's function (unused for terminals).
+    functions: Vec<FunctionId>,
+    has_rnc: bool,
 }
 
 /// The node a symbol decodes to.
@@ -75,7 +83,7 @@ enum SymbolNode {
 impl SymbolTable {
     /// The table of `alphabet`'s symbols.
     pub(crate) fn new(alphabet: &Alphabet) -> Self {
-        let nodes = (0..alphabet.len() as u16)
+        let nodes: Vec<SymbolNode> = (0..alphabet.len() as u16)
             .map(Symbol)
             .map(|s| match alphabet.kind(s) {
                 SymbolKind::Function(f) => {
@@ -85,15 +93,40 @@ impl SymbolTable {
                 SymbolKind::Terminal(t) => SymbolNode::Leaf(terminal_op(alphabet, t)),
             })
             .collect();
-        SymbolTable { nodes }
+        let arities = nodes
+            .iter()
+            .map(|n| match n {
+                SymbolNode::Function(_, a) => *a,
+                _ => 0,
+            })
+            .collect();
+        let leaves = nodes
+            .iter()
+            .map(|n| match n {
+                SymbolNode::Leaf(op) => *op,
+                _ => Op::Gene(0),
+            })
+            .collect();
+        let functions = nodes
+            .iter()
+            .map(|n| match n {
+                SymbolNode::Function(f, _) => *f,
+                _ => FunctionId(0),
+            })
+            .collect();
+        let has_rnc = nodes.contains(&SymbolNode::Rnc);
+        SymbolTable {
+            nodes,
+            arities,
+            leaves,
+            functions,
+            has_rnc,
+        }
     }
 
     #[inline]
     fn arity(&self, s: Symbol) -> usize {
-        match self.nodes[s.0 as usize] {
-            SymbolNode::Function(_, arity) => arity as usize,
-            _ => 0,
-        }
+        self.arities[s.0 as usize] as usize
     }
 }
 
@@ -113,6 +146,21 @@ pub(crate) fn decode_with(
         k += 1;
     }
     let mut next_child = (ops.len() + 1) as u32;
+    if !table.has_rnc {
+        // a node by arity alone, without a branch on the symbol's kind
+        ops.extend(coding[..end].iter().map(|s| {
+            let s = s.0 as usize;
+            let arity = table.arities[s];
+            let function = Op::Function {
+                id: table.functions[s],
+                arity,
+                children: next_child,
+            };
+            next_child += u32::from(arity);
+            if arity > 0 { function } else { table.leaves[s] }
+        }));
+        return end;
+    }
     let mut dc = layout.coding_len();
     for &s in &coding[..end] {
         ops.push(match table.nodes[s.0 as usize] {

@@ -22,32 +22,17 @@ pub fn mutate_with(genome: &Genome, c: &mut Chromosome, p: f64, p_dc: f64, rng: 
     }
     let layout = genome.gene();
     let (h, t) = (layout.head, layout.tail);
+    let dcs = genome.constants_per_gene();
     let mut changed = false;
     for (gene, symbols) in c.symbols.chunks_exact_mut(layout.len()).enumerate() {
         let (head, rest) = symbols.split_at_mut(h);
         let (tail, dc) = rest.split_at_mut(t);
-        let mut region =
-            |symbols: &mut [Symbol],
-             rate: f64,
-             draw: &dyn Fn(Symbol, &mut Prng) -> Option<Symbol>| {
-                for s in symbols {
-                    if rng.random::<f64>() < rate
-                        && let Some(new) = draw(*s, rng)
-                    {
-                        *s = new;
-                        changed = true;
-                    }
-                }
-            };
-        region(head, p, &|cur, rng| {
-            other(genome.head_set_of(gene), cur, rng)
-        });
-        region(tail, p, &|cur, rng| {
-            other(genome.tail_set_of(gene), cur, rng)
-        });
-        let dcs = genome.constants_per_gene();
-        region(dc, p_dc, &|cur, rng| {
-            other_index(dcs, cur.0, rng).map(Symbol)
+        let heads = genome.head_set_of(gene);
+        let tails = genome.tail_set_of(gene);
+        changed |= mutate_region(head, p, rng, |cur, r| other(heads, cur, r));
+        changed |= mutate_region(tail, p, rng, |cur, r| other(tails, cur, r));
+        changed |= mutate_region(dc, p_dc, rng, |cur, r| {
+            other_index(dcs, cur.0, r).map(Symbol)
         });
     }
     let n = genome.linking().linking_set_len();
@@ -58,6 +43,34 @@ pub fn mutate_with(genome: &Genome, c: &mut Chromosome, p: f64, p_dc: f64, rng: 
         c.linker = Some(l);
         changed = true;
     }
+    changed
+}
+
+/// Draws for each symbol of a region whether it mutates (with probability `rate`), and if so
+/// replaces it by `draw`'s symbol; returns whether any symbol changed.
+#[inline(always)]
+fn mutate_region(
+    symbols: &mut [Symbol],
+    rate: f64,
+    rng: &mut Prng,
+    mut draw: impl FnMut(Symbol, &mut Prng) -> Option<Symbol>,
+) -> bool {
+    // the generator's state in a local that is never borrowed, so that it stays in registers
+    // between draws; the rare replacement draws from a copy
+    let mut r = rng.clone();
+    let mut changed = false;
+    for s in symbols {
+        if r.random::<f64>() < rate {
+            let mut spill = r.clone();
+            let new = draw(*s, &mut spill);
+            r = spill;
+            if let Some(new) = new {
+                *s = new;
+                changed = true;
+            }
+        }
+    }
+    *rng = r;
     changed
 }
 
