@@ -99,12 +99,11 @@ impl Sextic {
             .zip(&self.ys)
             .map(|(o, y)| {
                 let err = (o - y).abs();
+                // an infinite or NaN error scores 0 too: max(−∞, 0) = max(NaN, 0) = 0
                 if err <= PRECISION {
                     M
-                } else if err.is_finite() {
-                    (M - 1000.0 * err).max(0.0)
                 } else {
-                    0.0
+                    (M - 1000.0 * err).max(0.0)
                 }
             })
             .sum()

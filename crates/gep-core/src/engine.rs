@@ -454,25 +454,30 @@ impl<P: Problem> Engine<P> {
             v.vary(&self.genome, &mut next, e, self.seed, g);
             return (next, before, Vec::new());
         }
-        let mutants = self.mutate(&mut next, g);
-        self.transpose(&mut next, g);
-        self.recombine(&mut next, g);
+        let streams = GenerationStreams::new(self.seed, g);
+        let own: Vec<IndividualStreams> = (0..n as u64).map(|i| streams.individual(i)).collect();
+        let mutants = self.mutate(&mut next, &own);
+        self.transpose(&mut next, &own);
+        self.recombine(&mut next, streams, &own);
         (next, before, mutants)
     }
 
     /// Point mutation (and the constant operators). With the effect protocol on, returns each
     /// changed individual as (index, before mutation, after mutation).
-    fn mutate(&self, pop: &mut [Chromosome], g: u64) -> Vec<(usize, Chromosome, Chromosome)> {
-        let (seed, rates) = (self.seed, &self.config.rates);
+    fn mutate(
+        &self,
+        pop: &mut [Chromosome],
+        own: &[IndividualStreams],
+    ) -> Vec<(usize, Chromosome, Chromosome)> {
+        let rates = &self.config.rates;
         let coding = self.genome.genes() * self.genome.gene().coding_len();
         let p = rates.mutation.per_position(coding);
         let p_dc = rates.dc_mutation.unwrap_or(p);
         let e = self.config.elitism.min(pop.len());
-        let streams = GenerationStreams::new(seed, g);
         let mutants = par_map_mut(&mut pop[e..], |k, c| {
             let i = e + k;
             let before = self.config.mutation_effect.then(|| c.clone());
-            let own = streams.individual(i as u64);
+            let own = own[i];
             let mut rng = own.stream(Purpose::Mutation);
             let mut changed = operators::mutate_with(&self.genome, c, p, p_dc, &mut rng);
             if self.genome.rnc().is_some() {
@@ -495,13 +500,12 @@ impl<P: Problem> Engine<P> {
         mutants.into_iter().flatten().collect()
     }
 
-    fn transpose(&self, pop: &mut [Chromosome], g: u64) {
+    fn transpose(&self, pop: &mut [Chromosome], own: &[IndividualStreams]) {
         let rates = &self.config.rates;
         let lengths = &rates.transposon_lengths;
         let e = self.config.elitism.min(pop.len());
-        let streams = GenerationStreams::new(self.seed, g);
         par_map_mut(&mut pop[e..], |k, c| {
-            let own = streams.individual((e + k) as u64);
+            let own = own[e + k];
             if let Some(mut rng) = applies(own, Purpose::Inversion, rates.inversion) {
                 operators::inversion(&self.genome, c, &mut rng);
             }
@@ -518,7 +522,12 @@ impl<P: Problem> Engine<P> {
         });
     }
 
-    fn recombine(&self, pop: &mut [Chromosome], g: u64) {
+    fn recombine(
+        &self,
+        pop: &mut [Chromosome],
+        streams: GenerationStreams,
+        own: &[IndividualStreams],
+    ) {
         type Cross = fn(&Genome, &mut Chromosome, &mut Chromosome, &mut crate::rng::Prng);
         let rates = &self.config.rates;
         let ops: [(Purpose, f64, Cross); 3] = [
@@ -531,10 +540,9 @@ impl<P: Problem> Engine<P> {
             ),
         ];
         let n = pop.len();
-        let streams = GenerationStreams::new(self.seed, g);
         for (purpose, rate, cross) in ops {
             let chosen: Vec<usize> = (self.config.elitism..n)
-                .filter(|&i| applies(streams.individual(i as u64), purpose, rate).is_some())
+                .filter(|&i| applies(own[i], purpose, rate).is_some())
                 .collect();
             for pair in chosen.chunks_exact(2) {
                 let (a, b) = (pair[0], pair[1]);
@@ -548,7 +556,7 @@ impl<P: Problem> Engine<P> {
             {
                 let a = *a;
                 let mut rng = streams.individual((n + a) as u64).stream(purpose);
-                let mut pick = streams.individual(a as u64).stream(Purpose::Pairing);
+                let mut pick = own[a].stream(Purpose::Pairing);
                 let b = (a + pick.random_range(1..n)) % n;
                 let mut partner = pop[b].clone();
                 cross(&self.genome, &mut pop[a], &mut partner, &mut rng);
