@@ -454,12 +454,18 @@ impl<P: Problem> Engine<P> {
             v.vary(&self.genome, &mut next, e, self.seed, g);
             return (next, before, Vec::new());
         }
-        let streams = GenerationStreams::new(self.seed, g);
-        let own: Vec<IndividualStreams> = (0..n as u64).map(|i| streams.individual(i)).collect();
+        let (streams, own) = self.streams(g);
         let mutants = self.mutate(&mut next, &own);
         self.transpose(&mut next, &own);
         self.recombine(&mut next, streams, &own);
         (next, before, mutants)
+    }
+
+    /// The streams of generation `g`, and those of each of its individuals.
+    fn streams(&self, g: u64) -> (GenerationStreams, Vec<IndividualStreams>) {
+        let streams = GenerationStreams::new(self.seed, g);
+        let n = self.config.population as u64;
+        (streams, (0..n).map(|i| streams.individual(i)).collect())
     }
 
     /// Point mutation (and the constant operators). With the effect protocol on, returns each
@@ -1018,7 +1024,8 @@ mod tests {
                 let e = engine(n, rates.clone(), pairing, false);
                 let before = distinct(&e, n);
                 let mut pop = before.clone();
-                e.recombine(&mut pop, 1);
+                let (streams, own) = e.streams(1);
+                e.recombine(&mut pop, streams, &own);
                 let changed = before.iter().zip(&pop).filter(|(a, b)| a != b).count();
                 assert_eq!(
                     changed == n,
@@ -1044,7 +1051,7 @@ mod tests {
             let e = engine(2000, rates, Pairing::RandomPartner, rnc);
             let coding = e.genome().gene().coding_len();
             let mut pop = e.population().to_vec();
-            e.mutate(&mut pop, 1);
+            e.mutate(&mut pop, &e.streams(1).1);
             let diff = |range: std::ops::Range<usize>| -> usize {
                 e.population()
                     .iter()
