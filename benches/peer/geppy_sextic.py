@@ -1,9 +1,11 @@
 """Ferreira's sextic x^6 - 2x^4 + x^2 in geppy (Python GEP on DEAP), set up as gep-core's
-examples/symbolic_regression.rs: 20 random points in [-1, 1], F = {+, -, *, protected /},
-T = {x}, 3 genes of head 7 linked by +, population 100, 100 generations (the initial one
-included), roulette selection with one elite, mutation 0.044 per position, inversion, IS, RIS
-and gene transposition 0.1, one- and two-point recombination 0.3, gene recombination 0.1,
-Ferreira's fitness (100 per case less the absolute error, a hit within 0.01 scoring 100).
+examples/symbolic_regression.rs: the same 20 fitness cases (read from the file that
+`symbolic_regression --cases` writes), F = {+, -, *, protected /}, T = {x}, 3 genes of head 7
+linked by +, population 100, 100 generations (the initial one included), roulette selection
+with one elite, mutation 0.044 per position, inversion, IS, RIS and gene transposition 0.1, one-
+and two-point recombination 0.3, gene recombination 0.1, and the same fitness: per case
+max(0, 100 - 1000 |error|), a hit within 1e-4 scoring 100, so 2000 is a perfect score.
+Usage: geppy_sextic.py CASES SEED...
 Prints one line per seed: seed, seconds for the whole run, best fitness."""
 import operator
 import random
@@ -24,10 +26,22 @@ def protected_div(a, b):
     return 1.0 if b == 0 else a / b
 
 
-def run(seed):
+def read_cases(path):
+    """The `x y` pairs of gep-core's example, and its M, precision and penalty."""
+    xs, ys, m, precision, penalty = [], [], None, None, None
+    for line in open(path):
+        words = line.split()
+        if line.startswith("#"):
+            m, precision, penalty = float(words[2]), float(words[4]), float(words[6])
+        elif words:
+            xs.append(float(words[0]))
+            ys.append(float(words[1]))
+    return xs, ys, m, precision, penalty
+
+
+def run(seed, cases):
+    xs, ys, m, precision, penalty = cases
     random.seed(seed)
-    xs = [random.uniform(-1, 1) for _ in range(20)]
-    ys = [x**6 - 2 * x**4 + x**2 for x in xs]
     pset = gep.PrimitiveSet("Main", input_names=["x"])
     for f in (operator.add, operator.sub, operator.mul, protected_div):
         pset.add_function(f, 2)
@@ -44,8 +58,12 @@ def run(seed):
         f = tb.compile(ind)
         total = 0.0
         for x, y in zip(xs, ys):
-            err = abs(f(x) - y)
-            total += 100.0 if err < 0.01 else max(0.0, 100.0 - err)
+            try:
+                err = abs(f(x) - y)
+            except OverflowError:
+                err = float("inf")
+            # an infinite or NaN error scores 0, as in gep-core: max(0, nan) is 0
+            total += m if err <= precision else max(0.0, m - penalty * err)
         return (total,)
 
     tb.register("evaluate", evaluate)
@@ -66,6 +84,7 @@ def run(seed):
 
 
 if __name__ == "__main__":
-    for seed in [int(s) for s in sys.argv[1:]] or [1, 2, 3]:
-        secs, best = run(seed)
+    cases = read_cases(sys.argv[1])
+    for seed in [int(s) for s in sys.argv[2:]] or [1, 2, 3]:
+        secs, best = run(seed, cases)
         print(f"{seed} {secs:.4f} {best:.2f}")

@@ -52,8 +52,9 @@ impl BatchPrimitives for Arith {
     }
 }
 
-/// The fitness cases and Ferreira's fitness: Σ (M − error), a hit within the precision
-/// counting as M; M = 100 per case, so 2000 is a perfect score.
+/// The fitness cases and the fitness: Σ max(0, M − 1000·|error|) over the cases, a hit within
+/// the precision counting as M; M = 100 per case, so 2000 is a perfect score (Ferreira's
+/// M − |error| made steeper, since the sextic stays below 0.15 on [−1, 1]).
 pub struct Sextic {
     xs: Vec<f64>,
     ys: Vec<f64>,
@@ -163,9 +164,23 @@ fn time_runs(seeds: &[u64]) {
     }
 }
 
+/// `--cases`: the fitness cases, one `x y` pair a line in shortest round-trip form, and the
+/// fitness's constants (so that a peer implementation scores the very same problem).
+fn print_cases() {
+    let problem = Sextic::new(2001);
+    println!("# M {M:?} precision {PRECISION:?} penalty 1000.0 per unit of error");
+    for (x, y) in problem.xs.iter().zip(&problem.ys) {
+        println!("{x:?} {y:?}");
+    }
+}
+
 #[allow(dead_code)]
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
+    if args.first().map(String::as_str) == Some("--cases") {
+        print_cases();
+        return;
+    }
     if args.first().map(String::as_str) == Some("--time") {
         let seeds: Vec<u64> = args[1..].iter().filter_map(|s| s.parse().ok()).collect();
         time_runs(if seeds.is_empty() { &[1, 2, 3] } else { &seeds });
