@@ -4,7 +4,7 @@
 use std::cell::Cell;
 use std::hint::black_box;
 
-use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use criterion::{BatchSize, Criterion, Throughput, criterion_group, criterion_main};
 use gep_core::*;
 use rand::SeedableRng;
 
@@ -231,29 +231,35 @@ impl Problem for Size {
     }
 }
 
-fn generation(c: &mut Criterion) {
+/// An engine of `genome` whose population of 500 has been evaluated once: every sample of a
+/// step starts from this same state (stepping one engine on would let its programs grow, so
+/// that the work measured depended on how many iterations criterion chose).
+fn evaluated_engine(genome: &Genome) -> Engine<Size> {
     let config = EngineConfig {
         population: 500,
         generations: usize::MAX,
         ..EngineConfig::default()
     };
-    let mut engine = Engine::new(iflte_genome(), Size, config.clone(), 3).unwrap();
+    let mut engine = Engine::new(genome.clone(), Size, config, 3).unwrap();
     engine.step();
+    engine
+}
+
+fn generation(c: &mut Criterion) {
     let mut g = c.benchmark_group("generation");
-    g.bench_function("breed_population_500_iflte_h8", |b| {
-        b.iter(|| black_box(engine.breed()))
-    });
-    g.bench_function("step_population_500_iflte_h8", |b| {
-        b.iter(|| black_box(engine.step()))
-    });
-    let mut engine = Engine::new(arith_genome(), Size, config, 3).unwrap();
-    engine.step();
-    g.bench_function("breed_population_500_arith_3x8", |b| {
-        b.iter(|| black_box(engine.breed()))
-    });
-    g.bench_function("step_population_500_arith_3x8", |b| {
-        b.iter(|| black_box(engine.step()))
-    });
+    for (name, genome) in [("iflte_h8", iflte_genome()), ("arith_3x8", arith_genome())] {
+        let engine = evaluated_engine(&genome);
+        g.bench_function(format!("breed_population_500_{name}"), |b| {
+            b.iter(|| black_box(engine.breed()))
+        });
+        g.bench_function(format!("step_population_500_{name}"), |b| {
+            b.iter_batched(
+                || evaluated_engine(&genome),
+                |mut engine| black_box(engine.step()),
+                BatchSize::SmallInput,
+            )
+        });
+    }
     g.finish();
 }
 
