@@ -58,75 +58,59 @@ pub fn decode_gene(
 /// What Karva decoding needs of each symbol of an alphabet, looked up by symbol.
 #[derive(Clone, Debug, PartialEq)]
 pub(crate) struct SymbolTable {
-    nodes: Vec<SymbolNode>,
     /// Each symbol's arity (0 for terminals).
     arities: Vec<u16>,
-    /// Each symbol's node if it is a terminal of the same node everywhere, else `Op::Gene(0)`
-    /// (unused): with `arities`, decoding without random constants picks a node by arity alone.
-    leaves: Vec<Op>,
     /// Each symbol's function (unused for terminals).
     functions: Vec<FunctionId>,
-    has_rnc: bool,
-}
-
-/// The node a symbol decodes to.
-#[derive(Clone, Copy, Debug, PartialEq)]
-enum SymbolNode {
-    /// A function of this arity; its children are placed when decoding.
-    Function(FunctionId, u16),
-    /// A random numerical constant, read through the Dc domain.
-    Rnc,
-    /// A terminal's node, the same wherever it stands.
-    Leaf(Op),
+    /// Each terminal's node: the same wherever it stands, but for a random constant
+    /// (`Op::Constant`, its value read through the Dc domain); unused for functions.
+    leaves: Vec<Op>,
 }
 
 impl SymbolTable {
     /// The table of `alphabet`'s symbols.
     pub(crate) fn new(alphabet: &Alphabet) -> Self {
-        let nodes: Vec<SymbolNode> = (0..alphabet.len() as u16)
-            .map(Symbol)
-            .map(|s| match alphabet.kind(s) {
-                SymbolKind::Function(f) => {
-                    SymbolNode::Function(f, alphabet.functions()[f.0 as usize].arity as u16)
-                }
-                SymbolKind::Terminal(_) if is_rnc(alphabet, s) => SymbolNode::Rnc,
-                SymbolKind::Terminal(t) => SymbolNode::Leaf(terminal_op(alphabet, t)),
-            })
-            .collect();
-        let arities = nodes
+        let symbols = (0..alphabet.len() as u16).map(Symbol);
+        let kinds: Vec<SymbolKind> = symbols.clone().map(|s| alphabet.kind(s)).collect();
+        let arities = symbols.clone().map(|s| alphabet.arity(s) as u16).collect();
+        let functions = kinds
             .iter()
-            .map(|n| match n {
-                SymbolNode::Function(_, a) => *a,
-                _ => 0,
+            .map(|k| match k {
+                SymbolKind::Function(f) => *f,
+                SymbolKind::Terminal(_) => FunctionId(0),
             })
             .collect();
-        let leaves = nodes
-            .iter()
-            .map(|n| match n {
-                SymbolNode::Leaf(op) => *op,
-                _ => Op::Gene(0),
+        let leaves = symbols
+            .zip(&kinds)
+            .map(|(s, k)| match k {
+                SymbolKind::Terminal(_) if is_rnc(alphabet, s) => Op::Constant(0.0),
+                SymbolKind::Terminal(t) => terminal_op(alphabet, *t),
+                SymbolKind::Function(_) => Op::Gene(0),
             })
             .collect();
-        let functions = nodes
-            .iter()
-            .map(|n| match n {
-                SymbolNode::Function(f, _) => *f,
-                _ => FunctionId(0),
-            })
-            .collect();
-        let has_rnc = nodes.contains(&SymbolNode::Rnc);
         SymbolTable {
-            nodes,
             arities,
-            leaves,
             functions,
-            has_rnc,
+            leaves,
         }
     }
 
     #[inline]
     fn arity(&self, s: Symbol) -> usize {
         self.arities[s.0 as usize] as usize
+    }
+
+    /// The node of symbol `s` whose children (for a function) start at `children`.
+    #[inline]
+    fn node(&self, s: usize, children: u32) -> Op {
+        let arity = self.arities[s];
+        let function = Op::Function {
+            id: self.functions[s],
+            arity,
+            children,
+        };
+        // chosen by arity alone, without a branch on the symbol's kind
+        if arity > 0 { function } else { self.leaves[s] }
     }
 }
 
@@ -146,34 +130,13 @@ pub(crate) fn decode_with(
         k += 1;
     }
     let mut next_child = (ops.len() + 1) as u32;
-    if !table.has_rnc {
-        // a node by arity alone, without a branch on the symbol's kind
-        ops.extend(coding[..end].iter().map(|s| {
-            let s = s.0 as usize;
-            let arity = table.arities[s];
-            let function = Op::Function {
-                id: table.functions[s],
-                arity,
-                children: next_child,
-            };
-            next_child += u32::from(arity);
-            if arity > 0 { function } else { table.leaves[s] }
-        }));
-        return end;
-    }
     let mut dc = layout.coding_len();
-    for &s in &coding[..end] {
-        ops.push(match table.nodes[s.0 as usize] {
-            SymbolNode::Function(id, arity) => {
-                let children = next_child;
-                next_child += u32::from(arity);
-                Op::Function {
-                    id,
-                    arity,
-                    children,
-                }
-            }
-            SymbolNode::Rnc => {
+    ops.extend(coding[..end].iter().map(|s| {
+        let node = table.node(s.0 as usize, next_child);
+        next_child += u32::from(table.arities[s.0 as usize]);
+        match node {
+            // the j-th random constant of the ORF takes the constant of the j-th Dc symbol
+            Op::Constant(_) => {
                 let c = constants
                     .get(gene.get(dc).map_or(0, |d| d.0 as usize))
                     .copied()
@@ -181,9 +144,9 @@ pub(crate) fn decode_with(
                 dc += 1;
                 Op::Constant(c)
             }
-            SymbolNode::Leaf(op) => op,
-        });
-    }
+            other => other,
+        }
+    }));
     end
 }
 
@@ -293,6 +256,39 @@ mod tests {
                 Op::FixedConstant(a.terminal("2").unwrap(), 2.0),
             ]
         );
+    }
+
+    #[test]
+    fn random_constants_take_the_dc_domains_constants_in_orf_order() {
+        let a = Alphabet::builder()
+            .function("+", 2)
+            .terminal("x", TerminalKind::Input)
+            .terminal("?", TerminalKind::RandomConstant)
+            .terminal("2", TerminalKind::Constant(2.0))
+            .build()
+            .unwrap();
+        // head +?+, tail x?2x, Dc 2 0 1 1: ORF +?+x?, the first ? reads Dc[0] = 2, the second
+        // Dc[1] = 0
+        let sym = |name: &str| a.symbol(name).unwrap();
+        let mut gene: Vec<Symbol> = ["+", "?", "+", "x", "?", "2", "x"].map(sym).to_vec();
+        gene.extend([2, 0, 1, 1].map(Symbol));
+        let layout = GeneLayout::new(3, 2, true).unwrap();
+        let mut ops = vec![Op::Gene(7)];
+        let n = decode_gene(&a, layout, &gene, &[0.5, 1.5, 2.5], &mut ops);
+        assert_eq!(n, 5);
+        let function = |children| Op::Function {
+            id: FunctionId(0),
+            arity: 2,
+            children,
+        };
+        let x = Op::Terminal(a.terminal("x").unwrap());
+        let expected = [Op::Gene(7), function(2), Op::Constant(2.5), function(4), x];
+        assert_eq!(
+            ops[..5],
+            expected,
+            "children counted from where the ORF starts"
+        );
+        assert_eq!(ops[5], Op::Constant(0.5));
     }
 
     #[test]
