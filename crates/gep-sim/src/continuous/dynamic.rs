@@ -30,6 +30,9 @@ pub struct DynamicBody {
     left_with: Option<Leaf>,
     /// Whether rapier has stepped (its first step builds the broad phase's tree).
     stepped: bool,
+    /// The bits of the position the sensors last read from, and its squared distance to the
+    /// nearest solid (the clearance test of the step that follows reads it again).
+    nearest: Option<([u32; 2], f32)>,
 }
 
 /// A broad-phase leaf: the collider's AABB when the leaf was last updated, and the leaf's
@@ -137,6 +140,7 @@ impl DynamicBody {
             leaf: None,
             left_with: None,
             stepped: false,
+            nearest: None,
         }
     }
 
@@ -185,11 +189,15 @@ impl DynamicBody {
     /// more than rapier's contact prediction distance, with room to spare.
     fn clear(&self, x: f32, y: f32, v: f32, dt: f32) -> bool {
         let margin = self.radius + 2.0 * v.abs() * dt + 0.1;
-        let at = Vector::new(x, y);
-        let m2 = margin * margin;
-        self.solids
-            .iter()
-            .all(|s| box_distance_squared(&s.bounds, at) > m2)
+        let nearest = match self.nearest {
+            Some((bits, d2)) if bits == [x.to_bits(), y.to_bits()] => d2,
+            _ => nearest_of(
+                self.solids
+                    .iter()
+                    .map(|s| box_distance_squared(&s.bounds, Vector::new(x, y))),
+            ),
+        };
+        nearest > margin * margin
     }
 
     /// The body's pose as rapier holds it (or would, had it stepped the clear steps).
@@ -295,8 +303,12 @@ impl Body for DynamicBody {
         let at = Vector::new(x, y);
         let mut near = [0u16; 64];
         let mut n = 0;
+        let mut nearest = f32::INFINITY;
+        self.nearest = None;
         for (k, s) in self.solids.iter().enumerate() {
-            if box_distance_squared(&s.bounds, at) <= reach * reach * (1.0 + 1e-5) {
+            let d2 = box_distance_squared(&s.bounds, at);
+            nearest = nearest_of([nearest, d2]);
+            if d2 <= reach * reach * (1.0 + 1e-5) {
                 if n == near.len() {
                     return self.sense_through_rapier(range, out);
                 }
@@ -304,6 +316,7 @@ impl Body for DynamicBody {
                 n += 1;
             }
         }
+        self.nearest = Some(([x.to_bits(), y.to_bits()], nearest));
         for (o, a) in out.iter_mut().zip(SENSOR_ANGLES) {
             let ray = self.rim_ray(x, y, theta + a);
             let mut best = range;
@@ -369,6 +382,18 @@ impl Body for DynamicBody {
             moved,
         }
     }
+}
+
+/// The least of squared distances, NaN if any is NaN (so that a NaN distance is never clear,
+/// as `d2 > margin²` is false for it).
+fn nearest_of(d2: impl IntoIterator<Item = f32>) -> f32 {
+    d2.into_iter().fold(f32::INFINITY, |least, d| {
+        if least.is_nan() || d >= least {
+            least
+        } else {
+            d
+        }
+    })
 }
 
 #[cfg(test)]
