@@ -33,10 +33,16 @@ pub enum Op {
 /// Length of the ORF (open reading frame) of a gene's coding part.
 #[inline]
 pub fn orf_len(alphabet: &Alphabet, coding: &[Symbol]) -> usize {
+    orf_len_by(coding, |s| alphabet.arity(s))
+}
+
+/// [`orf_len`] with each symbol's arity given by `arity`.
+#[inline]
+fn orf_len_by(coding: &[Symbol], arity: impl Fn(Symbol) -> usize) -> usize {
     let mut end = 1;
     let mut k = 0;
     while k < end {
-        end += alphabet.arity(coding[k]);
+        end += arity(coding[k]);
         k += 1;
     }
     end
@@ -123,12 +129,7 @@ pub(crate) fn decode_with(
     ops: &mut Vec<Op>,
 ) -> usize {
     let coding = &gene[..layout.coding_len()];
-    let mut end = 1;
-    let mut k = 0;
-    while k < end {
-        end += table.arity(coding[k]);
-        k += 1;
-    }
+    let end = orf_len_by(coding, |s| table.arity(s));
     let mut next_child = (ops.len() + 1) as u32;
     let mut dc = layout.coding_len();
     ops.extend(coding[..end].iter().map(|s| {
