@@ -65,6 +65,22 @@ impl Default for GridValue {
 }
 
 impl GridValue {
+    /// Whether the value is a move command.
+    #[inline]
+    fn is_action(self) -> bool {
+        matches!(self, GridValue::Action(_))
+    }
+
+    /// The value read as a bit (a move reads as 0; If, And, Or and Not pass moves through
+    /// before reading a bit).
+    #[inline]
+    fn bit(self) -> bool {
+        match self {
+            GridValue::Action(_) => false,
+            GridValue::Sensor(_, b) | GridValue::Bit(b) => b,
+        }
+    }
+
     /// The move, if the value is one.
     #[inline]
     pub fn action(self) -> Option<Move> {
@@ -140,9 +156,40 @@ impl BatchPrimitives for GridPrimitives {
     }
 
     fn function_column(&self, f: FunctionId, children: &[GridValue], out: &mut [GridValue]) {
+        // every argument column is computed already, so each value is chosen from them
+        // without a branch on the data (what `apply` returns, read eagerly)
         let n = out.len();
-        for (j, o) in out.iter_mut().enumerate() {
-            *o = apply(f, |i| children[i * n + j]);
+        let (first, rest) = children.split_at(n);
+        let second = rest.get(..n).unwrap_or(&[]);
+        match f.0 {
+            0 => {
+                let third = &rest[n..2 * n];
+                for (((o, &a), &b), &c) in out.iter_mut().zip(first).zip(second).zip(third) {
+                    let chosen = if a.bit() { b } else { c };
+                    *o = if a.is_action() { a } else { chosen };
+                }
+            }
+            1 => {
+                for ((o, &a), &b) in out.iter_mut().zip(first).zip(second) {
+                    let chosen = if a.bit() { b } else { GridValue::Bit(false) };
+                    *o = if a.is_action() { a } else { chosen };
+                }
+            }
+            2 => {
+                for ((o, &a), &b) in out.iter_mut().zip(first).zip(second) {
+                    let chosen = if a.bit() { GridValue::Bit(true) } else { b };
+                    *o = if a.is_action() { a } else { chosen };
+                }
+            }
+            _ => {
+                for (o, &a) in out.iter_mut().zip(first) {
+                    *o = if a.is_action() {
+                        a
+                    } else {
+                        GridValue::Bit(!a.bit())
+                    };
+                }
+            }
         }
     }
 }
@@ -163,5 +210,40 @@ fn apply(f: FunctionId, arg: impl Fn(usize) -> GridValue) -> GridValue {
         2 if x => GridValue::Bit(true),
         2 => arg(1),
         _ => GridValue::Bit(!x),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use gep_core::Prng;
+    use rand::{RngExt, SeedableRng};
+
+    /// Every kind of value: the moves, each sensor read as 0 and 1, and both bits.
+    fn values() -> Vec<GridValue> {
+        let moves = Move::ALL.into_iter().map(GridValue::Action);
+        let sensors =
+            (0..8u8).flat_map(|i| [GridValue::Sensor(i, false), GridValue::Sensor(i, true)]);
+        let bits = [GridValue::Bit(false), GridValue::Bit(true)];
+        moves.chain(sensors).chain(bits).collect()
+    }
+
+    #[test]
+    fn a_column_holds_what_the_function_gives_each_case() {
+        let values = values();
+        let mut rng = Prng::seed_from_u64(3);
+        for (f, (_, arity)) in FUNCTIONS.iter().enumerate() {
+            let f = FunctionId(f as u16);
+            for n in [1, 7, 64] {
+                let children: Vec<GridValue> = (0..arity * n)
+                    .map(|_| values[rng.random_range(0..values.len())])
+                    .collect();
+                let mut out = vec![GridValue::default(); n];
+                GridPrimitives.function_column(f, &children, &mut out);
+                for (j, o) in out.iter().enumerate() {
+                    assert_eq!(*o, apply(f, |i| children[i * n + j]), "{f:?} case {j}");
+                }
+            }
+        }
     }
 }
