@@ -34,17 +34,25 @@ impl Quartic {
         }
     }
 
-    /// Σ |error| and the hits of a program.
+    /// Σ |error| and the hits of a program, evaluated column-wise (every node over the 20
+    /// points at once).
     fn errors(&self, p: &Phenotype) -> (f64, usize) {
-        let mut sum = 0.0;
-        let mut hits = 0;
-        for &x in &self.xs {
-            let e = (p.eval(&Arith, &x) - (x.powi(4) + x.powi(3) + x * x + x)).abs();
-            let e = if e.is_finite() { e } else { 1e12 };
-            sum += e;
-            hits += usize::from(e <= HIT);
+        thread_local! {
+            // the column buffer, reused by every evaluation on this thread
+            static SCRATCH: std::cell::RefCell<Vec<f64>> = const { std::cell::RefCell::new(Vec::new()) };
         }
-        (sum, hits)
+        SCRATCH.with_borrow_mut(|scratch| {
+            let out = p.eval_columns(&Arith, &self.xs[..], self.xs.len(), scratch);
+            let mut sum = 0.0;
+            let mut hits = 0;
+            for (&o, &x) in out.iter().zip(&self.xs) {
+                let e = (o - (x.powi(4) + x.powi(3) + x * x + x)).abs();
+                let e = if e.is_finite() { e } else { 1e12 };
+                sum += e;
+                hits += usize::from(e <= HIT);
+            }
+            (sum, hits)
+        })
     }
 }
 
