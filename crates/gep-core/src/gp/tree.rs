@@ -27,6 +27,22 @@ fn primitives(a: &Alphabet) -> (Vec<Symbol>, Vec<Symbol>) {
     (functions, a.tail_set().to_vec())
 }
 
+/// Each symbol's arity, indexed by symbol: one load instead of a branch on the symbol's
+/// kind, for the walks below.
+struct Arities(Vec<u16>);
+
+impl Arities {
+    fn of(a: &Alphabet) -> Self {
+        let n = a.functions().len() + a.terminals().len();
+        Arities((0..n).map(|s| a.arity(Symbol(s as u16)) as u16).collect())
+    }
+
+    #[inline]
+    fn get(&self, s: Symbol) -> usize {
+        usize::from(self.0[s.0 as usize])
+    }
+}
+
 impl Tree {
     /// Number of nodes.
     pub fn size(&self) -> usize {
@@ -35,10 +51,11 @@ impl Tree {
 
     /// One past the last node of the subtree rooted at node `i`.
     pub fn subtree_end(&self, a: &Alphabet, i: usize) -> usize {
+        let ar = Arities::of(a);
         let mut open = 1usize;
         let mut j = i;
         while open > 0 {
-            open = open - 1 + a.arity(self.nodes[j]);
+            open = open - 1 + ar.get(self.nodes[j]);
             j += 1;
         }
         j
@@ -47,14 +64,21 @@ impl Tree {
     /// The depth of every node (the root at 0).
     pub fn depths(&self, a: &Alphabet) -> Vec<usize> {
         let mut out = Vec::with_capacity(self.nodes.len());
+        self.walk_depths(&Arities::of(a), |d| out.push(d));
+        out
+    }
+
+    /// Calls `visit` with the depth of each node in prefix order.
+    #[inline]
+    fn walk_depths(&self, ar: &Arities, mut visit: impl FnMut(usize)) {
         // remaining children of each open ancestor
         let mut stack: Vec<usize> = Vec::new();
         for &s in &self.nodes {
-            out.push(stack.len());
+            visit(stack.len());
             if let Some(top) = stack.last_mut() {
                 *top -= 1;
             }
-            let n = a.arity(s);
+            let n = ar.get(s);
             if n > 0 {
                 stack.push(n);
             }
@@ -62,12 +86,13 @@ impl Tree {
                 stack.pop();
             }
         }
-        out
     }
 
     /// The depth of the deepest node (a lone terminal has depth 0, as in Koza and DEAP).
     pub fn depth(&self, a: &Alphabet) -> usize {
-        self.depths(a).into_iter().max().unwrap_or(0)
+        let mut deepest = 0;
+        self.walk_depths(&Arities::of(a), |d| deepest = deepest.max(d));
+        deepest
     }
 
     /// A tree whose every branch reaches `depth` (Koza's full method).
@@ -101,12 +126,13 @@ impl Tree {
 
     /// The tree read breadth-first: its Karva expression (the ORF of a GEP gene).
     pub fn karva(&self, a: &Alphabet) -> Vec<Symbol> {
+        let ar = Arities::of(a);
         let n = self.nodes.len();
         // end[i]: one past the last node of the subtree at i (prefix order), from the back
         let mut end = vec![0usize; n];
         let mut ends: Vec<usize> = Vec::with_capacity(n);
         for i in (0..n).rev() {
-            let k = a.arity(self.nodes[i]);
+            let k = ar.get(self.nodes[i]);
             end[i] = if k == 0 {
                 i + 1
             } else {
@@ -123,7 +149,7 @@ impl Tree {
         while k < order.len() {
             let i = order[k];
             let mut c = i + 1;
-            for _ in 0..a.arity(self.nodes[i]) {
+            for _ in 0..ar.get(self.nodes[i]) {
                 order.push(c);
                 c = end[c];
             }
@@ -134,20 +160,20 @@ impl Tree {
 
     /// The tree of a Karva expression (the ORF of `gene`; what follows it is ignored).
     pub fn from_karva(a: &Alphabet, gene: &[Symbol]) -> Tree {
-        let len = crate::karva::orf_len(a, gene);
-        // first child of each node in the breadth-first listing
-        let mut first = Vec::with_capacity(len);
+        let ar = Arities::of(a);
+        // first child of each node in the breadth-first listing, up to the ORF's end
+        let mut first = Vec::new();
         let mut next = 1;
-        for &s in &gene[..len] {
+        while first.len() < next {
             first.push(next);
-            next += a.arity(s);
+            next += ar.get(gene[first.len() - 1]);
         }
-        let mut nodes = Vec::with_capacity(len);
+        let mut nodes = Vec::with_capacity(first.len());
         let mut stack = vec![0usize];
         while let Some(j) = stack.pop() {
             let s = gene[j];
             nodes.push(s);
-            for c in (0..a.arity(s)).rev() {
+            for c in (0..ar.get(s)).rev() {
                 stack.push(first[j] + c);
             }
         }
