@@ -38,7 +38,7 @@ pub fn orf_len(alphabet: &Alphabet, coding: &[Symbol]) -> usize {
 
 /// [`orf_len`] with each symbol's arity given by `arity`.
 #[inline]
-fn orf_len_by(coding: &[Symbol], arity: impl Fn(Symbol) -> usize) -> usize {
+pub(crate) fn orf_len_by(coding: &[Symbol], arity: impl Fn(Symbol) -> usize) -> usize {
     let mut end = 1;
     let mut k = 0;
     while k < end {
@@ -61,11 +61,33 @@ pub fn decode_gene(
     decode_with(&SymbolTable::new(alphabet), layout, gene, constants, ops)
 }
 
+/// Each symbol's arity (0 for terminals), looked up by symbol: one load instead of a branch
+/// on the symbol's kind.
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) struct Arities(Vec<u16>);
+
+impl Arities {
+    /// The arities of `alphabet`'s symbols.
+    pub(crate) fn of(alphabet: &Alphabet) -> Self {
+        Arities(
+            (0..alphabet.len() as u16)
+                .map(|s| alphabet.arity(Symbol(s)) as u16)
+                .collect(),
+        )
+    }
+
+    /// The arity of symbol `s`.
+    #[inline]
+    pub(crate) fn get(&self, s: Symbol) -> usize {
+        usize::from(self.0[s.0 as usize])
+    }
+}
+
 /// What Karva decoding needs of each symbol of an alphabet, looked up by symbol.
 #[derive(Clone, Debug, PartialEq)]
 pub(crate) struct SymbolTable {
-    /// Each symbol's arity (0 for terminals).
-    arities: Vec<u16>,
+    /// Each symbol's arity.
+    arities: Arities,
     /// Each symbol's function (unused for terminals).
     functions: Vec<FunctionId>,
     /// Each terminal's node: the same wherever it stands, but for a random constant
@@ -78,7 +100,7 @@ impl SymbolTable {
     pub(crate) fn new(alphabet: &Alphabet) -> Self {
         let symbols = (0..alphabet.len() as u16).map(Symbol);
         let kinds: Vec<SymbolKind> = symbols.clone().map(|s| alphabet.kind(s)).collect();
-        let arities = symbols.clone().map(|s| alphabet.arity(s) as u16).collect();
+        let arities = Arities::of(alphabet);
         let functions = kinds
             .iter()
             .map(|k| match k {
@@ -103,13 +125,13 @@ impl SymbolTable {
 
     #[inline]
     fn arity(&self, s: Symbol) -> usize {
-        self.arities[s.0 as usize] as usize
+        self.arities.get(s)
     }
 
     /// The node of symbol `s` whose children (for a function) start at `children`.
     #[inline]
     fn node(&self, s: usize, children: u32) -> Op {
-        let arity = self.arities[s];
+        let arity = self.arities.0[s];
         let function = Op::Function {
             id: self.functions[s],
             arity,
@@ -134,7 +156,7 @@ pub(crate) fn decode_with(
     let mut dc = layout.coding_len();
     ops.extend(coding[..end].iter().map(|s| {
         let node = table.node(s.0 as usize, next_child);
-        next_child += u32::from(table.arities[s.0 as usize]);
+        next_child += u32::from(table.arities.0[s.0 as usize]);
         match node {
             // the j-th random constant of the ORF takes the constant of the j-th Dc symbol
             Op::Constant(_) => {

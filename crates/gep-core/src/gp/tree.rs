@@ -6,6 +6,7 @@ use rand::RngExt;
 use crate::alphabet::{Alphabet, Symbol};
 use crate::chromosome::Chromosome;
 use crate::genome::Genome;
+use crate::karva::{Arities, orf_len_by};
 use crate::rng::Prng;
 
 /// A program tree: symbols in prefix (depth-first, left to right) order.
@@ -25,22 +26,6 @@ fn primitives(a: &Alphabet) -> (Vec<Symbol>, Vec<Symbol>) {
         .filter(|&s| a.arity(s) > 0)
         .collect();
     (functions, a.tail_set().to_vec())
-}
-
-/// Each symbol's arity, indexed by symbol: one load instead of a branch on the symbol's
-/// kind, for the walks below.
-struct Arities(Vec<u16>);
-
-impl Arities {
-    fn of(a: &Alphabet) -> Self {
-        let n = a.functions().len() + a.terminals().len();
-        Arities((0..n).map(|s| a.arity(Symbol(s as u16)) as u16).collect())
-    }
-
-    #[inline]
-    fn get(&self, s: Symbol) -> usize {
-        usize::from(self.0[s.0 as usize])
-    }
 }
 
 impl Tree {
@@ -161,14 +146,15 @@ impl Tree {
     /// The tree of a Karva expression (the ORF of `gene`; what follows it is ignored).
     pub fn from_karva(a: &Alphabet, gene: &[Symbol]) -> Tree {
         let ar = Arities::of(a);
-        // first child of each node in the breadth-first listing, up to the ORF's end
-        let mut first = Vec::new();
+        let len = orf_len_by(gene, |s| ar.get(s));
+        // first child of each node in the breadth-first listing
+        let mut first = Vec::with_capacity(len);
         let mut next = 1;
-        while first.len() < next {
+        for &s in &gene[..len] {
             first.push(next);
-            next += ar.get(gene[first.len() - 1]);
+            next += ar.get(s);
         }
-        let mut nodes = Vec::with_capacity(first.len());
+        let mut nodes = Vec::with_capacity(len);
         let mut stack = vec![0usize];
         while let Some(j) = stack.pop() {
             let s = gene[j];
