@@ -9,7 +9,7 @@ use proptest::prelude::*;
 
 use crate::config::Config;
 use crate::experiment::resolve;
-use crate::record::{ConfigMessage, RunFile, RunWriter, Sink, Time};
+use gep_runfile::{ConfigMessage, RunFile, RunWriter, Sink, Time};
 
 const CONFIGS: [&str; 4] = [
     include_str!("../../../configs/smoke.toml"),

@@ -10,14 +10,11 @@ mod commands;
 mod config;
 mod experiment;
 mod export;
-mod files;
 #[cfg(test)]
 mod fuzz;
 mod limits;
 mod output;
 mod plots;
-mod record;
-mod scene;
 mod signals;
 mod simulate;
 mod slots;

@@ -6,7 +6,7 @@ use std::time::{Duration, Instant};
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
-use crate::record::SummaryMessage;
+use gep_runfile::SummaryMessage;
 
 /// Progress over runs × generations (runs may report from several threads): a bar on a terminal; elsewhere (Slurm logs, pipes) a
 /// line every `GEPBOT_PROGRESS_SECS` seconds (default 10); nothing when quiet.

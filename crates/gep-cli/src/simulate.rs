@@ -8,8 +8,9 @@ use serde::Serialize;
 
 use crate::config::Physics;
 use crate::experiment::Task;
-use crate::record::{Sink, Time};
-use crate::scene;
+use gep_runfile::scene;
+use gep_runfile::topics::SceneTopic;
+use gep_runfile::{Sink, Time};
 
 /// One recorded step of the first start.
 #[derive(Clone, Debug, Serialize)]
@@ -218,9 +219,8 @@ pub fn write_scene(
     start: f64,
 ) -> anyhow::Result<()> {
     let (boxes, discs, food) = arena(task);
-    w.message(
-        &format!("{prefix}/arena"),
-        "foxglove.SceneUpdate",
+    w.record(
+        &SceneTopic::Arena.of(prefix),
         Time::from_secs(start).nanos(),
         &scene::arena(&boxes, &discs, &food),
     )?;
@@ -238,24 +238,21 @@ pub fn write_scene(
             .zip(SENSOR_ANGLES)
             .map(|(&d, a)| (a as f64, rim, d as f64))
             .collect();
-        w.message(
-            &format!("{prefix}/robot"),
-            "foxglove.SceneUpdate",
+        w.record(
+            &SceneTopic::Robot.of(prefix),
             t.nanos(),
-            &scene::robot(t, "robot", f.x, f.y, f.theta, radius, &rays),
+            &scene::robot(t, "robot", (f.x, f.y, f.theta), radius, &rays),
         )?;
-        w.message(
-            &format!("{prefix}/tf"),
-            "foxglove.FrameTransform",
+        w.record(
+            &SceneTopic::Transform.of(prefix),
             t.nanos(),
             &scene::transform(t, &child, f.x, f.y, f.theta),
         )?;
     }
     let end = Time::from_secs(start + r.frames.last().map_or(0.0, |f| f.t));
     let points: Vec<(f64, f64)> = r.frames.iter().map(|f| (f.x, f.y)).collect();
-    w.message(
-        &format!("{prefix}/path"),
-        "foxglove.SceneUpdate",
+    w.record(
+        &SceneTopic::Path.of(prefix),
         end.nanos(),
         &scene::path(end, "path", &points),
     )?;

@@ -4,7 +4,7 @@
 use std::path::{Path, PathBuf};
 
 use crate::commands::report::Experiment;
-use crate::files;
+use gep_runfile::files;
 
 /// Rows of one CSV file.
 type Rows = Vec<Vec<String>>;

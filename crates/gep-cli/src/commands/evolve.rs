@@ -14,15 +14,16 @@ use super::Outcome;
 use crate::cli::EvolveArgs;
 use crate::config::Config;
 use crate::experiment::{Experiment, Task, resolve_file};
-use crate::files::RunOutput;
 use crate::output;
-use crate::record::{
-    ConfigMessage, Forward, PopulationMessage, RunData, RunFile, RunWriter, Sink, SinkOp,
-    SummaryMessage, Time,
-};
 use crate::signals::Stop;
 use crate::simulate::{replay, write_scene};
 use crate::slots::SlotUser;
+use gep_runfile::files::RunOutput;
+use gep_runfile::topics::{RunTopic, run_prefix};
+use gep_runfile::{
+    ConfigMessage, Forward, PopulationMessage, RunData, RunFile, RunWriter, Sink, SinkOp,
+    SummaryMessage, Time,
+};
 
 /// Seconds of log time between the last generation record and the best controller's replay.
 pub const REPLAY_GAP: f64 = 10.0;
@@ -496,18 +497,8 @@ fn evolve_one(
                 .zip(&run.best)
                 .take_while(|(g, _)| g.generation <= pop.generation)
             {
-                writer.message(
-                    &format!("/run{k}/evolution"),
-                    "gepbot.Generation",
-                    g.timestamp.nanos(),
-                    g,
-                )?;
-                writer.message(
-                    &format!("/run{k}/best"),
-                    "gepbot.Best",
-                    b.timestamp.nanos(),
-                    b,
-                )?;
+                writer.record(&RunTopic::Evolution.of(k), g.timestamp.nanos(), g)?;
+                writer.record(&RunTopic::Best.of(k), b.timestamp.nanos(), b)?;
                 if first_success.is_none() && g.best >= success {
                     first_success = Some((g.generation, g.evaluations));
                 }
@@ -576,9 +567,8 @@ fn evolve_one(
         .iter()
         .map(|c| engine.express(c).size())
         .collect();
-    writer.message(
-        &format!("/run{k}/population"),
-        "gepbot.Population",
+    writer.record(
+        &RunTopic::Population.of(k),
         t.nanos(),
         &PopulationMessage {
             timestamp: t,
@@ -593,7 +583,7 @@ fn evolve_one(
     let r = replay(&exp.task, &best);
     // the replay has its own time base: it starts REPLAY_GAP s after the last generation
     let start = exp.engine.generations as f64 + REPLAY_GAP;
-    write_scene(writer, &format!("/run{k}"), &exp.task, &r, 1000, start)?;
+    write_scene(writer, &run_prefix(k), &exp.task, &r, 1000, start)?;
     let tests = exp
         .tests
         .iter()
@@ -613,12 +603,7 @@ fn evolve_one(
         gene_use: r.gene_use.clone(),
         interrupted: stop.requested(),
     };
-    writer.message(
-        &format!("/run{k}/summary"),
-        "gepbot.Summary",
-        t.nanos(),
-        &summary,
-    )?;
+    writer.record(&RunTopic::Summary.of(k), t.nanos(), &summary)?;
     writer.flush()?;
     Ok(summary)
 }

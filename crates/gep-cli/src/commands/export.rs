@@ -9,8 +9,8 @@ use crate::cli::ExportArgs;
 use crate::config::Config;
 use crate::experiment::resolve;
 use crate::export::{Provenance, export, vectors};
-use crate::files;
-use crate::record::RunFile;
+use gep_runfile::RunFile;
+use gep_runfile::files;
 
 /// Runs the command.
 pub fn run(a: ExportArgs) -> anyhow::Result<()> {

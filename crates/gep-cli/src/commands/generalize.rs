@@ -14,7 +14,7 @@ use serde_json::json;
 use crate::cli::GeneralizeArgs;
 use crate::config::Config;
 use crate::experiment::resolve;
-use crate::record::RunFile;
+use gep_runfile::RunFile;
 
 fn stats(train: &[f64], test: &[f64], threshold: f64) -> serde_json::Value {
     let good = test.iter().filter(|&&t| t >= threshold).count();

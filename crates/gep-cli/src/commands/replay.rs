@@ -9,10 +9,10 @@ use gep_sim::grid::render_ascii;
 use crate::cli::ReplayArgs;
 use crate::config::{Config, Physics};
 use crate::experiment::{Task, resolve, resolve_file};
-use crate::files;
-use crate::record::{BestMessage, ConfigMessage, RunFile, RunWriter, Time};
 use crate::simulate::{replay, write_scene};
 use gep_core::{Chromosome, LinkerPrograms, Phenotype};
+use gep_runfile::files;
+use gep_runfile::{BestMessage, ConfigMessage, RunFile, RunWriter, Time};
 
 /// The controller to replay: from a run file, or given on the command line.
 struct Controller {

@@ -14,7 +14,7 @@ use crate::cli::ReportArgs;
 use crate::config::Config;
 use crate::experiment::resolve;
 use crate::plots;
-use crate::record::{RunData, RunFile};
+use gep_runfile::{RunData, RunFile};
 
 /// The runs of one experiment, merged from its files.
 pub struct Experiment {
@@ -285,7 +285,7 @@ pub fn summary(e: &Experiment) -> serde_json::Value {
         .map(|&n| n as f64 / steps_total.max(1) as f64)
         .collect();
     let last = |v: &[f64]| v.last().copied().unwrap_or(f64::NAN);
-    let population = |g: &crate::record::GenerationMessage| g.terminal_roots as f64;
+    let population = |g: &gep_runfile::GenerationMessage| g.terminal_roots as f64;
     let roots: Vec<f64> = e
         .runs
         .iter()
@@ -298,7 +298,7 @@ pub fn summary(e: &Experiment) -> serde_json::Value {
         .find_map(|r| r.population.as_ref())
         .map_or(0, |p| p.fitness.len());
     // whole controllers of one node per gene, in the final populations
-    let finals: Vec<&crate::record::PopulationMessage> = e
+    let finals: Vec<&gep_runfile::PopulationMessage> = e
         .runs
         .iter()
         .filter_map(|r| r.population.as_ref())
@@ -375,7 +375,7 @@ fn sweep(args: &ReportArgs) -> anyhow::Result<()> {
         .collect();
     let mut report = json!({"by_head": rows});
     if let Some(dir) = &args.plots {
-        crate::files::check_folder(dir, args.force)?;
+        gep_runfile::files::check_folder(dir, args.force)?;
         let points: Vec<(f64, f64)> = exps
             .iter()
             .map(|e| {
@@ -447,7 +447,7 @@ pub fn run(args: ReportArgs) -> anyhow::Result<()> {
     }
     let mut pictures = Vec::new();
     if let Some(dir) = &args.plots {
-        crate::files::check_folder(dir, args.force)?;
+        gep_runfile::files::check_folder(dir, args.force)?;
         let exps: Vec<&Experiment> = std::iter::once(&a).chain(b.as_ref()).collect();
         pictures = plots::write_all(dir, &exps, report.get("comparison"))?;
         report["plots"] = json!(

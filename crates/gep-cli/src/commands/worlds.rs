@@ -88,7 +88,7 @@ pub fn show(a: ShowArgs) -> anyhow::Result<()> {
         continuous::render_svg(&w, &[], 0.3)
     };
     if let Some(path) = &a.svg {
-        crate::files::write_new(path, svg.as_bytes(), &[], a.force)?;
+        gep_runfile::files::write_new(path, svg.as_bytes(), &[], a.force)?;
     }
     Ok(())
 }

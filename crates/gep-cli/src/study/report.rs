@@ -783,6 +783,6 @@ pub fn write(
         l.cache.clear();
     }
     let path = dir.join("REPORT.md");
-    crate::files::write_new(&path, out.as_bytes(), &[], true)?;
+    gep_runfile::files::write_new(&path, out.as_bytes(), &[], true)?;
     Ok(path)
 }

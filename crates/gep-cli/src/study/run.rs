@@ -12,9 +12,9 @@ use super::plan::{RunSet, StudyExperiment};
 use crate::commands::{Outcome, evolve};
 use crate::config::Config;
 use crate::experiment::Experiment;
-use crate::files::partial_path;
-use crate::record::RunFile;
 use crate::slots::Slots;
+use gep_runfile::RunFile;
+use gep_runfile::files::partial_path;
 
 /// What exists of a run set's file.
 #[derive(Debug)]
@@ -90,7 +90,7 @@ fn state(runs: &Path, set: &RunSet, config: &Config) -> anyhow::Result<State> {
     }
     let p = partial_path(&t);
     if p.exists() {
-        if holds_nothing(&p) {
+        if gep_runfile::holds_nothing(&p) {
             // killed while the file was being created: not one complete record to keep
             std::fs::remove_file(&p).with_context(|| {
                 format!("{}: cannot remove the empty partial file", p.display())
@@ -134,25 +134,6 @@ pub fn survey<'p>(
             })
         })
         .collect()
-}
-
-/// Whether a partial file holds no complete MCAP record: a prefix of the MCAP magic, or the
-/// magic followed by no complete message.
-fn holds_nothing(path: &Path) -> bool {
-    let Ok(buf) = std::fs::read(path) else {
-        return false;
-    };
-    if buf.len() < mcap::MAGIC.len() {
-        return mcap::MAGIC.starts_with(&buf);
-    }
-    let mut messages = 0usize;
-    buf.starts_with(mcap::MAGIC)
-        && crate::record::each_message(&buf, |_| {
-            messages += 1;
-            Ok(())
-        })
-        .is_ok()
-        && messages == 0
 }
 
 /// Refuses a file made with another config or another version of gepbot (reading only its

@@ -144,7 +144,7 @@ pub fn write(c: &Cluster, sets: &[&RunSet]) -> anyhow::Result<usize> {
         ("report.sbatch", report_script(c)),
     ] {
         // the scripts are derived from the plan: rewriting them loses nothing
-        crate::files::write_new(&c.dir.join(name), text.as_bytes(), &[], true)?;
+        gep_runfile::files::write_new(&c.dir.join(name), text.as_bytes(), &[], true)?;
     }
     Ok(t.len())
 }

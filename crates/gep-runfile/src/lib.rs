@@ -1,0 +1,56 @@
+//! gepbot's run file: the records of evolution runs in one MCAP file, JSON messages with
+//! JSON schemas that Foxglove opens.
+//!
+//! - [`records`]: every record as a typed struct (config, generation, best, population,
+//!   summary), written and read back through the same types; [`scene`]: the Foxglove scene
+//!   of a replayed episode.
+//! - [`topics`]: every topic and schema name, in one place.
+//! - [`RunWriter`]: writes a file incrementally, one chunk per generation, so a killed
+//!   process leaves every finished generation readable; [`files::RunOutput`] writes it beside
+//!   its name and renames it into place when complete.
+//! - [`RunFile`]: reads a file back, a killed one included; [`repair`] makes a killed file a
+//!   finished one.
+//!
+//! The best fitness of every generation of every run of a file:
+//!
+//! ```
+//! # fn main() -> anyhow::Result<()> {
+//! # let path = std::env::temp_dir().join(format!("gep-runfile-doc-{}.mcap", std::process::id()));
+//! # use gep_runfile::{ConfigMessage, GenerationMessage, RunWriter, Sink, topics::RunTopic};
+//! # let config = ConfigMessage { name: "doc".into(), seeds: vec![(0, 1)], ..Default::default() };
+//! # let mut w = RunWriter::create(&path, &config)?;
+//! # for generation in 0..3 {
+//! #     let g = GenerationMessage { generation, best: generation as f64, ..Default::default() };
+//! #     w.record(&RunTopic::Evolution.of(0), 0, &g)?;
+//! #     w.flush()?;
+//! # }
+//! # w.finish(0, false)?;
+//! let file = gep_runfile::RunFile::read(&path)?;
+//! for run in &file.runs {
+//!     for g in &run.generations {
+//!         println!("run {} generation {}: best {}", run.run, g.generation, g.best);
+//!     }
+//! }
+//! # assert_eq!(file.runs[0].generations.len(), 3);
+//! # std::fs::remove_file(&path)?;
+//! # Ok(())
+//! # }
+//! ```
+
+pub mod files;
+mod reader;
+pub mod records;
+pub mod repair;
+pub mod scene;
+pub mod topics;
+mod writer;
+
+pub use reader::{Message, RunData, RunFile, each_message, holds_nothing};
+pub use records::{
+    BestMessage, ConfigMessage, EffectMessage, GenerationMessage, PopulationMessage, Record,
+    SummaryMessage, Time,
+};
+pub use writer::{Forward, RunWriter, Sink, SinkOp};
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,309 @@
+//! The reader of run files: every complete message of a finished or killed file, with a
+//! bounded allocation whatever the bytes claim.
+
+use std::collections::{BTreeMap, HashMap};
+use std::path::Path;
+
+use anyhow::{Context, anyhow, bail};
+
+use crate::records::{
+    BestMessage, ConfigMessage, GenerationMessage, PopulationMessage, PopulationSizes,
+    SummaryMessage,
+};
+use crate::topics::{CONFIG as CONFIG_TOPIC, RunTopic};
+
+/// One run as read back.
+#[derive(Clone, Debug, Default)]
+pub struct RunData {
+    /// Run index.
+    pub run: usize,
+    /// Seed.
+    pub seed: u64,
+    /// Statistics, by generation.
+    pub generations: Vec<GenerationMessage>,
+    /// Best chromosome, by generation.
+    pub best: Vec<BestMessage>,
+    /// The final population, if the run finished.
+    pub population: Option<PopulationMessage>,
+    /// The summary, if the run finished.
+    pub summary: Option<SummaryMessage>,
+}
+
+/// A run file as read back.
+#[derive(Clone, Debug)]
+pub struct RunFile {
+    /// The config message.
+    pub config: ConfigMessage,
+    /// The runs, by index.
+    pub runs: Vec<RunData>,
+    /// Whether the file ended early (a killed process); what was there is kept.
+    pub truncated: bool,
+}
+
+impl RunFile {
+    /// Reads a gepbot run file; a truncated file yields every complete chunk.
+    pub fn read(path: &Path) -> anyhow::Result<RunFile> {
+        Self::read_parts(path, true)
+    }
+
+    /// Reads a gepbot run file; unless `chromosomes`, without the best chromosome of every
+    /// generation and the final population's chromosomes (the tables need neither, and they
+    /// are most of a long run's records).
+    pub fn read_parts(path: &Path, chromosomes: bool) -> anyhow::Result<RunFile> {
+        let buf = std::fs::read(path)
+            .with_context(|| format!("{}: cannot read the run file", path.display()))?;
+        Self::parse(&buf, chromosomes).map_err(|e| anyhow!("{}: {e}", path.display()))
+    }
+
+    /// Only the header of a run file (its config message, the first one written), without
+    /// parsing the records after it.
+    pub fn read_config(path: &Path) -> anyhow::Result<ConfigMessage> {
+        /// Ends the reading once the header is found.
+        #[derive(Debug)]
+        struct Found;
+        impl std::fmt::Display for Found {
+            fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str("header found")
+            }
+        }
+        impl std::error::Error for Found {}
+        let buf = std::fs::read(path)
+            .with_context(|| format!("{}: cannot read the run file", path.display()))?;
+        let mut config: Option<ConfigMessage> = None;
+        let read = each_message(&buf, |m| {
+            if m.topic != CONFIG_TOPIC {
+                return Ok(());
+            }
+            config =
+                Some(serde_json::from_slice(m.data).map_err(|e| {
+                    anyhow!("message on {CONFIG_TOPIC} is not valid gepbot JSON: {e}")
+                })?);
+            Err(anyhow::Error::new(Found))
+        });
+        match read {
+            Err(e) if !e.is::<Found>() => Err(anyhow!("{}: {e}", path.display())),
+            _ => config.ok_or_else(|| {
+                anyhow!("{}: an MCAP file but not a gepbot run file (no {CONFIG_TOPIC} message); give a file written by `gepbot evolve`", path.display())
+            }),
+        }
+    }
+
+    /// Parses run-file bytes.
+    pub fn from_bytes(buf: &[u8]) -> anyhow::Result<RunFile> {
+        Self::parse(buf, true)
+    }
+
+    /// Parses run-file bytes, the chromosomes only if `chromosomes`.
+    fn parse(buf: &[u8], chromosomes: bool) -> anyhow::Result<RunFile> {
+        let mut config: Option<ConfigMessage> = None;
+        let mut runs: BTreeMap<usize, RunData> = BTreeMap::new();
+        let truncated = each_message(buf, |m| {
+            let topic = m.topic;
+            let data = m.data;
+            let bad =
+                |e: serde_json::Error| anyhow!("message on {topic} is not valid gepbot JSON: {e}");
+            if topic == CONFIG_TOPIC {
+                config = Some(serde_json::from_slice(data).map_err(bad)?);
+                return Ok(());
+            }
+            let Some((run, kind)) = RunTopic::parse(topic) else {
+                return Ok(());
+            };
+            let entry = runs.entry(run).or_insert_with(|| RunData {
+                run,
+                ..RunData::default()
+            });
+            match kind {
+                RunTopic::Evolution => {
+                    let g: GenerationMessage = serde_json::from_slice(data).map_err(bad)?;
+                    entry.seed = g.seed;
+                    entry.generations.push(g);
+                }
+                RunTopic::Best if chromosomes => {
+                    entry.best.push(serde_json::from_slice(data).map_err(bad)?)
+                }
+                RunTopic::Population if chromosomes => {
+                    entry.population = Some(serde_json::from_slice(data).map_err(bad)?)
+                }
+                RunTopic::Population => {
+                    let p: PopulationSizes = serde_json::from_slice(data).map_err(bad)?;
+                    entry.population = Some(p.into());
+                }
+                RunTopic::Summary => {
+                    entry.summary = Some(serde_json::from_slice(data).map_err(bad)?)
+                }
+                RunTopic::Best => {}
+            }
+            Ok(())
+        })?;
+        let config = config.ok_or_else(|| {
+            anyhow!("an MCAP file but not a gepbot run file (no {CONFIG_TOPIC} message); give a file written by `gepbot evolve`")
+        })?;
+        Ok(RunFile {
+            config,
+            runs: runs.into_values().collect(),
+            truncated,
+        })
+    }
+
+    /// Run `k`.
+    pub fn run(&self, k: usize) -> anyhow::Result<&RunData> {
+        self.runs.iter().find(|r| r.run == k).ok_or_else(|| {
+            let have: Vec<String> = self.runs.iter().map(|r| r.run.to_string()).collect();
+            if have.is_empty() {
+                anyhow!("--run {k}: the file holds no run with a generation")
+            } else {
+                anyhow!("--run {k}: the file holds runs {}", have.join(", "))
+            }
+        })
+    }
+}
+
+/// One message as read back: its topic, schema name, log time and JSON bytes.
+pub struct Message<'a> {
+    /// The channel's topic.
+    pub topic: &'a str,
+    /// The channel's schema name ("" if none).
+    pub schema: &'a str,
+    /// Log time in nanoseconds.
+    pub log_time: u64,
+    /// The payload.
+    pub data: &'a [u8],
+}
+
+thread_local! {
+    /// One zstd context per thread for every chunk (a run file has one chunk per generation,
+    /// and making a context is dearer than decompressing a small chunk).
+    static DECOMPRESSOR: std::cell::RefCell<Option<zstd::bulk::Decompressor<'static>>> =
+        const { std::cell::RefCell::new(None) };
+}
+
+/// The largest chunk that is decompressed (a run file's chunks hold one generation).
+const MAX_CHUNK: u64 = 256 << 20;
+
+/// The records of a chunk, decompressed with a bounded size (a corrupt size is an error, not
+/// an allocation).
+fn chunk_records(header: &mcap::records::ChunkHeader, data: &[u8]) -> anyhow::Result<Vec<u8>> {
+    let size = header.uncompressed_size;
+    if size > MAX_CHUNK || size > 4096 * (data.len() as u64 + 64) {
+        bail!("a chunk claims {size} bytes");
+    }
+    let out = match header.compression.as_str() {
+        "" => data.to_vec(),
+        "zstd" => DECOMPRESSOR.with_borrow_mut(|d| -> anyhow::Result<Vec<u8>> {
+            let d = match d {
+                Some(d) => d,
+                None => d.insert(zstd::bulk::Decompressor::new()?),
+            };
+            Ok(d.decompress(data, size as usize)?)
+        })?,
+        other => bail!("chunks compressed with {other:?} are not gepbot's"),
+    };
+    if out.len() as u64 != size {
+        bail!("a chunk holds {} bytes, not {size}", out.len());
+    }
+    Ok(out)
+}
+
+/// Schemas and channels seen so far, for naming messages.
+#[derive(Default)]
+struct Channels {
+    schemas: HashMap<u16, String>,
+    channels: HashMap<u16, (String, u16)>,
+}
+
+impl Channels {
+    /// Handles one record; a message goes to `f`. `Ok(false)`: the record is corrupt.
+    fn record(
+        &mut self,
+        r: mcap::records::Record,
+        f: &mut impl FnMut(&Message) -> anyhow::Result<()>,
+    ) -> anyhow::Result<bool> {
+        use mcap::records::Record;
+        match r {
+            Record::Schema { header, .. } => {
+                self.schemas.insert(header.id, header.name);
+            }
+            Record::Channel(c) => {
+                self.channels.insert(c.id, (c.topic, c.schema_id));
+            }
+            Record::Message { header, data } => {
+                let Some((topic, schema_id)) = self.channels.get(&header.channel_id) else {
+                    return Ok(false);
+                };
+                let schema = self.schemas.get(schema_id).map_or("", String::as_str);
+                f(&Message {
+                    topic,
+                    schema,
+                    log_time: header.log_time,
+                    data: &data,
+                })?;
+            }
+            _ => {}
+        }
+        Ok(true)
+    }
+}
+
+/// Calls `f` on every complete message of an MCAP file in file order, a truncated or
+/// corrupt file included (reading stops at the first bad record, allocating no more than the
+/// file's size or a bounded chunk); returns whether the file ended early.
+pub fn each_message(
+    buf: &[u8],
+    mut f: impl FnMut(&Message) -> anyhow::Result<()>,
+) -> anyhow::Result<bool> {
+    use mcap::records::Record;
+    if buf.len() < 8 || &buf[..8] != mcap::MAGIC {
+        bail!(
+            "not an MCAP file (no MCAP magic at the start); give a run file written by `gepbot evolve`"
+        );
+    }
+    let options = enumset::EnumSet::only(mcap::read::Options::IgnoreEndMagic);
+    let mut channels = Channels::default();
+    for r in mcap::read::LinearReader::new_with_options(buf, options)? {
+        let ok = match r {
+            Ok(Record::Chunk { header, data }) => match chunk_records(&header, &data) {
+                Ok(records) => {
+                    let mut ok = true;
+                    for r in mcap::read::LinearReader::sans_magic(&records) {
+                        ok = match r {
+                            Ok(r) => channels.record(r, &mut f)?,
+                            Err(_) => false,
+                        };
+                        if !ok {
+                            break;
+                        }
+                    }
+                    ok
+                }
+                Err(_) => false,
+            },
+            Ok(Record::DataEnd(_)) => return Ok(!buf.ends_with(mcap::MAGIC)),
+            Ok(r) => channels.record(r, &mut f)?,
+            Err(_) => false,
+        };
+        if !ok {
+            return Ok(true);
+        }
+    }
+    Ok(!buf.ends_with(mcap::MAGIC))
+}
+
+/// Whether a file holds no complete message: a prefix of the MCAP magic, or the magic
+/// followed by no complete message (what a run killed before its first record leaves).
+pub fn holds_nothing(path: &Path) -> bool {
+    let Ok(buf) = std::fs::read(path) else {
+        return false;
+    };
+    if buf.len() < mcap::MAGIC.len() {
+        return mcap::MAGIC.starts_with(&buf);
+    }
+    let mut messages = 0usize;
+    buf.starts_with(mcap::MAGIC)
+        && each_message(&buf, |_| {
+            messages += 1;
+            Ok(())
+        })
+        .is_ok()
+        && messages == 0
+}

@@ -1,0 +1,97 @@
+//! Repair: every complete message of a run file (typically the partial file of a killed run,
+//! which has no footer) rewritten as a finished MCAP file with its summary, chunk indexes and
+//! statistics, so that every MCAP reader opens it.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, anyhow};
+
+use crate::files;
+use crate::reader::{RunFile, each_message};
+use crate::topics::CONFIG;
+use crate::writer::{RunWriter, Sink};
+
+/// What a repair kept.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Repaired {
+    /// Messages written, the config message included.
+    pub messages: usize,
+    /// Whether the input ended early (a killed run).
+    pub truncated: bool,
+    /// Runs that reached their summary.
+    pub finished: usize,
+    /// Runs the file was started with.
+    pub runs: usize,
+}
+
+/// `x.partial.mcap` → `x.repaired.mcap`; `x.mcap` → `x.repaired.mcap`.
+pub fn repaired_path(file: &Path) -> PathBuf {
+    let stem = file
+        .file_stem()
+        .map_or("run".into(), |s| s.to_string_lossy().into_owned());
+    let stem = stem
+        .strip_suffix(".partial")
+        .or_else(|| stem.rsplit_once(".partial-").map(|(s, _)| s))
+        .unwrap_or(&stem)
+        .to_string();
+    file.with_file_name(format!("{stem}.repaired.mcap"))
+}
+
+/// Repairs `input` into `out` (refused if it exists, unless `force`), written beside it and
+/// renamed into place once complete.
+pub fn repair(input: &Path, out: &Path, force: bool) -> anyhow::Result<Repaired> {
+    files::check_new(out, &[input], force)?;
+    let buf = std::fs::read(input)
+        .with_context(|| format!("{}: cannot read the run file", input.display()))?;
+    let file = RunFile::from_bytes(&buf).map_err(|e| anyhow!("{}: {e}", input.display()))?;
+    let temp = files::partial_path(out);
+    let (messages, truncated) = copy(&buf, &temp, &file)?;
+    files::rename_into_place(&temp, out)?;
+    Ok(Repaired {
+        messages,
+        truncated,
+        finished: file.runs.iter().filter(|r| r.summary.is_some()).count(),
+        runs: file.config.seeds.len(),
+    })
+}
+
+/// Copies every complete message but the config message (which `RunWriter` writes first).
+fn copy(buf: &[u8], temp: &Path, file: &RunFile) -> anyhow::Result<(usize, bool)> {
+    let mut w = RunWriter::create(temp, &file.config)?;
+    let mut n = 1;
+    let truncated = each_message(buf, |m| {
+        if m.topic == CONFIG {
+            return Ok(());
+        }
+        w.raw(m.topic, m.schema, m.log_time, m.data.to_vec())?;
+        n += 1;
+        Ok(())
+    })?;
+    let mut meta = BTreeMap::new();
+    meta.insert("repaired".to_string(), "true".to_string());
+    meta.insert("ended_early".to_string(), truncated.to_string());
+    w.finish_with(meta)?;
+    Ok((n, truncated))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn repaired_names_drop_partial() {
+        assert_eq!(
+            repaired_path(Path::new("runs/x.partial.mcap")),
+            Path::new("runs/x.repaired.mcap")
+        );
+        assert_eq!(
+            repaired_path(Path::new("x.partial-2.mcap")),
+            Path::new("x.repaired.mcap")
+        );
+        assert_eq!(
+            repaired_path(Path::new("a/x.mcap")),
+            Path::new("a/x.repaired.mcap")
+        );
+    }
+}
