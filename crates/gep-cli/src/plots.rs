@@ -9,7 +9,8 @@ use anyhow::{Context, anyhow};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use crate::commands::report::{Experiment, curves};
+use crate::analysis::summary::mutation_shares;
+use crate::analysis::{Comparison, ExperimentRuns, curves};
 
 /// DejaVu Sans (licence in assets/), so PNG charts have their text on any machine.
 const FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
@@ -247,24 +248,11 @@ pub fn head_sweep(dir: &Path, points: &[(f64, f64)]) -> anyhow::Result<PathBuf> 
     save(dir, "success-by-head", &chart)
 }
 
-fn mutation_shares(e: &Experiment) -> Option<(String, [f64; 3])> {
-    let (mut p, mut z, mut n) = (0usize, 0usize, 0usize);
-    for g in e.runs.iter().flat_map(|r| &r.generations) {
-        if let Some(m) = g.mutation_effect {
-            p += m.positive;
-            z += m.neutral;
-            n += m.negative;
-        }
-    }
-    let t = (p + z + n) as f64;
-    (t > 0.0).then(|| (e.label.clone(), [p as f64 / t, z as f64 / t, n as f64 / t]))
-}
-
 /// Writes every chart of the report into `dir` (SVG and PNG); returns the SVG files.
 pub fn write_all(
     dir: &Path,
-    exps: &[&Experiment],
-    comparison: Option<&serde_json::Value>,
+    exps: &[&ExperimentRuns],
+    comparison: Option<&Comparison>,
 ) -> anyhow::Result<Vec<PathBuf>> {
     make_dir(dir)?;
     let cs: Vec<_> = exps.iter().map(|e| curves(e)).collect();
@@ -335,11 +323,11 @@ pub fn write_all(
         "population-mean",
         &lines("Population mean fitness", "mean fitness", pop, None),
     )?);
-    if let Some(p) = comparison.and_then(|c| c["p_per_generation"].as_array()) {
+    if let Some(p) = comparison.map(|c| &c.p_per_generation) {
         let pts: Vec<(f64, f64)> = p
             .iter()
             .enumerate()
-            .filter_map(|(g, v)| v.as_f64().map(|v| (g as f64, v)))
+            .filter_map(|(g, v)| v.filter(|v| v.is_finite()).map(|v| (g as f64, v)))
             .collect();
         let last = p.len().max(1) - 1;
         let threshold = vec![(0.0, 0.05), (last as f64, 0.05)];
@@ -366,7 +354,13 @@ pub fn write_all(
             },
         )?);
     }
-    let effects: Vec<(String, [f64; 3])> = exps.iter().filter_map(|e| mutation_shares(e)).collect();
+    let effects: Vec<(String, [f64; 3])> = exps
+        .iter()
+        .filter_map(|e| {
+            let m = mutation_shares(e)?;
+            Some((e.label.clone(), [m.positive, m.neutral, m.negative]))
+        })
+        .collect();
     if !effects.is_empty() {
         out.push(save(dir, "mutation-effect", &Effects(effects))?);
     }

@@ -3,7 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::commands::report::Experiment;
+use crate::analysis::ExperimentRuns;
 use gep_runfile::files;
 
 /// Rows of one CSV file.
@@ -13,10 +13,10 @@ type Rows = Vec<Vec<String>>;
 type Table = (
     &'static str,
     &'static [&'static str],
-    fn(&Experiment) -> Rows,
+    fn(&ExperimentRuns) -> Rows,
 );
 
-fn generations(e: &Experiment) -> Rows {
+fn generations(e: &ExperimentRuns) -> Rows {
     let mut rows = Vec::new();
     for r in &e.runs {
         for g in &r.generations {
@@ -39,7 +39,7 @@ fn generations(e: &Experiment) -> Rows {
     rows
 }
 
-fn runs(e: &Experiment) -> Rows {
+fn runs(e: &ExperimentRuns) -> Rows {
     e.runs
         .iter()
         .map(|r| {
@@ -67,7 +67,7 @@ fn runs(e: &Experiment) -> Rows {
         .collect()
 }
 
-fn tests(e: &Experiment) -> Rows {
+fn tests(e: &ExperimentRuns) -> Rows {
     let mut rows = Vec::new();
     for r in &e.runs {
         for (world, fitness) in r.summary.iter().flat_map(|s| &s.tests) {
@@ -94,7 +94,7 @@ fn csv_text(header: &[&str], rows: &Rows) -> anyhow::Result<Vec<u8>> {
 }
 
 /// Writes `generations.csv`, `runs.csv` and `tests.csv` of the experiments into `dir`.
-pub fn write(dir: &Path, exps: &[&Experiment], force: bool) -> anyhow::Result<Vec<PathBuf>> {
+pub fn write(dir: &Path, exps: &[&ExperimentRuns], force: bool) -> anyhow::Result<Vec<PathBuf>> {
     let tables: [Table; 3] = [
         (
             "generations.csv",

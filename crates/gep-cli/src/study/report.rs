@@ -12,8 +12,8 @@ use gep_core::stats::mean;
 
 use super::plan::{Pair, Plan, RunSet, StudyExperiment};
 use super::run::{State, survey};
-use crate::commands::generalize::analyse;
-use crate::commands::report::{self, Experiment, curves, run_averages};
+use crate::analysis::generalisation::{Scores, generalise};
+use crate::analysis::{self, ExperimentRuns, curves, run_averages};
 use crate::config::Config;
 
 /// Config keys whose reading of the study's text is a choice (docs/FIDELITY.md).
@@ -33,7 +33,7 @@ const READINGS: [&str; 10] = [
 /// Loaded run sets, each at the generation arms asked for.
 struct Loaded {
     files: BTreeMap<String, Vec<PathBuf>>,
-    cache: BTreeMap<Key, Experiment>,
+    cache: BTreeMap<Key, ExperimentRuns>,
     sets: BTreeMap<String, RunSet>,
     configs: BTreeMap<String, Config>,
 }
@@ -50,7 +50,7 @@ impl Loaded {
         let key = (name.to_string(), arm);
         if !self.cache.contains_key(&key) {
             // the tables need no chromosome: keep memory small
-            let mut e = report::load_parts(&self.files[name], (arm < all).then_some(arm), false)?;
+            let mut e = analysis::load_parts(&self.files[name], (arm < all).then_some(arm), false)?;
             e.label = name.to_string();
             self.cache.insert(key.clone(), e);
         }
@@ -66,13 +66,13 @@ impl Loaded {
     }
 
     /// The run set `name` cut to `arm` generations (0: all it has).
-    fn get(&mut self, name: &str, arm: usize) -> anyhow::Result<&Experiment> {
+    fn get(&mut self, name: &str, arm: usize) -> anyhow::Result<&ExperimentRuns> {
         let key = self.load(name, arm)?;
         Ok(&self.cache[&key])
     }
 
     /// The run sets `names`, each cut to `arm` generations.
-    fn all(&mut self, names: &[String], arm: usize) -> anyhow::Result<Vec<&Experiment>> {
+    fn all(&mut self, names: &[String], arm: usize) -> anyhow::Result<Vec<&ExperimentRuns>> {
         let keys = names
             .iter()
             .map(|n| self.load(n, arm))
@@ -90,7 +90,7 @@ fn num(v: f64, digits: usize) -> String {
 }
 
 /// The generation of each successful run's first success.
-fn first_successes(e: &Experiment) -> Vec<usize> {
+fn first_successes(e: &ExperimentRuns) -> Vec<usize> {
     e.runs
         .iter()
         .filter_map(|r| {
@@ -102,7 +102,7 @@ fn first_successes(e: &Experiment) -> Vec<usize> {
         .collect()
 }
 
-fn evaluations_to_success(e: &Experiment) -> Vec<f64> {
+fn evaluations_to_success(e: &ExperimentRuns) -> Vec<f64> {
     e.runs
         .iter()
         .filter_map(|r| {
@@ -356,20 +356,11 @@ fn linker_table(out: &mut String, l: &mut Loaded, e: &StudyExperiment) -> anyhow
         if x.linkers.is_empty() {
             continue;
         }
-        let s = report::summary(x);
-        let shares = s["linker_usage_successful"]
-            .as_object()
-            .cloned()
-            .unwrap_or_default();
+        let shares = analysis::summary(x).linker_usage_successful;
         let cells = x
             .linkers
             .iter()
-            .map(|k| {
-                format!(
-                    "{k} {}",
-                    num(shares.get(k).and_then(|v| v.as_f64()).unwrap_or(0.0), 2)
-                )
-            })
+            .map(|k| format!("{k} {}", num(shares.get(k).copied().unwrap_or(0.0), 2)))
             .collect::<Vec<_>>()
             .join(", ");
         rows.push(vec![format!("`{name}`"), cells]);
@@ -387,19 +378,16 @@ fn linker_table(out: &mut String, l: &mut Loaded, e: &StudyExperiment) -> anyhow
 fn mutation_table(out: &mut String, l: &mut Loaded, e: &StudyExperiment) -> anyhow::Result<()> {
     let mut rows = Vec::new();
     for name in &e.rows {
-        let s = report::summary(l.get(name, 0)?);
-        let m = &s["mutation_effect"];
-        if m.is_null() {
+        let Some(m) = analysis::summary::mutation_shares(l.get(name, 0)?) else {
             continue;
-        }
-        let f = |k: &str| num(m[k].as_f64().unwrap_or(f64::NAN), 3);
+        };
         rows.push(vec![
             format!("`{name}`"),
-            m["mutants"].to_string(),
-            f("positive"),
-            f("neutral"),
-            f("negative"),
-            f("mean_effect"),
+            m.mutants.to_string(),
+            num(m.positive, 3),
+            num(m.neutral, 3),
+            num(m.negative, 3),
+            num(m.mean_effect, 3),
         ]);
     }
     if !rows.is_empty() {
@@ -427,17 +415,15 @@ fn mutation_table(out: &mut String, l: &mut Loaded, e: &StudyExperiment) -> anyh
 fn tests_table(out: &mut String, l: &mut Loaded, e: &StudyExperiment) -> anyhow::Result<()> {
     let mut rows = Vec::new();
     for name in &e.rows {
-        let s = report::summary(l.get(name, 0)?);
-        for (world, g) in s["generalisation"].as_object().into_iter().flatten() {
-            let f = |k: &str| num(g[k].as_f64().unwrap_or(f64::NAN), 1);
-            let test = g["test"].as_array().cloned().unwrap_or_default();
+        let s = analysis::summary(l.get(name, 0)?);
+        for (world, g) in &s.generalisation {
             rows.push(vec![
                 format!("`{name}`"),
                 world.clone(),
-                test.len().to_string(),
-                format!("{} ± {}", f("train_mean"), f("train_sd")),
-                format!("{} ± {}", f("test_mean"), f("test_sd")),
-                g["correlation"].as_f64().map_or("–".into(), |r| num(r, 2)),
+                g.test.len().to_string(),
+                format!("{} ± {}", num(g.train_mean, 1), num(g.train_sd, 1)),
+                format!("{} ± {}", num(g.test_mean, 1), num(g.test_sd, 1)),
+                g.correlation.map_or("–".into(), |r| num(r, 2)),
             ]);
         }
     }
@@ -462,51 +448,19 @@ fn tests_table(out: &mut String, l: &mut Loaded, e: &StudyExperiment) -> anyhow:
 /// The generalisation protocol: every controller of the final populations in a test world.
 fn generalise_tables(out: &mut String, l: &Loaded, e: &StudyExperiment) -> anyhow::Result<()> {
     for (name, world) in &e.generalise {
-        let g = analyse(&l.files[name], world, None)?;
-        let f = |v: &serde_json::Value, k: &str, d| num(v[k].as_f64().unwrap_or(f64::NAN), d);
+        let g = generalise(&l.files[name], world, None)?;
         let _ = writeln!(
             out,
             "### Generalisation of `{name}` in {world} (threshold {})\n",
-            f(&g, "threshold", 0)
+            num(g.threshold, 0)
         );
-        let mut rows = Vec::new();
-        for (label, s) in [
-            ("whole final populations", &g["final_population"]),
-            ("unique successful controllers", &g["successful_unique"]),
-        ] {
-            if s["count"].as_u64() == Some(0) {
-                rows.push(vec![
-                    label.to_string(),
-                    "0".into(),
-                    "–".into(),
-                    "–".into(),
-                    "–".into(),
-                    "–".into(),
-                ]);
-                continue;
-            }
-            rows.push(vec![
-                label.to_string(),
-                s["count"].to_string(),
-                format!("{} ± {}", f(s, "train_mean", 1), f(s, "train_sd", 1)),
-                format!("{} ± {}", f(s, "test_mean", 1), f(s, "test_sd", 1)),
-                f(s, "share_at_threshold", 3),
-                s["correlation"].as_f64().map_or("–".into(), |r| num(r, 2)),
-            ]);
-        }
-        for (len, s) in g["successful_unique_by_length"]
-            .as_object()
-            .into_iter()
-            .flatten()
-        {
-            rows.push(vec![
-                format!("successful, phenotype length {len}"),
-                s["count"].to_string(),
-                format!("{} ± {}", f(s, "train_mean", 1), f(s, "train_sd", 1)),
-                format!("{} ± {}", f(s, "test_mean", 1), f(s, "test_sd", 1)),
-                f(s, "share_at_threshold", 3),
-                s["correlation"].as_f64().map_or("–".into(), |r| num(r, 2)),
-            ]);
+        let mut rows = vec![
+            scores_row("whole final populations", &g.final_population),
+            scores_row("unique successful controllers", &g.successful_unique),
+        ];
+        for (len, s) in &g.successful_unique_by_length {
+            let label = format!("successful, phenotype length {len}");
+            rows.push(scores_row(&label, s));
         }
         table(
             out,
@@ -520,19 +474,37 @@ fn generalise_tables(out: &mut String, l: &Loaded, e: &StudyExperiment) -> anyho
             ],
             &rows,
         );
-        let r2 = |k: &str| {
-            g[k]["r_squared"]
-                .as_f64()
+        let r2 = |f: &Option<gep_core::analysis::PolyFit>| {
+            f.as_ref()
+                .map(|f| f.r_squared)
+                .filter(|r| r.is_finite())
                 .map_or("undefined".into(), |r| num(r, 3))
         };
         let _ = writeln!(
             out,
             "4th-order fit: test on train fitness (final populations) R² = {}; test fitness on phenotype length (successful) R² = {}.\n",
-            r2("test_vs_train_poly4"),
-            r2("successful_test_vs_length_poly4")
+            r2(&g.test_vs_train_poly4),
+            r2(&g.successful_test_vs_length_poly4)
         );
     }
     Ok(())
+}
+
+/// One row of the generalisation table; a group of no controller has no statistics.
+fn scores_row(label: &str, s: &Scores) -> Vec<String> {
+    if s.count == 0 {
+        let mut row = vec![label.to_string(), "0".into()];
+        row.extend(std::iter::repeat_n("–".to_string(), 4));
+        return row;
+    }
+    vec![
+        label.to_string(),
+        s.count.to_string(),
+        format!("{} ± {}", num(s.train_mean, 1), num(s.train_sd, 1)),
+        format!("{} ± {}", num(s.test_mean, 1), num(s.test_sd, 1)),
+        num(s.share_at_threshold, 3),
+        s.correlation.map_or("–".into(), |r| num(r, 2)),
+    ]
 }
 
 fn sweep_table(
@@ -610,7 +582,7 @@ fn figures(l: &mut Loaded, e: &StudyExperiment, dir: &Path) -> anyhow::Result<Ve
     for (folder, names, pair) in groups {
         let arm = common_arm(l, e, &names.iter().collect::<Vec<_>>());
         let exps = l.all(&names, arm)?;
-        let cmp = pair.then(|| report::compare(exps[0], exps[1]));
+        let cmp = pair.then(|| analysis::compare(exps[0], exps[1]));
         out.extend(crate::plots::write_all(
             &dir.join(folder),
             &exps,

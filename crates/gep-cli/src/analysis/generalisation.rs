@@ -1,0 +1,174 @@
+//! The study's generalisation test: every controller of an experiment's final populations
+//! scored in another world, against its training fitness.
+
+use std::collections::{BTreeMap, BTreeSet};
+use std::path::{Path, PathBuf};
+
+use anyhow::anyhow;
+use gep_core::analysis::{PolyFit, histogram, pearson, polyfit};
+use gep_core::stats::{mean, std_dev};
+use gep_core::{LinkerPrograms, Phenotype};
+use gep_runfile::RunFile;
+use rayon::prelude::*;
+use serde::Serialize;
+
+use crate::config::Config;
+use crate::experiment::resolve;
+
+/// Training against test fitness of a group of controllers.
+#[derive(Clone, Debug, Serialize)]
+pub struct Scores {
+    /// Controllers.
+    pub count: usize,
+    /// Mean training fitness.
+    pub train_mean: f64,
+    /// Its standard deviation.
+    pub train_sd: f64,
+    /// Mean test fitness.
+    pub test_mean: f64,
+    /// Its standard deviation.
+    pub test_sd: f64,
+    /// Share whose test fitness reaches the threshold.
+    pub share_at_threshold: f64,
+    /// Pearson's r between training and test fitness (none when undefined).
+    pub correlation: Option<f64>,
+    /// Test fitness in bins of 50: (bin start, count).
+    pub test_histogram_bins_of_50: Vec<(f64, usize)>,
+}
+
+impl Scores {
+    fn of(train: &[f64], test: &[f64], threshold: f64) -> Self {
+        let good = test.iter().filter(|&&t| t >= threshold).count();
+        Scores {
+            count: test.len(),
+            train_mean: mean(train),
+            train_sd: std_dev(train),
+            test_mean: mean(test),
+            test_sd: std_dev(test),
+            share_at_threshold: if test.is_empty() {
+                0.0
+            } else {
+                good as f64 / test.len() as f64
+            },
+            correlation: Some(pearson(train, test)).filter(|r| r.is_finite()),
+            test_histogram_bins_of_50: histogram(test, 0.0, 50.0),
+        }
+    }
+}
+
+/// What `generalize` finds (`generalize --json` writes it as is).
+#[derive(Clone, Debug, Serialize)]
+pub struct Generalisation {
+    /// The first run file.
+    pub file: String,
+    /// The training world.
+    pub train_world: String,
+    /// The test world.
+    pub test_world: String,
+    /// Test fitness counted as good.
+    pub threshold: f64,
+    /// Every controller of the final populations.
+    pub final_population: Scores,
+    /// Test on training fitness, a 4th-order polynomial (final populations).
+    pub test_vs_train_poly4: Option<PolyFit>,
+    /// The unique controllers that reached the maximum in training.
+    pub successful_unique: Scores,
+    /// Their test fitness on phenotype length, a 4th-order polynomial.
+    pub successful_test_vs_length_poly4: Option<PolyFit>,
+    /// The unique successful controllers by phenotype length (keyed by its digits, in the
+    /// order of text, as every report so far lists them).
+    pub successful_unique_by_length: BTreeMap<String, Scores>,
+}
+
+/// Every controller of the final populations of `files` (one experiment) tested in `world`:
+/// the study's generalisation statistics.
+pub fn generalise(
+    files: &[PathBuf],
+    world: &str,
+    threshold: Option<f64>,
+) -> anyhow::Result<Generalisation> {
+    let first = files.first().ok_or_else(|| anyhow!("no run file given"))?;
+    let mut runs = Vec::new();
+    let mut recorded = String::new();
+    for f in files {
+        let file = RunFile::read(f)?;
+        recorded = file.config.config;
+        runs.extend(file.runs);
+    }
+    runs.sort_by_key(|r| r.run);
+    let config = Config::parse(&recorded)
+        .map_err(|e| anyhow!("{}: recorded config: {e}", first.display()))?;
+    let exp = resolve(&config, Path::new("."))
+        .map_err(|e| anyhow!("{}: recorded config: {e}", first.display()))?;
+    let test = exp
+        .task
+        .in_world(world)
+        .map_err(|e| anyhow!("--world {world}: {e}"))?;
+    let threshold = threshold.unwrap_or(0.95 * test.success());
+    let linkers = LinkerPrograms::new(&exp.genome);
+    let mut train = Vec::new();
+    let mut tested = Vec::new();
+    let mut sizes = Vec::new();
+    let mut expressions = Vec::new();
+    for run in &runs {
+        let Some(pop) = &run.population else { continue };
+        let results: Vec<(f64, usize, String)> = pop
+            .chromosomes
+            .par_iter()
+            .map(|c| {
+                let p = Phenotype::express(&exp.genome, &linkers, c);
+                (
+                    test.fitness(&p),
+                    p.size(),
+                    p.expression(exp.genome.alphabet()),
+                )
+            })
+            .collect();
+        for ((t, size, expr), &f) in results.into_iter().zip(&pop.fitness) {
+            train.push(f);
+            tested.push(t);
+            sizes.push(size);
+            expressions.push(expr);
+        }
+    }
+    if train.is_empty() {
+        return Err(anyhow!(
+            "{}: no final population in the file (were the runs interrupted?)",
+            first.display()
+        ));
+    }
+    // unique controllers that reached the maximum in training, grouped by phenotype length
+    let mut seen = BTreeSet::new();
+    let mut groups: BTreeMap<usize, (Vec<f64>, Vec<f64>)> = BTreeMap::new();
+    for i in 0..train.len() {
+        if train[i] >= exp.task.success() && seen.insert(expressions[i].clone()) {
+            let g = groups.entry(sizes[i]).or_default();
+            g.0.push(train[i]);
+            g.1.push(tested[i]);
+        }
+    }
+    let (all_train, all_test): (Vec<f64>, Vec<f64>) = groups
+        .values()
+        .flat_map(|(a, b)| a.iter().copied().zip(b.iter().copied()))
+        .unzip();
+    let lengths: Vec<f64> = groups
+        .iter()
+        .flat_map(|(len, (a, _))| std::iter::repeat_n(*len as f64, a.len()))
+        .collect();
+    let length_fit = polyfit(&lengths, &all_test, 4);
+    let fit = polyfit(&train, &tested, 4);
+    Ok(Generalisation {
+        file: first.display().to_string(),
+        train_world: exp.task.world_name(),
+        test_world: test.world_name(),
+        threshold,
+        final_population: Scores::of(&train, &tested, threshold),
+        test_vs_train_poly4: fit,
+        successful_unique: Scores::of(&all_train, &all_test, threshold),
+        successful_test_vs_length_poly4: length_fit,
+        successful_unique_by_length: groups
+            .iter()
+            .map(|(len, (tr, te))| (len.to_string(), Scores::of(tr, te, threshold)))
+            .collect(),
+    })
+}

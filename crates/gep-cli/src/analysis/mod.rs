@@ -1,0 +1,10 @@
+//! The study's analyses of recorded runs, shared by `report`, `generalize` and `study`: the
+//! runs of an experiment read back, their statistics, the comparison of two experiments and
+//! the generalisation test. No command in here: commands only print what these compute.
+
+pub mod generalisation;
+pub mod runs;
+pub mod summary;
+
+pub use runs::{ExperimentRuns, load, load_parts};
+pub use summary::{Comparison, HeadRow, Summary, compare, curves, run_averages, summary};
