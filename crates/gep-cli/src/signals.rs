@@ -57,3 +57,11 @@ impl Stop {
         }
     }
 }
+
+/// How a command ended when it did not fail.
+pub enum Outcome {
+    /// It finished.
+    Done,
+    /// A signal stopped it after closing its files; the exit code (128 + the signal).
+    Interrupted(u8),
+}

@@ -1,4 +1,5 @@
-//! One module per subcommand, each with a `run` returning `anyhow::Result`.
+//! One module per subcommand, each with a `run` that turns its arguments into a request to
+//! the library modules and their results into output.
 
 pub mod check;
 pub mod evolve;
@@ -11,10 +12,4 @@ pub mod sample;
 pub mod study;
 pub mod worlds;
 
-/// How a command ended when it did not fail.
-pub enum Outcome {
-    /// It finished.
-    Done,
-    /// A signal stopped it after closing its files; the exit code (128 + the signal).
-    Interrupted(u8),
-}
+pub use crate::signals::Outcome;

@@ -1,114 +1,23 @@
-//! `gepbot study`: runs every experiment of the study that is not finished in the study
-//! folder (or writes a Slurm job array for it), then writes the study's report.
+//! `gepbot study`: the flags as a request to [`crate::study`].
 
 use std::path::PathBuf;
 
-use anyhow::{Context, bail};
-
 use super::Outcome;
 use crate::cli::StudyArgs;
-use crate::study::plan::RunSet;
-use crate::study::run::{State, Timing, duration, run_all, survey};
-use crate::study::{plan, report, slurm};
-
-/// The time of each experiment and the wall time of the whole as a Markdown table (what the
-/// performance budget is checked against).
-fn timing_table(timings: &[Timing], wall: f64) -> String {
-    let mut s =
-        String::from("| experiment | run sets run | runs | wall time |\n|---|---|---|---|\n");
-    for t in timings {
-        s.push_str(&format!(
-            "| {} | {} | {} | {} |\n",
-            t.id,
-            t.sets,
-            t.runs,
-            duration(t.seconds)
-        ));
-    }
-    let runs: usize = timings.iter().map(|t| t.runs).sum();
-    let sets: usize = timings.iter().map(|t| t.sets).sum();
-    s.push_str(&format!("| all | {sets} | {runs} | {} |\n", duration(wall)));
-    s.push_str(
-        "(run sets run side by side: an experiment's time is its runs' compute time over the cores)\n",
-    );
-    s
-}
-
-/// The flags that fix the plan, for scripts that must make the same one.
-fn plan_flags(a: &StudyArgs) -> Vec<String> {
-    let mut f = vec!["--scale".to_string(), a.scale.to_string()];
-    if !a.only.is_empty() {
-        f.push("--only".into());
-        f.extend(a.only.iter().cloned());
-    }
-    f
-}
+use crate::study::{StudyRequest, study};
 
 /// Runs the command.
 pub fn run(a: StudyArgs) -> anyhow::Result<Outcome> {
-    let dir = a
-        .folder
-        .clone()
-        .or(a.out.clone())
-        .unwrap_or_else(|| PathBuf::from("study"));
-    if !a.configs.is_dir() {
-        bail!(
-            "--configs {}: no such folder; run from the gepbot repository or give --configs DIR",
-            a.configs.display()
-        );
-    }
-    let plan = plan::plan(&a.configs, a.scale)?;
-    let exps = plan::select(&plan, &a.only)?;
-    let sets = plan::needed(&plan, &exps);
-    let runs = dir.join("runs");
-    if a.slurm {
-        std::fs::create_dir_all(&runs)
-            .with_context(|| format!("{}: cannot create the folder", runs.display()))?;
-        let cluster = slurm::Cluster {
-            exe: std::env::current_exe().context("cannot find the gepbot binary")?,
-            dir: slurm::absolute(&dir)?,
-            configs: slurm::absolute(&a.configs)?,
-            plan_flags: plan_flags(&a),
-            cpus: a.threads.unwrap_or(1),
-            shards: a.shards,
-        };
-        let todo: Vec<&RunSet> = survey(&sets, &runs, &a.configs)?
-            .into_iter()
-            .filter(|f| !matches!(f.state, State::Done(_)))
-            .map(|f| f.set)
-            .collect();
-        if todo.is_empty() {
-            println!(
-                "every run set is finished; write the report with: gepbot study --report-only {}",
-                dir.display()
-            );
-            return Ok(Outcome::Done);
-        }
-        let n = slurm::write(&cluster, &todo)?;
-        println!(
-            "{}: {n} task(s) for {} run set(s); submit with: sbatch {}",
-            dir.join("study.sbatch").display(),
-            todo.len(),
-            cluster.dir.join("study.sbatch").display()
-        );
-        return Ok(Outcome::Done);
-    }
-    if !a.report_only {
-        super::evolve::thread_pool(a.threads)?;
-        std::fs::create_dir_all(&runs)
-            .with_context(|| format!("{}: cannot create the folder", runs.display()))?;
-        match run_all(&sets, &exps, &runs, &a.configs, a.quiet)? {
-            Err(code) => return Ok(Outcome::Interrupted(code)),
-            Ok((timings, wall)) => {
-                if !a.quiet {
-                    print!("{}", timing_table(&timings, wall));
-                }
-            }
-        }
-    }
-    let path = report::write(&plan, &exps, &dir, &a.configs, &a.only)?;
-    if !a.quiet {
-        println!("report: {}", path.display());
-    }
-    Ok(Outcome::Done)
+    let request = StudyRequest {
+        folder: a.folder.or(a.out).unwrap_or_else(|| PathBuf::from("study")),
+        only: a.only,
+        scale: a.scale,
+        threads: a.threads,
+        configs: a.configs,
+        slurm: a.slurm,
+        shards: a.shards,
+        report_only: a.report_only,
+        quiet: a.quiet,
+    };
+    study(&request)
 }

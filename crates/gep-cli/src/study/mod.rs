@@ -1,7 +1,138 @@
-//! `gepbot study`: the whole study of SPEC §4 in one command: its plan, the runs on this
-//! machine or as a Slurm job array, and its report.
+//! The whole study in one call: its plan (every experiment as run sets; docs/FIDELITY.md
+//! says which reading of the study each config takes), the runs on this machine or as a
+//! Slurm job array, and its report.
 
 pub mod plan;
 pub mod report;
 pub mod run;
 pub mod slurm;
+
+use std::path::PathBuf;
+
+use anyhow::{Context, bail};
+
+use crate::signals::Outcome;
+use plan::RunSet;
+use run::{State, Timing, duration, run_all, survey};
+
+/// What to run of the study, and where.
+#[derive(Clone, Debug)]
+pub struct StudyRequest {
+    /// The study folder (runs/, REPORT.md, plots/, csv/).
+    pub folder: PathBuf,
+    /// Only these experiments (with the run sets their tables need); empty: all.
+    pub only: Vec<String>,
+    /// Runs and generations of every experiment times this.
+    pub scale: f64,
+    /// Worker threads (default: all cores).
+    pub threads: Option<usize>,
+    /// The folder of the experiment configs.
+    pub configs: PathBuf,
+    /// Write a Slurm job array instead of running.
+    pub slurm: bool,
+    /// Shards per run set in the Slurm array.
+    pub shards: usize,
+    /// Only write the report from the run files already there.
+    pub report_only: bool,
+    /// No progress lines.
+    pub quiet: bool,
+}
+
+/// The time of each experiment and the wall time of the whole as a Markdown table (what the
+/// performance budget is checked against).
+fn timing_table(timings: &[Timing], wall: f64) -> String {
+    let mut s =
+        String::from("| experiment | run sets run | runs | wall time |\n|---|---|---|---|\n");
+    for t in timings {
+        s.push_str(&format!(
+            "| {} | {} | {} | {} |\n",
+            t.id,
+            t.sets,
+            t.runs,
+            duration(t.seconds)
+        ));
+    }
+    let runs: usize = timings.iter().map(|t| t.runs).sum();
+    let sets: usize = timings.iter().map(|t| t.sets).sum();
+    s.push_str(&format!("| all | {sets} | {runs} | {} |\n", duration(wall)));
+    s.push_str(
+        "(run sets run side by side: an experiment's time is its runs' compute time over the cores)\n",
+    );
+    s
+}
+
+/// The flags that fix the plan, for scripts that must make the same one.
+fn plan_flags(a: &StudyRequest) -> Vec<String> {
+    let mut f = vec!["--scale".to_string(), a.scale.to_string()];
+    if !a.only.is_empty() {
+        f.push("--only".into());
+        f.extend(a.only.iter().cloned());
+    }
+    f
+}
+
+/// Runs the study `a` asks for: every run set not finished in its folder (or a Slurm job
+/// array for them), then its report.
+pub fn study(a: &StudyRequest) -> anyhow::Result<Outcome> {
+    let dir = a.folder.clone();
+    if !a.configs.is_dir() {
+        bail!(
+            "--configs {}: no such folder; run from the gepbot repository or give --configs DIR",
+            a.configs.display()
+        );
+    }
+    let plan = plan::plan(&a.configs, a.scale)?;
+    let exps = plan::select(&plan, &a.only)?;
+    let sets = plan::needed(&plan, &exps);
+    let runs = dir.join("runs");
+    if a.slurm {
+        std::fs::create_dir_all(&runs)
+            .with_context(|| format!("{}: cannot create the folder", runs.display()))?;
+        let cluster = slurm::Cluster {
+            exe: std::env::current_exe().context("cannot find the gepbot binary")?,
+            dir: slurm::absolute(&dir)?,
+            configs: slurm::absolute(&a.configs)?,
+            plan_flags: plan_flags(a),
+            cpus: a.threads.unwrap_or(1),
+            shards: a.shards,
+        };
+        let todo: Vec<&RunSet> = survey(&sets, &runs, &a.configs)?
+            .into_iter()
+            .filter(|f| !matches!(f.state, State::Done(_)))
+            .map(|f| f.set)
+            .collect();
+        if todo.is_empty() {
+            println!(
+                "every run set is finished; write the report with: gepbot study --report-only {}",
+                dir.display()
+            );
+            return Ok(Outcome::Done);
+        }
+        let n = slurm::write(&cluster, &todo)?;
+        println!(
+            "{}: {n} task(s) for {} run set(s); submit with: sbatch {}",
+            dir.join("study.sbatch").display(),
+            todo.len(),
+            cluster.dir.join("study.sbatch").display()
+        );
+        return Ok(Outcome::Done);
+    }
+    if !a.report_only {
+        crate::evolution::thread_pool(a.threads)?;
+        std::fs::create_dir_all(&runs)
+            .with_context(|| format!("{}: cannot create the folder", runs.display()))?;
+        match run_all(&sets, &exps, &runs, &a.configs, a.quiet)? {
+            Err(code) => return Ok(Outcome::Interrupted(code)),
+            Ok((timings, wall)) => {
+                if !a.quiet {
+                    print!("{}", timing_table(&timings, wall));
+                }
+            }
+        }
+    }
+    let path = report::write(&plan, &exps, &dir, &a.configs, &a.only)?;
+    if !a.quiet {
+        println!("report: {}", path.display());
+    }
+    Ok(Outcome::Done)
+}

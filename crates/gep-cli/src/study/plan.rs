@@ -5,8 +5,8 @@ use std::path::{Path, PathBuf};
 
 use anyhow::bail;
 
-use crate::cli::EvolveArgs;
 use crate::config::Config;
+use crate::evolution::EvolveRequest;
 
 /// One run file of the study: a config run with its flags.
 #[derive(Debug, Clone, PartialEq)]
@@ -30,9 +30,9 @@ pub struct RunSet {
 }
 
 impl RunSet {
-    /// The `gepbot evolve` flags that make this run set's file (`--out` aside).
-    pub fn evolve_args(&self, configs: &Path, out: PathBuf) -> EvolveArgs {
-        EvolveArgs {
+    /// The evolution that makes this run set's file into `out`.
+    pub fn evolve_request(&self, configs: &Path, out: PathBuf) -> EvolveRequest {
+        EvolveRequest {
             config: configs.join(format!("{}.toml", self.config)),
             runs: Some(self.runs),
             seed: None,

@@ -9,9 +9,10 @@ use std::time::Instant;
 use anyhow::{Context, anyhow, bail};
 
 use super::plan::{RunSet, StudyExperiment};
-use crate::commands::{Outcome, evolve};
 use crate::config::Config;
+use crate::evolution;
 use crate::experiment::Experiment;
+use crate::signals::Outcome;
 use crate::slots::Slots;
 use gep_runfile::RunFile;
 use gep_runfile::files::partial_path;
@@ -124,7 +125,8 @@ pub fn survey<'p>(
 ) -> anyhow::Result<Vec<Found<'p>>> {
     sets.iter()
         .map(|&set| {
-            let (config, exp) = evolve::planned(&set.evolve_args(configs, target(runs, set)))?;
+            let (config, exp) =
+                evolution::planned(&set.evolve_request(configs, target(runs, set)))?;
             let state = state(runs, set, &config)?;
             Ok(Found {
                 set,
@@ -214,11 +216,11 @@ fn run_side_by_side(
                 while !abort.load(Ordering::Relaxed) && !stop.requested() {
                     let k = next.fetch_add(1, Ordering::Relaxed);
                     let Some(p) = pending.get(k) else { break };
-                    let mut args = p.set.evolve_args(configs, target(runs, p.set));
-                    args.resume = p.resume.clone();
+                    let mut request = p.set.evolve_request(configs, target(runs, p.set));
+                    request.resume = p.resume.clone();
                     let user = slots.user();
                     let t0 = Instant::now();
-                    let outcome = evolve::run_with(args, Some(&user)).map(|o| match o {
+                    let outcome = evolution::evolve(request, Some(&user)).map(|o| match o {
                         Outcome::Done => SetDone::Finished {
                             seconds: t0.elapsed().as_secs_f64(),
                             share: user.seconds() / threads as f64,

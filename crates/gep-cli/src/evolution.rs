@@ -1,0 +1,654 @@
+//! Evolution of an experiment's runs into one run file: every generation, each run's final
+//! population, its best controller's replay and a summary, the runs side by side on the
+//! threads, resumable, stopped cleanly by a signal. `evolve` and `study` both run through it.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::{Arc, mpsc};
+use std::time::{Instant, SystemTime, UNIX_EPOCH};
+
+use anyhow::{Context, anyhow, bail};
+use gep_core::{Engine, GenerationRecord, SharedBehaviours, rng::derive_seed};
+
+use crate::config::Config;
+use crate::experiment::{Experiment, Task, resolve_file};
+use crate::output;
+use crate::signals::Outcome;
+use crate::signals::Stop;
+use crate::simulate::{replay, write_scene};
+use crate::slots::SlotUser;
+use gep_runfile::files::RunOutput;
+use gep_runfile::topics::{RunTopic, run_prefix};
+use gep_runfile::{
+    ConfigMessage, Forward, PopulationMessage, RunData, RunFile, RunWriter, Sink, SinkOp,
+    SummaryMessage, Time,
+};
+
+/// Seconds of log time between the last generation record and the best controller's replay.
+pub const REPLAY_GAP: f64 = 10.0;
+
+/// The seed of run `k` of an experiment with base seed `seed`.
+pub fn run_seed(seed: u64, k: usize) -> u64 {
+    derive_seed(seed, &[k as u64])
+}
+
+/// Wall-clock seconds since the Unix epoch, or `SOURCE_DATE_EPOCH` when set (reproducible
+/// files: the same config and seed give the same bytes).
+fn now() -> u64 {
+    if let Some(t) = std::env::var("SOURCE_DATE_EPOCH")
+        .ok()
+        .and_then(|v| v.trim().parse().ok())
+    {
+        return t;
+    }
+    SystemTime::now()
+        .duration_since(UNIX_EPOCH)
+        .map_or(0, |d| d.as_secs())
+}
+
+/// Shard `index` of `count`: the runs k with k mod count = index.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Shard {
+    /// Which shard, from 0.
+    pub index: usize,
+    /// How many shards.
+    pub count: usize,
+}
+
+impl std::str::FromStr for Shard {
+    type Err = anyhow::Error;
+
+    /// Parses `i/n`.
+    fn from_str(text: &str) -> anyhow::Result<Self> {
+        let parse = || -> Option<(usize, usize)> {
+            let (i, n) = text.split_once('/')?;
+            Some((i.trim().parse().ok()?, n.trim().parse().ok()?))
+        };
+        match parse() {
+            Some((index, count)) if count > 0 && index < count => Ok(Shard { index, count }),
+            _ => bail!("--shard {text}: write i/n with 0 <= i < n, e.g. --shard 0/4"),
+        }
+    }
+}
+
+/// What to evolve: a config and what the command line changes of it (`gepbot evolve`'s
+/// flags, or a study's run set).
+#[derive(Clone, Debug, Default)]
+pub struct EvolveRequest {
+    /// The experiment's TOML file.
+    pub config: PathBuf,
+    /// Runs (overrides `runs`).
+    pub runs: Option<usize>,
+    /// Base seed (overrides `seed`).
+    pub seed: Option<u64>,
+    /// Worker threads (default: all cores).
+    pub threads: Option<usize>,
+    /// Generations (overrides `evolution.generations`).
+    pub generations: Option<usize>,
+    /// Population size (overrides `evolution.population`).
+    pub population: Option<usize>,
+    /// Head length (overrides `algorithm.head`).
+    pub head: Option<usize>,
+    /// Training world (overrides `world.name`).
+    pub world: Option<String>,
+    /// Only the runs of this shard.
+    pub shard: Option<Shard>,
+    /// The run file to continue.
+    pub resume: Option<PathBuf>,
+    /// Config keys set (`KEY=VALUE`).
+    pub sets: Vec<String>,
+    /// The run file (default `runs/<config stem>.mcap`).
+    pub out: Option<PathBuf>,
+    /// Replace an existing output.
+    pub force: bool,
+    /// No progress bar or per-run lines.
+    pub quiet: bool,
+}
+
+/// The config keys the flags set, with the flag as typed (for error messages).
+fn flags(a: &EvolveRequest) -> Vec<(&'static str, String)> {
+    let mut f = Vec::new();
+    let mut add = |key, flag: &str, v: Option<String>| {
+        if let Some(v) = v {
+            f.push((key, format!("{flag} {v}")));
+        }
+    };
+    add("runs", "--runs", a.runs.map(|v| v.to_string()));
+    add(
+        "evolution.generations",
+        "--generations",
+        a.generations.map(|v| v.to_string()),
+    );
+    add(
+        "evolution.population",
+        "--population",
+        a.population.map(|v| v.to_string()),
+    );
+    add("algorithm.head", "--head", a.head.map(|v| v.to_string()));
+    add("world.name", "--world", a.world.clone());
+    f
+}
+
+/// Applies the command-line overrides to the config.
+fn apply_overrides(c: &mut Config, a: &EvolveRequest) -> anyhow::Result<()> {
+    if let Some(r) = a.runs {
+        c.runs = r;
+    }
+    if let Some(s) = a.seed {
+        c.seed = s;
+    }
+    if let Some(g) = a.generations {
+        c.evolution.generations = g;
+    }
+    if let Some(p) = a.population {
+        c.evolution.population = p;
+    }
+    if let Some(h) = a.head {
+        c.algorithm.head = h;
+    }
+    if let Some(w) = &a.world {
+        c.set_world(w).map_err(|e| anyhow!(e))?;
+    }
+    Ok(())
+}
+
+/// The output the user asked for, or `runs/<config stem>.mcap`.
+fn target(a: &EvolveRequest) -> PathBuf {
+    a.out.clone().unwrap_or_else(|| {
+        let stem = a
+            .config
+            .file_stem()
+            .map_or("run".into(), |s| s.to_string_lossy().into_owned());
+        PathBuf::from("runs").join(format!("{stem}.mcap"))
+    })
+}
+
+/// The config a run with these flags records (overrides applied, world files absolute) and
+/// the experiment it resolves to.
+pub fn planned(a: &EvolveRequest) -> anyhow::Result<(Config, Experiment)> {
+    let mut config = Config::load_with(&a.config, &a.sets)?;
+    apply_overrides(&mut config, a)?;
+    let exp = resolve_file(&config, &a.config, &flags(a))?;
+    let base = a.config.parent().unwrap_or(Path::new("."));
+    // the recorded config must resolve from anywhere: world files become absolute paths
+    if let Some(f) = &config.world.file {
+        config.world.file =
+            Some(std::fs::canonicalize(base.join(f)).unwrap_or_else(|_| base.join(f)));
+    }
+    Ok((config, exp))
+}
+
+/// Memory for the behaviours the runs of one `evolve` share (bytes): a behaviour one run has
+/// computed is read by the others instead of computed again.
+const SHARED_BEHAVIOURS: usize = 64 << 20;
+
+/// Sets the worker threads of the process (`--threads`; default: all cores).
+pub fn thread_pool(threads: Option<usize>) -> anyhow::Result<()> {
+    if let Some(t) = threads {
+        if t == 0 {
+            bail!("--threads 0: give at least 1 thread");
+        }
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(t)
+            .build_global()
+            .context("cannot set up the thread pool")?;
+    }
+    Ok(())
+}
+
+/// Evolves the runs `a` asks for into its run file; with `slots`, each run computes only
+/// while it holds one of them (shared with other run sets in this process).
+pub fn evolve(a: EvolveRequest, slots: Option<&SlotUser<'_>>) -> anyhow::Result<Outcome> {
+    let (config, exp) = planned(&a)?;
+    thread_pool(a.threads)?;
+    let Shard {
+        index: shard_i,
+        count: shard_n,
+    } = a.shard.unwrap_or(Shard { index: 0, count: 1 });
+    let runs: Vec<usize> = (0..config.runs)
+        .filter(|k| k % shard_n == shard_i)
+        .collect();
+    if runs.is_empty() {
+        bail!(
+            "--shard {shard_i}/{shard_n}: the experiment has {} run(s), so this shard has none; use at most {} shards",
+            config.runs,
+            config.runs
+        );
+    }
+    let name = config.display_name(&a.config);
+    let mut inputs: Vec<&Path> = vec![&a.config];
+    inputs.extend(config.world.file.as_deref());
+    let out = RunOutput::plan(&target(&a), &inputs, a.resume.as_deref(), a.force)?;
+    let header = ConfigMessage {
+        timestamp: Time::default(),
+        config: config.to_toml(),
+        name: name.clone(),
+        version: env!("CARGO_PKG_VERSION").to_string(),
+        seeds: runs
+            .iter()
+            .map(|&k| (k, run_seed(config.seed, k)))
+            .collect(),
+        started_unix: now(),
+    };
+    let prior = a
+        .resume
+        .as_ref()
+        .map(|f| resumable(f, &config, &header.seeds))
+        .transpose()?;
+    let stop = Stop::install()?;
+    let mut writer = RunWriter::create(&out.temp, &header)?;
+    let pb = output::Progress::new((runs.len() * exp.engine.generations) as u64, a.quiet);
+    let started = Instant::now();
+    let mut lines = Vec::new();
+    let plan = RunPlan {
+        exp: &exp,
+        runs: &runs,
+        seed: config.seed,
+        prior: prior.as_ref(),
+        pb: &pb,
+        stop: &stop,
+        quiet: a.quiet,
+        slots,
+        shared: matches!(exp.task, Task::Continuous(..))
+            .then(|| Arc::new(SharedBehaviours::new(SHARED_BEHAVIOURS))),
+    };
+    let workers = rayon::current_num_threads().min(runs.len());
+    let done = if workers > 1 {
+        plan.side_by_side(workers, &mut writer, &mut lines)
+    } else {
+        plan.one_by_one(&mut writer, &mut lines)
+    };
+    done.map_err(|e| kept(e, writer.generations(), lines.len(), &a.config, &out))?;
+    pb.finish();
+    let generations = writer.generations();
+    writer
+        .finish(now(), stop.requested())
+        .map_err(|e| kept(e, generations, lines.len(), &a.config, &out))?;
+    if stop.requested() {
+        eprintln!(
+            "gepbot: {}: stopped; {} holds every finished generation; continue with: gepbot evolve --config {} --resume {} --out {}",
+            stop.name(),
+            out.temp.display(),
+            a.config.display(),
+            out.temp.display(),
+            out.target.display()
+        );
+        return Ok(Outcome::Interrupted(stop.exit_code()));
+    }
+    out.complete()?;
+    if !a.quiet {
+        println!(
+            "{name}: {} run(s) in {:.1} s → {}",
+            lines.len(),
+            started.elapsed().as_secs_f64(),
+            out.target.display()
+        );
+    }
+    Ok(Outcome::Done)
+}
+
+/// The runs of one `evolve` and what they share.
+struct RunPlan<'a> {
+    exp: &'a Experiment,
+    runs: &'a [usize],
+    seed: u64,
+    prior: Option<&'a RunFile>,
+    pb: &'a output::Progress,
+    stop: &'a Stop,
+    quiet: bool,
+    slots: Option<&'a SlotUser<'a>>,
+    /// The behaviours the runs have computed, shared between them (continuous worlds, whose
+    /// evaluations are long enough to gain from it).
+    shared: Option<Arc<SharedBehaviours>>,
+}
+
+/// What a run computed beside others sends to the thread that writes the file.
+enum Event {
+    /// Something written to the run's sink.
+    Op(SinkOp),
+    /// The run ended.
+    Done(anyhow::Result<SummaryMessage>),
+}
+
+impl RunPlan<'_> {
+    /// Runs the `i`-th run of the plan into `sink`.
+    fn evolve(&self, i: usize, sink: &mut impl Sink) -> anyhow::Result<SummaryMessage> {
+        let k = self.runs[i];
+        let prior_run = self.prior.and_then(|p| p.runs.iter().find(|r| r.run == k));
+        let seed = run_seed(self.seed, k);
+        let live = (self.pb, self.stop);
+        evolve_one(
+            self.exp,
+            sink,
+            (k, seed),
+            live,
+            prior_run,
+            self.shared.as_ref(),
+        )
+    }
+
+    /// Notes a finished run's line; whether the run was interrupted.
+    fn finished(&self, summary: &SummaryMessage, lines: &mut Vec<String>) -> bool {
+        let line = output::run_line(summary, self.exp.task.success());
+        if !self.quiet {
+            self.pb.bar_println(&line);
+        }
+        lines.push(line);
+        summary.interrupted
+    }
+
+    /// The runs one after the other, each evaluating its populations on every thread.
+    fn one_by_one(&self, writer: &mut RunWriter, lines: &mut Vec<String>) -> anyhow::Result<()> {
+        for i in 0..self.runs.len() {
+            let held = self.slots.map(SlotUser::hold);
+            let summary = self.evolve(i, writer)?;
+            drop(held);
+            if self.finished(&summary, lines) {
+                break;
+            }
+        }
+        Ok(())
+    }
+
+    /// `workers` runs at a time, each on one thread; the file receives the oldest run's
+    /// messages as they come and the others' once the runs before them are written, so it
+    /// holds the same bytes as [`RunPlan::one_by_one`] would write.
+    fn side_by_side(
+        &self,
+        workers: usize,
+        writer: &mut RunWriter,
+        lines: &mut Vec<String>,
+    ) -> anyhow::Result<()> {
+        let next = AtomicUsize::new(0);
+        let abort = AtomicBool::new(false);
+        let (tx, rx) = mpsc::channel::<(usize, Event)>();
+        std::thread::scope(|s| {
+            for _ in 0..workers {
+                let tx = tx.clone();
+                let (next, abort) = (&next, &abort);
+                s.spawn(move || self.worker(next, abort, tx));
+            }
+            drop(tx);
+            let written = self.write_in_order(rx, writer, lines);
+            if written.is_err() {
+                abort.store(true, Ordering::Relaxed);
+            }
+            written
+        })
+    }
+
+    /// Takes the next run not yet started until none is left (or a stop or failure).
+    fn worker(&self, next: &AtomicUsize, abort: &AtomicBool, tx: mpsc::Sender<(usize, Event)>) {
+        let one = match rayon::ThreadPoolBuilder::new().num_threads(1).build() {
+            Ok(pool) => pool,
+            Err(e) => {
+                let _ = tx.send((usize::MAX, Event::Done(Err(e.into()))));
+                return;
+            }
+        };
+        one.install(|| {
+            while !abort.load(Ordering::Relaxed) && !self.stop.requested() {
+                let held = self.slots.map(SlotUser::hold);
+                let i = next.fetch_add(1, Ordering::Relaxed);
+                if i >= self.runs.len() || self.stop.requested() {
+                    break;
+                }
+                let mut sink = Forward(|op| {
+                    tx.send((i, Event::Op(op)))
+                        .map_err(|_| anyhow!("the run file's writer stopped"))
+                });
+                let result = self.evolve(i, &mut sink);
+                drop(held);
+                let failed = result.is_err();
+                if tx.send((i, Event::Done(result))).is_err() || failed {
+                    break;
+                }
+            }
+        });
+    }
+
+    /// Writes the runs' events in run order; ends when every worker has ended.
+    fn write_in_order(
+        &self,
+        rx: mpsc::Receiver<(usize, Event)>,
+        writer: &mut RunWriter,
+        lines: &mut Vec<String>,
+    ) -> anyhow::Result<()> {
+        let mut waiting: BTreeMap<usize, Vec<Event>> = BTreeMap::new();
+        let mut at = 0;
+        for (i, event) in rx {
+            if i == usize::MAX {
+                // a worker that could not start
+                if let Event::Done(Err(e)) = event {
+                    return Err(e);
+                }
+                continue;
+            }
+            if i != at {
+                waiting.entry(i).or_default().push(event);
+                continue;
+            }
+            let mut done = self.write(event, writer, lines)?;
+            while done {
+                at += 1;
+                done = false;
+                for event in waiting.remove(&at).unwrap_or_default() {
+                    done = self.write(event, writer, lines)?;
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Writes one event; whether it ended its run.
+    fn write(
+        &self,
+        event: Event,
+        writer: &mut RunWriter,
+        lines: &mut Vec<String>,
+    ) -> anyhow::Result<bool> {
+        match event {
+            Event::Op(op) => op.apply(writer).map(|_| false),
+            Event::Done(summary) => {
+                self.finished(&summary?, lines);
+                Ok(true)
+            }
+        }
+    }
+}
+
+/// Adds to a failure what the partial file keeps and how to continue it.
+fn kept(
+    e: anyhow::Error,
+    generations: usize,
+    runs: usize,
+    config: &Path,
+    out: &RunOutput,
+) -> anyhow::Error {
+    let p = out.temp.display();
+    e.context(format!(
+        "{p} keeps {runs} finished run(s) and {generations} generation(s); `gepbot repair {p}` makes it a finished file, `gepbot evolve --config {} --resume {p} --out {}` continues it",
+        config.display(),
+        out.target.display()
+    ))
+}
+
+/// The run file to resume from, checked against the config: the same experiment (only
+/// `evolution.generations` may grow) and the same seeds.
+fn resumable(path: &Path, config: &Config, seeds: &[(usize, u64)]) -> anyhow::Result<RunFile> {
+    let file = RunFile::read(path)?;
+    let mut old = Config::parse(&file.config.config).map_err(|e| {
+        anyhow!(
+            "--resume {}: the recorded config does not parse: {e}",
+            path.display()
+        )
+    })?;
+    old.evolution.generations = config.evolution.generations;
+    old.runs = config.runs;
+    if let Some(key) = old.first_difference(config) {
+        bail!(
+            "--resume {}: the file holds another experiment: `{key}` differs (only runs and evolution.generations may)",
+            path.display()
+        );
+    }
+    let want = config.evolution.generations;
+    if let Some(r) = file.runs.iter().find(|r| r.generations.len() > want) {
+        bail!(
+            "--resume {}: run {} already holds {} generations, more than the {want} asked for; give --generations {} or more",
+            path.display(),
+            r.run,
+            r.generations.len(),
+            r.generations.len()
+        );
+    }
+    for r in &file.runs {
+        if let Some(&(_, s)) = seeds.iter().find(|(k, _)| *k == r.run)
+            && s != r.seed
+        {
+            bail!(
+                "--resume {}: run {} has seed {}, this config gives {s}",
+                path.display(),
+                r.run,
+                r.seed
+            );
+        }
+    }
+    Ok(file)
+}
+
+/// Evolves run `k` with its seed into the writer, continuing `prior` if given.
+fn evolve_one(
+    exp: &Experiment,
+    writer: &mut impl Sink,
+    (k, seed): (usize, u64),
+    (pb, stop): (&output::Progress, &Stop),
+    prior: Option<&RunData>,
+    shared: Option<&Arc<SharedBehaviours>>,
+) -> anyhow::Result<SummaryMessage> {
+    let share = |e: Engine<Task>| match shared {
+        Some(s) => e.share_behaviours(s.clone()),
+        None => e,
+    };
+    let success = exp.task.success();
+    let mut last: Option<GenerationRecord> = None;
+    let mut first_success = None;
+    let mut engine = match prior.and_then(|r| r.population.as_ref().map(|p| (r, p))) {
+        Some((run, pop)) => {
+            // copy the recorded generations, then go on from the recorded population
+            for (g, b) in run
+                .generations
+                .iter()
+                .zip(&run.best)
+                .take_while(|(g, _)| g.generation <= pop.generation)
+            {
+                writer.record(&RunTopic::Evolution.of(k), g.timestamp.nanos(), g)?;
+                writer.record(&RunTopic::Best.of(k), b.timestamp.nanos(), b)?;
+                if first_success.is_none() && g.best >= success {
+                    first_success = Some((g.generation, g.evaluations));
+                }
+                pb.skip(1);
+            }
+            writer.flush()?;
+            let mut e = Engine::resume(
+                exp.genome.clone(),
+                exp.task.clone(),
+                exp.engine.clone(),
+                seed,
+                pop.generation,
+                pop.chromosomes.clone(),
+            )
+            .map(share)?;
+            if let Some(v) = &exp.variation {
+                e = e.varied_by(v.clone());
+            }
+            last = e.step();
+            // the re-evaluation of the recorded generation is not counted twice
+            let recorded = run
+                .generations
+                .iter()
+                .find(|g| g.generation == pop.generation);
+            if let (Some(g), Some(l)) = (recorded, last.as_mut()) {
+                e.set_computed(g.computed);
+                l.computed = g.computed;
+            }
+            e
+        }
+        None => match &exp.variation {
+            Some(v) => Engine::with_variation(
+                exp.genome.clone(),
+                exp.task.clone(),
+                exp.engine.clone(),
+                seed,
+                v.clone(),
+            )
+            .map(share)?,
+            None => Engine::new(
+                exp.genome.clone(),
+                exp.task.clone(),
+                exp.engine.clone(),
+                seed,
+            )
+            .map(share)?,
+        },
+    };
+    let tick = Instant::now();
+    while let Some(r) = engine.step() {
+        writer.generation(k, seed, &r)?;
+        if first_success.is_none() && r.best >= success {
+            first_success = Some((r.generation, r.evaluations));
+        }
+        let rate = r.evaluations as f64 / tick.elapsed().as_secs_f64().max(1e-9);
+        pb.generation(k, r.generation, r.best, rate);
+        last = Some(r);
+        if stop.requested() {
+            break;
+        }
+    }
+    let last = last.ok_or_else(|| anyhow!("run {k} produced no generation"))?;
+    let t = Time::from_secs(last.generation as f64);
+    let sizes = engine
+        .population()
+        .iter()
+        .map(|c| engine.express(c).size())
+        .collect();
+    writer.record(
+        &RunTopic::Population.of(k),
+        t.nanos(),
+        &PopulationMessage {
+            timestamp: t,
+            run: k,
+            generation: last.generation,
+            chromosomes: engine.population().to_vec(),
+            fitness: engine.fitness().to_vec(),
+            sizes,
+        },
+    )?;
+    let best = engine.express(&last.best_chromosome);
+    let r = replay(&exp.task, &best);
+    // the replay has its own time base: it starts REPLAY_GAP s after the last generation
+    let start = exp.engine.generations as f64 + REPLAY_GAP;
+    write_scene(writer, &run_prefix(k), &exp.task, &r, 1000, start)?;
+    let tests = exp
+        .tests
+        .iter()
+        .map(|t| (t.world_name(), t.fitness(&best)))
+        .collect();
+    let summary = SummaryMessage {
+        timestamp: t,
+        run: k,
+        seed,
+        best: last.best,
+        generations: last.generation + 1,
+        evaluations: last.evaluations,
+        computed: last.computed,
+        first_success: first_success.map(|f| f.0),
+        evaluations_to_success: first_success.map(|f| f.1),
+        tests,
+        gene_use: r.gene_use.clone(),
+        interrupted: stop.requested(),
+    };
+    writer.record(&RunTopic::Summary.of(k), t.nanos(), &summary)?;
+    writer.flush()?;
+    Ok(summary)
+}
