@@ -8,8 +8,8 @@
 
 use rapier2d::prelude::*;
 
+use super::geometry::box_distance_squared;
 use super::robot::{Advance, Body, SENSOR_ANGLES, wrap};
-use super::scene::box_distance_squared;
 use super::world::{Pose, Shape, World};
 
 /// A rapier2d world holding the static solids and the robot body.

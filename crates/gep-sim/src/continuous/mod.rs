@@ -5,12 +5,12 @@
 mod behaviour;
 mod catalogue;
 mod control;
-mod controller;
 mod cycle;
 #[cfg(feature = "dynamic")]
 mod dynamic;
+mod genome;
+mod geometry;
 mod robot;
-mod scene;
 mod scoring;
 mod semantics;
 mod stagnation;
@@ -20,13 +20,13 @@ mod world;
 
 pub use catalogue::{CONTINUOUS_WORLDS, builtin};
 pub use control::{ControlMode, Turn};
-pub use controller::{genome, linker_template};
 #[cfg(feature = "dynamic")]
 pub use dynamic::DynamicBody;
+pub use genome::{genome, linker_template};
+pub use geometry::Scene;
 pub use robot::{
     Advance, Body, KinematicBody, RobotParams, RobotState, SENSOR_ANGLES, SENSOR_NAMES, wrap,
 };
-pub use scene::Scene;
 pub use scoring::{Cap, Coordinates, MeasuredFrom, WallPoints};
 pub use semantics::{DualPrimitives, TerminalSet, Terminals, constant_name};
 pub use stagnation::{Stagnation, StagnationRule};

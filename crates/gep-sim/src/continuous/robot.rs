@@ -5,7 +5,7 @@ use std::f32::consts::PI;
 
 use serde::{Deserialize, Serialize};
 
-use super::scene::Scene;
+use super::geometry::Scene;
 use super::world::Pose;
 
 /// Sensor names, counter-clockwise from the heading.

@@ -8,7 +8,7 @@ use foldhash::fast::FixedState;
 
 use serde::{Deserialize, Serialize};
 
-use super::scene::Scene;
+use super::geometry::Scene;
 use super::world::{Pose, World};
 
 /// What counts as a coordinate not visited before (`[task] coordinates`).
