@@ -240,7 +240,9 @@ fn evaluated_engine(genome: &Genome) -> Engine<Size> {
         generations: usize::MAX,
         ..EngineConfig::default()
     };
-    let mut engine = Engine::new(genome.clone(), Size, config, 3).unwrap();
+    let mut engine = Engine::builder(genome.clone(), Size, config, 3)
+        .build()
+        .unwrap();
     engine.step();
     engine
 }

@@ -50,7 +50,7 @@ fn make_run_file() -> Vec<u8> {
     };
     let mut w = RunWriter::create(&path, &header).unwrap();
     for (k, seed) in [(0, 1), (1, 2)] {
-        let mut engine = gep_core::Engine::new(
+        let mut engine = gep_core::Engine::builder(
             exp.genome.clone(),
             exp.task.clone(),
             gep_core::EngineConfig {
@@ -59,6 +59,7 @@ fn make_run_file() -> Vec<u8> {
             },
             seed,
         )
+        .build()
         .unwrap();
         while let Some(r) = engine.step() {
             w.generation(k, seed, &r).unwrap();

@@ -92,14 +92,11 @@ fn main() {
     let variation = Arc::new(TreeGp::new(config));
     for seed in if seeds.is_empty() { vec![1] } else { seeds } {
         let start = std::time::Instant::now();
-        let mut engine = Engine::with_variation(
-            genome.clone(),
-            Quartic::new(),
-            engine_config.clone(),
-            seed,
-            variation.clone(),
-        )
-        .expect("valid settings");
+        let mut engine =
+            Engine::builder(genome.clone(), Quartic::new(), engine_config.clone(), seed)
+                .variation(variation.clone())
+                .build()
+                .expect("valid settings");
         let mut best: Option<(f64, Chromosome)> = None;
         engine.run(|r| {
             if best.as_ref().is_none_or(|b| r.best > b.0) {

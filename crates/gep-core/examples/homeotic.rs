@@ -109,7 +109,9 @@ pub fn engine(homeotic: bool, seed: u64, generations: usize) -> Engine<Factor> {
         },
         ..EngineConfig::default()
     };
-    Engine::new(genome, Factor(Arith(ops)), config, seed).expect("valid settings")
+    Engine::builder(genome, Factor(Arith(ops)), config, seed)
+        .build()
+        .expect("valid settings")
 }
 
 #[allow(dead_code)]

@@ -90,7 +90,9 @@ pub fn engine(seed: u64, generations: usize) -> Engine<Multiplexer> {
         selection: Selection::Tournament(TournamentSize::Absolute(3)),
         ..EngineConfig::default()
     };
-    Engine::new(genome, Multiplexer::default(), config, seed).expect("valid settings")
+    Engine::builder(genome, Multiplexer::default(), config, seed)
+        .build()
+        .expect("valid settings")
 }
 
 #[allow(dead_code)]

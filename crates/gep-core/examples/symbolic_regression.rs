@@ -142,7 +142,9 @@ pub fn engine(seed: u64, generations: usize) -> Engine<Sextic> {
         },
         ..EngineConfig::default()
     };
-    Engine::new(genome, problem, config, seed).expect("valid settings")
+    Engine::builder(genome, problem, config, seed)
+        .build()
+        .expect("valid settings")
 }
 
 /// `--time SEED...`: each seed's whole run of 100 generations without the early stop, timed
@@ -153,7 +155,9 @@ fn time_runs(seeds: &[u64]) {
         let mut config = engine.config().clone();
         config.target = None;
         let genome = engine.genome().clone();
-        engine = Engine::new(genome, Sextic::new(2001), config, seed).expect("valid settings");
+        engine = Engine::builder(genome, Sextic::new(2001), config, seed)
+            .build()
+            .expect("valid settings");
         let start = std::time::Instant::now();
         let last = engine.run(|_| {}).expect("at least one generation");
         println!(

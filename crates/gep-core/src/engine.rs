@@ -171,7 +171,7 @@ impl Cache {
     }
 }
 
-/// Runs GEP on a problem, one generation per [`Engine::step`].
+/// Runs GEP on a problem, one generation per [`Engine::step`]; made by [`Engine::builder`].
 pub struct Engine<P: Problem> {
     variation: Option<Arc<dyn Variation>>,
     genome: Genome,
@@ -197,7 +197,7 @@ pub struct Engine<P: Problem> {
 }
 
 impl<P: Problem> Engine<P> {
-    /// An engine whose first step evaluates a random initial population.
+    /// A builder of an engine evolving `genome` on `problem` with `config` from `seed`.
     ///
     /// ```
     /// use gep_core::*;
@@ -209,7 +209,7 @@ impl<P: Problem> Engine<P> {
     /// let a = Alphabet::builder().function("f", 2).terminal("x", TerminalKind::Input).build()?;
     /// let genome = Genome::new(a, 3, 1, Linking::Independent)?;
     /// let config = EngineConfig { population: 20, generations: 30, ..EngineConfig::default() };
-    /// let mut engine = Engine::new(genome, Size, config, 7)?;
+    /// let mut engine = Engine::builder(genome, Size, config, 7).build()?;
     /// let first = engine.step().unwrap();
     /// assert_eq!((first.generation, first.evaluations), (0, 20));
     /// let last = engine.run(|_| {}).unwrap();
@@ -217,51 +217,36 @@ impl<P: Problem> Engine<P> {
     /// assert_eq!(last.best, 7.0, "h·n+1 = 7 nodes is the longest ORF");
     /// # Ok::<(), gep_core::GepError>(())
     /// ```
-    pub fn new(
+    pub fn builder(
         genome: Genome,
         problem: P,
         config: EngineConfig,
         seed: u64,
-    ) -> Result<Self, GepError> {
-        config.check()?;
-        let population = (0..config.population)
+    ) -> EngineBuilder<P> {
+        EngineBuilder {
+            genome,
+            problem,
+            config,
+            seed,
+            variation: None,
+            shared: None,
+            resume: None,
+        }
+    }
+
+    /// A random initial population of `genome` (GEP's initialisation).
+    fn random_population(genome: &Genome, config: &EngineConfig, seed: u64) -> Vec<Chromosome> {
+        (0..config.population)
             .map(|i| {
                 let mut rng = stream(seed, 0, i as u64, Purpose::Init);
-                Chromosome::random_with(&genome, config.init, &mut rng)
+                Chromosome::random_with(genome, config.init, &mut rng)
             })
-            .collect();
-        Ok(Self::with_population(
-            genome, problem, config, seed, 0, population,
-        ))
+            .collect()
     }
 
-    /// An engine whose initial population and offspring come from `variation` instead of
-    /// GEP's initialisation and operators (selection, elitism, evaluation and records as
-    /// usual; `config.rates` unused). See [`crate::gp`].
-    pub fn with_variation(
-        genome: Genome,
-        problem: P,
-        config: EngineConfig,
-        seed: u64,
-        variation: Arc<dyn Variation>,
-    ) -> Result<Self, GepError> {
-        config.check()?;
-        let population = variation.initial(&genome, config.population, seed);
-        let mut e = Self::with_population(genome, problem, config, seed, 0, population);
-        e.variation = Some(variation);
-        Ok(e)
-    }
-
-    /// Uses `variation` for the offspring of a resumed engine (see [`Engine::resume`]).
-    pub fn varied_by(mut self, variation: Arc<dyn Variation>) -> Self {
-        self.variation = Some(variation);
-        self
-    }
-
-    /// An engine resumed at a generation boundary: `population` is generation `generation`
-    /// of a run with the same genome, config and seed; the next step re-evaluates it and the
-    /// run continues exactly as the original did.
-    pub fn resume(
+    /// An engine at generation `generation` of a run, once `population` is checked against
+    /// the config and the genome.
+    fn resumed(
         genome: Genome,
         problem: P,
         config: EngineConfig,
@@ -269,7 +254,6 @@ impl<P: Problem> Engine<P> {
         generation: usize,
         population: Vec<Chromosome>,
     ) -> Result<Self, GepError> {
-        config.check()?;
         if population.len() != config.population {
             return Err(GepError::Parameter {
                 key: "population",
@@ -317,16 +301,6 @@ impl<P: Problem> Engine<P> {
             effect: None,
             finished: false,
         }
-    }
-
-    /// Shares the behaviours this engine computes, and looks up those others computed, with
-    /// every engine given the same `shared` memory. Only for engines of the same problem:
-    /// fitness is read by behaviour key, so it must be a function of the key alone (it is
-    /// for any deterministic problem with a [`Problem::behaviour_key`]). Results are the same
-    /// with or without it; only the work differs.
-    pub fn share_behaviours(mut self, shared: Arc<SharedBehaviours>) -> Self {
-        self.shared = Some(shared);
-        self
     }
 
     /// Sets the count of evaluations actually computed so far, so that a resumed run goes
@@ -793,6 +767,113 @@ impl<P: Problem> Engine<P> {
     }
 }
 
+/// Builds an [`Engine`] from a genome, a problem, a config and a seed; by default its first
+/// step evaluates a random initial population varied by GEP's operators.
+///
+/// ```
+/// use std::sync::Arc;
+/// use gep_core::*;
+/// // reward programs with many nodes; the size is the behaviour key
+/// struct Size;
+/// impl Problem for Size {
+///     fn evaluate(&self, p: &Phenotype, _ctx: &mut EvalContext) -> f64 { p.size() as f64 }
+///     fn behaviour_key(&self, p: &Phenotype) -> Option<Vec<u64>> { Some(vec![p.size() as u64]) }
+/// }
+/// let a = Alphabet::builder().function("f", 2).terminal("x", TerminalKind::Input).build()?;
+/// let genome = Genome::new(a, 3, 2, Linking::Independent)?;
+/// let config = EngineConfig { population: 20, generations: 12, ..EngineConfig::default() };
+/// let shared = Arc::new(SharedBehaviours::new(1 << 20));
+/// let mut engine = Engine::builder(genome.clone(), Size, config.clone(), 7)
+///     .shared_behaviours(shared.clone())
+///     .build()?;
+/// let mut records = Vec::new();
+/// let mut saved = None;
+/// while let Some(r) = engine.step() {
+///     if r.generation == 5 {
+///         saved = Some(engine.population().to_vec());
+///     }
+///     records.push(r);
+/// }
+/// // generation 5's population, resumed: the run goes on exactly as before
+/// let resumed: Vec<GenerationRecord> = Engine::builder(genome, Size, config, 7)
+///     .shared_behaviours(shared)
+///     .resume_from(5, saved.unwrap())
+///     .build()?
+///     .collect();
+/// assert_eq!(resumed.len(), 7);
+/// for (a, b) in resumed.iter().zip(&records[5..]) {
+///     assert_eq!((a.generation, a.best, a.mean), (b.generation, b.best, b.mean));
+///     assert_eq!(a.best_chromosome, b.best_chromosome);
+/// }
+/// # Ok::<(), gep_core::GepError>(())
+/// ```
+#[must_use = "an engine builder does nothing until `build`"]
+pub struct EngineBuilder<P: Problem> {
+    genome: Genome,
+    problem: P,
+    config: EngineConfig,
+    seed: u64,
+    variation: Option<Arc<dyn Variation>>,
+    shared: Option<Arc<SharedBehaviours>>,
+    resume: Option<(usize, Vec<Chromosome>)>,
+}
+
+impl<P: Problem> EngineBuilder<P> {
+    /// Draws the initial population from `variation` and varies offspring by it instead of
+    /// by GEP's initialisation and operators (`config.rates` unused). See [`crate::gp`].
+    pub fn variation(mut self, variation: Arc<dyn Variation>) -> Self {
+        self.variation = Some(variation);
+        self
+    }
+
+    /// Shares the behaviours the engine computes, and looks up those others computed, with
+    /// every engine given the same `shared` memory. Only for engines of the same problem:
+    /// fitness is read by behaviour key, so it must be a function of the key alone (it is
+    /// for any deterministic problem with a [`Problem::behaviour_key`]). Results are the same
+    /// with or without it; only the work differs.
+    pub fn shared_behaviours(mut self, shared: Arc<SharedBehaviours>) -> Self {
+        self.shared = Some(shared);
+        self
+    }
+
+    /// Resumes a run at a generation boundary: `population` is generation `generation` of a
+    /// run with the same genome, config, seed and variation; the first step re-evaluates it
+    /// and the run continues exactly as the original did.
+    pub fn resume_from(mut self, generation: usize, population: Vec<Chromosome>) -> Self {
+        self.resume = Some((generation, population));
+        self
+    }
+
+    /// The engine, once the config (and a resumed population) is checked.
+    pub fn build(self) -> Result<Engine<P>, GepError> {
+        let EngineBuilder {
+            genome,
+            problem,
+            config,
+            seed,
+            variation,
+            shared,
+            resume,
+        } = self;
+        config.check()?;
+        let mut engine = match resume {
+            Some((generation, population)) => {
+                Engine::resumed(genome, problem, config, seed, generation, population)?
+            }
+            None => {
+                let population = match &variation {
+                    Some(v) => v.initial(&genome, config.population, seed),
+                    None => Engine::<P>::random_population(&genome, &config, seed),
+                };
+                Engine::with_population(genome, problem, config, seed, 0, population)
+            }
+        };
+        engine.variation = variation;
+        engine.shared = shared;
+        Ok(engine)
+    }
+}
+
 impl<P: Problem> Iterator for Engine<P> {
     type Item = GenerationRecord;
     fn next(&mut self) -> Option<GenerationRecord> {
@@ -892,9 +973,13 @@ mod tests {
             generations: 20,
             ..EngineConfig::default()
         };
-        let mut by_code = Engine::new(genome(false), Size, config.clone(), 3).unwrap();
+        let mut by_code = Engine::builder(genome(false), Size, config.clone(), 3)
+            .build()
+            .unwrap();
         let keyed = KeyedSize::default();
-        let mut by_behaviour = Engine::new(genome(false), &keyed, config, 3).unwrap();
+        let mut by_behaviour = Engine::builder(genome(false), &keyed, config, 3)
+            .build()
+            .unwrap();
         let (mut a, mut b) = (Vec::new(), Vec::new());
         by_code.run(|r| a.push((r.best, r.mean, r.best_karva.clone())));
         by_behaviour.run(|r| b.push((r.best, r.mean, r.best_karva.clone())));
@@ -919,10 +1004,11 @@ mod tests {
         };
         let run = |seed: u64, shared: Option<Arc<SharedBehaviours>>| {
             let keyed = KeyedSize::default();
-            let mut e = Engine::new(genome(false), &keyed, config.clone(), seed).unwrap();
+            let mut b = Engine::builder(genome(false), &keyed, config.clone(), seed);
             if let Some(s) = shared {
-                e = e.share_behaviours(s);
+                b = b.shared_behaviours(s);
             }
+            let mut e = b.build().unwrap();
             let mut records = Vec::new();
             e.run(|r| records.push((r.best, r.mean, r.computed, r.best_karva.clone())));
             let evaluated = keyed.0.load(std::sync::atomic::Ordering::Relaxed);
@@ -974,7 +1060,9 @@ mod tests {
             pairing,
             ..EngineConfig::default()
         };
-        Engine::new(genome(rnc), Size, config, 3).unwrap()
+        Engine::builder(genome(rnc), Size, config, 3)
+            .build()
+            .unwrap()
     }
 
     fn no_rates() -> Rates {

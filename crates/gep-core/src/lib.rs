@@ -94,7 +94,7 @@
 //!     LinkerTemplate::fold("+", Symbol(0), 2)))?;
 //! let config = EngineConfig { population: 50, generations: 50, target: Some(500.0),
 //!                             ..EngineConfig::default() };
-//! let mut engine = Engine::new(genome, fit, config, 42)?;
+//! let mut engine = Engine::builder(genome, fit, config, 42).build()?;
 //! let last = engine.run(|_record| {}).unwrap();
 //! assert_eq!(last.best, 500.0, "best: {}", last.best_expression);
 //! # Ok::<(), gep_core::GepError>(())
@@ -133,7 +133,7 @@ pub use alphabet::{
 };
 pub use chromosome::Chromosome;
 pub use constants::RncConfig;
-pub use engine::{Engine, EngineConfig, Pairing, Variation};
+pub use engine::{Engine, EngineBuilder, EngineConfig, Pairing, Variation};
 pub use error::GepError;
 pub use eval::{Args, BatchPrimitives, Primitives};
 pub use fitness::{EvalContext, Problem};

@@ -86,7 +86,8 @@ fn run_in_pool(threads: usize, noisy: bool, linking: u8) -> Vec<GenerationRecord
         .build()
         .unwrap();
     pool.install(|| {
-        Engine::new(genome(linking), Cubic { noisy }, config(), 11)
+        Engine::builder(genome(linking), Cubic { noisy }, config(), 11)
+            .build()
             .unwrap()
             .collect()
     })
@@ -108,7 +109,8 @@ fn same_seed_gives_identical_records_on_1_and_4_threads() {
         }
     }
     let other_seed: Vec<GenerationRecord> =
-        Engine::new(genome(0), Cubic { noisy: false }, config(), 12)
+        Engine::builder(genome(0), Cubic { noisy: false }, config(), 12)
+            .build()
             .unwrap()
             .collect();
     assert_ne!(other_seed, run_in_pool(2, false, 0), "the seed matters");
@@ -116,7 +118,9 @@ fn same_seed_gives_identical_records_on_1_and_4_threads() {
 
 #[test]
 fn a_run_resumes_from_any_generation_boundary() {
-    let mut engine = Engine::new(genome(1), Cubic { noisy: false }, config(), 5).unwrap();
+    let mut engine = Engine::builder(genome(1), Cubic { noisy: false }, config(), 5)
+        .build()
+        .unwrap();
     let mut records = Vec::new();
     let mut saved = None;
     while let Some(r) = engine.step() {
@@ -125,7 +129,9 @@ fn a_run_resumes_from_any_generation_boundary() {
         }
         records.push(r);
     }
-    let mut fresh = Engine::new(genome(1), Cubic { noisy: false }, config(), 5).unwrap();
+    let mut fresh = Engine::builder(genome(1), Cubic { noisy: false }, config(), 5)
+        .build()
+        .unwrap();
     assert_eq!(
         fresh.breed(),
         fresh.population(),
@@ -139,16 +145,12 @@ fn a_run_resumes_from_any_generation_boundary() {
         &bred[..],
         "breed() shows what the next step evaluates"
     );
-    let resumed: Vec<GenerationRecord> = Engine::resume(
-        genome(1),
-        Cubic { noisy: false },
-        config(),
-        5,
-        9,
-        saved.unwrap(),
-    )
-    .unwrap()
-    .collect();
+    let resumed: Vec<GenerationRecord> =
+        Engine::builder(genome(1), Cubic { noisy: false }, config(), 5)
+            .resume_from(9, saved.unwrap())
+            .build()
+            .unwrap()
+            .collect();
     assert_eq!(resumed.len(), 16);
     for (a, b) in resumed.iter().zip(&records[9..]) {
         assert_eq!(a.best_chromosome, b.best_chromosome);
@@ -159,15 +161,18 @@ fn a_run_resumes_from_any_generation_boundary() {
 
 #[test]
 fn the_cache_changes_what_is_computed_not_the_results() {
-    let cached: Vec<GenerationRecord> = Engine::new(genome(0), Cubic { noisy: false }, config(), 3)
-        .unwrap()
-        .collect();
+    let cached: Vec<GenerationRecord> =
+        Engine::builder(genome(0), Cubic { noisy: false }, config(), 3)
+            .build()
+            .unwrap()
+            .collect();
     let plain_config = EngineConfig {
         cache: false,
         ..config()
     };
     let plain: Vec<GenerationRecord> =
-        Engine::new(genome(0), Cubic { noisy: false }, plain_config, 3)
+        Engine::builder(genome(0), Cubic { noisy: false }, plain_config, 3)
+            .build()
             .unwrap()
             .collect();
     for (a, b) in cached.iter().zip(&plain) {
@@ -197,7 +202,8 @@ fn mutation_effect_scores_every_mutant_once() {
         mutation_effect: true,
         ..config()
     };
-    let records: Vec<GenerationRecord> = Engine::new(genome(1), Cubic { noisy: false }, cfg, 8)
+    let records: Vec<GenerationRecord> = Engine::builder(genome(1), Cubic { noisy: false }, cfg, 8)
+        .build()
         .unwrap()
         .collect();
     assert!(
@@ -223,7 +229,8 @@ fn linker_usage_is_recorded_and_target_stops_the_run() {
         target: Some(20.0),
         ..config()
     };
-    let records: Vec<GenerationRecord> = Engine::new(genome(1), Cubic { noisy: false }, cfg, 1)
+    let records: Vec<GenerationRecord> = Engine::builder(genome(1), Cubic { noisy: false }, cfg, 1)
+        .build()
         .unwrap()
         .collect();
     assert!(records.len() < 25, "stopped at the target");
@@ -239,7 +246,8 @@ fn linker_usage_is_recorded_and_target_stops_the_run() {
 #[test]
 fn bad_parameters_are_refused_with_their_key() {
     let bad = |cfg: EngineConfig| {
-        Engine::new(genome(0), Cubic { noisy: false }, cfg, 0)
+        Engine::builder(genome(0), Cubic { noisy: false }, cfg, 0)
+            .build()
             .err()
             .unwrap()
             .to_string()

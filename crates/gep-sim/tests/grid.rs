@@ -387,7 +387,9 @@ fn evolution_learns_to_follow_walls_in_room1() {
         },
         ..EngineConfig::default()
     };
-    let mut engine = Engine::new(genome, task.clone(), config, 7).unwrap();
+    let mut engine = Engine::builder(genome, task.clone(), config, 7)
+        .build()
+        .unwrap();
     let records: Vec<_> = engine.by_ref().collect();
     let (first, last) = (&records[0], records.last().unwrap());
     // from a population whose mean loses points to the predicate

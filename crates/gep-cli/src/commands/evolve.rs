@@ -480,10 +480,18 @@ fn evolve_one(
     prior: Option<&RunData>,
     shared: Option<&Arc<SharedBehaviours>>,
 ) -> anyhow::Result<SummaryMessage> {
-    let share = |e: Engine<Task>| match shared {
-        Some(s) => e.share_behaviours(s.clone()),
-        None => e,
-    };
+    let mut builder = Engine::builder(
+        exp.genome.clone(),
+        exp.task.clone(),
+        exp.engine.clone(),
+        seed,
+    );
+    if let Some(v) = &exp.variation {
+        builder = builder.variation(v.clone());
+    }
+    if let Some(s) = shared {
+        builder = builder.shared_behaviours(s.clone());
+    }
     let success = exp.task.success();
     let mut last: Option<GenerationRecord> = None;
     let mut first_success = None;
@@ -514,18 +522,9 @@ fn evolve_one(
                 pb.skip(1);
             }
             writer.flush()?;
-            let mut e = Engine::resume(
-                exp.genome.clone(),
-                exp.task.clone(),
-                exp.engine.clone(),
-                seed,
-                pop.generation,
-                pop.chromosomes.clone(),
-            )
-            .map(share)?;
-            if let Some(v) = &exp.variation {
-                e = e.varied_by(v.clone());
-            }
+            let mut e = builder
+                .resume_from(pop.generation, pop.chromosomes.clone())
+                .build()?;
             last = e.step();
             // the re-evaluation of the recorded generation is not counted twice
             let recorded = run
@@ -538,23 +537,7 @@ fn evolve_one(
             }
             e
         }
-        None => match &exp.variation {
-            Some(v) => Engine::with_variation(
-                exp.genome.clone(),
-                exp.task.clone(),
-                exp.engine.clone(),
-                seed,
-                v.clone(),
-            )
-            .map(share)?,
-            None => Engine::new(
-                exp.genome.clone(),
-                exp.task.clone(),
-                exp.engine.clone(),
-                seed,
-            )
-            .map(share)?,
-        },
+        None => builder.build()?,
     };
     let tick = Instant::now();
     while let Some(r) = engine.step() {

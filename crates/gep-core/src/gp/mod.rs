@@ -26,7 +26,9 @@
 //!     elitism: 0,
 //!     ..EngineConfig::default()
 //! };
-//! let mut engine = Engine::with_variation(genome, Size, config, 1, Arc::new(TreeGp::new(gp)))?;
+//! let mut engine = Engine::builder(genome, Size, config, 1)
+//!     .variation(Arc::new(TreeGp::new(gp)))
+//!     .build()?;
 //! let last = engine.run(|_| {}).unwrap();
 //! assert_eq!(last.best, 15.0, "a full binary tree of depth 3");
 //! # Ok::<(), gep_core::GepError>(())
