@@ -12,9 +12,9 @@ mod config;
 mod evolution;
 mod experiment;
 mod export;
-#[cfg(test)]
-mod fuzz;
 mod limits;
+#[cfg(test)]
+mod malformed_inputs;
 mod output;
 mod plots;
 mod signals;

@@ -49,7 +49,7 @@ impl MutationEffect {
     }
 }
 
-/// What the engine records of each generation (SPEC §1 "Record").
+/// What the engine records of each generation.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct GenerationRecord {
     /// Generation number; 0 is the initial population.

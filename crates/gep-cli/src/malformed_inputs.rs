@@ -1,4 +1,4 @@
-//! Bounded fuzzing of gepbot's parsers (run as proptest cases in `cargo test`): random and
+//! Property tests (proptest, bounded cases in `cargo test`) of gepbot's parsers: random and
 //! mutated configs, run files and chromosomes never panic and never hang; they parse or get
 //! an error.
 
