@@ -707,9 +707,48 @@ pub fn needed<'p>(plan: &'p Plan, exps: &[StudyExperiment]) -> Vec<&'p RunSet> {
 mod tests {
     use super::*;
 
+    /// [`fnv1a`] of the plan's text at scale 0.05 (see [`the_plan_is_the_golden_files`]).
+    const SCALE_0_05: u64 = 0x5462_52d4_13f0_6039;
+    /// [`fnv1a`] of the plan's text at scale 0.02.
+    const SCALE_0_02: u64 = 0x2d54_d177_f330_6dc4;
+
     fn study() -> Plan {
         let configs = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs");
         plan(&configs, 1.0).unwrap()
+    }
+
+    /// The plan at `scale` as `{:#?}` text.
+    fn plan_text(scale: f64) -> String {
+        let configs = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs");
+        format!("{:#?}\n", plan(&configs, scale).unwrap())
+    }
+
+    /// FNV-1a, 64 bits: a hash that is the same on every machine and Rust version.
+    fn fnv1a(text: &str) -> u64 {
+        text.bytes().fold(0xcbf2_9ce4_8422_2325, |h, b| {
+            (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
+        })
+    }
+
+    /// The plan is the one of commit a207473 (before the plan became tables), field for
+    /// field: at full size the golden file's text (`GEPBOT_BLESS=1` rewrites it after a
+    /// deliberate change of the study), at the quick-look scales that text's hash. A plan
+    /// that differs is written to `plan-SCALE.got` in the temp folder, for a diff.
+    #[test]
+    fn the_plan_is_the_golden_files() {
+        let golden = Path::new(env!("CARGO_MANIFEST_DIR")).join("src/study/plan.golden");
+        if std::env::var_os("GEPBOT_BLESS").is_some() {
+            std::fs::write(&golden, plan_text(1.0)).unwrap();
+        }
+        let want = std::fs::read_to_string(&golden).unwrap();
+        for (scale, hash) in [(1.0, fnv1a(&want)), (0.05, SCALE_0_05), (0.02, SCALE_0_02)] {
+            let text = plan_text(scale);
+            if fnv1a(&text) != hash {
+                let got = std::env::temp_dir().join(format!("plan-{scale}.got"));
+                std::fs::write(&got, &text).unwrap();
+                panic!("the plan at scale {scale} changed: see {}", got.display());
+            }
+        }
     }
 
     #[test]
