@@ -28,7 +28,7 @@ pub enum Command {
     Report(ReportArgs),
     /// Test every controller of the final populations in another world.
     Generalize(GeneralizeArgs),
-    /// Run the whole study (every experiment of SPEC §4) and write its report.
+    /// Run the whole study (every experiment of its chapters 3-5, configs/) and write its report.
     Study(StudyArgs),
     /// Check config files without running them.
     Check(CheckArgs),

@@ -1,12 +1,19 @@
-//! The study's plan: every experiment of SPEC §4 as run sets (one run file each, a config
-//! with its world, head, generations and readings) and the tables its report makes of them.
+//! The study's plan: every experiment of the study as run sets (one run file each, a config
+//! of `configs/` with its world, head, generations and readings) and the tables its report
+//! makes of them. The experiments are data, one table per chapter of the study
+//! (`plan/chapter3.rs`, `plan/chapter4.rs`, `plan/chapter5.rs`, in the words of
+//! `plan/table.rs`); `docs/FIDELITY.md` weighs their claims.
 
 use std::path::{Path, PathBuf};
 
 use anyhow::bail;
 
 use crate::cli::EvolveArgs;
-use crate::config::Config;
+
+mod chapter3;
+mod chapter4;
+mod chapter5;
+mod table;
 
 /// One run file of the study: a config run with its flags.
 #[derive(Debug, Clone, PartialEq)]
@@ -85,10 +92,10 @@ pub struct Pair {
     pub b: String,
 }
 
-/// One experiment of SPEC §4 and the tables of its report.
+/// One experiment of the study (a chapter's table in `plan/`) and the tables of its report.
 #[derive(Debug, Clone)]
 pub struct StudyExperiment {
-    /// The SPEC's id (`wall-grid`, `le-rg-cont`, ...).
+    /// Its id (`wall-grid`, `le-rg-cont`, ...), as `--only` takes it.
     pub id: &'static str,
     /// What it asks, in a line.
     pub title: &'static str,
@@ -147,49 +154,6 @@ pub const IDS: [&str; 13] = [
     "le-rg-cont",
 ];
 
-/// Builds the run sets of one experiment from its configs (their runs and generations).
-struct Builder<'a> {
-    configs: &'a Path,
-    scale: f64,
-    sets: Vec<RunSet>,
-}
-
-/// What a run set changes of its config.
-#[derive(Default)]
-struct Flags<'a> {
-    world: Option<&'a str>,
-    head: Option<usize>,
-    generations: Option<usize>,
-    sets: &'a [&'a str],
-}
-
-impl Builder<'_> {
-    fn add(&mut self, name: &str, config: &str, algorithm: &str, f: Flags) -> anyhow::Result<()> {
-        let path = self.configs.join(format!("{config}.toml"));
-        let sets: Vec<String> = f.sets.iter().map(|s| s.to_string()).collect();
-        let c = Config::load_with(&path, &sets)?;
-        let generations = f.generations.unwrap_or(c.evolution.generations);
-        self.sets.push(RunSet {
-            name: name.to_string(),
-            config: config.to_string(),
-            algorithm: algorithm.to_string(),
-            world: f.world.map(str::to_string),
-            head: f.head,
-            sets,
-            runs: scaled_runs(c.runs, self.scale),
-            generations: scaled(generations, self.scale),
-        });
-        Ok(())
-    }
-
-    fn take(&mut self) -> Vec<String> {
-        std::mem::take(&mut self.sets)
-            .into_iter()
-            .map(|s| s.name)
-            .collect()
-    }
-}
-
 /// Generations (or a generation arm) at a scale: at least 1.
 pub fn scaled(n: usize, scale: f64) -> usize {
     ((n as f64 * scale).round() as usize).max(1)
@@ -200,482 +164,30 @@ pub fn scaled_runs(n: usize, scale: f64) -> usize {
     ((n as f64 * scale).round() as usize).clamp(2.min(n), n)
 }
 
-fn pairs(list: &[(&str, &str)]) -> Vec<Pair> {
-    list.iter()
-        .map(|(a, b)| Pair {
-            a: a.to_string(),
-            b: b.to_string(),
-        })
-        .collect()
-}
-
-const ROOMS: [&str; 4] = ["room2", "room3", "room4", "room5"];
-const WALLS: [&str; 4] = ["wall2", "wall3", "wall4", "wall5"];
+/// The chapters' experiments, in the study's order.
+const CHAPTERS: [&[table::Experiment]; 3] = [
+    chapter3::EXPERIMENTS,
+    chapter4::EXPERIMENTS,
+    chapter5::EXPERIMENTS,
+];
 
 /// The plan of the whole study at `scale`, its configs read from `configs`.
 pub fn plan(configs: &Path, scale: f64) -> anyhow::Result<Plan> {
     if !(scale > 0.0 && scale <= 1.0) {
         bail!("--scale {scale}: give a share of the study's sizes in (0, 1], e.g. 0.1");
     }
-    let mut b = Builder {
-        configs,
-        scale,
-        sets: Vec::new(),
-    };
-    let mut all = Vec::new();
-    let mut exps = Vec::new();
-    let mut push = |all: &mut Vec<RunSet>, b: &mut Builder, e: StudyExperiment| {
-        all.extend(b.sets.iter().cloned());
-        let owns = b.take();
-        exps.push(StudyExperiment { owns, ..e });
-    };
-    let blank = |id, title| StudyExperiment {
-        id,
-        title,
-        rows: Vec::new(),
-        owns: Vec::new(),
-        pairs: Vec::new(),
-        arms: Vec::new(),
-        budget_arms: false,
-        by_room: false,
-        sweep: Vec::new(),
-        generalise: Vec::new(),
-    };
-    let arms = vec![scaled(200, scale), scaled(500, scale)];
-
-    // chapter 3: obstacle avoidance, head sweep
-    for h in 2..=10 {
-        let f = Flags {
-            head: Some(h),
-            ..Flags::default()
-        };
-        b.add(&format!("oa-ug-h{h}"), "oa-ug", "ugGEP", f)?;
+    let mut sets = Vec::new();
+    let mut experiments = Vec::new();
+    for e in CHAPTERS.concat() {
+        let own = e.run_sets(configs, scale)?;
+        experiments.push(e.at(scale, own.iter().map(|s| s.name.clone()).collect()));
+        sets.extend(own);
     }
-    let names: Vec<String> = b.sets.iter().map(|s| s.name.clone()).collect();
-    let e = StudyExperiment {
-        rows: names.clone(),
-        sweep: names,
-        ..blank(
-            "oa-ug",
-            "obstacle avoidance in test2, ugGEP 1×4: success against head size",
-        )
-    };
-    push(&mut all, &mut b, e);
-    for (id, world, title) in [
-        (
-            "adapt-similar",
-            "test2",
-            "trained in train2, tested in the similar test2 (final populations by phenotype length)",
-        ),
-        (
-            "adapt-complex",
-            "test1",
-            "trained in train1, tested in the more complex test1 (final populations by phenotype length)",
-        ),
-    ] {
-        b.add(id, id, "ugGEP", Flags::default())?;
-        let e = StudyExperiment {
-            rows: vec![id.to_string()],
-            generalise: vec![(id.to_string(), world.to_string())],
-            ..blank(id, title)
-        };
-        push(&mut all, &mut b, e);
-    }
-    for (name, alg) in [
-        ("sensor-vel-sensor", "ugGEP-sensor"),
-        ("sensor-vel-actions", "ugGEP"),
-        ("sensor-vel-sensor-adapt", "ugGEP-sensor"),
-        ("sensor-vel-actions-adapt", "ugGEP"),
-    ] {
-        b.add(name, name, alg, Flags::default())?;
-    }
-    let e = StudyExperiment {
-        rows: b.sets.iter().map(|s| s.name.clone()).collect(),
-        pairs: pairs(&[
-            ("sensor-vel-sensor", "sensor-vel-actions"),
-            ("sensor-vel-sensor-adapt", "sensor-vel-actions-adapt"),
-        ]),
-        generalise: vec![
-            ("sensor-vel-sensor-adapt".into(), "test2".into()),
-            ("sensor-vel-actions-adapt".into(), "test2".into()),
-        ],
-        ..blank(
-            "sensor-vel",
-            "sensor-velocity control against actions in test2 and train2 → test2",
-        )
-    };
-    push(&mut all, &mut b, e);
-    multi_out(&mut b)?;
-    let mut rows: Vec<String> = b.sets.iter().map(|s| s.name.clone()).collect();
-    rows.splice(
-        1..1,
-        ["sensor-vel-actions".into(), "sensor-vel-sensor".into()],
-    );
-    let mut sweep: Vec<String> = (2..=10)
-        .filter(|&h| h != 4)
-        .map(|h| format!("multi-out-dd-h{h}"))
-        .collect();
-    sweep.insert(2, "multi-out-dd".into());
-    let e = StudyExperiment {
-        rows,
-        pairs: pairs(&[
-            ("multi-out-dd", "sensor-vel-actions"),
-            ("multi-out-dd", "sensor-vel-sensor"),
-            ("multi-out-dd-adapt", "multi-out-ug-adapt"),
-            ("multi-out-dd-adapt", "multi-out-sensor-adapt"),
-            ("multi-out-dd-slow", "multi-out-ug-slow"),
-            ("multi-out-dd-slow", "multi-out-sensor-slow"),
-        ]),
-        sweep,
-        generalise: [
-            "multi-out-dd-adapt",
-            "multi-out-ug-adapt",
-            "multi-out-sensor-adapt",
-        ]
-        .iter()
-        .map(|s| (s.to_string(), "test1".to_string()))
-        .collect(),
-        ..blank(
-            "multi-out",
-            "mgGEP 2×4 differential drive against ugGEP 1×8 and ugGEP-sensor 1×8",
-        )
-    };
-    push(&mut all, &mut b, e);
-
-    // chapter 4: grid and continuous wall following, foraging
-    for room in ["room1", "room2", "room3", "room4", "room5"] {
-        for (alg, label) in [("ug", "ugGEP"), ("mg", "mgGEP")] {
-            let f = Flags {
-                world: Some(room),
-                generations: (room != "room1").then_some(500),
-                ..Flags::default()
-            };
-            b.add(
-                &format!("wall-grid-{alg}-{room}"),
-                &format!("wall-grid-{alg}"),
-                label,
-                f,
-            )?;
-        }
-    }
-    let rooms5 = ["room1", "room2", "room3", "room4", "room5"];
-    let e = StudyExperiment {
-        rows: b.sets.iter().map(|s| s.name.clone()).collect(),
-        pairs: rooms5
-            .iter()
-            .map(|r| Pair {
-                a: format!("wall-grid-mg-{r}"),
-                b: format!("wall-grid-ug-{r}"),
-            })
-            .collect(),
-        arms: arms.clone(),
-        by_room: true,
-        ..blank(
-            "wall-grid",
-            "grid wall following (Lazarus & Hu's rooms), ugGEP 1×16 against mgGEP 2×8",
-        )
-    };
-    push(&mut all, &mut b, e);
-    // the GP baseline of Table 4.3, run instead of quoted
-    for room in rooms5 {
-        let f = Flags {
-            world: Some(room),
-            ..Flags::default()
-        };
-        b.add(&format!("wall-grid-gp-{room}"), "wall-grid-gp", "GP", f)?;
-    }
-    b.add("oa-gp", "oa-gp", "GP", Flags::default())?;
-    let mut rows: Vec<String> = b.sets.iter().map(|s| s.name.clone()).collect();
-    let mut gp_pairs = Vec::new();
-    for r in rooms5 {
-        for alg in ["ug", "mg"] {
-            rows.push(format!("wall-grid-{alg}-{r}"));
-            gp_pairs.push(Pair {
-                a: format!("wall-grid-gp-{r}"),
-                b: format!("wall-grid-{alg}-{r}"),
-            });
-        }
-    }
-    rows.push("oa-ug-h4".into());
-    gp_pairs.push(Pair {
-        a: "oa-gp".into(),
-        b: "oa-ug-h4".into(),
-    });
-    let e = StudyExperiment {
-        rows,
-        pairs: gp_pairs,
-        arms: vec![scaled(200, scale)],
-        budget_arms: true,
-        by_room: true,
-        ..blank(
-            "gp",
-            "the GP baseline (Table 4.3): tree GP against ugGEP and mgGEP per room, at equal evaluations; GP obstacle avoidance",
-        )
-    };
-    push(&mut all, &mut b, e);
-    for room in WALLS {
-        for (alg, label) in [("ug", "ugGEP"), ("mg", "mgGEP")] {
-            // cross-room tests in every other room (the config lists wall3-5 for wall2)
-            let f = Flags {
-                world: Some(room),
-                sets: &[WALL_TESTS],
-                ..Flags::default()
-            };
-            b.add(
-                &format!("wall-cont-{alg}-{room}"),
-                &format!("wall-cont-{alg}"),
-                label,
-                f,
-            )?;
-        }
-    }
-    let e = StudyExperiment {
-        rows: b.sets.iter().map(|s| s.name.clone()).collect(),
-        pairs: WALLS
-            .iter()
-            .map(|r| Pair {
-                a: format!("wall-cont-mg-{r}"),
-                b: format!("wall-cont-ug-{r}"),
-            })
-            .collect(),
-        by_room: true,
-        ..blank(
-            "wall-cont",
-            "continuous wall following in wall2-5, ugGEP 1×8 against mgGEP 2×4; cross-room tests",
-        )
-    };
-    push(&mut all, &mut b, e);
-    let coordinations = ["oa", "cascaded", "energy", "ug"];
-    for c in coordinations {
-        let label = if c == "ug" { "ugGEP" } else { "mgGEP" };
-        b.add(
-            &format!("forage-{c}"),
-            &format!("forage-{c}"),
-            label,
-            Flags::default(),
-        )?;
-    }
-    let mut fp = Vec::new();
-    for (i, a) in coordinations.iter().enumerate() {
-        for c in &coordinations[i + 1..] {
-            fp.push(Pair {
-                a: format!("forage-{a}"),
-                b: format!("forage-{c}"),
-            });
-        }
-    }
-    let e = StudyExperiment {
-        rows: b.sets.iter().map(|s| s.name.clone()).collect(),
-        pairs: fp,
-        ..blank(
-            "forage",
-            "foraging: ugGEP 1×12 against mgGEP 3×4 with OA priority, Cascaded and Energy coordination",
-        )
-    };
-    push(&mut all, &mut b, e);
-
-    // chapter 5: linker evolution and the regulator gene
-    lerg_grid(&mut b, "le-grid", "LE")?;
-    let mut rows = b.sets.iter().map(|s| s.name.clone()).collect::<Vec<_>>();
-    rows.extend(room_names(&["wall-grid-ug", "wall-grid-mg"]));
-    let mut lp = Vec::new();
-    for r in ROOMS {
-        for other in ["wall-grid-ug", "wall-grid-mg"] {
-            lp.push(Pair {
-                a: format!("le-grid-{r}"),
-                b: format!("{other}-{r}"),
-            });
-        }
-    }
-    let e = StudyExperiment {
-        rows,
-        pairs: lp,
-        arms: arms.clone(),
-        by_room: true,
-        ..blank(
-            "le-grid",
-            "grid wall following with linker evolution (mgGEP-LE 2×8, linking set {If, And, Or})",
-        )
-    };
-    push(&mut all, &mut b, e);
-    lerg_grid(&mut b, "rg-grid", "RG")?;
-    let mut rows = b.sets.iter().map(|s| s.name.clone()).collect::<Vec<_>>();
-    rows.extend(room_names(&["wall-grid-ug", "wall-grid-mg", "le-grid"]));
-    let mut rp = Vec::new();
-    for r in ROOMS {
-        for other in ["wall-grid-ug", "wall-grid-mg", "le-grid"] {
-            rp.push(Pair {
-                a: format!("rg-grid-{r}"),
-                b: format!("{other}-{r}"),
-            });
-        }
-    }
-    let e = StudyExperiment {
-        rows,
-        pairs: rp,
-        arms: arms.clone(),
-        by_room: true,
-        ..blank(
-            "rg-grid",
-            "grid wall following with a regulator gene (mgGEP-RG 3×8); cross-room tests",
-        )
-    };
-    push(&mut all, &mut b, e);
-    for (alg, label) in [("ug", "ugGEP"), ("mg", "mgGEP"), ("le", "LE"), ("rg", "RG")] {
-        let name = format!("mutation-effect-{alg}");
-        b.add(&name, &name, label, Flags::default())?;
-    }
-    let e = StudyExperiment {
-        rows: b.sets.iter().map(|s| s.name.clone()).collect(),
-        ..blank(
-            "mutation-effect",
-            "the effect of mutation on fitness in grid room 2 (ugGEP, mgGEP, LE, RG)",
-        )
-    };
-    push(&mut all, &mut b, e);
-    let algs = [
-        ("mg", "mgGEP"),
-        ("le", "LE"),
-        ("rg", "RG"),
-        ("mgl", "mgGEP(L)"),
-    ];
-    for room in WALLS {
-        for (alg, label) in algs {
-            let f = Flags {
-                world: Some(room),
-                ..Flags::default()
-            };
-            let config = format!("le-rg-cont-{alg}");
-            b.add(&format!("{config}-{room}"), &config, label, f)?;
-        }
-    }
-    let f = Flags {
-        world: Some("wall2"),
-        ..Flags::default()
-    };
-    b.add(
-        "le-rg-cont-le-ifand-wall2",
-        "le-rg-cont-le-ifand",
-        "LE {If, And}",
-        f,
-    )?;
-    let mut cp = Vec::new();
-    for r in WALLS {
-        for (a, o) in [("mg", "le"), ("mg", "rg"), ("rg", "mgl"), ("rg", "le")] {
-            cp.push(Pair {
-                a: format!("le-rg-cont-{a}-{r}"),
-                b: format!("le-rg-cont-{o}-{r}"),
-            });
-        }
-    }
-    cp.push(Pair {
-        a: "le-rg-cont-le-ifand-wall2".into(),
-        b: "le-rg-cont-le-wall2".into(),
-    });
-    let e = StudyExperiment {
-        rows: b.sets.iter().map(|s| s.name.clone()).collect(),
-        pairs: cp,
-        arms,
-        by_room: true,
-        ..blank(
-            "le-rg-cont",
-            "continuous wall following with LE and RG: mgGEP, LE, LE {If, And}, RG and mgGEP(L)",
-        )
-    };
-    push(&mut all, &mut b, e);
     Ok(Plan {
         scale,
-        sets: all,
-        experiments: exps,
+        sets,
+        experiments,
     })
-}
-
-/// `prefix-room2` .. `prefix-room5` for each prefix.
-fn room_names(prefixes: &[&str]) -> Vec<String> {
-    prefixes
-        .iter()
-        .flat_map(|p| ROOMS.iter().map(move |r| format!("{p}-{r}")))
-        .collect()
-}
-
-/// Test worlds of the cross-room tests: every room but the training one (which `--world`
-/// takes out).
-const ROOM_TESTS: &str = r#"world.test=["room2", "room3", "room4", "room5"]"#;
-/// See [`ROOM_TESTS`].
-const WALL_TESTS: &str = r#"world.test=["wall2", "wall3", "wall4", "wall5"]"#;
-
-/// LE or RG in grid rooms 2-5 at 500 generations (RG with its cross-room tests).
-fn lerg_grid(b: &mut Builder, config: &str, label: &str) -> anyhow::Result<()> {
-    let tests: &[&str] = if label == "RG" { &[ROOM_TESTS] } else { &[] };
-    for room in ROOMS {
-        let f = Flags {
-            world: Some(room),
-            generations: Some(500),
-            sets: tests,
-            ..Flags::default()
-        };
-        b.add(&format!("{config}-{room}"), config, label, f)?;
-    }
-    Ok(())
-}
-
-/// Multi-out's own run sets: differential drive (and its head sweep), the train1 → test1
-/// arms, and the slow variant.
-fn multi_out(b: &mut Builder) -> anyhow::Result<()> {
-    b.add(
-        "multi-out-dd",
-        "multi-out-dd",
-        "mgGEP 2×4 dd",
-        Flags::default(),
-    )?;
-    for (name, alg) in [
-        ("multi-out-dd-adapt", "mgGEP 2×4 dd"),
-        ("multi-out-ug-adapt", "ugGEP"),
-        ("multi-out-sensor-adapt", "ugGEP-sensor"),
-    ] {
-        b.add(name, name, alg, Flags::default())?;
-    }
-    // the slow variant: ugGEP at 0.8 m/s, the other two with range 1.5 m
-    let slow = [
-        (
-            "multi-out-dd-slow",
-            "multi-out-dd",
-            "mgGEP 2×4 dd",
-            "robot.range=1.5",
-        ),
-        (
-            "multi-out-ug-slow",
-            "sensor-vel-actions",
-            "ugGEP",
-            "control.speed=0.8",
-        ),
-        (
-            "multi-out-sensor-slow",
-            "sensor-vel-sensor",
-            "ugGEP-sensor",
-            "robot.range=1.5",
-        ),
-    ];
-    for (name, config, alg, set) in slow {
-        let f = Flags {
-            sets: &[set],
-            ..Flags::default()
-        };
-        b.add(name, config, alg, f)?;
-    }
-    for h in (2..=10).filter(|&h| h != 4) {
-        let f = Flags {
-            head: Some(h),
-            ..Flags::default()
-        };
-        b.add(
-            &format!("multi-out-dd-h{h}"),
-            "multi-out-dd",
-            "mgGEP 2×4 dd",
-            f,
-        )?;
-    }
-    Ok(())
 }
 
 /// The experiments `only` names (all when empty), with every run set they report; an unknown
@@ -705,6 +217,7 @@ pub fn needed<'p>(plan: &'p Plan, exps: &[StudyExperiment]) -> Vec<&'p RunSet> {
 
 #[cfg(test)]
 mod tests {
+    use super::table::{ROOM_TESTS, WALL_TESTS};
     use super::*;
 
     /// [`fnv1a`] of the plan's text at scale 0.05 (see [`the_plan_is_the_golden_files`]).
@@ -761,6 +274,10 @@ mod tests {
         names.sort();
         names.dedup();
         assert_eq!(names.len(), n, "each run set once");
+        for s in &p.sets {
+            let filled = !s.name.contains('{') && !s.config.contains('{');
+            assert!(filled, "{}: a placeholder left in {s:?}", s.name);
+        }
         // rows, pairs, sweeps and generalisation tests name planned run sets
         for e in &p.experiments {
             let refs = e
