@@ -1,6 +1,6 @@
-//! The whole study in one call: its plan (every experiment as run sets; docs/FIDELITY.md
-//! says which reading of the study each config takes), the runs on this machine or as a
-//! Slurm job array, and its report.
+//! The whole study in one call (every experiment of its chapters 3-5, as
+//! `plan/chapter3.rs` .. `plan/chapter5.rs` list them, with the configs of `configs/`): its
+//! plan, the runs on this machine or as a Slurm job array, and its report.
 
 pub mod plan;
 pub mod report;
