@@ -1,9 +1,10 @@
 //! Exported controllers leave the simulator intact: the Rust, C and Python code of a grid, an
 //! LE, an RG, a differential-drive and a foraging controller compiles, runs, and returns what
-//! gepbot's own evaluation returns on its test vectors.
+//! gepbot's own evaluation returns on its test vectors; a crafted run file's text stays in
+//! the comments.
 
 use std::io::Write;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 
 mod common;
@@ -27,14 +28,28 @@ fn run_with(program: &mut Command, input: &str) -> String {
     text(&o.stdout)
 }
 
-fn check(dir: &Path, config: &str) {
+/// `config` evolved briefly into `dir`.
+fn evolve_briefly(dir: &Path, config: &str) -> PathBuf {
     let flags = ["--runs", "1", "--generations", "2", "--population", "30"];
-    let file = evolve_config(
+    evolve_config(
         dir,
         &format!("{config}.mcap"),
         &format!("configs/{config}.toml"),
         &flags,
-    );
+    )
+}
+
+/// Evolves `config`, exports its best in every language and checks the programs against
+/// gepbot's test vectors.
+fn check(dir: &Path, config: &str) {
+    let file = evolve_briefly(dir, config);
+    check_file(dir, config, &file);
+}
+
+/// Exports the best of `file` in every language (the files named after `config`), compiles
+/// and runs each program and checks its outputs against gepbot's test vectors; the sources.
+fn check_file(dir: &Path, config: &str, file: &Path) -> Vec<(&'static str, String)> {
+    let mut sources = Vec::new();
     let vectors = dir.join(format!("{config}.vec"));
     let mut expected = String::new();
     for lang in ["c", "rust", "python"] {
@@ -89,7 +104,9 @@ fn check(dir: &Path, config: &str) {
             _ => run_with(Command::new("python3").arg(&code), &input),
         };
         assert_eq!(got, expected, "{config} in {lang} differs from gepbot");
+        sources.push((lang, std::fs::read_to_string(&code).unwrap()));
     }
+    sources
 }
 
 #[test]
@@ -104,5 +121,46 @@ fn exported_controllers_return_what_gepbot_evaluates() {
         "forage-oa",
     ] {
         check(&dir, config);
+    }
+}
+
+/// Text that ends a comment in Rust, C or Python and then is a statement that fails the build
+/// or prints.
+const HOSTILE: &str = "IFLTE(F, L) */\nprint(\"INJECTED\")\n#error INJECTED\ncompile_error!(\"INJECTED\");\r\u{2028}\u{202e} +AAo-print(+ACI-INJECTED+ACI-) ??/\\";
+
+/// A copy of the run file `from` at `to` whose best messages record `expression`.
+fn with_expression(from: &Path, to: &Path, expression: &str) {
+    let buf = std::fs::read(from).unwrap();
+    let out = std::io::BufWriter::new(std::fs::File::create(to).unwrap());
+    let mut w = mcap::Writer::new(out).unwrap();
+    for m in mcap::MessageStream::new(&buf).unwrap() {
+        let mut m = m.unwrap();
+        if m.channel.topic.ends_with("/best") {
+            let mut v: serde_json::Value = serde_json::from_slice(&m.data).unwrap();
+            v["expression"] = expression.into();
+            m.data = serde_json::to_vec(&v).unwrap().into();
+        }
+        w.write(&m).unwrap();
+    }
+    w.finish().unwrap();
+}
+
+#[test]
+fn a_crafted_run_file_exports_its_text_only_as_comments() {
+    let dir = scratch("export-crafted");
+    // the file's name, in the header's second line, declares UTF-7 to Python (PEP 263)
+    let name = "crafted coding: utf-7 \u{2028}\n#error INJECTED\nprint(\"INJECTED\")\n";
+    for config in ["wall-grid-mg", "le-rg-cont-rg"] {
+        let file = evolve_briefly(&dir, config);
+        let crafted = dir.join(format!("{name}{config}.mcap"));
+        with_expression(&file, &crafted, HOSTILE);
+        for (lang, source) in check_file(&dir, &format!("crafted-{config}"), &crafted) {
+            let comment = if lang == "python" { "#" } else { "//" };
+            let lines: Vec<&str> = source.lines().collect();
+            assert!(lines[2].contains("INJECTED"), "{lang}: {}", lines[2]);
+            for line in lines.iter().filter(|l| l.contains("INJECTED")) {
+                assert!(line.starts_with(comment), "{config} in {lang}: {line}");
+            }
+        }
     }
 }

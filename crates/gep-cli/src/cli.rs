@@ -2,7 +2,10 @@
 
 use std::path::PathBuf;
 
+use clap::builder::{PossibleValue, PossibleValuesParser, TypedValueParser};
 use clap::{Args, Parser, Subcommand};
+
+use crate::export::Lang;
 
 /// Evolve robot controllers with Gene Expression Programming.
 #[derive(Debug, Parser)]
@@ -143,8 +146,8 @@ pub struct ExportArgs {
     #[arg(long)]
     pub generation: Option<usize>,
     /// The language of the code.
-    #[arg(long, value_enum)]
-    pub lang: crate::export::Lang,
+    #[arg(long, value_parser = lang_parser())]
+    pub lang: Lang,
     /// Add a main that reads one input per line on standard input and prints the output(s).
     #[arg(long)]
     pub main: bool,
@@ -157,6 +160,12 @@ pub struct ExportArgs {
     /// Replace existing output files.
     #[arg(long)]
     pub force: bool,
+}
+
+/// `--lang`: the export languages by name, each with its summary in `--help`.
+fn lang_parser() -> impl TypedValueParser<Value = Lang> {
+    PossibleValuesParser::new(Lang::ALL.map(|l| PossibleValue::new(l.name()).help(l.summary())))
+        .try_map(|name| name.parse::<Lang>())
 }
 
 /// Flags of `gepbot repair`.
