@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use clap::builder::{PossibleValue, PossibleValuesParser, TypedValueParser};
 use clap::{Args, Parser, Subcommand};
 
-use crate::export::Lang;
+use crate::codegen::Lang;
 
 /// Evolve robot controllers with Gene Expression Programming.
 #[derive(Debug, Parser)]

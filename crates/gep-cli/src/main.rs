@@ -7,20 +7,20 @@ use clap::Parser;
 
 mod analysis;
 mod cli;
+mod codegen;
 mod commands;
 mod config;
 mod evolution;
 mod experiment;
-mod export;
 mod limits;
 #[cfg(test)]
 mod malformed_inputs;
 mod output;
 mod plots;
+mod reproduction;
 mod signals;
 mod simulate;
 mod slots;
-mod study;
 mod tables;
 
 /// mimalloc: the engine allocates small vectors (genes, programs, keys) at a high rate.

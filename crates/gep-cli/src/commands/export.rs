@@ -6,9 +6,9 @@ use anyhow::anyhow;
 use gep_core::{LinkerPrograms, Phenotype};
 
 use crate::cli::ExportArgs;
+use crate::codegen::{Provenance, export, vectors};
 use crate::config::Config;
 use crate::experiment::resolve;
-use crate::export::{Provenance, export, vectors};
 use gep_runfile::RunFile;
 use gep_runfile::files;
 

@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 use super::Outcome;
 use crate::cli::StudyArgs;
-use crate::study::{StudyRequest, study};
+use crate::reproduction::{StudyRequest, study};
 
 /// Runs the command.
 pub fn run(a: StudyArgs) -> anyhow::Result<Outcome> {

@@ -185,7 +185,7 @@ impl Pairs {
 
 /// One experiment of the study: the run sets it runs first and the tables of its report.
 #[derive(Debug, Clone, Copy)]
-pub struct Experiment {
+pub struct ExperimentRow {
     /// Its id (`wall-grid`, `le-rg-cont`, ...), as `--only` takes it.
     pub id: &'static str,
     /// What it asks, in a line.
@@ -208,9 +208,9 @@ pub struct Experiment {
     pub generalise: &'static [(&'static str, &'static str)],
 }
 
-impl Experiment {
+impl ExperimentRow {
     /// An experiment without run sets or tables, which the chapters' entries fill in.
-    pub const NONE: Experiment = Experiment {
+    pub const NONE: ExperimentRow = ExperimentRow {
         id: "",
         title: "",
         runs: &[],

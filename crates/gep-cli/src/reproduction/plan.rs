@@ -165,7 +165,7 @@ pub fn scaled_runs(n: usize, scale: f64) -> usize {
 }
 
 /// The chapters' experiments, in the study's order.
-const CHAPTERS: [&[table::Experiment]; 3] = [
+const CHAPTERS: [&[table::ExperimentRow]; 3] = [
     chapter3::EXPERIMENTS,
     chapter4::EXPERIMENTS,
     chapter5::EXPERIMENTS,
@@ -249,7 +249,7 @@ mod tests {
     /// that differs is written to `plan-SCALE.got` in the temp folder, for a diff.
     #[test]
     fn the_plan_is_the_golden_files() {
-        let golden = Path::new(env!("CARGO_MANIFEST_DIR")).join("src/study/plan.golden");
+        let golden = Path::new(env!("CARGO_MANIFEST_DIR")).join("src/reproduction/plan.golden");
         if std::env::var_os("GEPBOT_BLESS").is_some() {
             std::fs::write(&golden, plan_text(1.0)).unwrap();
         }

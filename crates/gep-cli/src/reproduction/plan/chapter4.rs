@@ -4,7 +4,7 @@
 //! config is `configs/CONFIG.toml`.
 
 use super::table::Names::{Are, Own, PerRoom};
-use super::table::{Alg, Experiment, Pairs, ROOMS_1_5, ROOMS_2_5, Runs, WALL_TESTS, WALLS};
+use super::table::{Alg, ExperimentRow, Pairs, ROOMS_1_5, ROOMS_2_5, Runs, WALL_TESTS, WALLS};
 
 /// ugGEP and mgGEP.
 const UG_MG: &[Alg] = &[Alg("ug", "ugGEP"), Alg("mg", "mgGEP")];
@@ -19,8 +19,8 @@ const COORDINATIONS: &[Alg] = &[
 ];
 
 /// Chapter 4's experiments, in the study's order.
-pub const EXPERIMENTS: &[Experiment] = &[
-    Experiment {
+pub const EXPERIMENTS: &[ExperimentRow] = &[
+    ExperimentRow {
         id: "wall-grid",
         title: "grid wall following (Lazarus & Hu's rooms), ugGEP 1×16 against mgGEP 2×8",
         runs: &[
@@ -37,9 +37,9 @@ pub const EXPERIMENTS: &[Experiment] = &[
         )],
         arms: &[200, 500],
         by_room: true,
-        ..Experiment::NONE
+        ..ExperimentRow::NONE
     },
-    Experiment {
+    ExperimentRow {
         id: "gp",
         title: "the GP baseline (Table 4.3): tree GP against ugGEP and mgGEP per room, at equal evaluations; GP obstacle avoidance",
         // Table 4.3's GP column, run instead of quoted
@@ -65,9 +65,9 @@ pub const EXPERIMENTS: &[Experiment] = &[
         arms: &[200],
         budget_arms: true,
         by_room: true,
-        ..Experiment::NONE
+        ..ExperimentRow::NONE
     },
-    Experiment {
+    ExperimentRow {
         id: "wall-cont",
         title: "continuous wall following in wall2-5, ugGEP 1×8 against mgGEP 2×4; cross-room tests",
         // cross-room tests in every other room (the config lists wall3-5 for wall2)
@@ -82,9 +82,9 @@ pub const EXPERIMENTS: &[Experiment] = &[
             &[("wall-cont-mg-{room}", "wall-cont-ug-{room}")],
         )],
         by_room: true,
-        ..Experiment::NONE
+        ..ExperimentRow::NONE
     },
-    Experiment {
+    ExperimentRow {
         id: "forage",
         title: "foraging: ugGEP 1×12 against mgGEP 3×4 with OA priority, Cascaded and Energy coordination",
         runs: &[Runs::new("forage-{alg}", "forage-{alg}", COORDINATIONS)],
@@ -98,6 +98,6 @@ pub const EXPERIMENTS: &[Experiment] = &[
             ("forage-cascaded", "forage-ug"),
             ("forage-energy", "forage-ug"),
         ])],
-        ..Experiment::NONE
+        ..ExperimentRow::NONE
     },
 ];

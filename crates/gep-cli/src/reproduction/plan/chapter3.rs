@@ -4,7 +4,7 @@
 //! is `configs/CONFIG.toml`.
 
 use super::table::Names::{Are, Own, PerHead};
-use super::table::{Alg, Experiment, Pairs, Runs};
+use super::table::{Alg, ExperimentRow, Pairs, Runs};
 
 /// ugGEP with actions.
 const UG: &[Alg] = &[Alg("ug", "ugGEP")];
@@ -19,32 +19,32 @@ const OA_HEADS: &[usize] = &[2, 3, 4, 5, 6, 7, 8, 9, 10];
 const DD_HEADS: &[usize] = &[2, 3, 5, 6, 7, 8, 9, 10];
 
 /// Chapter 3's experiments, in the study's order.
-pub const EXPERIMENTS: &[Experiment] = &[
-    Experiment {
+pub const EXPERIMENTS: &[ExperimentRow] = &[
+    ExperimentRow {
         id: "oa-ug",
         title: "obstacle avoidance in test2, ugGEP 1×4: success against head size",
         runs: &[Runs::new("oa-ug-h{h}", "oa-ug", UG).heads(OA_HEADS)],
         rows: &[Own],
         sweep: &[Own],
-        ..Experiment::NONE
+        ..ExperimentRow::NONE
     },
-    Experiment {
+    ExperimentRow {
         id: "adapt-similar",
         title: "trained in train2, tested in the similar test2 (final populations by phenotype length)",
         runs: &[Runs::new("adapt-similar", "adapt-similar", UG)],
         rows: &[Own],
         generalise: &[("adapt-similar", "test2")],
-        ..Experiment::NONE
+        ..ExperimentRow::NONE
     },
-    Experiment {
+    ExperimentRow {
         id: "adapt-complex",
         title: "trained in train1, tested in the more complex test1 (final populations by phenotype length)",
         runs: &[Runs::new("adapt-complex", "adapt-complex", UG)],
         rows: &[Own],
         generalise: &[("adapt-complex", "test1")],
-        ..Experiment::NONE
+        ..ExperimentRow::NONE
     },
-    Experiment {
+    ExperimentRow {
         id: "sensor-vel",
         title: "sensor-velocity control against actions in test2 and train2 → test2",
         runs: &[
@@ -62,9 +62,9 @@ pub const EXPERIMENTS: &[Experiment] = &[
             ("sensor-vel-sensor-adapt", "test2"),
             ("sensor-vel-actions-adapt", "test2"),
         ],
-        ..Experiment::NONE
+        ..ExperimentRow::NONE
     },
-    Experiment {
+    ExperimentRow {
         id: "multi-out",
         title: "mgGEP 2×4 differential drive against ugGEP 1×8 and ugGEP-sensor 1×8",
         runs: &[
@@ -112,6 +112,6 @@ pub const EXPERIMENTS: &[Experiment] = &[
             ("multi-out-ug-adapt", "test1"),
             ("multi-out-sensor-adapt", "test1"),
         ],
-        ..Experiment::NONE
+        ..ExperimentRow::NONE
     },
 ];

@@ -2,8 +2,8 @@
 //! `plan/chapter3.rs` .. `plan/chapter5.rs` list them, with the configs of `configs/`): its
 //! plan, the runs on this machine or as a Slurm job array, and its report.
 
+pub mod document;
 pub mod plan;
-pub mod report;
 pub mod run;
 pub mod slurm;
 
@@ -130,7 +130,7 @@ pub fn study(a: &StudyRequest) -> anyhow::Result<Outcome> {
             }
         }
     }
-    let path = report::write(&plan, &exps, &dir, &a.configs, &a.only)?;
+    let path = document::write(&plan, &exps, &dir, &a.configs, &a.only)?;
     if !a.quiet {
         println!("report: {}", path.display());
     }

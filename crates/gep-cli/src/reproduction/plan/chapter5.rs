@@ -4,7 +4,7 @@
 //! under "Mutation effect" and "Continuous LE / RG"); each config is `configs/CONFIG.toml`.
 
 use super::table::Names::{Own, PerRoom};
-use super::table::{Alg, Experiment, Pairs, ROOM_TESTS, ROOMS_2_5, Runs, WALLS};
+use super::table::{Alg, ExperimentRow, Pairs, ROOM_TESTS, ROOMS_2_5, Runs, WALLS};
 
 /// mgGEP with linker evolution.
 const LE: &[Alg] = &[Alg("le", "LE")];
@@ -28,8 +28,8 @@ const MG_LE_RG_MGL: &[Alg] = &[
 const LE_IFAND: &[Alg] = &[Alg("le-ifand", "LE {If, And}")];
 
 /// Chapter 5's experiments, in the study's order.
-pub const EXPERIMENTS: &[Experiment] = &[
-    Experiment {
+pub const EXPERIMENTS: &[ExperimentRow] = &[
+    ExperimentRow {
         id: "le-grid",
         title: "grid wall following with linker evolution (mgGEP-LE 2×8, linking set {If, And, Or})",
         runs: &[Runs::new("le-grid-{room}", "le-grid", LE)
@@ -49,9 +49,9 @@ pub const EXPERIMENTS: &[Experiment] = &[
         )],
         arms: &[200, 500],
         by_room: true,
-        ..Experiment::NONE
+        ..ExperimentRow::NONE
     },
-    Experiment {
+    ExperimentRow {
         id: "rg-grid",
         title: "grid wall following with a regulator gene (mgGEP-RG 3×8); cross-room tests",
         runs: &[Runs::new("rg-grid-{room}", "rg-grid", RG)
@@ -74,9 +74,9 @@ pub const EXPERIMENTS: &[Experiment] = &[
         )],
         arms: &[200, 500],
         by_room: true,
-        ..Experiment::NONE
+        ..ExperimentRow::NONE
     },
-    Experiment {
+    ExperimentRow {
         id: "mutation-effect",
         title: "the effect of mutation on fitness in grid room 2 (ugGEP, mgGEP, LE, RG)",
         runs: &[Runs::new(
@@ -85,9 +85,9 @@ pub const EXPERIMENTS: &[Experiment] = &[
             UG_MG_LE_RG,
         )],
         rows: &[Own],
-        ..Experiment::NONE
+        ..ExperimentRow::NONE
     },
-    Experiment {
+    ExperimentRow {
         id: "le-rg-cont",
         title: "continuous wall following with LE and RG: mgGEP, LE, LE {If, And}, RG and mgGEP(L)",
         runs: &[
@@ -110,6 +110,6 @@ pub const EXPERIMENTS: &[Experiment] = &[
         ],
         arms: &[200, 500],
         by_room: true,
-        ..Experiment::NONE
+        ..ExperimentRow::NONE
     },
 ];
