@@ -1,5 +1,6 @@
-//! `gepbot`: the command-line tool over gep-core and gep-sim. Parses, dispatches and maps
-//! errors to exit codes (0 success, 2 error, 128 + the signal when a signal stopped a run); nothing else.
+//! `gepbot`: the command-line tool over gep-core, gep-sim and gep-runfile (the map of the
+//! code: docs/ARCHITECTURE.md). Parses, dispatches and maps errors to exit codes (0 success,
+//! 2 error, 128 + the signal when a signal stopped a run); nothing else.
 
 use std::process::ExitCode;
 
