@@ -129,6 +129,14 @@ fn quartiles(q: Option<&Quartiles>) -> String {
 }
 
 /// Markdown table from a header and rows.
+/// A `###` section of `title` with its table, or nothing when there is no row.
+fn section(out: &mut String, title: &str, header: &[&str], rows: &[Vec<String>]) {
+    if !rows.is_empty() {
+        let _ = writeln!(out, "### {title}\n");
+        table(out, header, rows);
+    }
+}
+
 fn table(out: &mut String, header: &[&str], rows: &[Vec<String>]) {
     let _ = writeln!(out, "| {} |", header.join(" | "));
     let _ = writeln!(out, "|{}", "---|".repeat(header.len()));
@@ -365,13 +373,12 @@ fn linker_table(out: &mut String, l: &mut Loaded, e: &StudyExperiment) -> anyhow
             .join(", ");
         rows.push(vec![format!("`{name}`"), cells]);
     }
-    if !rows.is_empty() {
-        let _ = writeln!(
-            out,
-            "### Linkers among the successful individuals of the last generation\n"
-        );
-        table(out, &["run set", "share of each linker"], &rows);
-    }
+    section(
+        out,
+        "Linkers among the successful individuals of the last generation",
+        &["run set", "share of each linker"],
+        &rows,
+    );
     Ok(())
 }
 
@@ -390,24 +397,19 @@ fn mutation_table(out: &mut String, l: &mut Loaded, e: &StudyExperiment) -> anyh
             num(m.mean_effect, 3),
         ]);
     }
-    if !rows.is_empty() {
-        let _ = writeln!(
-            out,
-            "### Mutation effect (share of mutants by effect on fitness)\n"
-        );
-        table(
-            out,
-            &[
-                "run set",
-                "mutants",
-                "positive",
-                "neutral",
-                "negative",
-                "mean effect",
-            ],
-            &rows,
-        );
-    }
+    section(
+        out,
+        "Mutation effect (share of mutants by effect on fitness)",
+        &[
+            "run set",
+            "mutants",
+            "positive",
+            "neutral",
+            "negative",
+            "mean effect",
+        ],
+        &rows,
+    );
     Ok(())
 }
 
@@ -427,21 +429,19 @@ fn tests_table(out: &mut String, l: &mut Loaded, e: &StudyExperiment) -> anyhow:
             ]);
         }
     }
-    if !rows.is_empty() {
-        let _ = writeln!(out, "### Each run's best controller in the test worlds\n");
-        table(
-            out,
-            &[
-                "run set",
-                "test world",
-                "controllers",
-                "train fitness (mean ± SD)",
-                "test fitness (mean ± SD)",
-                "train-test r",
-            ],
-            &rows,
-        );
-    }
+    section(
+        out,
+        "Each run's best controller in the test worlds",
+        &[
+            "run set",
+            "test world",
+            "controllers",
+            "train fitness (mean ± SD)",
+            "test fitness (mean ± SD)",
+            "train-test r",
+        ],
+        &rows,
+    );
     Ok(())
 }
 
