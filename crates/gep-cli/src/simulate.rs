@@ -10,7 +10,8 @@ use crate::config::Physics;
 use crate::experiment::Task;
 use gep_runfile::scene;
 use gep_runfile::topics::SceneTopic;
-use gep_runfile::{Sink, Time};
+use gep_runfile::{ConfigMessage, RunWriter, Sink, Time, files};
+use std::path::Path;
 
 /// One recorded step of the first start.
 #[derive(Clone, Debug, Serialize)]
@@ -257,4 +258,45 @@ pub fn write_scene(
         &scene::path(end, "path", &points),
     )?;
     w.flush()
+}
+
+/// The replay drawn over its world as SVG: the grid cells visited, or the continuous path.
+pub fn picture(task: &Task, r: &Replay) -> String {
+    match task {
+        Task::Grid(t) => {
+            let cells: Vec<usize> = r
+                .grid_path
+                .iter()
+                .flat_map(|(s, p)| std::iter::once(*s).chain(p.iter().map(|st| st.cell)))
+                .collect();
+            gep_sim::grid::render_room_svg(t.room(), &cells)
+        }
+        Task::Continuous(t, _) => {
+            let path: Vec<_> = r
+                .frames
+                .iter()
+                .map(|f| gep_sim::continuous::Pose {
+                    x: f.x as f32,
+                    y: f.y as f32,
+                    theta: f.theta as f32,
+                })
+                .collect();
+            gep_sim::continuous::render_svg(t.world(), &path, t.robot().radius)
+        }
+    }
+}
+
+/// Writes the replay's Foxglove scene (topics under `/replay`) as a run file of its own with
+/// `header` as its config message, beside `out` first and renamed into place when complete.
+pub fn write_replay_file(
+    out: &Path,
+    header: &ConfigMessage,
+    task: &Task,
+    r: &Replay,
+) -> anyhow::Result<()> {
+    let temp = files::partial_path(out);
+    let mut w = RunWriter::create(&temp, header)?;
+    write_scene(&mut w, "/replay", task, r, usize::MAX, 0.0)?;
+    w.finish(0, false)?;
+    files::rename_into_place(&temp, out)
 }

@@ -1,0 +1,83 @@
+//! Chance alone: random chromosomes drawn as a config's initial population is drawn, scored,
+//! and how often they reach the success predicate (what `gepbot sample` reports).
+
+use anyhow::bail;
+use gep_core::rng::{Purpose, stream};
+use gep_core::{Chromosome, LinkerPrograms, Phenotype};
+use rayon::prelude::*;
+use serde::Serialize;
+
+use crate::experiment::Experiment;
+
+/// What a sample of random chromosomes showed.
+#[derive(Debug, Serialize)]
+pub struct Sample {
+    /// The config file.
+    pub config: String,
+    /// The world they were scored in.
+    pub world: String,
+    /// How their heads were drawn.
+    pub init: String,
+    /// Chromosomes scored.
+    pub count: usize,
+    /// The success predicate.
+    pub success: f64,
+    /// Chromosomes reaching the success predicate.
+    pub solved: usize,
+    /// Their share.
+    pub share: f64,
+    /// The chance that a random initial population of the config's size holds one.
+    pub population_chance: f64,
+    /// Chromosomes with fitness above 0.
+    pub positive: usize,
+    /// Mean fitness.
+    pub mean: f64,
+    /// Best fitness.
+    pub best: f64,
+}
+
+/// Scores `count` random chromosomes of `exp` drawn from `seed` (`config` names its file).
+pub fn sample(exp: &Experiment, config: &str, count: usize, seed: u64) -> anyhow::Result<Sample> {
+    if count == 0 {
+        bail!("--count 0: give at least 1 chromosome");
+    }
+    let linkers = LinkerPrograms::new(&exp.genome);
+    let init = exp.engine.init;
+    // tree GP draws its ramped half-and-half population, GEP its random chromosomes
+    let chromosomes: Vec<Chromosome> = match &exp.variation {
+        Some(v) => v.initial(&exp.genome, count, seed),
+        None => (0..count)
+            .into_par_iter()
+            .map(|i| {
+                let mut rng = stream(seed, 0, i as u64, Purpose::Init);
+                Chromosome::random_with(&exp.genome, init, &mut rng)
+            })
+            .collect(),
+    };
+    let fitness: Vec<f64> = chromosomes
+        .par_iter()
+        .map(|c| {
+            exp.task
+                .fitness(&Phenotype::express(&exp.genome, &linkers, c))
+        })
+        .collect();
+    let success = exp.task.success();
+    let solved = fitness.iter().filter(|&&f| f >= success).count();
+    let share = solved as f64 / count as f64;
+    Ok(Sample {
+        config: config.to_string(),
+        world: exp.task.world_name(),
+        init: serde_json::to_value(init)?
+            .as_str()
+            .unwrap_or("")
+            .to_string(),
+        count,
+        success,
+        solved,
+        share,
+        population_chance: 1.0 - (1.0 - share).powi(exp.engine.population as i32),
+        positive: fitness.iter().filter(|&&f| f > 0.0).count(),
+        mean: fitness.iter().sum::<f64>() / count as f64,
+        best: fitness.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+    })
+}
