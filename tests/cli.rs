@@ -5,6 +5,9 @@
 use std::path::Path;
 use std::process::Command;
 
+use gep_runfile::scene::{FrameTransform, SceneUpdate};
+use gep_runfile::topics::{self, RunTopic, SceneTopic, run_prefix};
+
 mod common;
 use common::*;
 
@@ -12,33 +15,27 @@ use common::*;
 fn evolve_writes_a_readable_run_file() {
     let dir = scratch("evolve");
     let file = evolve_smoke(&dir, "smoke.mcap", &[]);
-    let m = messages(&file);
-    assert_eq!(m["/gepbot/config"].len(), 1);
+    assert_eq!(message_json(&file)[topics::CONFIG].len(), 1);
+    let f = read_run(&file);
     for run in 0..2 {
-        let evo = &m[&format!("/run{run}/evolution")];
+        let r = f.run(run).unwrap();
+        let evo = &r.generations;
         assert_eq!(evo.len(), 8, "8 generations");
-        let gens: Vec<u64> = evo
-            .iter()
-            .map(|g| g["generation"].as_u64().unwrap())
-            .collect();
+        let gens: Vec<usize> = evo.iter().map(|g| g.generation).collect();
         assert_eq!(gens, (0..8).collect::<Vec<_>>());
-        assert_eq!(evo[7]["evaluations"], 40 * 8);
-        assert!(evo[1]["mutation_effect"]["neutral"].is_u64());
-        assert_eq!(evo[0]["linker_usage"].as_array().unwrap().len(), 3);
-        assert_eq!(m[&format!("/run{run}/best")].len(), 8);
-        assert_eq!(
-            m[&format!("/run{run}/population")][0]["chromosomes"]
-                .as_array()
-                .unwrap()
-                .len(),
-            40
-        );
-        let summary = &m[&format!("/run{run}/summary")][0];
-        assert_eq!(summary["tests"][0][0], "room3");
-        assert!(!m[&format!("/run{run}/robot")].is_empty());
-        assert!(!m[&format!("/run{run}/tf")].is_empty());
+        assert_eq!(evo[7].evaluations, 40 * 8);
+        assert!(evo[1].mutation_effect.is_some());
+        assert_eq!(evo[0].linker_usage.len(), 3);
+        assert_eq!(r.best.len(), 8);
+        assert_eq!(r.population.as_ref().unwrap().chromosomes.len(), 40);
+        let summary = r.summary.as_ref().unwrap();
+        assert_eq!(summary.tests[0].0, "room3");
+        let prefix = run_prefix(run);
+        assert!(!records::<SceneUpdate>(&file, &SceneTopic::Robot.of(&prefix)).is_empty());
+        assert!(!records::<FrameTransform>(&file, &SceneTopic::Transform.of(&prefix)).is_empty());
     }
-    // the summary section, metadata and the config attachment are there for other tools
+    // the summary section, metadata and the config attachment are there for other tools:
+    // read with the official mcap crate, which is what those tools use
     let buf = std::fs::read(&file).unwrap();
     let s = mcap::Summary::read(&buf).unwrap().unwrap();
     assert_eq!(s.metadata_indexes.len(), 2);
@@ -77,6 +74,8 @@ fn foxglove_messages_carry_every_required_field() {
     let dir = scratch("foxglove");
     let file = evolve_smoke(&dir, "smoke.mcap", &["--runs", "1"]);
     let buf = std::fs::read(&file).unwrap();
+    // the official mcap crate's reader, and each message checked against the JSON schema
+    // its channel records: what Foxglove and other MCAP tools see
     let mut checked = 0;
     for m in mcap::MessageStream::new(&buf).unwrap() {
         let m = m.unwrap();
@@ -128,25 +127,29 @@ fn replay_reproduces_the_recorded_fitness() {
         text(&o.stdout).contains("first start:"),
         "grid replays draw the room"
     );
-    assert!(messages(&scene).contains_key("/replay/robot"));
+    assert!(!records::<SceneUpdate>(&scene, &SceneTopic::Robot.of("/replay")).is_empty());
 }
 
 #[test]
 fn thread_count_changes_no_result() {
     let dir = scratch("threads");
-    let one = messages(&evolve_smoke(&dir, "t1.mcap", &["--threads", "1"]));
-    let two = messages(&evolve_smoke(&dir, "t2.mcap", &["--threads", "2"]));
+    let t1 = evolve_smoke(&dir, "t1.mcap", &["--threads", "1"]);
+    let one = message_json(&t1);
+    let two = message_json(&evolve_smoke(&dir, "t2.mcap", &["--threads", "2"]));
     for topic in [
-        "/run0/evolution",
-        "/run1/evolution",
-        "/run0/best",
-        "/run1/population",
-        "/run1/summary",
+        RunTopic::Evolution.of(0),
+        RunTopic::Evolution.of(1),
+        RunTopic::Best.of(0),
+        RunTopic::Population.of(1),
+        RunTopic::Summary.of(1),
     ] {
-        assert_eq!(one[topic], two[topic], "{topic}");
+        assert_eq!(one[&topic], two[&topic], "{topic}");
     }
-    let other = messages(&evolve_smoke(&dir, "s2.mcap", &["--seed", "8"]));
-    assert_ne!(one["/run0/best"], other["/run0/best"]);
+    let other = read_run(&evolve_smoke(&dir, "s2.mcap", &["--seed", "8"]));
+    assert_ne!(
+        read_run(&t1).run(0).unwrap().best,
+        other.run(0).unwrap().best
+    );
 }
 
 #[test]
@@ -166,25 +169,23 @@ fn with_a_fixed_clock_the_run_file_is_the_same_bytes_on_any_thread_count() {
 #[test]
 fn shards_split_the_runs() {
     let dir = scratch("shards");
-    let a = messages(&evolve_smoke(
-        &dir,
-        "a.mcap",
-        &["--runs", "3", "--shard", "0/2"],
-    ));
-    let b = messages(&evolve_smoke(
-        &dir,
-        "b.mcap",
-        &["--runs", "3", "--shard", "1/2"],
-    ));
-    let all = messages(&evolve_smoke(&dir, "all.mcap", &["--runs", "3"]));
-    assert!(
-        a.contains_key("/run0/evolution")
-            && a.contains_key("/run2/evolution")
-            && !a.contains_key("/run1/evolution")
-    );
-    assert!(b.contains_key("/run1/evolution") && !b.contains_key("/run0/evolution"));
-    assert_eq!(a["/run2/evolution"], all["/run2/evolution"]);
-    assert_eq!(b["/run1/evolution"], all["/run1/evolution"]);
+    let a = evolve_smoke(&dir, "a.mcap", &["--runs", "3", "--shard", "0/2"]);
+    let b = evolve_smoke(&dir, "b.mcap", &["--runs", "3", "--shard", "1/2"]);
+    let all = message_json(&evolve_smoke(&dir, "all.mcap", &["--runs", "3"]));
+    // the runs with a generation recorded
+    let evolved = |f: &Path| -> Vec<usize> {
+        read_run(f)
+            .runs
+            .iter()
+            .filter(|r| !r.generations.is_empty())
+            .map(|r| r.run)
+            .collect()
+    };
+    assert_eq!(evolved(&a), [0, 2]);
+    assert_eq!(evolved(&b), [1]);
+    let evolution = RunTopic::Evolution;
+    assert_eq!(message_json(&a)[&evolution.of(2)], all[&evolution.of(2)]);
+    assert_eq!(message_json(&b)[&evolution.of(1)], all[&evolution.of(1)]);
 }
 
 /// Runs gepbot on a config text and returns its one-line error.
@@ -290,6 +291,7 @@ fn bad_run_files_get_a_one_line_error() {
     let missing = dir.join("missing.mcap");
     let foreign = dir.join("foreign.mcap");
     std::fs::write(&foreign, b"just some text, not MCAP at all").unwrap();
+    // an MCAP file that is not gepbot's, written by the official mcap crate
     let mut w = mcap::Writer::new(std::io::BufWriter::new(
         std::fs::File::create(dir.join("other.mcap")).unwrap(),
     ))
@@ -360,20 +362,18 @@ fn sigint_and_sigterm_finish_the_generation_and_close_the_file() {
             !out.exists(),
             "the target appears only when the run is complete"
         );
-        let m = messages(&dir.join(format!("long{signal}.partial.mcap")));
+        // read_run: the file is closed, not cut short
+        let f = read_run(&dir.join(format!("long{signal}.partial.mcap")));
         // with 2 threads runs 0 and 1 are computed side by side: both are closed
-        for run in ["/run0", "/run1"] {
-            let n = m[&format!("{run}/evolution")].len();
-            assert!(n >= 1, "{run}");
-            assert_eq!(
-                m[&format!("{run}/best")].len(),
-                n,
-                "every finished generation is complete"
-            );
-            assert_eq!(m[&format!("{run}/summary")][0]["interrupted"], true);
+        for run in 0..2 {
+            let r = f.run(run).unwrap();
+            let n = r.generations.len();
+            assert!(n >= 1, "run {run}");
+            assert_eq!(r.best.len(), n, "every finished generation is complete");
+            assert!(r.summary.as_ref().unwrap().interrupted, "run {run}");
         }
         assert!(
-            !m.contains_key("/run2/evolution") && !m.contains_key("/run3/evolution"),
+            f.runs.iter().all(|r| r.run < 2 || r.generations.is_empty()),
             "no run starts after the signal"
         );
     }
@@ -639,8 +639,7 @@ fn worlds_and_rooms_can_come_from_files() {
             out.to_str().unwrap(),
         ]);
         assert!(o.status.success(), "{cfg}: {}", text(&o.stderr));
-        let m = messages(&out);
-        assert_eq!(m["/run0/evolution"].len(), 3);
+        assert_eq!(read_run(&out).run(0).unwrap().generations.len(), 3);
         // replay finds the world file from another folder
         let o = gepbot(&["replay", out.to_str().unwrap(), "--json"]);
         assert!(o.status.success(), "{cfg}: {}", text(&o.stderr));
@@ -724,17 +723,23 @@ fn a_resumed_run_equals_an_uninterrupted_one() {
         resumed.to_str().unwrap(),
     ]);
     assert!(o.status.success(), "{}", text(&o.stderr));
-    let whole = messages(&evolve_smoke(&dir, "whole.mcap", &[]));
-    let resumed = messages(&resumed);
-    for topic in [
-        "/run0/evolution",
-        "/run0/best",
-        "/run1/evolution",
-        "/run1/population",
-        "/run1/summary",
-    ] {
-        assert_eq!(resumed[topic], whole[topic], "{topic}");
-    }
+    // message by message, byte for byte: the generations a resumed run continues are copied
+    // verbatim (only the config message's clock differs)
+    let whole_path = evolve_smoke(&dir, "whole.mcap", &[]);
+    let runs_only = |p: &Path| {
+        let mut m = message_json(p);
+        m.remove(topics::CONFIG);
+        m
+    };
+    assert_eq!(runs_only(&resumed), runs_only(&whole_path));
+    let whole = read_run(&whole_path);
+    let resumed = read_run(&resumed);
+    let (w0, r0) = (whole.run(0).unwrap(), resumed.run(0).unwrap());
+    assert!(!w0.generations.is_empty() && !w0.best.is_empty());
+    assert_eq!(r0.generations, w0.generations, "run 0 evolution");
+    let (w1, r1) = (whole.run(1).unwrap(), resumed.run(1).unwrap());
+    assert!(w1.population.is_some() && w1.summary.is_some());
+    assert_eq!(r1.summary, w1.summary, "run 1 summary");
     // another experiment cannot be resumed
     let o = gepbot(&[
         "evolve",
@@ -811,14 +816,9 @@ fn sample_measures_how_often_chance_solves_room1_under_each_reading() {
 fn set_overrides_are_recorded_and_report_can_stop_at_a_generation() {
     let dir = scratch("set");
     let file = evolve_smoke(&dir, "set.mcap", &["--set", "evolution.population=12"]);
-    let m = messages(&file);
-    assert_eq!(m["/run0/evolution"][0]["evaluations"], 12);
-    assert!(
-        m["/gepbot/config"][0]["config"]
-            .as_str()
-            .unwrap()
-            .contains("population = 12")
-    );
+    let f = read_run(&file);
+    assert_eq!(f.run(0).unwrap().generations[0].evaluations, 12);
+    assert!(f.config.config.contains("population = 12"));
     let o = gepbot(&[
         "report",
         file.to_str().unwrap(),

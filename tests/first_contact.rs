@@ -3,6 +3,10 @@
 
 use std::process::Command;
 
+use gep_runfile::Time;
+use gep_runfile::scene::FrameTransform;
+use gep_runfile::topics::{SceneTopic, run_prefix};
+
 mod common;
 use common::*;
 
@@ -57,14 +61,10 @@ fn csv_tables_are_tidy() {
         "experiment,run,seed,generation,best,mean,median,worst,evaluations,computed,successes,mean_size"
     );
     assert_eq!(rows.count(), 2 * 8, "one row per run × generation");
-    let m = messages(&file);
     let first: Vec<&str> = g.lines().nth(1).unwrap().split(',').collect();
     let run: usize = first[1].parse().unwrap();
-    let rec = &m[&format!("/run{run}/evolution")][0];
-    assert_eq!(
-        first[4].parse::<f64>().unwrap(),
-        rec["best"].as_f64().unwrap()
-    );
+    let best = read_run(&file).run(run).unwrap().generations[0].best;
+    assert_eq!(first[4].parse::<f64>().unwrap(), best);
     let r = read("runs.csv");
     assert!(r.starts_with("experiment,run,seed,generations,final_best,success_generation,"));
     assert_eq!(r.lines().count(), 3);
@@ -92,7 +92,7 @@ fn the_foxglove_layout_names_topics_that_run_files_have() {
         "configs/oa-ug.toml",
         &["--runs", "1", "--generations", "2"],
     );
-    let m = messages(&file);
+    let m = message_json(&file);
     let panels = layout["configById"].as_object().unwrap();
     let mut topics: Vec<String> = Vec::new();
     for (id, cfg) in panels {
@@ -123,12 +123,19 @@ fn the_foxglove_layout_names_topics_that_run_files_have() {
 #[test]
 fn the_replay_starts_after_the_last_generation() {
     let dir = scratch("timeline");
-    let m = messages(&evolve_smoke(&dir, "t.mcap", &[]));
-    let secs = |v: &serde_json::Value| {
-        v["timestamp"]["sec"].as_f64().unwrap() + v["timestamp"]["nsec"].as_f64().unwrap() * 1e-9
-    };
-    let last_generation = m["/run0/evolution"].iter().map(secs).fold(0.0, f64::max);
-    let first_frame = m["/run0/tf"].iter().map(secs).fold(f64::INFINITY, f64::min);
+    let file = evolve_smoke(&dir, "t.mcap", &[]);
+    let secs = |t: &Time| t.sec as f64 + t.nsec as f64 * 1e-9;
+    let last_generation = read_run(&file)
+        .run(0)
+        .unwrap()
+        .generations
+        .iter()
+        .map(|g| secs(&g.timestamp))
+        .fold(0.0, f64::max);
+    let first_frame = records::<FrameTransform>(&file, &SceneTopic::Transform.of(&run_prefix(0)))
+        .iter()
+        .map(|t| secs(&t.timestamp))
+        .fold(f64::INFINITY, f64::min);
     assert_eq!(last_generation, 7.0);
     assert_eq!(first_frame, 8.0 + 10.0, "G + 10 s");
 }

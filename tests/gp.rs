@@ -31,10 +31,10 @@ fn a_gp_run_replays_reports_and_exports_like_a_gep_run() {
             "the tree as an expression: {out}"
         );
     }
-    let m = messages(&f);
-    let best = &m["/run0/best"];
+    let run = read_run(&f);
+    let best = &run.run(0).unwrap().best;
     assert_eq!(best.len(), 6);
-    let expr = best[5]["expression"].as_str().unwrap();
+    let expr = &best[5].expression;
     assert!(expr.contains('('), "{expr}");
     let o = gepbot(&["report", path]);
     assert!(o.status.success(), "{}", text(&o.stderr));
@@ -68,10 +68,11 @@ fn a_gp_run_is_the_same_bytes_on_any_thread_count_and_resumes_identically() {
         "l.mcap",
         &[&six[..], &["--resume", short.to_str().unwrap()]].concat(),
     );
+    // record by record: the resumed file re-encodes the generations it copies
     let records = |f: &std::path::Path| {
-        messages(f)
+        run_records(f)
             .into_iter()
-            .filter(|(t, _)| t.ends_with("evolution") || t.ends_with("best"))
+            .map(|r| (r.run, r.generations, r.best))
             .collect::<Vec<_>>()
     };
     assert_eq!(records(&long), records(&one));

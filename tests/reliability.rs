@@ -7,6 +7,8 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::Duration;
 
+use gep_runfile::topics::RunTopic;
+
 mod common;
 use common::*;
 
@@ -56,15 +58,12 @@ fn kill_at(out: &Path, signal: &str, bytes: u64, extra: &[&str]) -> Option<i32> 
     child.wait().unwrap().code()
 }
 
-/// The records that must be identical between a resumed and an uninterrupted run.
-fn results(file: &Path) -> Vec<(String, Vec<serde_json::Value>)> {
-    messages(file)
+/// The messages of every run topic (evolution, best, population, summary), byte for byte:
+/// what a repaired file copies of an uninterrupted run.
+fn results(file: &Path) -> Vec<(String, Vec<String>)> {
+    message_json(file)
         .into_iter()
-        .filter(|(t, _)| {
-            ["evolution", "best", "population", "summary"]
-                .iter()
-                .any(|k| t.ends_with(k))
-        })
+        .filter(|(t, _)| RunTopic::parse(t).is_some())
         .collect()
 }
 
@@ -117,6 +116,8 @@ fn a_killed_run_is_readable_repairable_and_resumes_identically() {
     let whole = dir.join("whole.mcap");
     assert!(evolve(&whole, &LONG).status.success());
     let want = results(&whole);
+    // resumed files re-encode the records they copy: compared record by record
+    let want_records = run_records(&whole);
     let size = std::fs::metadata(&whole).unwrap().len();
     for percent in [15, 45, 75] {
         let out = dir.join(format!("cut{percent}.mcap"));
@@ -136,6 +137,7 @@ fn a_killed_run_is_readable_repairable_and_resumes_identically() {
         assert!(o.status.success(), "{}", text(&o.stderr));
         assert!(text(&o.stdout).contains("PARTIAL"), "{}", text(&o.stdout));
         // repair makes a finished, indexed file that the mcap crate's summary reader opens
+        // (the official reader, as other MCAP tools would open it)
         let fixed = dir.join(format!("cut{percent}.repaired.mcap"));
         let o = gepbot(&["repair", part.to_str().unwrap()]);
         assert!(o.status.success(), "{}", text(&o.stderr));
@@ -145,8 +147,7 @@ fn a_killed_run_is_readable_repairable_and_resumes_identically() {
             .expect("a summary section");
         let stats = summary.stats.expect("statistics");
         assert!(!summary.chunk_indexes.is_empty());
-        let repaired = messages(&fixed);
-        let kept: usize = repaired.values().map(Vec::len).sum();
+        let kept: usize = message_json(&fixed).values().map(Vec::len).sum();
         assert_eq!(stats.message_count as usize, kept);
         // what was kept is exactly the start of the uninterrupted run
         for (topic, got) in results(&fixed) {
@@ -166,8 +167,8 @@ fn a_killed_run_is_readable_repairable_and_resumes_identically() {
             );
             assert!(o.status.success(), "{}", text(&o.stderr));
             assert_eq!(
-                results(&done),
-                want,
+                run_records(&done),
+                want_records,
                 "resumed after {percent}% from {}",
                 from.display()
             );
@@ -194,8 +195,7 @@ fn resuming_a_partial_file_into_its_target_replaces_it() {
     );
     assert!(o.status.success(), "{}", text(&o.stderr));
     assert!(out.exists() && !part.exists());
-    let m = messages(&out);
-    assert_eq!(m["/run1/evolution"].len(), 300);
+    assert_eq!(read_run(&out).run(1).unwrap().generations.len(), 300);
 }
 
 #[test]

@@ -5,6 +5,11 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
+use gep_runfile::{
+    BestMessage, GenerationMessage, PopulationMessage, RunFile, SummaryMessage, each_message,
+};
+use serde::de::DeserializeOwned;
+
 /// Runs gepbot from the repository root.
 pub fn gepbot(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_gepbot"))
@@ -30,17 +35,69 @@ pub fn text(o: &[u8]) -> String {
     String::from_utf8_lossy(o).into_owned()
 }
 
-/// Topic → messages (JSON) of a run file, read with the official mcap crate.
-pub fn messages(path: &Path) -> BTreeMap<String, Vec<serde_json::Value>> {
+/// A whole run file read back through gep-runfile: its records as typed structs. Fails the
+/// test if the file cannot be read or ends early (every file a test reads whole is closed).
+pub fn read_run(path: &Path) -> RunFile {
+    let file = RunFile::read(path).unwrap_or_else(|e| panic!("{e}"));
+    assert!(!file.truncated, "{}: the file ends early", path.display());
+    file
+}
+
+/// Topic → the JSON text of its messages in file order, byte for byte, of a whole file (one
+/// that does not end early): for comparing files message by message, and for the topics a
+/// file has.
+pub fn message_json(path: &Path) -> BTreeMap<String, Vec<String>> {
     let buf = std::fs::read(path).unwrap();
-    let mut out: BTreeMap<String, Vec<serde_json::Value>> = BTreeMap::new();
-    for m in mcap::MessageStream::new(&buf).unwrap() {
-        let m = m.unwrap();
-        out.entry(m.channel.topic.clone())
-            .or_default()
-            .push(serde_json::from_slice(&m.data).unwrap());
-    }
+    let mut out: BTreeMap<String, Vec<String>> = BTreeMap::new();
+    let truncated = each_message(&buf, |m| {
+        let json = String::from_utf8(m.data.to_vec())?;
+        out.entry(m.topic.to_string()).or_default().push(json);
+        Ok(())
+    })
+    .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    assert!(!truncated, "{}: the file ends early", path.display());
     out
+}
+
+/// One run's records as typed structs, comparable with `==`.
+#[derive(Debug, PartialEq)]
+pub struct Records {
+    pub run: usize,
+    pub seed: u64,
+    pub generations: Vec<GenerationMessage>,
+    pub best: Vec<BestMessage>,
+    pub population: Option<PopulationMessage>,
+    pub summary: Option<SummaryMessage>,
+}
+
+/// The records of every run of a whole file, by run, as typed structs (compared record by
+/// record where a file's bytes may differ: a resumed file re-encodes the records it copies).
+pub fn run_records(path: &Path) -> Vec<Records> {
+    read_run(path)
+        .runs
+        .into_iter()
+        .map(|r| Records {
+            run: r.run,
+            seed: r.seed,
+            generations: r.generations,
+            best: r.best,
+            population: r.population,
+            summary: r.summary,
+        })
+        .collect()
+}
+
+/// The messages on `topic` of a whole file, in file order, as typed records (a scene's
+/// Foxglove messages, which [`RunFile`] does not hold).
+pub fn records<T: DeserializeOwned>(path: &Path, topic: &str) -> Vec<T> {
+    message_json(path)
+        .remove(topic)
+        .unwrap_or_default()
+        .iter()
+        .map(|json| {
+            serde_json::from_str(json).unwrap_or_else(|e| panic!("a message on {topic}: {e}"))
+        })
+        .collect()
 }
 
 /// Runs `evolve --quiet` of `config` into `out` with `extra` flags; its output.

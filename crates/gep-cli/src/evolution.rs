@@ -22,7 +22,7 @@ use gep_runfile::files::RunOutput;
 use gep_runfile::topics::{RunTopic, run_prefix};
 use gep_runfile::{
     ConfigMessage, Forward, PopulationMessage, RunData, RunFile, RunWriter, Sink, SinkOp,
-    SummaryMessage, Time,
+    SummaryMessage, Time, generation_messages,
 };
 
 /// Seconds of log time between the last generation record and the best controller's replay.
@@ -245,7 +245,7 @@ pub fn evolve(a: EvolveRequest, slots: Option<&SlotUser<'_>>) -> anyhow::Result<
         exp: &exp,
         runs: &runs,
         seed: config.seed,
-        prior: prior.as_ref(),
+        prior: prior.as_ref().zip(a.resume.as_deref()),
         pb: &pb,
         stop: &stop,
         quiet: a.quiet,
@@ -293,7 +293,8 @@ struct RunPlan<'a> {
     exp: &'a Experiment,
     runs: &'a [usize],
     seed: u64,
-    prior: Option<&'a RunFile>,
+    /// The run file resumed, read, and its path.
+    prior: Option<(&'a RunFile, &'a Path)>,
     pb: &'a output::Progress,
     stop: &'a Stop,
     quiet: bool,
@@ -315,7 +316,10 @@ impl RunPlan<'_> {
     /// Runs the `i`-th run of the plan into `sink`.
     fn evolve(&self, i: usize, sink: &mut impl Sink) -> anyhow::Result<SummaryMessage> {
         let k = self.runs[i];
-        let prior_run = self.prior.and_then(|p| p.runs.iter().find(|r| r.run == k));
+        let prior_run = self.prior.and_then(|(file, path)| {
+            let run = file.runs.iter().find(|r| r.run == k)?;
+            Some((run, path))
+        });
         let seed = run_seed(self.seed, k);
         let live = (self.pb, self.stop);
         evolve_one(
@@ -523,7 +527,7 @@ fn evolve_one(
     writer: &mut impl Sink,
     (k, seed): (usize, u64),
     (pb, stop): (&output::Progress, &Stop),
-    prior: Option<&RunData>,
+    prior: Option<(&RunData, &Path)>,
     shared: Option<&Arc<SharedBehaviours>>,
 ) -> anyhow::Result<SummaryMessage> {
     let mut builder = Engine::builder(
@@ -541,17 +545,18 @@ fn evolve_one(
     let success = exp.task.success();
     let mut last: Option<GenerationRecord> = None;
     let mut first_success = None;
-    let mut engine = match prior.and_then(|r| r.population.as_ref().map(|p| (r, p))) {
-        Some((run, pop)) => {
-            // copy the recorded generations, then go on from the recorded population
-            for (g, b) in run
+    let mut engine = match prior.and_then(|(r, path)| r.population.as_ref().map(|p| (r, p, path))) {
+        Some((run, pop, path)) => {
+            // copy the recorded generations byte for byte, then go on from the recorded
+            // population
+            for m in generation_messages(path, k, pop.generation)? {
+                writer.raw(&m.topic, &m.schema, m.log_time, m.data)?;
+            }
+            for g in run
                 .generations
                 .iter()
-                .zip(&run.best)
-                .take_while(|(g, _)| g.generation <= pop.generation)
+                .take_while(|g| g.generation <= pop.generation)
             {
-                writer.record(&RunTopic::Evolution.of(k), g.timestamp.nanos(), g)?;
-                writer.record(&RunTopic::Best.of(k), b.timestamp.nanos(), b)?;
                 if first_success.is_none() && g.best >= success {
                     first_success = Some((g.generation, g.evaluations));
                 }

@@ -45,7 +45,9 @@ pub mod scene;
 pub mod topics;
 mod writer;
 
-pub use reader::{Message, RunData, RunFile, each_message, holds_nothing};
+pub use reader::{
+    Message, OwnedMessage, RunData, RunFile, each_message, generation_messages, holds_nothing,
+};
 pub use records::{
     BestMessage, ConfigMessage, EffectMessage, GenerationMessage, PopulationMessage, Record,
     SummaryMessage, Time,

@@ -307,3 +307,51 @@ pub fn holds_nothing(path: &Path) -> bool {
         .is_ok()
         && messages == 0
 }
+
+/// A message copied out of a run file, verbatim.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct OwnedMessage {
+    /// The channel's topic.
+    pub topic: String,
+    /// The channel's schema name.
+    pub schema: String,
+    /// Log time in nanoseconds.
+    pub log_time: u64,
+    /// The payload, byte for byte.
+    pub data: Vec<u8>,
+}
+
+/// The generation and best messages of run `run` up to generation `through`, in file order
+/// and byte for byte (what a resumed run copies, so that it equals an uninterrupted one).
+pub fn generation_messages(
+    path: &Path,
+    run: usize,
+    through: usize,
+) -> anyhow::Result<Vec<OwnedMessage>> {
+    /// The generation number of a generation or best message.
+    #[derive(serde::Deserialize)]
+    struct Generation {
+        generation: usize,
+    }
+    let buf = std::fs::read(path)
+        .with_context(|| format!("{}: cannot read the run file", path.display()))?;
+    let topics = [RunTopic::Evolution.of(run), RunTopic::Best.of(run)];
+    let mut out = Vec::new();
+    each_message(&buf, |m| {
+        if topics.iter().any(|t| t == m.topic) {
+            let g: Generation = serde_json::from_slice(m.data)
+                .map_err(|e| anyhow!("message on {} is not valid gepbot JSON: {e}", m.topic))?;
+            if g.generation <= through {
+                out.push(OwnedMessage {
+                    topic: m.topic.to_string(),
+                    schema: m.schema.to_string(),
+                    log_time: m.log_time,
+                    data: m.data.to_vec(),
+                });
+            }
+        }
+        Ok(())
+    })
+    .map_err(|e| anyhow!("{}: {e}", path.display()))?;
+    Ok(out)
+}
