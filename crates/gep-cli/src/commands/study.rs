@@ -1,4 +1,4 @@
-//! `gepbot study`: the flags as a request to [`crate::study`].
+//! `gepbot study`: the flags as a request to [`crate::reproduction`].
 
 use std::path::PathBuf;
 
