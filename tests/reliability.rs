@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::Duration;
 
+use gep_runfile::RunFile;
 use gep_runfile::topics::RunTopic;
 
 mod common;
@@ -108,6 +109,187 @@ fn an_existing_file_is_never_overwritten_without_force() {
     ]);
     assert_eq!(o.status.code(), Some(2));
     assert!(text(&o.stderr).contains("also an input"));
+}
+
+/// An output named through a folder that does not exist yet (`nx/../x`), a symbolic link or
+/// a folder: every writer refuses it without `--force` (a folder even with it), and the file
+/// already there keeps its bytes.
+#[test]
+fn no_file_is_replaced_through_a_path_trick() {
+    let dir = scratch("path-tricks");
+    let config = dir.join("cfg.toml");
+    std::fs::copy(root().join("configs/smoke.toml"), &config).unwrap();
+    let run = dir.join("old.mcap");
+    assert!(
+        evolve(&run, &["--runs", "1", "--generations", "2"])
+            .status
+            .success()
+    );
+    let kept: Vec<(PathBuf, Vec<u8>)> = [&config, &run]
+        .iter()
+        .map(|p| (p.to_path_buf(), std::fs::read(p).unwrap()))
+        .collect();
+    let (r, c) = (run.to_str().unwrap(), config.to_str().unwrap());
+    // folders that do not exist: the filesystem resolves `nx/..` once `nx/` is created
+    let through_old = dir.join("nx/../old.mcap");
+    let through_cfg = dir.join("nx2/../cfg.toml");
+    let (o1, o2) = (through_old.to_str().unwrap(), through_cfg.to_str().unwrap());
+    let cases: Vec<Vec<&str>> = vec![
+        vec!["evolve", "--config", c, "-q", "--out", o2],
+        vec![
+            "evolve",
+            "--config",
+            "configs/smoke.toml",
+            "-q",
+            "--out",
+            o1,
+        ],
+        vec!["repair", r, "--out", o2],
+        vec!["export", r, "--lang", "c", "--out", o2],
+        vec!["export", r, "--lang", "c", "--vectors", o2],
+        vec!["replay", r, "--svg", o2],
+        vec!["replay", r, "--mcap", o2],
+        vec!["show", "room2", "--svg", o2],
+    ];
+    for args in cases {
+        let o = gepbot(&args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", text(&o.stderr));
+        let e = text(&o.stderr);
+        assert!(
+            e.contains("exists") || e.contains("also an input"),
+            "{args:?}: {e}"
+        );
+        assert_eq!(e.trim().lines().count(), 1, "{args:?}: {e}");
+    }
+    for (p, bytes) in &kept {
+        assert_eq!(&std::fs::read(p).unwrap(), bytes, "{} changed", p.display());
+    }
+    // a folder is never replaced, even with --force, and that is said before any work
+    let o = gepbot(&[
+        "evolve",
+        "--config",
+        c,
+        "-q",
+        "--force",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        text(&o.stderr).contains("not a regular file"),
+        "{}",
+        text(&o.stderr)
+    );
+    #[cfg(unix)]
+    {
+        let link = dir.join("link.mcap");
+        std::os::unix::fs::symlink(&run, &link).unwrap();
+        let o = gepbot(&["repair", r, "--out", link.to_str().unwrap()]);
+        assert_eq!(o.status.code(), Some(2), "{}", text(&o.stderr));
+        assert_eq!(std::fs::read(&run).unwrap(), kept[1].1);
+    }
+}
+
+/// Two processes writing one output: the second is refused while the first holds it (even
+/// with `--force`), and the first's file is whole.
+#[test]
+fn a_second_writer_of_one_output_is_refused() {
+    let dir = scratch("two-writers");
+    let out = dir.join("out.mcap");
+    let o = out.to_str().unwrap();
+    let args = |seed: &'static str| {
+        let mut c = Command::new(env!("CARGO_BIN_EXE_gepbot"));
+        c.args(["evolve", "--config", "configs/forage.toml", "--runs", "2"])
+            .args([
+                "--generations",
+                "30",
+                "--seed",
+                seed,
+                "--quiet",
+                "--force",
+                "--out",
+                o,
+            ])
+            .current_dir(root());
+        c
+    };
+    let mut first = args("11").stderr(Stdio::piped()).spawn().unwrap();
+    let lock = dir.join(".out.mcap.lock");
+    let t0 = std::time::Instant::now();
+    while !lock.exists() && t0.elapsed() < Duration::from_secs(60) {
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    assert!(lock.exists(), "the first writer claims its output");
+    let second = args("22").output().unwrap();
+    assert_eq!(second.status.code(), Some(2));
+    let e = text(&second.stderr);
+    assert!(e.contains("another gepbot process is writing"), "{e}");
+    assert_eq!(e.trim().lines().count(), 1, "{e}");
+    assert!(first.wait().unwrap().success());
+    let file = read_run(&out);
+    assert!(!file.truncated);
+    assert_eq!(file.runs.len(), 2);
+    assert!(
+        file.runs
+            .iter()
+            .all(|r| r.generations.len() == 30 && r.summary.is_some())
+    );
+    assert!(!lock.exists(), "the claim ends with the run");
+}
+
+/// A bit flipped in a finished file: report, replay and repair name the damaged chunk and its
+/// offset, repair keeps every chunk that checks out (those after it too) and says what it
+/// dropped, and its file reads clean.
+#[test]
+fn damage_is_reported_never_laundered() {
+    let dir = scratch("damage");
+    let file = evolve_fixed_clock("configs/smoke.toml", &dir.join("smoke.mcap"), &[]);
+    let mut buf = std::fs::read(&file).unwrap();
+    assert!(buf.len() > 30030);
+    buf[30030] ^= 1 << 5;
+    let bad = dir.join("bad.mcap");
+    std::fs::write(&bad, &buf).unwrap();
+    let b = bad.to_str().unwrap();
+    let o = gepbot(&["report", b]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    assert!(
+        text(&o.stderr).contains("damaged:") && text(&o.stderr).contains("at byte"),
+        "{}",
+        text(&o.stderr)
+    );
+    assert!(text(&o.stdout).contains("PARTIAL:") && text(&o.stdout).contains("damaged"));
+    let o = gepbot(&["replay", b]);
+    assert!(text(&o.stderr).contains("damaged:"), "{}", text(&o.stderr));
+    let out = dir.join("fixed.mcap");
+    let o = gepbot(&["repair", b, "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    assert!(text(&o.stdout).contains("dropped:"), "{}", text(&o.stdout));
+    assert!(
+        !text(&o.stdout).contains("ended early"),
+        "damage is not a killed run"
+    );
+    let fixed = RunFile::read(&out).unwrap();
+    assert!(fixed.damaged.is_empty() && !fixed.truncated);
+    // what repair kept is what was written, only less of it: the damaged chunk
+    let (kept, whole) = (message_json(&out), message_json(&file));
+    let count = |m: &std::collections::BTreeMap<String, Vec<String>>| -> usize {
+        m.values().map(Vec::len).sum()
+    };
+    assert!(count(&kept) < count(&whole));
+    for (topic, messages) in &kept {
+        let all = &whole[topic];
+        assert!(
+            messages.iter().all(|m| all.contains(m)),
+            "{topic}: a record changed"
+        );
+    }
+    // the last run's end, after the damage, is kept
+    let last = whole
+        .keys()
+        .filter(|t| t.ends_with("/summary"))
+        .max()
+        .unwrap();
+    assert_eq!(kept.get(last), whole.get(last));
 }
 
 #[test]
@@ -398,7 +580,7 @@ fn resume_report_and_replay_say_what_differs() {
 }
 
 /// The fault table: each row is asserted by the tests above.
-const FAULTS: [&str; 7] = [
+const FAULTS: [&str; 11] = [
     "| SIGINT (Ctrl-C) | during a generation | every finished generation; the generation in flight of each run being computed (one run per thread) is finished, then those runs' population, replay and summary; no run starts after it | `SIGINT: stopped; X.partial.mcap holds every finished generation; continue with: gepbot evolve ... --resume X.partial.mcap --out X.mcap`, exit 130 | yes |",
     "| SIGTERM (`scancel`, a Slurm time limit) | during a generation | as SIGINT | as SIGINT, exit 143 | yes |",
     "| a second SIGINT or SIGTERM | while closing | every flushed generation (no footer) | exit 130 / 143 at once; `gepbot repair` finishes the file | yes |",
@@ -406,6 +588,10 @@ const FAULTS: [&str; 7] = [
     "| full disk, file-size limit | a write | every generation flushed before | one line: `X.partial.mcap keeps r finished run(s) and n generation(s); gepbot repair ... continues it: ... cannot write: ...`, exit 2 | yes |",
     "| the same `--out` again | start | the existing file, untouched | `the file exists; choose another output, or add --force to replace it`, exit 2 | – |",
     "| `--force` over a file, then killed | any moment | the old file, until the new one is complete (written as `X.partial.mcap`, renamed at the end) | the partial file stays beside it | yes |",
+    "| an output named through a folder that does not exist yet (`nx/../X`) or a symbolic link, by any writer | start | the file the path lands on, untouched | `the file exists; choose another output, or add --force to replace it` (or `this output is also an input`), exit 2 | – |",
+    "| an output that is a folder, a device or a pipe | start, before any work | what is there, untouched (even with `--force`) | `not a regular file (a folder, a device or a pipe is there); give the path of a file to write`, exit 2 | – |",
+    "| a second process writing the same output (or a second `study` in one folder) | start | the first process's run, whole | `another gepbot process is writing it (it holds .X.lock); wait for it to end, or write elsewhere`, exit 2 | – |",
+    "| a damaged run file (a flipped bit, zeroed bytes, a bad CRC) | read | every chunk whose CRC checks out, before and after the damage | `report`: `PARTIAL: X: damaged: N bytes at byte B skipped (what); its records are left out`; `replay` and `export` print the same line; `repair` keeps what checks out and prints `dropped: N bytes at byte B skipped (what)` | from the repaired file |",
 ];
 
 #[test]

@@ -49,13 +49,19 @@ pub fn read_run(path: &Path) -> RunFile {
 pub fn message_json(path: &Path) -> BTreeMap<String, Vec<String>> {
     let buf = std::fs::read(path).unwrap();
     let mut out: BTreeMap<String, Vec<String>> = BTreeMap::new();
-    let truncated = each_message(&buf, |m| {
+    let scan = each_message(&buf, |m| {
         let json = String::from_utf8(m.data.to_vec())?;
         out.entry(m.topic.to_string()).or_default().push(json);
         Ok(())
     })
     .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    assert!(!truncated, "{}: the file ends early", path.display());
+    assert!(!scan.truncated, "{}: the file ends early", path.display());
+    assert!(
+        scan.damaged.is_empty(),
+        "{}: damaged: {:?}",
+        path.display(),
+        scan.damaged
+    );
     out
 }
 

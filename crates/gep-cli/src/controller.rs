@@ -26,6 +26,8 @@ pub struct Controller {
     pub header: ConfigMessage,
     /// Whether its run file ended early (a killed run).
     pub truncated: bool,
+    /// What of its run file was damaged and skipped.
+    pub damaged: Vec<gep_runfile::Damage>,
 }
 
 impl Controller {
@@ -70,6 +72,7 @@ impl Controller {
             seed: data.seed,
             header: file.config.clone(),
             truncated: file.truncated,
+            damaged: file.damaged.clone(),
         })
     }
 
@@ -106,7 +109,16 @@ impl Controller {
             recorded: None,
             header,
             truncated: false,
+            damaged: Vec::new(),
         })
+    }
+
+    /// One line per damaged part of its run file, for the terminal.
+    pub fn damage_notes(&self) -> Vec<String> {
+        self.damaged
+            .iter()
+            .map(|d| format!("gepbot: {}: damaged: {d}", self.source.display()))
+            .collect()
     }
 
     /// The expressed chromosome.

@@ -1,24 +1,60 @@
 //! Output files that never destroy a user's results: an existing file is replaced only when
-//! the user says `--force`, no output may be one of the command's inputs, and a file appears
-//! under its name only once it is complete (it is written beside it first, then renamed).
+//! the user says `--force` (and only a regular file), no output may be one of the command's
+//! inputs, and a file appears under its name only once it is complete (it is written beside it
+//! first, then renamed). A target is judged where the filesystem will put it: `nx/../a` is
+//! `a` once `nx/` is created, and a symbolic link is followed.
 
-use std::path::{Path, PathBuf};
+use std::path::{Component, Path, PathBuf};
 
 use anyhow::{Context, bail};
 
-/// Whether two paths name the same file (or would, once created).
+/// Where `path` lands once written: absolute, every existing symbolic link along it resolved,
+/// and `..` applied to what precedes it (a folder that does not exist yet is created before
+/// the file is written, so `nx/..` is the folder `nx` is created in).
+pub fn resolved(path: &Path) -> PathBuf {
+    let abs = std::path::absolute(path).unwrap_or_else(|_| path.to_path_buf());
+    let mut out = PathBuf::new();
+    for c in abs.components() {
+        match c {
+            Component::ParentDir => {
+                out.pop();
+            }
+            Component::CurDir => {}
+            c => {
+                out.push(c);
+                let link = std::fs::symlink_metadata(&out).is_ok_and(|m| m.is_symlink());
+                if let Some(real) = link.then(|| std::fs::canonicalize(&out).ok()).flatten() {
+                    out = real;
+                }
+            }
+        }
+    }
+    out
+}
+
+/// Whether two paths name the same file (or would, once created): the same resolved path,
+/// or the same file under two names (a hard link).
 pub fn same_file(a: &Path, b: &Path) -> bool {
-    match (std::fs::canonicalize(a), std::fs::canonicalize(b)) {
-        (Ok(x), Ok(y)) => x == y,
-        _ => absolute(a) == absolute(b),
+    let (x, y) = (resolved(a), resolved(b));
+    x == y || same_inode(&x, &y)
+}
+
+#[cfg(unix)]
+fn same_inode(a: &Path, b: &Path) -> bool {
+    use std::os::unix::fs::MetadataExt;
+    match (std::fs::metadata(a), std::fs::metadata(b)) {
+        (Ok(x), Ok(y)) => x.dev() == y.dev() && x.ino() == y.ino(),
+        _ => false,
     }
 }
 
-fn absolute(p: &Path) -> PathBuf {
-    std::path::absolute(p).unwrap_or_else(|_| p.to_path_buf())
+#[cfg(not(unix))]
+fn same_inode(_: &Path, _: &Path) -> bool {
+    false
 }
 
-/// Refuses `path` if it is one of `inputs`, or exists and `force` is off.
+/// Refuses `path` if it is one of `inputs`, if something is there and `force` is off, or if
+/// what is there is not a regular file (a folder, a device, a pipe), even with `force`.
 pub fn check_new(path: &Path, inputs: &[&Path], force: bool) -> anyhow::Result<()> {
     if let Some(i) = inputs.iter().find(|i| same_file(path, i)) {
         bail!(
@@ -27,7 +63,17 @@ pub fn check_new(path: &Path, inputs: &[&Path], force: bool) -> anyhow::Result<(
             i.display()
         );
     }
-    if path.exists() && !force {
+    let there = resolved(path);
+    let Ok(meta) = std::fs::symlink_metadata(&there) else {
+        return Ok(());
+    };
+    if !meta.is_file() {
+        bail!(
+            "{}: not a regular file (a folder, a device or a pipe is there); give the path of a file to write",
+            path.display()
+        );
+    }
+    if !force {
         bail!(
             "{}: the file exists; choose another output, or add --force to replace it",
             path.display()
@@ -111,8 +157,75 @@ fn is_partial_of(path: &Path, target: &Path) -> bool {
     (0..100).any(|n| same_file(path, &partial_numbered(target, n)))
 }
 
+/// An exclusive claim on an output for as long as it is held: a second gepbot process that
+/// would write the same file is refused instead of corrupting it. The claim is an OS lock on
+/// a hidden file beside the output (`.x.mcap.lock`), released when the process ends however it
+/// ends, and removed when the claim is dropped.
+#[derive(Debug)]
+pub struct OutputLock {
+    file: std::fs::File,
+    path: PathBuf,
+}
+
+impl OutputLock {
+    /// Claims `target` (creating the folder it goes into), or says that another process holds it.
+    pub fn acquire(target: &Path) -> anyhow::Result<Self> {
+        create_parent(target)?;
+        let path = sibling(&resolved(target), ".lock");
+        let file = std::fs::File::options()
+            .create(true)
+            .truncate(false)
+            .write(true)
+            .open(&path)
+            .with_context(|| format!("{}: cannot create the lock file", path.display()))?;
+        let held = || {
+            anyhow::anyhow!(
+                "{}: another gepbot process is writing it (it holds {}); wait for it to end, or write elsewhere",
+                target.display(),
+                path.display()
+            )
+        };
+        match file.try_lock() {
+            Ok(()) => {}
+            Err(std::fs::TryLockError::WouldBlock) => return Err(held()),
+            Err(std::fs::TryLockError::Error(e)) => {
+                return Err(e).with_context(|| format!("{}: cannot lock", path.display()));
+            }
+        }
+        // the lock file may have been removed by the process that held it just before:
+        // then this lock guards nothing, and the output belongs to whoever made a new one
+        if !same_open_file(&file, &path) {
+            return Err(held());
+        }
+        Ok(OutputLock { file, path })
+    }
+}
+
+impl Drop for OutputLock {
+    fn drop(&mut self) {
+        // removed while still held, so no other process can take a lock on a removed file
+        let _ = std::fs::remove_file(&self.path);
+        let _ = self.file.unlock();
+    }
+}
+
+/// Whether `path` still names the open `file`.
+#[cfg(unix)]
+fn same_open_file(file: &std::fs::File, path: &Path) -> bool {
+    use std::os::unix::fs::MetadataExt;
+    match (file.metadata(), std::fs::metadata(path)) {
+        (Ok(a), Ok(b)) => a.dev() == b.dev() && a.ino() == b.ino(),
+        _ => false,
+    }
+}
+
+#[cfg(not(unix))]
+fn same_open_file(_: &std::fs::File, path: &Path) -> bool {
+    path.exists()
+}
+
 /// Where a run file is written and what becomes of it: written as `temp`, renamed to
-/// `target` once complete.
+/// `target` once complete, claimed by this process all the while.
 #[derive(Clone, Debug)]
 pub struct RunOutput {
     /// The file the user asked for.
@@ -121,11 +234,13 @@ pub struct RunOutput {
     pub temp: PathBuf,
     /// A partial file of the same target that this run resumes and makes redundant.
     pub supersedes: Option<PathBuf>,
+    /// This process's claim on the target (and so on its partial files).
+    pub lock: std::sync::Arc<OutputLock>,
 }
 
 impl RunOutput {
-    /// Plans the output of `evolve`: refuses an existing target or partial file (unless
-    /// `force`) and any output equal to an input.
+    /// Plans the output of `evolve`: claims the target, then refuses an existing target or
+    /// partial file (unless `force`) and any output equal to an input.
     pub fn plan(
         target: &Path,
         inputs: &[&Path],
@@ -135,11 +250,12 @@ impl RunOutput {
         let mut all: Vec<&Path> = inputs.to_vec();
         all.extend(resume);
         check_new(target, &all, force)?;
+        let lock = std::sync::Arc::new(OutputLock::acquire(target)?);
         let temp = (0..100)
             .map(|n| partial_numbered(target, n))
             .find(|p| !all.iter().any(|i| same_file(p, i)))
             .context("too many partial files beside the output")?;
-        if temp.exists() && !force {
+        if std::fs::symlink_metadata(resolved(&temp)).is_ok() && !force {
             bail!(
                 "{}: a partial file of an earlier run of {} exists; continue it with --resume {}, or add --force to discard it",
                 temp.display(),
@@ -155,6 +271,7 @@ impl RunOutput {
             target: target.to_path_buf(),
             temp,
             supersedes,
+            lock,
         })
     }
 
@@ -190,6 +307,59 @@ mod tests {
             partial_numbered(Path::new("a/b.mcap"), 2),
             Path::new("a/b.partial-2.mcap")
         );
+    }
+
+    #[test]
+    fn a_target_is_judged_where_the_filesystem_puts_it() {
+        let dir = std::env::temp_dir().join(format!("gepbot-paths-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(dir.join("real")).unwrap();
+        let old = dir.join("old.mcap");
+        std::fs::write(&old, b"results").unwrap();
+        // through a folder that does not exist yet
+        let tricky = dir.join("nx/../old.mcap");
+        assert_eq!(resolved(&tricky), resolved(&old));
+        assert!(check_new(&tricky, &[], false).is_err());
+        assert!(check_new(&dir.join("nx/../new.mcap"), &[], false).is_ok());
+        assert!(
+            check_new(&tricky, &[&old], true).is_err(),
+            "an input, even with force"
+        );
+        #[cfg(unix)]
+        {
+            // through a symbolic link, a dangling one, and a hard link
+            std::os::unix::fs::symlink(dir.join("real"), dir.join("link")).unwrap();
+            std::fs::write(dir.join("real/a.mcap"), b"a").unwrap();
+            assert!(check_new(&dir.join("link/a.mcap"), &[], false).is_err());
+            assert!(check_new(&dir.join("link/../old.mcap"), &[], false).is_err());
+            std::os::unix::fs::symlink(dir.join("gone"), dir.join("dangling")).unwrap();
+            assert!(check_new(&dir.join("dangling"), &[], false).is_err());
+            std::fs::hard_link(&old, dir.join("hard.mcap")).unwrap();
+            assert!(same_file(&dir.join("hard.mcap"), &old));
+        }
+        // a folder is never replaced, even with force
+        let e = check_new(&dir.join("real"), &[], true)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("not a regular file"), "{e}");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn an_output_is_claimed_by_one_writer_at_a_time() {
+        let dir = std::env::temp_dir().join(format!("gepbot-lock-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        let target = dir.join("sub/x.mcap");
+        let first = RunOutput::plan(&target, &[], None, false).unwrap();
+        let lock_file = dir.join("sub/.x.mcap.lock");
+        assert!(lock_file.exists());
+        // a second writer, even with --force and through another spelling of the path
+        let e = RunOutput::plan(&dir.join("sub/../sub/x.mcap"), &[], None, true).unwrap_err();
+        assert!(e.to_string().contains("another gepbot process"), "{e}");
+        drop(first);
+        assert!(!lock_file.exists(), "the claim is removed with it");
+        assert!(RunOutput::plan(&target, &[], None, false).is_ok());
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]

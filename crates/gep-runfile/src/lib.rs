@@ -8,8 +8,9 @@
 //! - [`RunWriter`]: writes a file incrementally, one chunk per generation, so a killed
 //!   process leaves every finished generation readable; [`files::RunOutput`] writes it beside
 //!   its name and renames it into place when complete.
-//! - [`RunFile`]: reads a file back, a killed one included; [`repair`] makes a killed file a
-//!   finished one.
+//! - [`RunFile`]: reads a file back, a killed or damaged one included (every chunk's CRC is
+//!   checked; a damaged chunk is skipped and reported, the intact ones after it kept);
+//!   [`repair`] makes such a file a finished one.
 //!
 //! The best fitness of every generation of every run of a file:
 //!
@@ -41,17 +42,17 @@ pub mod files;
 mod reader;
 pub mod records;
 pub mod repair;
+mod scan;
 pub mod scene;
 pub mod topics;
 mod writer;
 
-pub use reader::{
-    Message, OwnedMessage, RunData, RunFile, each_message, generation_messages, holds_nothing,
-};
+pub use reader::{OwnedMessage, RunData, RunFile, generation_messages, holds_nothing};
 pub use records::{
     BestMessage, ConfigMessage, EffectMessage, GenerationMessage, PopulationMessage, Record,
     SummaryMessage, Time,
 };
+pub use scan::{Damage, Message, Scan, each_message};
 pub use writer::{Forward, RunWriter, Sink, SinkOp};
 
 #[cfg(test)]

@@ -1,15 +1,16 @@
 //! The reader of run files: every complete message of a finished or killed file, with a
 //! bounded allocation whatever the bytes claim.
 
-use std::collections::{BTreeMap, HashMap};
+use std::collections::BTreeMap;
 use std::path::Path;
 
-use anyhow::{Context, anyhow, bail};
+use anyhow::{Context, anyhow};
 
 use crate::records::{
     BestMessage, ConfigMessage, GenerationMessage, PopulationMessage, PopulationSizes,
     SummaryMessage,
 };
+use crate::scan::{Damage, each_message};
 use crate::topics::{CONFIG as CONFIG_TOPIC, RunTopic};
 
 /// One run as read back.
@@ -38,6 +39,8 @@ pub struct RunFile {
     pub runs: Vec<RunData>,
     /// Whether the file ended early (a killed process); what was there is kept.
     pub truncated: bool,
+    /// The damaged chunks and unreadable bytes skipped (their records are missing).
+    pub damaged: Vec<Damage>,
 }
 
 impl RunFile {
@@ -97,7 +100,7 @@ impl RunFile {
     fn parse(buf: &[u8], chromosomes: bool) -> anyhow::Result<RunFile> {
         let mut config: Option<ConfigMessage> = None;
         let mut runs: BTreeMap<usize, RunData> = BTreeMap::new();
-        let truncated = each_message(buf, |m| {
+        let scan = each_message(buf, |m| {
             let topic = m.topic;
             let data = m.data;
             let bad =
@@ -142,7 +145,8 @@ impl RunFile {
         Ok(RunFile {
             config,
             runs: runs.into_values().collect(),
-            truncated,
+            truncated: scan.truncated,
+            damaged: scan.damaged,
         })
     }
 
@@ -157,136 +161,6 @@ impl RunFile {
             }
         })
     }
-}
-
-/// One message as read back: its topic, schema name, log time and JSON bytes.
-pub struct Message<'a> {
-    /// The channel's topic.
-    pub topic: &'a str,
-    /// The channel's schema name ("" if none).
-    pub schema: &'a str,
-    /// Log time in nanoseconds.
-    pub log_time: u64,
-    /// The payload.
-    pub data: &'a [u8],
-}
-
-thread_local! {
-    /// One zstd context per thread for every chunk (a run file has one chunk per generation,
-    /// and making a context is dearer than decompressing a small chunk).
-    static DECOMPRESSOR: std::cell::RefCell<Option<zstd::bulk::Decompressor<'static>>> =
-        const { std::cell::RefCell::new(None) };
-}
-
-/// The largest chunk that is decompressed (a run file's chunks hold one generation).
-const MAX_CHUNK: u64 = 256 << 20;
-
-/// The records of a chunk, decompressed with a bounded size (a corrupt size is an error, not
-/// an allocation).
-fn chunk_records(header: &mcap::records::ChunkHeader, data: &[u8]) -> anyhow::Result<Vec<u8>> {
-    let size = header.uncompressed_size;
-    if size > MAX_CHUNK || size > 4096 * (data.len() as u64 + 64) {
-        bail!("a chunk claims {size} bytes");
-    }
-    let out = match header.compression.as_str() {
-        "" => data.to_vec(),
-        "zstd" => DECOMPRESSOR.with_borrow_mut(|d| -> anyhow::Result<Vec<u8>> {
-            let d = match d {
-                Some(d) => d,
-                None => d.insert(zstd::bulk::Decompressor::new()?),
-            };
-            Ok(d.decompress(data, size as usize)?)
-        })?,
-        other => bail!("chunks compressed with {other:?} are not gepbot's"),
-    };
-    if out.len() as u64 != size {
-        bail!("a chunk holds {} bytes, not {size}", out.len());
-    }
-    Ok(out)
-}
-
-/// Schemas and channels seen so far, for naming messages.
-#[derive(Default)]
-struct Channels {
-    schemas: HashMap<u16, String>,
-    channels: HashMap<u16, (String, u16)>,
-}
-
-impl Channels {
-    /// Handles one record; a message goes to `f`. `Ok(false)`: the record is corrupt.
-    fn record(
-        &mut self,
-        r: mcap::records::Record,
-        f: &mut impl FnMut(&Message) -> anyhow::Result<()>,
-    ) -> anyhow::Result<bool> {
-        use mcap::records::Record;
-        match r {
-            Record::Schema { header, .. } => {
-                self.schemas.insert(header.id, header.name);
-            }
-            Record::Channel(c) => {
-                self.channels.insert(c.id, (c.topic, c.schema_id));
-            }
-            Record::Message { header, data } => {
-                let Some((topic, schema_id)) = self.channels.get(&header.channel_id) else {
-                    return Ok(false);
-                };
-                let schema = self.schemas.get(schema_id).map_or("", String::as_str);
-                f(&Message {
-                    topic,
-                    schema,
-                    log_time: header.log_time,
-                    data: &data,
-                })?;
-            }
-            _ => {}
-        }
-        Ok(true)
-    }
-}
-
-/// Calls `f` on every complete message of an MCAP file in file order, a truncated or
-/// corrupt file included (reading stops at the first bad record, allocating no more than the
-/// file's size or a bounded chunk); returns whether the file ended early.
-pub fn each_message(
-    buf: &[u8],
-    mut f: impl FnMut(&Message) -> anyhow::Result<()>,
-) -> anyhow::Result<bool> {
-    use mcap::records::Record;
-    if buf.len() < 8 || &buf[..8] != mcap::MAGIC {
-        bail!(
-            "not an MCAP file (no MCAP magic at the start); give a run file written by `gepbot evolve`"
-        );
-    }
-    let options = enumset::EnumSet::only(mcap::read::Options::IgnoreEndMagic);
-    let mut channels = Channels::default();
-    for r in mcap::read::LinearReader::new_with_options(buf, options)? {
-        let ok = match r {
-            Ok(Record::Chunk { header, data }) => match chunk_records(&header, &data) {
-                Ok(records) => {
-                    let mut ok = true;
-                    for r in mcap::read::LinearReader::sans_magic(&records) {
-                        ok = match r {
-                            Ok(r) => channels.record(r, &mut f)?,
-                            Err(_) => false,
-                        };
-                        if !ok {
-                            break;
-                        }
-                    }
-                    ok
-                }
-                Err(_) => false,
-            },
-            Ok(Record::DataEnd(_)) => return Ok(!buf.ends_with(mcap::MAGIC)),
-            Ok(r) => channels.record(r, &mut f)?,
-            Err(_) => false,
-        };
-        if !ok {
-            return Ok(true);
-        }
-    }
-    Ok(!buf.ends_with(mcap::MAGIC))
 }
 
 /// Whether a file holds no complete message: a prefix of the MCAP magic, or the magic

@@ -8,17 +8,22 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, anyhow};
 
 use crate::files;
-use crate::reader::{RunFile, each_message};
+use crate::reader::RunFile;
+use crate::scan::{Damage, each_message};
 use crate::topics::CONFIG;
 use crate::writer::{RunWriter, Sink};
 
 /// What a repair kept.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Repaired {
     /// Messages written, the config message included.
     pub messages: usize,
     /// Whether the input ended early (a killed run).
     pub truncated: bool,
+    /// The damaged chunks and unreadable bytes left out (the intact chunks after them are kept).
+    pub dropped: Vec<Damage>,
+    /// Messages left out because their channel was declared in a damaged chunk.
+    pub orphans: usize,
     /// Runs that reached their summary.
     pub finished: usize,
     /// Runs the file was started with.
@@ -46,21 +51,23 @@ pub fn repair(input: &Path, out: &Path, force: bool) -> anyhow::Result<Repaired>
         .with_context(|| format!("{}: cannot read the run file", input.display()))?;
     let file = RunFile::from_bytes(&buf).map_err(|e| anyhow!("{}: {e}", input.display()))?;
     let temp = files::partial_path(out);
-    let (messages, truncated) = copy(&buf, &temp, &file)?;
+    let (messages, scan) = copy(&buf, &temp, &file)?;
     files::rename_into_place(&temp, out)?;
     Ok(Repaired {
         messages,
-        truncated,
+        truncated: scan.truncated,
+        dropped: scan.damaged,
+        orphans: scan.orphans,
         finished: file.runs.iter().filter(|r| r.summary.is_some()).count(),
         runs: file.config.seeds.len(),
     })
 }
 
 /// Copies every complete message but the config message (which `RunWriter` writes first).
-fn copy(buf: &[u8], temp: &Path, file: &RunFile) -> anyhow::Result<(usize, bool)> {
+fn copy(buf: &[u8], temp: &Path, file: &RunFile) -> anyhow::Result<(usize, crate::scan::Scan)> {
     let mut w = RunWriter::create(temp, &file.config)?;
     let mut n = 1;
-    let truncated = each_message(buf, |m| {
+    let scan = each_message(buf, |m| {
         if m.topic == CONFIG {
             return Ok(());
         }
@@ -70,9 +77,13 @@ fn copy(buf: &[u8], temp: &Path, file: &RunFile) -> anyhow::Result<(usize, bool)
     })?;
     let mut meta = BTreeMap::new();
     meta.insert("repaired".to_string(), "true".to_string());
-    meta.insert("ended_early".to_string(), truncated.to_string());
+    meta.insert("ended_early".to_string(), scan.truncated.to_string());
+    if !scan.damaged.is_empty() {
+        let dropped: Vec<String> = scan.damaged.iter().map(ToString::to_string).collect();
+        meta.insert("dropped".to_string(), dropped.join("; "));
+    }
     w.finish_with(meta)?;
-    Ok((n, truncated))
+    Ok((n, scan))
 }
 
 #[cfg(test)]

@@ -252,3 +252,117 @@ fn a_foreign_file_is_refused_in_one_line() {
         .to_string();
     assert!(e.contains("not an MCAP file") && !e.contains('\n'), "{e}");
 }
+
+/// A message as (topic, bytes).
+type Raw = (String, Vec<u8>);
+
+/// The messages of a file, and what its reading found.
+fn messages(buf: &[u8]) -> anyhow::Result<(Vec<Raw>, crate::Scan)> {
+    let mut out = Vec::new();
+    let scan = each_message(buf, |m| {
+        out.push((m.topic.to_string(), m.data.to_vec()));
+        Ok(())
+    })?;
+    Ok((out, scan))
+}
+
+#[test]
+fn a_finished_file_reads_without_damage() {
+    let path = scratch("clean.mcap");
+    write(&path);
+    let (_, scan) = messages(&std::fs::read(&path).unwrap()).unwrap();
+    assert_eq!(scan, crate::Scan::default());
+}
+
+#[test]
+fn a_flipped_bit_in_a_chunk_is_reported_and_the_chunks_after_it_kept() {
+    let path = scratch("flipped.mcap");
+    let ends = write(&path);
+    let mut buf = std::fs::read(&path).unwrap();
+    // inside the chunk of run 0's generation 1, in its compressed records
+    let at = (ends[1] + ends[2]) as usize / 2;
+    buf[at] ^= 1 << 5;
+    let f = RunFile::from_bytes(&buf).unwrap();
+    assert!(!f.truncated, "damaged inside, not killed");
+    assert_eq!(f.damaged.len(), 1, "{:?}", f.damaged);
+    assert_eq!(f.damaged[0].offset, ends[1], "the damaged chunk's offset");
+    let gens: Vec<usize> = f
+        .run(0)
+        .unwrap()
+        .generations
+        .iter()
+        .map(|g| g.generation)
+        .collect();
+    assert_eq!(gens, [0, 2], "the chunks after the damaged one are kept");
+    assert_eq!(f.run(1).unwrap().generations.len(), 2);
+    assert_eq!(f.run(0).unwrap().summary, Some(summary(0)));
+}
+
+#[test]
+fn zeroed_bytes_in_the_middle_lose_only_what_they_cover() {
+    let path = scratch("zeroed.mcap");
+    let ends = write(&path);
+    let mut buf = std::fs::read(&path).unwrap();
+    // the whole chunk of run 0's generation 1, framing included
+    buf[ends[1] as usize..ends[2] as usize].fill(0);
+    let f = RunFile::from_bytes(&buf).unwrap();
+    assert!(!f.truncated);
+    assert_eq!(f.damaged.len(), 1, "{:?}", f.damaged);
+    assert_eq!(
+        (f.damaged[0].offset, f.damaged[0].bytes),
+        (ends[1], ends[2] - ends[1])
+    );
+    assert_eq!(f.run(0).unwrap().generations.len(), 2);
+    assert_eq!(f.run(1).unwrap().generations.len(), 2);
+    // repair keeps what checks out, says what it dropped, and never calls it killed
+    let out = scratch("zeroed.repaired.mcap");
+    let _ = std::fs::remove_file(&out);
+    std::fs::write(&path, &buf).unwrap();
+    let r = crate::repair::repair(&path, &out, false).unwrap();
+    assert!(!r.truncated);
+    assert_eq!(r.dropped, f.damaged);
+    let fixed = RunFile::read(&out).unwrap();
+    assert!(
+        fixed.damaged.is_empty() && !fixed.truncated,
+        "the repaired file checks out"
+    );
+    assert_eq!(fixed.runs.len(), 2);
+    assert_eq!(
+        fixed.run(0).unwrap().generations,
+        f.run(0).unwrap().generations
+    );
+}
+
+#[test]
+fn no_bit_flip_changes_a_record_unnoticed() {
+    let path = scratch("fuzz.mcap");
+    write(&path);
+    let clean = std::fs::read(&path).unwrap();
+    let (want, _) = messages(&clean).unwrap();
+    let mut reported = 0;
+    for at in 0..clean.len() {
+        for bit in [0u8, 3, 7] {
+            let mut buf = clean.clone();
+            buf[at] ^= 1 << bit;
+            match messages(&buf) {
+                Err(_) => reported += 1,
+                Ok((got, scan)) if scan.truncated || !scan.damaged.is_empty() => {
+                    reported += 1;
+                    // what is kept is what was written, in order
+                    let mut rest = want.iter();
+                    for m in &got {
+                        assert!(
+                            rest.any(|w| w == m),
+                            "byte {at} bit {bit}: a record changed"
+                        );
+                    }
+                }
+                Ok((got, _)) => assert_eq!(got, want, "byte {at} bit {bit}: changed unnoticed"),
+            }
+        }
+    }
+    assert!(
+        reported > clean.len(),
+        "most flips are reported ({reported})"
+    );
+}

@@ -108,10 +108,14 @@ pub fn load_parts(
     })
 }
 
-/// What of a file's runs is incomplete: runs that end early (no summary, or stopped by a
-/// signal) and runs of its seeds that are missing.
+/// What of a file's runs is incomplete: damaged chunks (with their offsets), runs that end
+/// early (no summary, or stopped by a signal) and runs of its seeds that are missing.
 fn partial_runs(f: &Path, file: &RunFile, generations: Option<usize>) -> Vec<String> {
-    let mut notes = Vec::new();
+    let mut notes: Vec<String> = file
+        .damaged
+        .iter()
+        .map(|d| format!("{}: damaged: {d}; its records are left out", f.display()))
+        .collect();
     for r in &file.runs {
         let reached = r.generations.last().map_or(0, |g| g.generation + 1);
         let cut = generations.is_some_and(|n| reached >= n);

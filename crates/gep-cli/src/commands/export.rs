@@ -11,6 +11,9 @@ pub fn run(a: ExportArgs) -> anyhow::Result<()> {
         files::check_new(out, &[&a.file], a.force)?;
     }
     let c = Controller::recorded(&a.file, a.run, a.generation)?;
+    for note in c.damage_notes() {
+        eprintln!("{note}");
+    }
     let p = c.phenotype();
     let why = Provenance {
         source: format!(

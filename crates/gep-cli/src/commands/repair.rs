@@ -22,5 +22,14 @@ pub fn run(a: RepairArgs) -> anyhow::Result<()> {
         r.finished,
         r.runs
     );
+    for d in &r.dropped {
+        println!("dropped: {d}");
+    }
+    if r.orphans > 0 {
+        println!(
+            "dropped: {} message(s) whose channel was declared in a damaged part",
+            r.orphans
+        );
+    }
     Ok(())
 }

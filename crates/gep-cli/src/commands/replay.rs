@@ -29,6 +29,9 @@ pub fn run(a: ReplayArgs) -> anyhow::Result<()> {
         (_, _, Some(file)) => Controller::recorded(file, a.run, a.generation)?,
         _ => bail!("give a run file, or --chromosome with --config"),
     };
+    for note in c.damage_notes() {
+        eprintln!("{note}");
+    }
     if c.truncated {
         eprintln!(
             "gepbot: {} ends early (the run was killed); replaying what it holds",

@@ -117,6 +117,8 @@ pub fn study(a: &StudyRequest) -> anyhow::Result<Outcome> {
         );
         return Ok(Outcome::Done);
     }
+    // one study at a time in a folder: a second one is refused instead of racing the first
+    let _claim = gep_runfile::files::OutputLock::acquire(&dir.join("REPORT.md"))?;
     if !a.report_only {
         crate::evolution::thread_pool(a.threads)?;
         std::fs::create_dir_all(&runs)
