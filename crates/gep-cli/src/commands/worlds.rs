@@ -2,31 +2,50 @@
 
 use gep_sim::continuous::{self, CONTINUOUS_WORLDS};
 use gep_sim::grid::{self, BUILTIN_ROOMS, Room};
-use serde_json::json;
+use serde::Serialize;
 
 use crate::cli::{ShowArgs, WorldsArgs};
 
-fn describe() -> anyhow::Result<Vec<serde_json::Value>> {
+/// One built-in world as `worlds` lists it (`--json` writes it as is; grid rooms have no
+/// obstacles or food).
+#[derive(Serialize)]
+struct WorldInfo {
+    name: &'static str,
+    kind: &'static str,
+    size: String,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    obstacles: Option<usize>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    food: Option<usize>,
+    wall_adjacent_cells: usize,
+    starts: usize,
+}
+
+fn describe() -> anyhow::Result<Vec<WorldInfo>> {
     let mut out = Vec::new();
     for n in BUILTIN_ROOMS {
         let r = Room::builtin(n)?;
-        out.push(json!({
-            "name": n, "kind": "grid",
-            "size": format!("{}x{} cells", r.width() - 2, r.height() - 2),
-            "wall_adjacent_cells": r.wall_adjacent_count(),
-            "starts": r.starts().len(),
-        }));
+        out.push(WorldInfo {
+            name: n,
+            kind: "grid",
+            size: format!("{}x{} cells", r.width() - 2, r.height() - 2),
+            obstacles: None,
+            food: None,
+            wall_adjacent_cells: r.wall_adjacent_count(),
+            starts: r.starts().len(),
+        });
     }
     for n in CONTINUOUS_WORLDS {
         let w = continuous::builtin(n)?;
-        out.push(json!({
-            "name": n, "kind": "continuous",
-            "size": format!("{}x{} m", w.width, w.height),
-            "obstacles": w.obstacles.len(),
-            "food": w.food.len(),
-            "wall_adjacent_cells": w.wall_cells.len(),
-            "starts": w.starts.len(),
-        }));
+        out.push(WorldInfo {
+            name: n,
+            kind: "continuous",
+            size: format!("{}x{} m", w.width, w.height),
+            obstacles: Some(w.obstacles.len()),
+            food: Some(w.food.len()),
+            wall_adjacent_cells: w.wall_cells.len(),
+            starts: w.starts.len(),
+        });
     }
     Ok(out)
 }
@@ -35,28 +54,26 @@ fn describe() -> anyhow::Result<Vec<serde_json::Value>> {
 pub fn list(a: WorldsArgs) -> anyhow::Result<()> {
     let worlds = describe()?;
     if a.json {
-        println!("{}", serde_json::to_string_pretty(&worlds)?);
+        // keys in sorted order, as `worlds --json` has always written them
+        let json = serde_json::to_value(&worlds)?;
+        println!("{}", serde_json::to_string_pretty(&json)?);
         return Ok(());
     }
     println!(
         "{:<8} {:<11} {:<12} {:>9} {:>5} {:>13} {:>6}",
         "name", "kind", "size", "obstacles", "food", "wall cells", "starts"
     );
+    let n = |v: Option<usize>| v.map_or("-".into(), |v| v.to_string());
     for w in worlds {
-        let n = |k: &str| {
-            w.get(k)
-                .and_then(|v| v.as_u64())
-                .map_or("-".into(), |v| v.to_string())
-        };
         println!(
             "{:<8} {:<11} {:<12} {:>9} {:>5} {:>13} {:>6}",
-            w["name"].as_str().unwrap_or(""),
-            w["kind"].as_str().unwrap_or(""),
-            w["size"].as_str().unwrap_or(""),
-            n("obstacles"),
-            n("food"),
-            n("wall_adjacent_cells"),
-            n("starts")
+            w.name,
+            w.kind,
+            w.size,
+            n(w.obstacles),
+            n(w.food),
+            w.wall_adjacent_cells,
+            w.starts
         );
     }
     Ok(())
