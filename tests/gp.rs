@@ -68,14 +68,14 @@ fn a_gp_run_is_the_same_bytes_on_any_thread_count_and_resumes_identically() {
         "l.mcap",
         &[&six[..], &["--resume", short.to_str().unwrap()]].concat(),
     );
-    // record by record: the resumed file re-encodes the generations it copies
-    let records = |f: &std::path::Path| {
-        run_records(f)
-            .into_iter()
-            .map(|r| (r.run, r.generations, r.best))
-            .collect::<Vec<_>>()
+    // message by message, byte for byte: resume copies the generations it continues verbatim
+    let runs_only = |f: &std::path::Path| {
+        let mut m = message_json(f);
+        m.remove(gep_runfile::topics::CONFIG);
+        m
     };
-    assert_eq!(records(&long), records(&one));
+    assert!(!runs_only(&one).is_empty());
+    assert_eq!(runs_only(&long), runs_only(&one));
 }
 
 #[test]

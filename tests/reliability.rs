@@ -164,6 +164,19 @@ fn no_file_is_replaced_through_a_path_trick() {
     for (p, bytes) in &kept {
         assert_eq!(&std::fs::read(p).unwrap(), bytes, "{} changed", p.display());
     }
+    // a writer never touches the partial file of a run of the same name
+    let partial = dir.join("y.partial.mcap");
+    std::fs::write(&partial, b"a killed run's generations").unwrap();
+    let y = dir.join("y.mcap");
+    let o = gepbot(&["replay", r, "--mcap", y.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    std::fs::remove_file(&y).unwrap();
+    let o = gepbot(&["repair", r, "--out", y.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    assert_eq!(
+        std::fs::read(&partial).unwrap(),
+        b"a killed run's generations"
+    );
     // a folder is never replaced, even with --force, and that is said before any work
     let o = gepbot(&[
         "evolve",
@@ -298,8 +311,6 @@ fn a_killed_run_is_readable_repairable_and_resumes_identically() {
     let whole = dir.join("whole.mcap");
     assert!(evolve(&whole, &LONG).status.success());
     let want = results(&whole);
-    // resumed files re-encode the records they copy: compared record by record
-    let want_records = run_records(&whole);
     let size = std::fs::metadata(&whole).unwrap().len();
     for percent in [15, 45, 75] {
         let out = dir.join(format!("cut{percent}.mcap"));
@@ -348,9 +359,10 @@ fn a_killed_run_is_readable_repairable_and_resumes_identically() {
                 &[&LONG[..], &["--resume", from.to_str().unwrap()]].concat(),
             );
             assert!(o.status.success(), "{}", text(&o.stderr));
+            // message by message, byte for byte: resume copies what it continues verbatim
             assert_eq!(
-                run_records(&done),
-                want_records,
+                results(&done),
+                want,
                 "resumed after {percent}% from {}",
                 from.display()
             );

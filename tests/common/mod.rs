@@ -5,9 +5,7 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-use gep_runfile::{
-    BestMessage, GenerationMessage, PopulationMessage, RunFile, SummaryMessage, each_message,
-};
+use gep_runfile::{RunFile, each_message};
 use serde::de::DeserializeOwned;
 
 /// Runs gepbot from the repository root.
@@ -63,34 +61,6 @@ pub fn message_json(path: &Path) -> BTreeMap<String, Vec<String>> {
         scan.damaged
     );
     out
-}
-
-/// One run's records as typed structs, comparable with `==`.
-#[derive(Debug, PartialEq)]
-pub struct Records {
-    pub run: usize,
-    pub seed: u64,
-    pub generations: Vec<GenerationMessage>,
-    pub best: Vec<BestMessage>,
-    pub population: Option<PopulationMessage>,
-    pub summary: Option<SummaryMessage>,
-}
-
-/// The records of every run of a whole file, by run, as typed structs (compared record by
-/// record where a file's bytes may differ: a resumed file re-encodes the records it copies).
-pub fn run_records(path: &Path) -> Vec<Records> {
-    read_run(path)
-        .runs
-        .into_iter()
-        .map(|r| Records {
-            run: r.run,
-            seed: r.seed,
-            generations: r.generations,
-            best: r.best,
-            population: r.population,
-            summary: r.summary,
-        })
-        .collect()
 }
 
 /// The messages on `topic` of a whole file, in file order, as typed records (a scene's

@@ -22,7 +22,7 @@ use gep_runfile::files::RunOutput;
 use gep_runfile::topics::{RunTopic, run_prefix};
 use gep_runfile::{
     ConfigMessage, Forward, PopulationMessage, RunData, RunFile, RunWriter, Sink, SinkOp,
-    SummaryMessage, Time, generation_messages,
+    SummaryMessage, Time,
 };
 
 /// Seconds of log time between the last generation record and the best controller's replay.
@@ -245,7 +245,7 @@ pub fn evolve(a: EvolveRequest, slots: Option<&SlotUser<'_>>) -> anyhow::Result<
         exp: &exp,
         runs: &runs,
         seed: config.seed,
-        prior: prior.as_ref().zip(a.resume.as_deref()),
+        prior: prior.as_ref(),
         pb: &pb,
         stop: &stop,
         quiet: a.quiet,
@@ -293,8 +293,8 @@ struct RunPlan<'a> {
     exp: &'a Experiment,
     runs: &'a [usize],
     seed: u64,
-    /// The run file resumed, read, and its path.
-    prior: Option<(&'a RunFile, &'a Path)>,
+    /// The run file resumed, read with its messages verbatim.
+    prior: Option<&'a RunFile>,
     pb: &'a output::Progress,
     stop: &'a Stop,
     quiet: bool,
@@ -316,10 +316,7 @@ impl RunPlan<'_> {
     /// Runs the `i`-th run of the plan into `sink`.
     fn evolve(&self, i: usize, sink: &mut impl Sink) -> anyhow::Result<SummaryMessage> {
         let k = self.runs[i];
-        let prior_run = self.prior.and_then(|(file, path)| {
-            let run = file.runs.iter().find(|r| r.run == k)?;
-            Some((run, path))
-        });
+        let prior_run = self.prior.and_then(|p| p.runs.iter().find(|r| r.run == k));
         let seed = run_seed(self.seed, k);
         let live = (self.pb, self.stop);
         evolve_one(
@@ -481,7 +478,7 @@ fn kept(
 /// The run file to resume from, checked against the config: the same experiment (only
 /// `evolution.generations` may grow) and the same seeds.
 fn resumable(path: &Path, config: &Config, seeds: &[(usize, u64)]) -> anyhow::Result<RunFile> {
-    let file = RunFile::read(path)?;
+    let file = RunFile::read_verbatim(path)?;
     let mut old = Config::parse(&file.config.config).map_err(|e| {
         anyhow!(
             "--resume {}: the recorded config does not parse: {e}",
@@ -527,7 +524,7 @@ fn evolve_one(
     writer: &mut impl Sink,
     (k, seed): (usize, u64),
     (pb, stop): (&output::Progress, &Stop),
-    prior: Option<(&RunData, &Path)>,
+    prior: Option<&RunData>,
     shared: Option<&Arc<SharedBehaviours>>,
 ) -> anyhow::Result<SummaryMessage> {
     let mut builder = Engine::builder(
@@ -545,12 +542,12 @@ fn evolve_one(
     let success = exp.task.success();
     let mut last: Option<GenerationRecord> = None;
     let mut first_success = None;
-    let mut engine = match prior.and_then(|(r, path)| r.population.as_ref().map(|p| (r, p, path))) {
-        Some((run, pop, path)) => {
+    let mut engine = match prior.and_then(|r| r.population.as_ref().map(|p| (r, p))) {
+        Some((run, pop)) => {
             // copy the recorded generations byte for byte, then go on from the recorded
             // population
-            for m in generation_messages(path, k, pop.generation)? {
-                writer.raw(&m.topic, &m.schema, m.log_time, m.data)?;
+            for (_, m) in run.verbatim.iter().filter(|(g, _)| *g <= pop.generation) {
+                writer.raw(&m.topic, &m.schema, m.log_time, m.data.clone())?;
             }
             for g in run
                 .generations

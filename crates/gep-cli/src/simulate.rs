@@ -9,7 +9,7 @@ use serde::Serialize;
 use crate::config::Physics;
 use crate::experiment::Task;
 use gep_runfile::scene;
-use gep_runfile::topics::SceneTopic;
+use gep_runfile::topics::{REPLAY_PREFIX, SceneTopic};
 use gep_runfile::{ConfigMessage, RunWriter, Sink, Time, files};
 use std::path::Path;
 
@@ -287,16 +287,18 @@ pub fn picture(task: &Task, r: &Replay) -> String {
 }
 
 /// Writes the replay's Foxglove scene (topics under `/replay`) as a run file of its own with
-/// `header` as its config message, beside `out` first and renamed into place when complete.
+/// `header` as its config message, claimed by this process, written beside `out` and renamed
+/// into place when complete (`out` was checked with `force` before).
 pub fn write_replay_file(
     out: &Path,
     header: &ConfigMessage,
     task: &Task,
     r: &Replay,
+    force: bool,
 ) -> anyhow::Result<()> {
-    let temp = files::partial_path(out);
-    let mut w = RunWriter::create(&temp, header)?;
-    write_scene(&mut w, "/replay", task, r, usize::MAX, 0.0)?;
+    let claimed = files::Claimed::new(out, &[], force)?;
+    let mut w = RunWriter::create(&claimed.temp, header)?;
+    write_scene(&mut w, REPLAY_PREFIX, task, r, usize::MAX, 0.0)?;
     w.finish(0, false)?;
-    files::rename_into_place(&temp, out)
+    claimed.complete()
 }

@@ -112,6 +112,35 @@ pub fn write_new(path: &Path, bytes: &[u8], inputs: &[&Path], force: bool) -> an
     rename_into_place(&temp, path)
 }
 
+/// An output claimed by this process and the hidden file it is written as meanwhile (unique
+/// to the process, so that no other file, a partial run file included, is touched).
+#[derive(Debug)]
+pub struct Claimed {
+    /// The file asked for.
+    pub target: PathBuf,
+    /// The file written meanwhile.
+    pub temp: PathBuf,
+    _lock: OutputLock,
+}
+
+impl Claimed {
+    /// Refuses `target` as [`check_new`] does, then claims it.
+    pub fn new(target: &Path, inputs: &[&Path], force: bool) -> anyhow::Result<Self> {
+        check_new(target, inputs, force)?;
+        let lock = OutputLock::acquire(target)?;
+        Ok(Claimed {
+            target: target.to_path_buf(),
+            temp: sibling(target, &format!(".tmp-{}", std::process::id())),
+            _lock: lock,
+        })
+    }
+
+    /// Renames the finished temporary file into place.
+    pub fn complete(self) -> anyhow::Result<()> {
+        rename_into_place(&self.temp, &self.target)
+    }
+}
+
 /// Renames a finished `temp` file to `path`.
 pub fn rename_into_place(temp: &Path, path: &Path) -> anyhow::Result<()> {
     std::fs::rename(temp, path).with_context(|| {

@@ -10,7 +10,7 @@ use crate::records::{
     BestMessage, ConfigMessage, GenerationMessage, PopulationMessage, PopulationSizes,
     SummaryMessage,
 };
-use crate::scan::{Damage, each_message};
+use crate::scan::{Damage, Message, each_message};
 use crate::topics::{CONFIG as CONFIG_TOPIC, RunTopic};
 
 /// One run as read back.
@@ -28,6 +28,29 @@ pub struct RunData {
     pub population: Option<PopulationMessage>,
     /// The summary, if the run finished.
     pub summary: Option<SummaryMessage>,
+    /// Its generation and best messages byte for byte, with their generation (only when read
+    /// with [`RunFile::read_verbatim`]: what a resumed run copies).
+    pub verbatim: Vec<(usize, OwnedMessage)>,
+}
+
+impl RunData {
+    /// Cuts the run at its first missing generation (a damaged chunk): the generations after
+    /// the gap, its last population and its summary no longer describe one run. Whether it
+    /// was cut.
+    fn cut_at_gap(&mut self) -> bool {
+        let gap = |gens: &mut dyn Iterator<Item = usize>| gens.enumerate().find(|(i, g)| i != g);
+        let a = gap(&mut self.generations.iter().map(|g| g.generation)).map(|(i, _)| i);
+        let b = gap(&mut self.best.iter().map(|b| b.generation)).map(|(i, _)| i);
+        let Some(at) = a.into_iter().chain(b).min() else {
+            return false;
+        };
+        self.generations.retain(|g| g.generation < at);
+        self.best.retain(|b| b.generation < at);
+        self.verbatim.retain(|(g, _)| *g < at);
+        self.population = None;
+        self.summary = None;
+        true
+    }
 }
 
 /// A run file as read back.
@@ -55,7 +78,19 @@ impl RunFile {
     pub fn read_parts(path: &Path, chromosomes: bool) -> anyhow::Result<RunFile> {
         let buf = std::fs::read(path)
             .with_context(|| format!("{}: cannot read the run file", path.display()))?;
-        Self::parse(&buf, chromosomes).map_err(|e| anyhow!("{}: {e}", path.display()))
+        Self::parse(&buf, Parts::of(chromosomes)).map_err(|e| anyhow!("{}: {e}", path.display()))
+    }
+
+    /// Reads a gepbot run file whole, each run's generation and best messages kept byte for
+    /// byte too (in [`RunData::verbatim`]), for a resumed run to copy.
+    pub fn read_verbatim(path: &Path) -> anyhow::Result<RunFile> {
+        let buf = std::fs::read(path)
+            .with_context(|| format!("{}: cannot read the run file", path.display()))?;
+        let parts = Parts {
+            chromosomes: true,
+            verbatim: true,
+        };
+        Self::parse(&buf, parts).map_err(|e| anyhow!("{}: {e}", path.display()))
     }
 
     /// Only the header of a run file (its config message, the first one written), without
@@ -93,11 +128,16 @@ impl RunFile {
 
     /// Parses run-file bytes.
     pub fn from_bytes(buf: &[u8]) -> anyhow::Result<RunFile> {
-        Self::parse(buf, true)
+        Self::parse(buf, Parts::of(true))
     }
 
-    /// Parses run-file bytes, the chromosomes only if `chromosomes`.
-    fn parse(buf: &[u8], chromosomes: bool) -> anyhow::Result<RunFile> {
+    /// Parses run-file bytes, keeping the parts asked for; a run with a missing generation
+    /// (a damaged chunk) is cut there.
+    fn parse(buf: &[u8], parts: Parts) -> anyhow::Result<RunFile> {
+        let Parts {
+            chromosomes,
+            verbatim,
+        } = parts;
         let mut config: Option<ConfigMessage> = None;
         let mut runs: BTreeMap<usize, RunData> = BTreeMap::new();
         let scan = each_message(buf, |m| {
@@ -120,10 +160,17 @@ impl RunFile {
                 RunTopic::Evolution => {
                     let g: GenerationMessage = serde_json::from_slice(data).map_err(bad)?;
                     entry.seed = g.seed;
+                    if verbatim {
+                        entry.verbatim.push((g.generation, OwnedMessage::of(m)));
+                    }
                     entry.generations.push(g);
                 }
                 RunTopic::Best if chromosomes => {
-                    entry.best.push(serde_json::from_slice(data).map_err(bad)?)
+                    let b: BestMessage = serde_json::from_slice(data).map_err(bad)?;
+                    if verbatim {
+                        entry.verbatim.push((b.generation, OwnedMessage::of(m)));
+                    }
+                    entry.best.push(b);
                 }
                 RunTopic::Population if chromosomes => {
                     entry.population = Some(serde_json::from_slice(data).map_err(bad)?)
@@ -142,6 +189,9 @@ impl RunFile {
         let config = config.ok_or_else(|| {
             anyhow!("an MCAP file but not a gepbot run file (no {CONFIG_TOPIC} message); give a file written by `gepbot evolve`")
         })?;
+        for r in runs.values_mut() {
+            r.cut_at_gap();
+        }
         Ok(RunFile {
             config,
             runs: runs.into_values().collect(),
@@ -182,6 +232,24 @@ pub fn holds_nothing(path: &Path) -> bool {
         && messages == 0
 }
 
+/// What of a run file to keep in memory.
+#[derive(Clone, Copy)]
+struct Parts {
+    /// The chromosomes (every generation's best, the last population).
+    chromosomes: bool,
+    /// The generation and best messages byte for byte.
+    verbatim: bool,
+}
+
+impl Parts {
+    fn of(chromosomes: bool) -> Self {
+        Parts {
+            chromosomes,
+            verbatim: false,
+        }
+    }
+}
+
 /// A message copied out of a run file, verbatim.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct OwnedMessage {
@@ -195,37 +263,14 @@ pub struct OwnedMessage {
     pub data: Vec<u8>,
 }
 
-/// The generation and best messages of run `run` up to generation `through`, in file order
-/// and byte for byte (what a resumed run copies, so that it equals an uninterrupted one).
-pub fn generation_messages(
-    path: &Path,
-    run: usize,
-    through: usize,
-) -> anyhow::Result<Vec<OwnedMessage>> {
-    /// The generation number of a generation or best message.
-    #[derive(serde::Deserialize)]
-    struct Generation {
-        generation: usize,
-    }
-    let buf = std::fs::read(path)
-        .with_context(|| format!("{}: cannot read the run file", path.display()))?;
-    let topics = [RunTopic::Evolution.of(run), RunTopic::Best.of(run)];
-    let mut out = Vec::new();
-    each_message(&buf, |m| {
-        if topics.iter().any(|t| t == m.topic) {
-            let g: Generation = serde_json::from_slice(m.data)
-                .map_err(|e| anyhow!("message on {} is not valid gepbot JSON: {e}", m.topic))?;
-            if g.generation <= through {
-                out.push(OwnedMessage {
-                    topic: m.topic.to_string(),
-                    schema: m.schema.to_string(),
-                    log_time: m.log_time,
-                    data: m.data.to_vec(),
-                });
-            }
+impl OwnedMessage {
+    /// A copy of `m`.
+    pub fn of(m: &Message) -> Self {
+        OwnedMessage {
+            topic: m.topic.to_string(),
+            schema: m.schema.to_string(),
+            log_time: m.log_time,
+            data: m.data.to_vec(),
         }
-        Ok(())
-    })
-    .map_err(|e| anyhow!("{}: {e}", path.display()))?;
-    Ok(out)
+    }
 }

@@ -46,13 +46,12 @@ pub fn repaired_path(file: &Path) -> PathBuf {
 /// Repairs `input` into `out` (refused if it exists, unless `force`), written beside it and
 /// renamed into place once complete.
 pub fn repair(input: &Path, out: &Path, force: bool) -> anyhow::Result<Repaired> {
-    files::check_new(out, &[input], force)?;
+    let claimed = files::Claimed::new(out, &[input], force)?;
     let buf = std::fs::read(input)
         .with_context(|| format!("{}: cannot read the run file", input.display()))?;
     let file = RunFile::from_bytes(&buf).map_err(|e| anyhow!("{}: {e}", input.display()))?;
-    let temp = files::partial_path(out);
-    let (messages, scan) = copy(&buf, &temp, &file)?;
-    files::rename_into_place(&temp, out)?;
+    let (messages, scan) = copy(&buf, &claimed.temp, &file)?;
+    claimed.complete()?;
     Ok(Repaired {
         messages,
         truncated: scan.truncated,

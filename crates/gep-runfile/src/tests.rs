@@ -286,16 +286,16 @@ fn a_flipped_bit_in_a_chunk_is_reported_and_the_chunks_after_it_kept() {
     assert!(!f.truncated, "damaged inside, not killed");
     assert_eq!(f.damaged.len(), 1, "{:?}", f.damaged);
     assert_eq!(f.damaged[0].offset, ends[1], "the damaged chunk's offset");
-    let gens: Vec<usize> = f
-        .run(0)
-        .unwrap()
-        .generations
-        .iter()
-        .map(|g| g.generation)
-        .collect();
-    assert_eq!(gens, [0, 2], "the chunks after the damaged one are kept");
+    // the run with a hole is cut at it (its later generations, population and summary no
+    // longer describe one run); the chunks after the damaged one are read, so run 1 is whole
+    let r0 = f.run(0).unwrap();
+    let gens: Vec<usize> = r0.generations.iter().map(|g| g.generation).collect();
+    assert_eq!(gens, [0]);
+    assert!(r0.best.len() == 1 && r0.population.is_none() && r0.summary.is_none());
     assert_eq!(f.run(1).unwrap().generations.len(), 2);
-    assert_eq!(f.run(0).unwrap().summary, Some(summary(0)));
+    // the messages after the damage are all there for repair to keep
+    let (got, _) = messages(&buf).unwrap();
+    assert!(got.iter().any(|(t, _)| t == "/run0/summary"));
 }
 
 #[test]
@@ -312,7 +312,7 @@ fn zeroed_bytes_in_the_middle_lose_only_what_they_cover() {
         (f.damaged[0].offset, f.damaged[0].bytes),
         (ends[1], ends[2] - ends[1])
     );
-    assert_eq!(f.run(0).unwrap().generations.len(), 2);
+    assert_eq!(f.run(0).unwrap().generations.len(), 1, "cut at the hole");
     assert_eq!(f.run(1).unwrap().generations.len(), 2);
     // repair keeps what checks out, says what it dropped, and never calls it killed
     let out = scratch("zeroed.repaired.mcap");

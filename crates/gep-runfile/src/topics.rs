@@ -128,6 +128,9 @@ impl SceneTopic {
     }
 }
 
+/// The prefix of the scene topics of a file written by `replay --mcap`.
+pub const REPLAY_PREFIX: &str = "/replay";
+
 /// The replay prefix of run `run` in a run file.
 pub fn run_prefix(run: usize) -> String {
     format!("/run{run}")

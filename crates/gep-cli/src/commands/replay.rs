@@ -69,7 +69,7 @@ pub fn run(a: ReplayArgs) -> anyhow::Result<()> {
         files::write_new(svg, picture(&task, &r).as_bytes(), &inputs, a.force)?;
     }
     if let Some(out) = &a.mcap {
-        write_replay_file(out, &c.header, &task, &r)?;
+        write_replay_file(out, &c.header, &task, &r, a.force)?;
     }
     let world = task.world_name();
     if a.json {
