@@ -602,7 +602,7 @@ const FAULTS: [&str; 11] = [
     "| `--force` over a file, then killed | any moment | the old file, until the new one is complete (written as `X.partial.mcap`, renamed at the end) | the partial file stays beside it | yes |",
     "| an output named through a folder that does not exist yet (`nx/../X`) or a symbolic link, by any writer | start | the file the path lands on, untouched | `the file exists; choose another output, or add --force to replace it` (or `this output is also an input`), exit 2 | – |",
     "| an output that is a folder, a device or a pipe | start, before any work | what is there, untouched (even with `--force`) | `not a regular file (a folder, a device or a pipe is there); give the path of a file to write`, exit 2 | – |",
-    "| a second process writing the same output (or a second `study` in one folder) | start | the first process's run, whole | `another gepbot process is writing it (it holds .X.lock); wait for it to end, or write elsewhere`, exit 2 | – |",
+    "| a second process writing the same output (or a second `study` in one folder) | start | the first process's run, whole | `another gepbot process is writing it (it holds .X.mcap.lock); wait for it to end, or write elsewhere`, exit 2 | – |",
     "| a damaged run file (a flipped bit, zeroed bytes, a bad CRC) | read | every chunk whose CRC checks out, before and after the damage | `report`: `PARTIAL: X: damaged: N bytes at byte B skipped (what); its records are left out`; `replay` and `export` print the same line; `repair` keeps what checks out and prints `dropped: N bytes at byte B skipped (what)` | from the repaired file |",
 ];
 

@@ -23,7 +23,7 @@ pub enum Command {
     Evolve(EvolveArgs),
     /// Re-simulate a recorded controller and check its fitness.
     Replay(ReplayArgs),
-    /// Rewrite the complete messages of a killed run's file as a finished, indexed MCAP file.
+    /// Rewrite what checks out of a killed or damaged run file as a finished, indexed MCAP file (damaged chunks dropped and listed)
     Repair(RepairArgs),
     /// Write a recorded controller as standalone code (Rust, C, Python) for a real robot.
     Export(ExportArgs),

@@ -39,11 +39,11 @@ fn run_file() -> &'static [u8] {
 fn make_run_file() -> Vec<u8> {
     let config = Config::parse(CONFIGS[0]).unwrap();
     let exp = resolve(&config, Path::new("../../configs")).unwrap();
-    let path = std::env::temp_dir().join(format!("gepbot-fuzz-{}.mcap", std::process::id()));
+    let path = std::env::temp_dir().join(format!("gepbot-malformed-{}.mcap", std::process::id()));
     let header = ConfigMessage {
         timestamp: Time::default(),
         config: config.to_toml(),
-        name: "fuzz".into(),
+        name: "malformed".into(),
         version: "0".into(),
         seeds: vec![(0, 1), (1, 2)],
         started_unix: 0,

@@ -1,4 +1,4 @@
-//! Progress and summaries for the terminal, so commands never format text themselves.
+//! Progress lines and run summaries for the terminal.
 
 use std::io::IsTerminal;
 use std::sync::Mutex;

@@ -348,7 +348,7 @@ fn term(name: &str, kind: TerminalKind) -> Terminal {
 pub(crate) mod tests {
     use super::*;
 
-    /// The spec's example alphabet: F = {+, *}, T = {a, b, c, 2}.
+    /// The example alphabet of Ferreira's Karva examples: F = {+, *}, T = {a, b, c, 2}.
     pub(crate) fn abc() -> Alphabet {
         Alphabet::builder()
             .function("+", 2)

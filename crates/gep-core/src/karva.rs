@@ -249,7 +249,7 @@ mod tests {
     use crate::alphabet::tests::abc;
 
     #[test]
-    fn spec_example_decodes_breadth_first() {
+    fn ferreiras_example_decodes_breadth_first() {
         // gene +*ab2abc2 → ORF +*ab2 → (b·2)+a
         let a = abc();
         let gene: Vec<Symbol> = "+*ab2abc2"

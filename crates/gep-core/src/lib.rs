@@ -17,7 +17,7 @@
 //! - A [`Problem`] scores phenotypes; the [`Engine`] evolves a population and emits one
 //!   [`GenerationRecord`] per generation.
 //!
-//! ## Karva, as in the spec
+//! ## Karva notation (Ferreira 2001)
 //! ```
 //! use gep_core::*;
 //!

@@ -1,5 +1,5 @@
-//! The reader of run files: every complete message of a finished or killed file, with a
-//! bounded allocation whatever the bytes claim.
+//! The reader of run files: the typed records of a finished, killed or damaged file (a run
+//! with a missing generation cut there), kept whole, without chromosomes, or verbatim.
 
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -67,7 +67,8 @@ pub struct RunFile {
 }
 
 impl RunFile {
-    /// Reads a gepbot run file; a truncated file yields every complete chunk.
+    /// Reads a gepbot run file; a killed file yields every complete chunk, a damaged one every
+    /// chunk that checks out (the damage listed in [`RunFile::damaged`]).
     pub fn read(path: &Path) -> anyhow::Result<RunFile> {
         Self::read_parts(path, true)
     }

@@ -265,7 +265,7 @@ mod tests {
     }
 
     #[test]
-    fn every_spec_experiment_is_planned_once_with_its_variants() {
+    fn every_experiment_of_the_study_is_planned_once_with_its_variants() {
         let p = study();
         let ids: Vec<&str> = p.experiments.iter().map(|e| e.id).collect();
         assert_eq!(ids, IDS);
