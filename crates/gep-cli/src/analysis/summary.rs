@@ -5,6 +5,7 @@ use std::collections::BTreeMap;
 
 use gep_core::analysis::{self, MannWhitney, Quartiles, mann_whitney_u};
 use gep_core::stats::{mean, std_dev};
+use gep_runfile::GenerationMessage;
 use serde::Serialize;
 
 use super::runs::ExperimentRuns;
@@ -141,13 +142,23 @@ pub fn run_averages(e: &ExperimentRuns) -> Vec<f64> {
     best_curves(e).iter().map(|c| mean(c)).collect()
 }
 
-/// Evaluations up to each successful run's first success.
-fn evaluations_to_success(e: &ExperimentRuns) -> Vec<f64> {
+/// Each successful run's first generation whose best reached the success predicate.
+fn first_success_records(e: &ExperimentRuns) -> impl Iterator<Item = &GenerationMessage> {
     e.runs
         .iter()
         .filter_map(|r| r.generations.iter().find(|g| g.best >= e.success))
+}
+
+/// Evaluations up to each successful run's first success.
+pub fn evaluations_to_success(e: &ExperimentRuns) -> Vec<f64> {
+    first_success_records(e)
         .map(|g| g.evaluations as f64)
         .collect()
+}
+
+/// The generation of each successful run's first success.
+pub fn first_successes(e: &ExperimentRuns) -> Vec<usize> {
+    first_success_records(e).map(|g| g.generation).collect()
 }
 
 /// Share of each linker among the successful individuals of every run's last generation.

@@ -13,6 +13,7 @@ use gep_core::stats::mean;
 use super::plan::{Pair, Plan, RunSet, StudyExperiment};
 use super::run::{State, survey};
 use crate::analysis::generalisation::{Scores, generalise};
+use crate::analysis::summary::{evaluations_to_success, first_successes};
 use crate::analysis::{self, ExperimentRuns, curves, run_averages};
 use crate::config::Config;
 
@@ -87,31 +88,6 @@ fn num(v: f64, digits: usize) -> String {
     } else {
         "–".into()
     }
-}
-
-/// The generation of each successful run's first success.
-fn first_successes(e: &ExperimentRuns) -> Vec<usize> {
-    e.runs
-        .iter()
-        .filter_map(|r| {
-            r.generations
-                .iter()
-                .find(|g| g.best >= e.success)
-                .map(|g| g.generation)
-        })
-        .collect()
-}
-
-fn evaluations_to_success(e: &ExperimentRuns) -> Vec<f64> {
-    e.runs
-        .iter()
-        .filter_map(|r| {
-            r.generations
-                .iter()
-                .find(|g| g.best >= e.success)
-                .map(|g| g.evaluations as f64)
-        })
-        .collect()
 }
 
 fn median_range(mut v: Vec<usize>) -> String {
