@@ -27,7 +27,7 @@ fn empty(size: f32, obstacles: Vec<Shape>) -> World {
 }
 
 fn readings(world: &World, pose: Pose, range: f32) -> [f32; 8] {
-    let scene = Scene::new(world, range + 1.0);
+    let scene = Geometry::new(world, range + 1.0);
     let mut body = KinematicBody::new(&scene, 0.3);
     body.reset(pose);
     let mut r = [0.0; 8];
@@ -129,7 +129,7 @@ fn a_move_into_an_obstacle_is_a_collision_and_is_blocked() {
             h: 10.0,
         }],
     );
-    let scene = Scene::new(&w, 2.0);
+    let scene = Geometry::new(&w, 2.0);
     let mut body = KinematicBody::new(&scene, 0.3);
     body.reset(Pose {
         x: 4.62,

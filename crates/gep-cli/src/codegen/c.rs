@@ -1,7 +1,7 @@
 //! C99: a `controller` function writing its outputs, `//` comments.
 
 use super::escape::{c_style, escape};
-use super::{Controller, Emitter};
+use super::{ControllerCode, Emitter};
 
 /// Spells an exported controller in C99.
 pub struct CEmitter;
@@ -67,7 +67,7 @@ impl Emitter for CEmitter {
         format!("{v:?}f")
     }
 
-    fn controller(&self, c: &Controller) -> String {
+    fn controller(&self, c: &ControllerCode) -> String {
         let outs: String = c
             .outputs
             .iter()

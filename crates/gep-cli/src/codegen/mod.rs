@@ -149,13 +149,13 @@ trait Emitter {
     /// The constant `v` as a literal.
     fn constant(&self, v: f32) -> String;
     /// The controller function.
-    fn controller(&self, c: &Controller) -> String;
+    fn controller(&self, c: &ControllerCode) -> String;
     /// The main of a continuous controller with `outputs` outputs.
     fn continuous_main(&self, outputs: usize) -> String;
 }
 
 /// What a continuous controller's function is made of, in any language.
-struct Controller {
+struct ControllerCode {
     /// The number of readings (terminals).
     readings: usize,
     /// The statements that fill the readings.
@@ -310,7 +310,7 @@ fn continuous(
         _ => bail!("this controller's output form is not exportable"),
     };
     let count = outputs.len();
-    out += &e.controller(&Controller {
+    out += &e.controller(&ControllerCode {
         readings: n,
         fill: fill(e, terms),
         outputs,

@@ -1,7 +1,7 @@
 //! Python 3: a `controller` function, `#` comments.
 
 use super::escape::{c_style, escape};
-use super::{Controller, Emitter, one_or_list};
+use super::{ControllerCode, Emitter, one_or_list};
 
 /// Spells an exported controller in Python 3.
 pub struct PythonEmitter;
@@ -64,7 +64,7 @@ impl Emitter for PythonEmitter {
         format!("f32({v:?})")
     }
 
-    fn controller(&self, c: &Controller) -> String {
+    fn controller(&self, c: &ControllerCode) -> String {
         format!(
             "import struct\n\n\ndef f32(x):\n    return struct.unpack(\"f\", struct.pack(\"f\", x))[0]\n\n\ndef controller(sensors, battery=0.0):\n    sensors = [f32(s) for s in sensors]\n    battery = f32(battery)\n    r = [0.0] * {}\n{}    return {}\n",
             c.readings,

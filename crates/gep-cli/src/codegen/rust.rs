@@ -1,6 +1,6 @@
 //! Rust: a `pub fn controller`, `//` comments.
 
-use super::{Controller, Emitter, call, one_or_list};
+use super::{ControllerCode, Emitter, call, one_or_list};
 
 /// Spells an exported controller in Rust.
 pub struct RustEmitter;
@@ -55,7 +55,7 @@ impl Emitter for RustEmitter {
         format!("{v:?}_f32")
     }
 
-    fn controller(&self, c: &Controller) -> String {
+    fn controller(&self, c: &ControllerCode) -> String {
         let ret = match c.outputs.len() {
             1 => "usize".to_string(),
             k => format!("[usize; {k}]"),

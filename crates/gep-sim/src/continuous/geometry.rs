@@ -104,15 +104,15 @@ pub struct Near<'s> {
     others: &'s [u16],
 }
 
-/// The static scene of a world: every solid, and for each 1 m cell the solids within
+/// The static geometry of a world: every solid, and for each 1 m cell the solids within
 /// `reach` of it (so a query touches only the few that can matter).
 #[derive(Clone, Debug)]
-pub struct Scene {
+pub struct Geometry {
     boxes: Vec<[f32; 4]>,
     solids: Vec<Solid>,
     bounds: [f32; 4],
     nx: usize,
-    /// The grid's size in cells, as floats (the range check of [`Scene::near`]).
+    /// The grid's size in cells, as floats (the range check of [`Geometry::near`]).
     extent: [f32; 2],
     /// Per cell: `near_boxes[c[0]..c[1]]` and `near_solids[c[2]..c[3]]` lie within reach.
     cells: Vec<[u32; 4]>,
@@ -128,7 +128,7 @@ fn gap(cell: [f32; 4], b: [f32; 4]) -> f32 {
     (dx * dx + dy * dy).sqrt()
 }
 
-impl Scene {
+impl Geometry {
     /// Builds the scene of `world`; `reach` is the farthest a query looks from the robot's
     /// centre (sensor range + radius + a step).
     pub fn new(world: &World, reach: f32) -> Self {
@@ -169,7 +169,7 @@ impl Scene {
                 cells.push([b, near_boxes.len() as u32, s, near_solids.len() as u32]);
             }
         }
-        Scene {
+        Geometry {
             all_solids: (0..solids.len() as u16).collect(),
             boxes,
             solids,
@@ -307,7 +307,7 @@ mod tests {
         for room in ["wall2", "wall3", "wall4", "wall5", "test2"] {
             let world = builtin(room).unwrap();
             let separate: Vec<[f32; 4]> = world.solids().iter().map(|s| s.bounds()).collect();
-            let scene = Scene::new(&world, 10.0);
+            let scene = Geometry::new(&world, 10.0);
             assert!(scene.len() <= separate.len());
             for _ in 0..20_000 {
                 let x = rng.random_range(0.0..world.width);

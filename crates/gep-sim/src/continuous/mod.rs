@@ -23,7 +23,7 @@ pub use control::{ControlMode, Turn};
 #[cfg(feature = "dynamic")]
 pub use dynamic::DynamicBody;
 pub use genome::{genome, linker_template};
-pub use geometry::Scene;
+pub use geometry::Geometry;
 pub use robot::{
     Advance, Body, KinematicBody, RobotParams, RobotState, SENSOR_ANGLES, SENSOR_NAMES, wrap,
 };

@@ -5,7 +5,7 @@ use std::f32::consts::PI;
 
 use serde::{Deserialize, Serialize};
 
-use super::geometry::Scene;
+use super::geometry::Geometry;
 use super::world::Pose;
 
 /// Sensor names, counter-clockwise from the heading.
@@ -115,7 +115,7 @@ pub trait Body {
 /// The kinematic body: the pose is integrated exactly as commanded and a move that would
 /// overlap an obstacle is refused (the robot stays where it was).
 pub struct KinematicBody<'s> {
-    scene: &'s Scene,
+    scene: &'s Geometry,
     radius: f32,
     pose: Pose,
     rays: RayDirections,
@@ -162,7 +162,7 @@ impl RayDirections {
 
 impl<'s> KinematicBody<'s> {
     /// A body of `radius` in `scene`.
-    pub fn new(scene: &'s Scene, radius: f32) -> Self {
+    pub fn new(scene: &'s Geometry, radius: f32) -> Self {
         KinematicBody {
             scene,
             radius,

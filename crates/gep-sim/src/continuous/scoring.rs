@@ -8,7 +8,7 @@ use foldhash::fast::FixedState;
 
 use serde::{Deserialize, Serialize};
 
-use super::geometry::Scene;
+use super::geometry::Geometry;
 use super::world::{Pose, World};
 
 /// What counts as a coordinate not visited before (`[task] coordinates`).
@@ -142,7 +142,7 @@ impl ScoringMask {
     /// at most `cap` of them per start.
     pub(crate) fn near_walls(
         world: &World,
-        scene: &Scene,
+        scene: &Geometry,
         resolution: f32,
         within: f32,
         cap: Option<usize>,

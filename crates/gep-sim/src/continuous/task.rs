@@ -9,7 +9,7 @@ use serde::{Deserialize, Serialize};
 use super::behaviour::{Diagram, behaviour_key, diagram};
 use super::control::ControlMode;
 use super::cycle::{Cycle, CycleWatch};
-use super::geometry::Scene;
+use super::geometry::Geometry;
 use super::robot::{Body, KinematicBody, RobotParams, RobotState};
 use super::scoring::{Cap, Coordinates, MeasuredFrom, Scorer, ScoringMask, WallPoints};
 use super::semantics::{DualPrimitives, Terminals};
@@ -274,7 +274,7 @@ pub struct EpisodeOutcome {
 #[derive(Clone, Debug)]
 pub struct ContinuousTask {
     world: Arc<World>,
-    scene: Arc<Scene>,
+    scene: Arc<Geometry>,
     robot: RobotParams,
     mode: ControlMode,
     task: TaskKind,
@@ -311,7 +311,7 @@ impl ContinuousTask {
         }
         let top = mode.top_speed(&robot);
         let reach = robot.range + robot.radius + top * robot.dt + 0.1;
-        let scene = Scene::new(&world, reach);
+        let scene = Geometry::new(&world, reach);
         for (i, p) in world.starts.iter().enumerate() {
             let outside =
                 !(0.0..=world.width).contains(&p.x) || !(0.0..=world.height).contains(&p.y);
@@ -349,7 +349,7 @@ impl ContinuousTask {
     }
 
     /// The static scene.
-    pub fn scene(&self) -> &Scene {
+    pub fn scene(&self) -> &Geometry {
         &self.scene
     }
 
@@ -749,7 +749,7 @@ impl ContinuousTask {
 
 /// The cells that score in a wall room under the reading of `p` (checked by
 /// [`TaskKind::check`]).
-fn wall_mask(world: &World, scene: &Scene, robot: &RobotParams, p: &WallParams) -> ScoringMask {
+fn wall_mask(world: &World, scene: &Geometry, robot: &RobotParams, p: &WallParams) -> ScoringMask {
     let side = world.cell_size.unwrap_or(1.0);
     if p.points == WallPoints::Cells {
         return ScoringMask::wall_cells(world, side);
