@@ -851,3 +851,121 @@ fn a_room_start_facing_a_wall_is_refused() {
         "{e}"
     );
 }
+
+/// The text a hostile config and run file carry: a line break, an ANSI colour, a reversal of
+/// the text's direction and a NUL, each of which would reach the terminal raw.
+const HOSTILE: &str = "\n\u{1b}[31m\u{202e}\u{0}";
+
+/// [`HOSTILE`] as the terminal shows it.
+const SHOWN: &str = r"\n\x1b[31m\u{202e}\x00";
+
+/// Fails unless `out` (a command's stdout or stderr) holds no control character but line
+/// ends, and no direction mark.
+fn no_raw_control(what: &str, out: &[u8]) {
+    let t = text(out);
+    let raw: Vec<char> = t
+        .chars()
+        .filter(|&c| c != '\n' && gep_runfile::shell::needs_escape(c))
+        .collect();
+    assert!(raw.is_empty(), "{what}: raw {raw:?} in {t:?}");
+}
+
+/// A config's name, a world file's name and a run file's best expression holding control
+/// characters: every command prints them escaped; the run file keeps them as they are.
+#[test]
+fn control_characters_from_files_never_reach_the_terminal_raw() {
+    let dir = scratch("hostile-text");
+    let toml = r"\n\u001B[31m\u202E\u0000";
+    std::fs::write(
+        dir.join("room.toml"),
+        format!("name = \"room{toml}\"\ngrid = \"\"\"\n#######\n#S....#\n#.....#\n#....S#\n#######\n\"\"\"\n"),
+    )
+    .unwrap();
+    let config = dir.join("grid.toml");
+    std::fs::write(
+        &config,
+        format!("name = \"exp{toml}\"\nruns = 2\n[world]\nfile = \"room.toml\"\n[algorithm]\nkind = \"unigenic\"\nhead = 4\n[evolution]\npopulation = 10\ngenerations = 3\n"),
+    )
+    .unwrap();
+    let c = config.to_str().unwrap();
+    let mut seen: Vec<(String, std::process::Output)> = Vec::new();
+    let o = gepbot(&["check", c]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    assert!(
+        text(&o.stdout).contains(&format!("exp{SHOWN} in room{SHOWN}")),
+        "{}",
+        text(&o.stdout)
+    );
+    seen.push(("check".into(), o));
+    let run = dir.join("run.mcap");
+    let o = Command::new(env!("CARGO_BIN_EXE_gepbot"))
+        .args(["evolve", "--config", c, "--out", run.to_str().unwrap()])
+        .env("GEPBOT_PROGRESS_SECS", "0")
+        .current_dir(root())
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    assert!(text(&o.stdout).contains(&format!("exp{SHOWN}: 2 run(s)")));
+    seen.push(("evolve".into(), o));
+    // the file keeps the text as it is
+    let f = read_run(&run);
+    assert_eq!(f.config.name, format!("exp{HOSTILE}"));
+    // the best expressions rewritten with the hostile text
+    let evil = dir.join("evil.mcap");
+    {
+        let mut w = gep_runfile::RunWriter::create(&evil, &f.config).unwrap();
+        let buf = std::fs::read(&run).unwrap();
+        gep_runfile::each_message(&buf, |m| {
+            if m.topic == topics::CONFIG {
+                return Ok(());
+            }
+            let mut data = m.data.to_vec();
+            if RunTopic::parse(m.topic).is_some_and(|(_, k)| k == RunTopic::Best) {
+                let mut b: gep_runfile::BestMessage = serde_json::from_slice(&data)?;
+                b.expression.push_str(HOSTILE);
+                data = serde_json::to_vec(&b)?;
+            }
+            use gep_runfile::Sink;
+            w.raw(m.topic, m.schema, m.log_time, data)
+        })
+        .unwrap();
+        gep_runfile::Sink::flush(&mut w).unwrap();
+        w.finish(0, false).unwrap();
+    }
+    let e = evil.to_str().unwrap();
+    let fixed = dir.join("fixed.mcap");
+    for args in [
+        vec!["report", e],
+        vec!["report", e, "--markdown"],
+        vec!["report", e, "--compare", run.to_str().unwrap()],
+        vec!["replay", e],
+        vec!["generalize", e, "--world", "room2"],
+        vec!["export", e, "--lang", "c"],
+        vec!["export", e, "--lang", "python"],
+        vec!["export", e, "--lang", "rust"],
+        vec!["repair", e, "--out", fixed.to_str().unwrap()],
+        vec!["sample", "--config", c, "--count", "5"],
+    ] {
+        let o = gepbot(&args);
+        assert!(o.status.success(), "{args:?}: {}", text(&o.stderr));
+        let out = text(&o.stdout);
+        match args[0] {
+            "report" => assert!(out.contains(&format!("exp{SHOWN}")), "{out}"),
+            "replay" => {
+                assert!(out.contains(&format!(" in room{SHOWN}\n")), "{out}");
+                assert!(out.contains(&format!("{SHOWN}\nchromosome: ")), "{out}");
+            }
+            "generalize" => assert!(out.starts_with(&format!("room{SHOWN} → room2")), "{out}"),
+            _ => {}
+        }
+        seen.push((args.join(" "), o));
+    }
+    // errors name a hostile file escaped too
+    let o = gepbot(&["replay", e, "--run", "9"]);
+    assert_eq!(o.status.code(), Some(2));
+    seen.push(("replay --run 9".into(), o));
+    for (what, o) in &seen {
+        no_raw_control(&format!("{what} (stdout)"), &o.stdout);
+        no_raw_control(&format!("{what} (stderr)"), &o.stderr);
+    }
+}

@@ -380,22 +380,28 @@ fn resuming_a_partial_file_into_its_target_replaces_it() {
     assert_eq!(read_run(&out).run(1).unwrap().generations.len(), 300);
 }
 
+/// `evolve` of the smoke config (LONG, with `extra`) under a file-size limit of `kib` KiB,
+/// which fails the writes beyond it as a full disk does.
+fn evolve_limited(kib: u64, out: &Path, extra: &[&str]) -> std::process::Output {
+    Command::new("bash")
+        .arg("-c")
+        .arg(format!(
+            "ulimit -f {kib}; exec {} evolve --config configs/smoke.toml --quiet --out {} {} {}",
+            env!("CARGO_BIN_EXE_gepbot"),
+            out.display(),
+            LONG.join(" "),
+            extra.join(" ")
+        ))
+        .current_dir(root())
+        .output()
+        .unwrap()
+}
+
 #[test]
 fn a_full_disk_names_the_file_and_what_was_kept() {
     let dir = scratch("full");
     let out = dir.join("f.mcap");
-    // a file-size limit of 200 KiB fails the writes as a full disk does
-    let o = Command::new("bash")
-        .arg("-c")
-        .arg(format!(
-            "ulimit -f 200; exec {} evolve --config configs/smoke.toml --quiet --out {} {}",
-            env!("CARGO_BIN_EXE_gepbot"),
-            out.display(),
-            LONG.join(" ")
-        ))
-        .current_dir(root())
-        .output()
-        .unwrap();
+    let o = evolve_limited(200, &out, &[]);
     assert_eq!(o.status.code(), Some(2));
     let e = text(&o.stderr);
     assert_eq!(e.trim_end().lines().count(), 1, "{e}");
@@ -405,6 +411,59 @@ fn a_full_disk_names_the_file_and_what_was_kept() {
     );
     let o = gepbot(&["repair", partial(&out).to_str().unwrap()]);
     assert!(o.status.success(), "{}", text(&o.stderr));
+}
+
+/// A disk full before the header is written (no byte, or part of it): the error names the
+/// file, and no partial file that holds nothing is left to block the next run; one left by a
+/// kill at that moment does not block it either, and resuming it is a fresh start.
+#[test]
+fn a_full_disk_before_the_first_record_leaves_nothing_in_the_way() {
+    let dir = scratch("full-header");
+    let short = ["--runs", "1", "--generations", "3"];
+    for kib in [0, 1] {
+        let out = dir.join(format!("h{kib}.mcap"));
+        let o = evolve_limited(kib, &out, &[]);
+        assert_eq!(o.status.code(), Some(2), "ulimit -f {kib}");
+        let e = text(&o.stderr);
+        assert_eq!(e.trim_end().lines().count(), 1, "{e}");
+        assert!(
+            e.contains(&format!(
+                "h{kib}.partial.mcap: cannot write the run file's header"
+            )),
+            "{e}"
+        );
+        assert!(
+            !partial(&out).exists(),
+            "ulimit -f {kib}: a file that holds nothing"
+        );
+        let o = evolve(&out, &short);
+        assert!(o.status.success(), "{}", text(&o.stderr));
+    }
+    // what a kill during the header leaves: the magic, or nothing
+    let fresh = dir.join("fresh.mcap");
+    assert!(evolve(&fresh, &short).status.success());
+    let want = run_records(&fresh);
+    for (k, left) in [&b""[..], &b"\x89MCAP0\r\n"[..], &b"\x89MC"[..]]
+        .iter()
+        .enumerate()
+    {
+        let out = dir.join(format!("k{k}.mcap"));
+        std::fs::write(partial(&out), left).unwrap();
+        let o = evolve(&out, &short);
+        assert!(o.status.success(), "{}", text(&o.stderr));
+        assert_eq!(run_records(&out), want);
+        assert!(!partial(&out).exists());
+        let again = dir.join(format!("r{k}.mcap"));
+        std::fs::write(partial(&again), left).unwrap();
+        let p = partial(&again);
+        let o = evolve(
+            &again,
+            &[&short[..], &["--resume", p.to_str().unwrap()]].concat(),
+        );
+        assert!(o.status.success(), "{}", text(&o.stderr));
+        assert_eq!(run_records(&again), want);
+        assert!(!p.exists(), "the empty partial file is superseded");
+    }
 }
 
 /// A bad input: what is typed and what the error must name.
@@ -580,18 +639,21 @@ fn resume_report_and_replay_say_what_differs() {
 }
 
 /// The fault table: each row is asserted by the tests above.
-const FAULTS: [&str; 11] = [
+const FAULTS: [&str; 14] = [
     "| SIGINT (Ctrl-C) | during a generation | every finished generation; the generation in flight of each run being computed (one run per thread) is finished, then those runs' population, replay and summary; no run starts after it | `SIGINT: stopped; X.partial.mcap holds every finished generation; continue with: gepbot evolve ... --resume X.partial.mcap --out X.mcap`, exit 130 | yes |",
     "| SIGTERM (`scancel`, a Slurm time limit) | during a generation | as SIGINT | as SIGINT, exit 143 | yes |",
     "| a second SIGINT or SIGTERM | while closing | every flushed generation (no footer) | exit 130 / 143 at once; `gepbot repair` finishes the file | yes |",
     "| kill -9, power loss | any moment | every flushed generation (one chunk per generation, each written whole) of the runs before the one in flight and of that run; runs computed beside it on other threads are lost (they wait in memory for the runs before them) and are run again by the resume |  `report` prints `PARTIAL: ... run k ends early, after n generation(s)`; `gepbot repair` writes a finished, indexed file | yes, from the partial or the repaired file |",
     "| full disk, file-size limit | a write | every generation flushed before | one line: `X.partial.mcap keeps r finished run(s) and n generation(s); gepbot repair ... continues it: ... cannot write: ...`, exit 2 | yes |",
+    "| full disk, file-size limit, before the header is written whole | start | nothing to keep: the partial file, which holds no record, is removed (one a kill left there is replaced without `--force`, and resuming it starts every run from its seed) | one line: `X.partial.mcap: cannot write the run file's header (removed: it held nothing); free space or write elsewhere, then run again: ...`, exit 2 | yes, as a fresh start |",
     "| the same `--out` again | start | the existing file, untouched | `the file exists; choose another output, or add --force to replace it`, exit 2 | – |",
     "| `--force` over a file, then killed | any moment | the old file, until the new one is complete (written as `X.partial.mcap`, renamed at the end) | the partial file stays beside it | yes |",
     "| an output named through a folder that does not exist yet (`nx/../X`) or a symbolic link, by any writer | start | the file the path lands on, untouched | `the file exists; choose another output, or add --force to replace it` (or `this output is also an input`), exit 2 | – |",
     "| an output that is a folder, a device or a pipe | start, before any work | what is there, untouched (even with `--force`) | `not a regular file (a folder, a device or a pipe is there); give the path of a file to write`, exit 2 | – |",
     "| a second process writing the same output (or a second `study` in one folder) | start | the first process's run, whole | `another gepbot process is writing it (it holds .X.lock); wait for it to end, or write elsewhere`, exit 2 | – |",
     "| a damaged run file (a flipped bit, zeroed bytes, a bad CRC) | read | every chunk whose CRC checks out, before and after the damage | `report`: `PARTIAL: X: damaged: N bytes at byte B skipped (what); its records are left out`; `replay` and `export` print the same line; `repair` keeps what checks out and prints `dropped: N bytes at byte B skipped (what)` | from the repaired file |",
+    "| a path with a control character (a line break, an escape) or a direction mark in `study --slurm` (the study folder, `--configs`, the binary) | start, before any folder is made | nothing is written | `PATH: a control character (a line break, an escape) in the path, which a Slurm script cannot hold; rename it or choose another folder`, the path escaped (`\\n`), exit 2; every path in the scripts and every printed command to copy (`submit with: sbatch ...`, `--resume ...`, `gepbot repair ...`) shell-quoted | – |",
+    "| control characters or direction marks in a run file's or a config's text (a name, a world, an expression) | print | the text, as it is, in the files (JSON output escapes it as JSON) | `report` (text, Markdown), `replay`, `check`, `generalize`, `export`, `repair`, `sample`, `evolve`'s lines and every error print it escaped: `\\n`, `\\x1b`, `\\u{202e}` | – |",
 ];
 
 #[test]

@@ -292,3 +292,77 @@ fn the_slurm_array_gives_the_local_report_byte_for_byte() {
     assert!(o.status.success());
     assert!(text(&o.stdout).contains("every run set is finished"));
 }
+
+/// A study folder whose path would break out of the scripts' lines (a line break, an escape)
+/// is refused in one line that names it, before any folder is made; a folder with a space
+/// and a quote gets scripts that run and a `submit with: sbatch ...` hint that bash reads as
+/// the script's path.
+#[test]
+fn slurm_paths_are_quoted_and_control_characters_refused() {
+    let dir = scratch("study-slurm-paths");
+    for (bad, shown) in [
+        ("a\nb", r"a\nb"),
+        ("c\u{1b}[31md", r"c\x1b[31md"),
+        ("e\u{202e}f", r"e\u{202e}f"),
+    ] {
+        let evil = dir.join(bad);
+        let o = study(&evil, &["--slurm"]);
+        assert_eq!(o.status.code(), Some(2), "{bad:?}");
+        let e = text(&o.stderr);
+        assert_eq!(e.trim_end().lines().count(), 1, "{e}");
+        assert!(
+            e.contains("control character") && e.contains(&format!("study-slurm-paths/{shown}")),
+            "{e}"
+        );
+        assert!(
+            !e.trim_end()
+                .chars()
+                .any(|c| c.is_control() || c == '\u{202e}'),
+            "raw control text on stderr: {e:?}"
+        );
+        assert!(!evil.exists(), "{bad:?}: nothing is made");
+    }
+    let spaced = dir.join("my study's");
+    let o = study(&spaced, &["--slurm"]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let out = text(&o.stdout);
+    let hint = out
+        .trim_end()
+        .split_once("submit with: sbatch ")
+        .map(|(_, w)| w.to_string())
+        .unwrap_or_else(|| panic!("{out}"));
+    let script = spaced.join("study.sbatch");
+    let o = Command::new("bash")
+        .arg("-c")
+        .arg(format!("[[ $(realpath {hint}) == $(realpath \"$0\") ]]"))
+        .arg(&script)
+        .output()
+        .unwrap();
+    assert!(
+        o.status.success(),
+        "the hint {hint} is not the script's path"
+    );
+    let text_of = std::fs::read_to_string(&script).unwrap();
+    assert!(text_of.contains(&format!("# Submit with: sbatch {hint}\n")));
+    // task 1 of the array, as Slurm runs it: its file lands in the folder
+    let o = Command::new("bash")
+        .arg(&script)
+        .env("SLURM_ARRAY_TASK_ID", "1")
+        .current_dir("/")
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let runs: Vec<_> = std::fs::read_dir(spaced.join("runs"))
+        .unwrap()
+        .flatten()
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".mcap"))
+        .collect();
+    assert_eq!(runs.len(), 1, "{runs:?}");
+    let o = Command::new("bash")
+        .arg("-n")
+        .arg(spaced.join("report.sbatch"))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", text(&o.stderr));
+}

@@ -117,7 +117,12 @@ impl Controller {
     pub fn damage_notes(&self) -> Vec<String> {
         self.damaged
             .iter()
-            .map(|d| format!("gepbot: {}: damaged: {d}", self.source.display()))
+            .map(|d| {
+                format!(
+                    "gepbot: {}: damaged: {d}",
+                    crate::output::terminal_path(&self.source)
+                )
+            })
             .collect()
     }
 

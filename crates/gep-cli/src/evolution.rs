@@ -231,9 +231,19 @@ pub fn evolve(a: EvolveRequest, slots: Option<&SlotUser<'_>>) -> anyhow::Result<
             .collect(),
         started_unix: now(),
     };
-    let prior = a
-        .resume
-        .as_ref()
+    // a partial file killed before its first record holds nothing to continue: the runs
+    // start from their seeds, as a fresh start would
+    let resume = a.resume.as_deref().filter(|f| {
+        let empty = gep_runfile::holds_nothing(f);
+        if empty && !a.quiet {
+            eprintln!(
+                "gepbot: {}: holds no complete record; every run starts from its seed",
+                output::terminal_path(f)
+            );
+        }
+        !empty
+    });
+    let prior = resume
         .map(|f| resumable(f, &config, &header.seeds))
         .transpose()?;
     let stop = Stop::install()?;
@@ -245,7 +255,7 @@ pub fn evolve(a: EvolveRequest, slots: Option<&SlotUser<'_>>) -> anyhow::Result<
         exp: &exp,
         runs: &runs,
         seed: config.seed,
-        prior: prior.as_ref().zip(a.resume.as_deref()),
+        prior: prior.as_ref().zip(resume),
         pb: &pb,
         stop: &stop,
         quiet: a.quiet,
@@ -269,20 +279,21 @@ pub fn evolve(a: EvolveRequest, slots: Option<&SlotUser<'_>>) -> anyhow::Result<
         eprintln!(
             "gepbot: {}: stopped; {} holds every finished generation; continue with: gepbot evolve --config {} --resume {} --out {}",
             stop.name(),
-            out.temp.display(),
-            a.config.display(),
-            out.temp.display(),
-            out.target.display()
+            output::terminal_path(&out.temp),
+            output::shell_path(&a.config),
+            output::shell_path(&out.temp),
+            output::shell_path(&out.target)
         );
         return Ok(Outcome::Interrupted(stop.exit_code()));
     }
     out.complete()?;
     if !a.quiet {
         println!(
-            "{name}: {} run(s) in {:.1} s → {}",
+            "{}: {} run(s) in {:.1} s → {}",
+            output::terminal(&name),
             lines.len(),
             started.elapsed().as_secs_f64(),
-            out.target.display()
+            output::terminal_path(&out.target)
         );
     }
     Ok(Outcome::Done)
@@ -470,11 +481,12 @@ fn kept(
     config: &Path,
     out: &RunOutput,
 ) -> anyhow::Error {
-    let p = out.temp.display();
+    let p = output::shell_path(&out.temp);
     e.context(format!(
-        "{p} keeps {runs} finished run(s) and {generations} generation(s); `gepbot repair {p}` makes it a finished file, `gepbot evolve --config {} --resume {p} --out {}` continues it",
-        config.display(),
-        out.target.display()
+        "{} keeps {runs} finished run(s) and {generations} generation(s); `gepbot repair {p}` makes it a finished file, `gepbot evolve --config {} --resume {p} --out {}` continues it",
+        output::terminal_path(&out.temp),
+        output::shell_path(config),
+        output::shell_path(&out.target)
     ))
 }
 

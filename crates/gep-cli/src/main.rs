@@ -57,8 +57,9 @@ fn main() -> ExitCode {
         Ok(commands::Outcome::Done) => ExitCode::SUCCESS,
         Ok(commands::Outcome::Interrupted(code)) => ExitCode::from(code),
         Err(e) => {
+            // one line, with no control character of a path or a file's text left raw
             let text = format!("{e:#}").replace('\n', " ");
-            eprintln!("gepbot: error: {text}");
+            eprintln!("gepbot: error: {}", output::terminal(&text));
             ExitCode::from(2)
         }
     }

@@ -1,12 +1,51 @@
-//! Progress and summaries for the terminal, so commands never format text themselves.
+//! Progress and summaries for the terminal, so commands never format text themselves; text
+//! from a run file or a config made safe to print ([`terminal`]) and paths made safe to copy
+//! into a shell ([`shell_path`]).
 
+use std::borrow::Cow;
 use std::io::IsTerminal;
+use std::path::Path;
 use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use gep_runfile::SummaryMessage;
+
+use gep_runfile::shell::needs_escape;
+
+/// `text` safe to print on a terminal: every control character (line breaks, NUL, ESC) and
+/// invisible direction mark written as an escape (`\n`, `\x1b`, `\u{202e}`), all else as is.
+/// Every text from a run file or a config goes through it on its way to stdout or stderr
+/// (files and JSON keep the data).
+pub fn terminal(text: &str) -> Cow<'_, str> {
+    if !text.chars().any(needs_escape) {
+        return Cow::Borrowed(text);
+    }
+    let mut out = String::with_capacity(text.len() + 8);
+    for c in text.chars() {
+        match c {
+            '\n' => out.push_str("\\n"),
+            '\r' => out.push_str("\\r"),
+            '\t' => out.push_str("\\t"),
+            c if !needs_escape(c) => out.push(c),
+            c if c.is_ascii() => out.push_str(&format!("\\x{:02x}", c as u32)),
+            c => out.push_str(&format!("\\u{{{:x}}}", c as u32)),
+        }
+    }
+    Cow::Owned(out)
+}
+
+/// A path as [`terminal`] prints it.
+pub fn terminal_path(path: &Path) -> String {
+    terminal(&path.display().to_string()).into_owned()
+}
+
+/// A path as one bash word, quoted as every command gepbot prints for copying and every word of
+/// its scripts is ([`gep_runfile::shell::path`]).
+pub fn shell_path(path: &Path) -> String {
+    gep_runfile::shell::path(path)
+}
 
 /// Progress over runs × generations (runs may report from several threads): a bar on a terminal; elsewhere (Slurm logs, pipes) a
 /// line every `GEPBOT_PROGRESS_SECS` seconds (default 10); nothing when quiet.
@@ -113,7 +152,11 @@ pub fn run_line(s: &SummaryMessage, success: f64) -> String {
         ),
         None => format!("no success (predicate {success})"),
     };
-    let tests: Vec<String> = s.tests.iter().map(|(w, f)| format!("{w} {f}")).collect();
+    let tests: Vec<String> = s
+        .tests
+        .iter()
+        .map(|(w, f)| format!("{} {f}", terminal(w)))
+        .collect();
     let tests = if tests.is_empty() {
         String::new()
     } else {
@@ -137,5 +180,28 @@ pub fn count(n: usize, thing: &str) -> String {
         format!("1 {thing}")
     } else {
         format!("{n} {thing}s")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn plain_text_is_printed_as_it_is() {
+        let t = "wall-grid-mg: If(F, Not(MR), And(BL, B)) é → µ | \\ 'x'";
+        assert!(matches!(terminal(t), Cow::Borrowed(s) if s == t));
+    }
+
+    #[test]
+    fn control_characters_and_direction_marks_are_escaped() {
+        assert_eq!(
+            terminal("a\nb\r\tc\u{0}\u{1b}[31m\u{7f}\u{85}\u{202e}\u{2066}\u{feff}d"),
+            r"a\nb\r\tc\x00\x1b[31m\x7f\u{85}\u{202e}\u{2066}\u{feff}d"
+        );
+        assert_eq!(
+            terminal_path(Path::new("runs/a\nb.mcap")),
+            r"runs/a\nb.mcap"
+        );
     }
 }

@@ -256,12 +256,21 @@ impl RunOutput {
             .find(|p| !all.iter().any(|i| same_file(p, i)))
             .context("too many partial files beside the output")?;
         if std::fs::symlink_metadata(resolved(&temp)).is_ok() && !force {
-            bail!(
-                "{}: a partial file of an earlier run of {} exists; continue it with --resume {}, or add --force to discard it",
-                temp.display(),
-                target.display(),
-                temp.display()
-            );
+            let regular = std::fs::symlink_metadata(&temp).is_ok_and(|m| m.is_file());
+            if regular && crate::holds_nothing(&temp) {
+                // killed (or out of space) before its first record: nothing to keep, and
+                // nothing a resume could continue
+                std::fs::remove_file(&temp).with_context(|| {
+                    format!("{}: cannot remove the empty partial file", temp.display())
+                })?;
+            } else {
+                bail!(
+                    "{}: a partial file of an earlier run of {} exists; continue it with --resume {}, or add --force to discard it",
+                    temp.display(),
+                    target.display(),
+                    crate::shell::path(&temp)
+                );
+            }
         }
         let supersedes = resume
             .filter(|r| is_partial_of(r, target))
@@ -359,6 +368,34 @@ mod tests {
         drop(first);
         assert!(!lock_file.exists(), "the claim is removed with it");
         assert!(RunOutput::plan(&target, &[], None, false).is_ok());
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn a_partial_file_that_holds_nothing_does_not_block_a_fresh_start() {
+        let dir = std::env::temp_dir().join(format!("gepbot-empty-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        let target = dir.join("x.mcap");
+        let partial = partial_path(&target);
+        for nothing in [&b""[..], &mcap::MAGIC[..3], mcap::MAGIC] {
+            std::fs::write(&partial, nothing).unwrap();
+            let plan = RunOutput::plan(&target, &[], None, false).unwrap();
+            assert_eq!(plan.temp, partial);
+            assert!(!partial.exists(), "removed");
+        }
+        // one that holds something, or is not a file of its own, still blocks it
+        std::fs::write(&partial, b"results").unwrap();
+        let e = RunOutput::plan(&target, &[], None, false).unwrap_err();
+        assert!(e.to_string().contains("--resume"), "{e}");
+        #[cfg(unix)]
+        {
+            std::fs::write(dir.join("empty"), b"").unwrap();
+            std::fs::remove_file(&partial).unwrap();
+            std::os::unix::fs::symlink(dir.join("empty"), &partial).unwrap();
+            assert!(RunOutput::plan(&target, &[], None, false).is_err());
+            assert!(dir.join("empty").exists());
+        }
         std::fs::remove_dir_all(&dir).unwrap();
     }
 

@@ -11,6 +11,8 @@
 //! - [`RunFile`]: reads a file back, a killed or damaged one included (every chunk's CRC is
 //!   checked; a damaged chunk is skipped and reported, the intact ones after it kept);
 //!   [`repair`] makes such a file a finished one.
+//! - [`shell`]: paths quoted for bash in the commands printed for the user to copy and in
+//!   scripts, and the characters that may not reach a terminal raw.
 //!
 //! The best fitness of every generation of every run of a file:
 //!
@@ -44,6 +46,7 @@ pub mod records;
 pub mod repair;
 mod scan;
 pub mod scene;
+pub mod shell;
 pub mod topics;
 mod writer;
 

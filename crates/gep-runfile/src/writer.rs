@@ -113,10 +113,29 @@ pub struct RunWriter {
 
 impl RunWriter {
     /// Creates the file and writes the config message, metadata and attachment.
+    ///
+    /// A file whose header could not be written whole (a full disk, a file-size limit) holds
+    /// nothing to keep or resume, and is removed so that it does not block the next run.
     pub fn create(path: &Path, config: &ConfigMessage) -> anyhow::Result<Self> {
         crate::files::create_parent(path)?;
         let file = File::create(path)
             .with_context(|| format!("{}: cannot create the run file", path.display()))?;
+        Self::start(file, path, config).map_err(|e| {
+            let removed = crate::holds_nothing(path) && std::fs::remove_file(path).is_ok();
+            let kept = if removed {
+                "removed: it held nothing"
+            } else {
+                "what reached it is kept"
+            };
+            e.context(format!(
+                "{}: cannot write the run file's header ({kept}); free space or write elsewhere, then run again",
+                path.display()
+            ))
+        })
+    }
+
+    /// Writes the config message, metadata and attachment into a new `file` at `path`.
+    fn start(file: File, path: &Path, config: &ConfigMessage) -> anyhow::Result<Self> {
         let out = mcap::WriteOptions::new()
             .profile(topics::PROFILE)
             .compression(Some(mcap::Compression::Zstd))
@@ -181,8 +200,10 @@ impl RunWriter {
         let channel = match self.channels.get(topic) {
             Some(&c) => c,
             None => {
-                let s = self.schema(schema)?;
-                let c = self.out.add_channel(s, topic, "json", &BTreeMap::new())?;
+                let added = self
+                    .schema(schema)
+                    .and_then(|s| Ok(self.out.add_channel(s, topic, "json", &BTreeMap::new())?));
+                let c = added.with_context(|| format!("{}: cannot write", self.path.display()))?;
                 self.channels.insert(topic.to_string(), c);
                 c
             }

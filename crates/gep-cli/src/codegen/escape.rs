@@ -4,18 +4,7 @@
 /// Whether `c` may not stand verbatim in a comment: a control character (line breaks
 /// included), a Unicode line or paragraph separator, or an invisible direction mark.
 pub fn needs_escape(c: char) -> bool {
-    c.is_control()
-        || matches!(
-            c,
-            '\u{2028}'
-                | '\u{2029}'
-                | '\u{061c}'
-                | '\u{200e}'
-                | '\u{200f}'
-                | '\u{202a}'..='\u{202e}'
-                | '\u{2066}'..='\u{2069}'
-                | '\u{feff}'
-        )
+    gep_runfile::shell::needs_escape(c)
 }
 
 /// `text` with every character that [`needs_escape`] written as `spell` says.

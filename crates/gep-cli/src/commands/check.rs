@@ -7,6 +7,7 @@ use anyhow::anyhow;
 use crate::cli::CheckArgs;
 use crate::config::Config;
 use crate::experiment::resolve;
+use crate::output::{terminal, terminal_path};
 
 /// Runs the command: one line per valid file; the first invalid one is the error.
 pub fn run(a: CheckArgs) -> anyhow::Result<()> {
@@ -16,9 +17,9 @@ pub fn run(a: CheckArgs) -> anyhow::Result<()> {
         let exp = resolve(&c, base).map_err(|e| anyhow!("{}: {e}", path.display()))?;
         println!(
             "ok {}: {} in {}, {} × head {}, population {} × {}, {}, success at {}",
-            path.display(),
-            c.display_name(path),
-            exp.task.world_name(),
+            terminal_path(path),
+            terminal(&c.display_name(path)),
+            terminal(&exp.task.world_name()),
             crate::output::count(exp.genome.genes(), "gene"),
             exp.genome.gene().head,
             exp.engine.population,

@@ -3,6 +3,7 @@
 
 use crate::analysis::generalisation::generalise;
 use crate::cli::GeneralizeArgs;
+use crate::output::terminal;
 
 /// `r` with 3 decimals, or "undefined".
 fn defined(r: Option<f64>) -> String {
@@ -22,8 +23,8 @@ pub fn run(a: GeneralizeArgs) -> anyhow::Result<()> {
     let p = &report.final_population;
     println!(
         "{} → {}: {} controllers of the final populations; test mean {:.2} (train {:.2}); share ≥ {threshold}: {:.3}; r = {}",
-        report.train_world,
-        report.test_world,
+        terminal(&report.train_world),
+        terminal(&report.test_world),
         p.count,
         p.test_mean,
         p.train_mean,

@@ -1,6 +1,7 @@
 //! `gepbot repair`: a killed run's file rewritten as a finished, indexed MCAP file.
 
 use crate::cli::RepairArgs;
+use crate::output::terminal_path;
 
 /// Runs the command.
 pub fn run(a: RepairArgs) -> anyhow::Result<()> {
@@ -11,8 +12,8 @@ pub fn run(a: RepairArgs) -> anyhow::Result<()> {
     let r = gep_runfile::repair::repair(&a.file, &out, a.force)?;
     println!(
         "{} → {}: {} messages kept{}, {} of {} run(s) finished",
-        a.file.display(),
-        out.display(),
+        terminal_path(&a.file),
+        terminal_path(&out),
         r.messages,
         if r.truncated {
             " (the file ended early)"

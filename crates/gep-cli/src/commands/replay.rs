@@ -10,6 +10,7 @@ use crate::cli::ReplayArgs;
 use crate::config::Physics;
 use crate::controller::Controller;
 use crate::experiment::Task;
+use crate::output::{terminal, terminal_path};
 use crate::simulate::{picture, replay, write_replay_file};
 use gep_runfile::files;
 
@@ -35,7 +36,7 @@ pub fn run(a: ReplayArgs) -> anyhow::Result<()> {
     if c.truncated {
         eprintln!(
             "gepbot: {} ends early (the run was killed); replaying what it holds",
-            c.source.display()
+            terminal_path(&c.source)
         );
     }
     let (exp, best) = (&c.exp, &c.best);
@@ -93,12 +94,13 @@ pub fn run(a: ReplayArgs) -> anyhow::Result<()> {
         println!("{}", serde_json::to_string_pretty(&j)?);
         return Ok(());
     }
+    let shown = terminal(&world);
     match c.recorded {
-        Some(_) => println!("run {} generation {} in {world}", a.run, best.generation),
-        None => println!("the given chromosome in {world}"),
+        Some(_) => println!("run {} generation {} in {shown}", a.run, best.generation),
+        None => println!("the given chromosome in {shown}"),
     }
-    println!("controller: {}", best.expression);
-    println!("chromosome: {}", best.karva);
+    println!("controller: {}", terminal(&best.expression));
+    println!("chromosome: {}", terminal(&best.karva));
     let recorded = match (c.recorded, checked) {
         (Some(f), true) => format!(" (recorded {f}, identical)"),
         (Some(f), false) => format!(" (recorded {f}, not compared)"),

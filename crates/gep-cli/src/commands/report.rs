@@ -8,6 +8,7 @@ use serde::Serialize;
 
 use crate::analysis::{self, Comparison, ExperimentRuns, HeadRow, Summary};
 use crate::cli::ReportArgs;
+use crate::output::{terminal, terminal_path};
 use crate::plots;
 
 /// What `report --json` writes.
@@ -111,7 +112,7 @@ pub fn run(args: ReportArgs) -> anyhow::Result<()> {
     }
     let exps: Vec<&ExperimentRuns> = std::iter::once(&a).chain(b.as_ref()).collect();
     for note in exps.iter().flat_map(|e| &e.incomplete) {
-        eprintln!("gepbot: partial: {note}");
+        eprintln!("gepbot: partial: {}", terminal(note));
     }
     let mut report = Report {
         experiments: exps.iter().map(|e| analysis::summary(e)).collect(),
@@ -255,8 +256,25 @@ fn rows(report: &Report) -> Vec<Row> {
     rows
 }
 
+/// The experiments' names as the terminal shows them.
 fn names(report: &Report) -> Vec<String> {
-    report.experiments.iter().map(|e| e.name.clone()).collect()
+    report
+        .experiments
+        .iter()
+        .map(|e| terminal(&e.name).into_owned())
+        .collect()
+}
+
+/// The rows with every label and cell as the terminal shows them (names of worlds and
+/// linkers come from the configs).
+fn shown_rows(report: &Report) -> Vec<Row> {
+    rows(report)
+        .into_iter()
+        .map(|(k, v)| {
+            let cells = v.iter().map(|c| terminal(c).into_owned()).collect();
+            (terminal(&k).into_owned(), cells)
+        })
+        .collect()
 }
 
 /// The comparison's test result as one line (empty without a comparison).
@@ -278,7 +296,7 @@ fn mann_whitney_line(report: &Report, names: &[String]) -> String {
 fn text(report: &Report) -> String {
     let names = names(report);
     let mut out = format!("{:<44} {}\n", "", names.join(" | "));
-    for (k, v) in rows(report) {
+    for (k, v) in shown_rows(report) {
         out.push_str(&format!("{k:<44} {}\n", v.join(" | ")));
     }
     out.push_str(&mann_whitney_line(report, &names));
@@ -292,7 +310,7 @@ fn partial_lines(report: &Report, bullet: &str) -> String {
         .experiments
         .iter()
         .flat_map(|e| &e.incomplete)
-        .map(|s| format!("{bullet}PARTIAL: {s}\n"))
+        .map(|s| format!("{bullet}PARTIAL: {}\n", terminal(s)))
         .collect()
 }
 
@@ -304,7 +322,7 @@ fn markdown(report: &Report, pictures: &[PathBuf]) -> String {
         names.join(" | "),
         "---|".repeat(names.len())
     );
-    for (k, v) in rows(report) {
+    for (k, v) in shown_rows(report) {
         out.push_str(&format!("| {k} | {} |\n", v.join(" | ")));
     }
     out.push_str(&mann_whitney_line(report, &names).replace("Mann-Whitney", "\nMann-Whitney"));
@@ -317,7 +335,7 @@ fn markdown(report: &Report, pictures: &[PathBuf]) -> String {
             .file_stem()
             .map(|s| s.to_string_lossy().into_owned())
             .unwrap_or_default();
-        out.push_str(&format!("\n![{name}]({})\n", p.display()));
+        out.push_str(&format!("\n![{}]({})\n", terminal(&name), terminal_path(p)));
     }
     out
 }

@@ -36,10 +36,10 @@ pub fn run(a: SampleArgs) -> anyhow::Result<()> {
     } else {
         println!(
             "{}: {} random chromosomes (init {}) in {}: {} reach the predicate {} ({:.4}%); a population of {} holds one with probability {:.3}; {} score above 0; mean {:.1}, best {}",
-            s.config,
+            crate::output::terminal(&s.config),
             s.count,
             s.init,
-            s.world,
+            crate::output::terminal(&s.world),
             s.solved,
             s.success,
             100.0 * s.share,

@@ -629,7 +629,7 @@ fn files(
                 .collect::<Vec<_>>()
                 .join(", "),
             if missing.len() > 3 { ", ..." } else { "" },
-            runs.parent().unwrap_or(runs).display()
+            crate::output::shell_path(runs.parent().unwrap_or(runs))
         );
     }
     Ok(l)

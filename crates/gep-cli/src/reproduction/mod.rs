@@ -11,6 +11,7 @@ use std::path::PathBuf;
 
 use anyhow::{Context, bail};
 
+use crate::output::{shell_path, terminal_path};
 use crate::signals::Outcome;
 use plan::RunSet;
 use run::{State, Timing, duration, run_all, survey};
@@ -86,10 +87,16 @@ pub fn study(a: &StudyRequest) -> anyhow::Result<Outcome> {
     let sets = plan::needed(&plan, &exps);
     let runs = dir.join("runs");
     if a.slurm {
+        let exe = std::env::current_exe().context("cannot find the gepbot binary")?;
+        // a path the scripts cannot hold is refused before any folder is made
+        let folder = std::path::absolute(&dir).unwrap_or_else(|_| dir.clone());
+        for p in [&exe, &folder, &slurm::absolute(&a.configs)?] {
+            slurm::script_path(p)?;
+        }
         std::fs::create_dir_all(&runs)
             .with_context(|| format!("{}: cannot create the folder", runs.display()))?;
         let cluster = slurm::Cluster {
-            exe: std::env::current_exe().context("cannot find the gepbot binary")?,
+            exe,
             dir: slurm::absolute(&dir)?,
             configs: slurm::absolute(&a.configs)?,
             plan_flags: plan_flags(a),
@@ -104,16 +111,16 @@ pub fn study(a: &StudyRequest) -> anyhow::Result<Outcome> {
         if todo.is_empty() {
             println!(
                 "every run set is finished; write the report with: gepbot study --report-only {}",
-                dir.display()
+                shell_path(&dir)
             );
             return Ok(Outcome::Done);
         }
         let n = slurm::write(&cluster, &todo)?;
         println!(
             "{}: {n} task(s) for {} run set(s); submit with: sbatch {}",
-            dir.join("study.sbatch").display(),
+            terminal_path(&dir.join("study.sbatch")),
             todo.len(),
-            cluster.dir.join("study.sbatch").display()
+            shell_path(&cluster.dir.join("study.sbatch"))
         );
         return Ok(Outcome::Done);
     }
@@ -134,7 +141,7 @@ pub fn study(a: &StudyRequest) -> anyhow::Result<Outcome> {
     }
     let path = document::write(&plan, &exps, &dir, &a.configs, &a.only)?;
     if !a.quiet {
-        println!("report: {}", path.display());
+        println!("report: {}", terminal_path(&path));
     }
     Ok(Outcome::Done)
 }

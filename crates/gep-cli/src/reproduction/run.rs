@@ -66,11 +66,11 @@ fn shards(runs: &Path, set: &RunSet) -> anyhow::Result<Option<(usize, Vec<PathBu
     let complete = found.len() == n && found.iter().enumerate().all(|(k, f)| f.0 == k && f.1 == n);
     if !complete {
         bail!(
-            "{}: shards of {} are incomplete ({} of {n}); finish the Slurm array (sbatch {}/study.sbatch) or remove them",
+            "{}: shards of {} are incomplete ({} of {n}); finish the Slurm array (sbatch {}) or remove them",
             runs.display(),
             set.name,
             found.len(),
-            runs.parent().unwrap_or(runs).display()
+            crate::output::shell_path(&runs.parent().unwrap_or(runs).join("study.sbatch"))
         );
     }
     Ok(Some((n, found.into_iter().map(|f| f.2).collect())))

@@ -5,23 +5,44 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use anyhow::Context;
+use anyhow::{Context, bail};
 
 use super::plan::RunSet;
 use super::run::shard_file;
+use crate::output::{terminal, terminal_path};
+use gep_runfile::shell::{self, needs_escape};
 
-/// A word for bash: quoted unless it is plainly safe.
-fn quote(w: &str) -> String {
-    let safe = |c: char| c.is_ascii_alphanumeric() || "-_./=:,+@%".contains(c);
-    if !w.is_empty() && w.chars().all(safe) {
-        w.to_string()
-    } else {
-        format!("'{}'", w.replace('\'', r"'\''"))
+/// A word of a script, quoted as every command gepbot prints is ([`shell::word`]); refused
+/// (naming `what`) when it holds a control character or an invisible direction mark, which
+/// would break out of the script's comments into a command or hide what it runs.
+fn script_word(word: &str, what: &str) -> anyhow::Result<String> {
+    if word.chars().any(needs_escape) {
+        bail!(
+            "{}: a control character (a line break, an escape) in the path, which a Slurm script cannot hold; rename it or choose another folder",
+            terminal(what)
+        );
     }
+    Ok(shell::word(word))
 }
 
-fn words(ws: &[String]) -> String {
-    ws.iter().map(|w| quote(w)).collect::<Vec<_>>().join(" ")
+/// A path as a word of a script ([`script_word`]); a path that is not UTF-8 text is refused.
+pub fn script_path(path: &Path) -> anyhow::Result<String> {
+    let Some(text) = path.to_str() else {
+        bail!(
+            "{}: the path is not UTF-8 text, which a Slurm script cannot hold; rename it or choose another folder",
+            terminal_path(path)
+        );
+    };
+    script_word(text, text)
+}
+
+/// Flags as words of a script.
+fn words(ws: &[String]) -> anyhow::Result<String> {
+    let quoted: Vec<String> = ws
+        .iter()
+        .map(|w| script_word(w, w))
+        .collect::<Result<_, _>>()?;
+    Ok(quoted.join(" "))
 }
 
 /// Where the study's Slurm files go, with absolute paths for the compute nodes.
@@ -58,8 +79,11 @@ pub fn tasks(c: &Cluster, sets: &[&RunSet]) -> Vec<(PathBuf, String, Vec<String>
 }
 
 /// The text of `study.sbatch` for these tasks.
-pub fn array_script(c: &Cluster, tasks: &[(PathBuf, String, Vec<String>)]) -> String {
-    let d = quote(&c.dir.display().to_string());
+pub fn array_script(
+    c: &Cluster,
+    tasks: &[(PathBuf, String, Vec<String>)],
+) -> anyhow::Result<String> {
+    let d = script_path(&c.dir)?;
     let mut s = String::new();
     let _ = writeln!(
         s,
@@ -68,7 +92,7 @@ pub fn array_script(c: &Cluster, tasks: &[(PathBuf, String, Vec<String>)]) -> St
 # shard, each a plain `gepbot evolve --shard i/n` into runs/NAME.shard-I-of-N.mcap. A task skips
 # a finished file and resumes a partial one, so the array can be submitted again after a failure.
 # Task 0 submits report.sbatch, which runs once every task has succeeded.
-# Submit with: sbatch {d}/study.sbatch
+# Submit with: sbatch {}
 #SBATCH --job-name=gepbot-study
 #SBATCH --array=0-{}
 #SBATCH --cpus-per-task={}
@@ -88,39 +112,39 @@ if [[ $SLURM_ARRAY_TASK_ID == 0 ]]; then
   sbatch --dependency=afterok:\"$SLURM_ARRAY_JOB_ID\" \"$D/report.sbatch\"
 fi
 case $SLURM_ARRAY_TASK_ID in",
+        script_path(&c.dir.join("study.sbatch"))?,
         tasks.len().saturating_sub(1),
         c.cpus,
-        quote(&c.exe.display().to_string()),
+        script_path(&c.exe)?,
     );
     for (k, (out, shard, flags)) in tasks.iter().enumerate() {
-        let rel = out
-            .strip_prefix(&c.dir)
-            .unwrap_or(out)
-            .display()
-            .to_string();
+        let rel = out.strip_prefix(&c.dir).unwrap_or(out);
         let _ = writeln!(
             s,
-            "{k}) evolve \"$D\"/{} {shard} {} ;;",
-            quote(&rel),
-            words(flags)
+            "{k}) evolve \"$D\"/{} {} {} ;;",
+            script_path(rel)?,
+            script_word(shard, shard)?,
+            words(flags)?
         );
     }
     s.push_str("*) echo \"no task $SLURM_ARRAY_TASK_ID\" >&2; exit 2 ;;\nesac\n");
-    s
+    Ok(s)
 }
 
 /// The text of `report.sbatch`: `gepbot study --report-only` over the shards.
-pub fn report_script(c: &Cluster) -> String {
-    let d = quote(&c.dir.display().to_string());
+pub fn report_script(c: &Cluster) -> anyhow::Result<String> {
+    let d = script_path(&c.dir)?;
     let mut flags = vec![
         "study".to_string(),
         "--report-only".into(),
-        c.dir.display().to_string(),
+        d.clone(),
         "--configs".into(),
-        c.configs.display().to_string(),
+        script_path(&c.configs)?,
     ];
-    flags.extend(c.plan_flags.iter().cloned());
-    format!(
+    for f in &c.plan_flags {
+        flags.push(script_word(f, f)?);
+    }
+    Ok(format!(
         "#!/usr/bin/env bash
 # The study's report over the shards of study.sbatch (submitted by its task 0).
 #SBATCH --job-name=gepbot-study-report
@@ -128,21 +152,22 @@ pub fn report_script(c: &Cluster) -> String {
 set -euo pipefail
 exec {} {}
 ",
-        quote(&c.exe.display().to_string()),
-        words(&flags)
-    )
+        script_path(&c.exe)?,
+        flags.join(" ")
+    ))
 }
 
 /// Writes `study.sbatch` and `report.sbatch` into the study folder; the number of tasks.
 pub fn write(c: &Cluster, sets: &[&RunSet]) -> anyhow::Result<usize> {
     let t = tasks(c, sets);
+    let scripts = [
+        ("study.sbatch", array_script(c, &t)?),
+        ("report.sbatch", report_script(c)?),
+    ];
     let logs = c.dir.join("slurm");
     std::fs::create_dir_all(&logs)
         .with_context(|| format!("{}: cannot create the folder", logs.display()))?;
-    for (name, text) in [
-        ("study.sbatch", array_script(c, &t)),
-        ("report.sbatch", report_script(c)),
-    ] {
+    for (name, text) in scripts {
         // the scripts are derived from the plan: rewriting them loses nothing
         gep_runfile::files::write_new(&c.dir.join(name), text.as_bytes(), &[], true)?;
     }
@@ -153,4 +178,27 @@ pub fn write(c: &Cluster, sets: &[&RunSet]) -> anyhow::Result<usize> {
 pub fn absolute(path: &Path) -> anyhow::Result<PathBuf> {
     std::fs::canonicalize(path)
         .with_context(|| format!("{}: cannot resolve the path", path.display()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_path_a_script_cannot_hold_is_refused_naming_it() {
+        assert_eq!(script_path(Path::new("/a/b")).unwrap(), "/a/b");
+        assert_eq!(script_path(Path::new("/my runs")).unwrap(), "'/my runs'");
+        for bad in ["/a\nb", "/a\rb", "/a\u{1b}b", "/a\u{202e}b", "/a\u{0}b"] {
+            let e = script_path(Path::new(bad)).unwrap_err().to_string();
+            assert!(e.contains("control character"), "{e}");
+            assert!(!e.chars().any(needs_escape), "{e:?}");
+        }
+        #[cfg(unix)]
+        {
+            use std::os::unix::ffi::OsStrExt;
+            let p = Path::new(std::ffi::OsStr::from_bytes(b"/a\xffb"));
+            let e = script_path(p).unwrap_err().to_string();
+            assert!(e.contains("not UTF-8"), "{e}");
+        }
+    }
 }
