@@ -422,7 +422,23 @@ fn bad(case: &'static str, args: &str, names: &'static str) -> Bad {
     }
 }
 
-fn bad_inputs(out: &str) -> Vec<Bad> {
+/// The files the bad inputs name in `dir`: a pipe as a config and as a run file, a config of
+/// more than 1 MiB, and a config whose world file is a device.
+fn bad_files(dir: &Path) {
+    for fifo in ["fifo.toml", "fifo.mcap"] {
+        let ok = Command::new("mkfifo").arg(dir.join(fifo)).status().unwrap();
+        assert!(ok.success(), "mkfifo");
+    }
+    let big = std::fs::File::create(dir.join("big.toml")).unwrap();
+    big.set_len(2 << 20).unwrap();
+    std::fs::write(
+        dir.join("device-world.toml"),
+        "[world]\nfile = \"/dev/urandom\"\n[algorithm]\nkind = \"unigenic\"\nhead = 4\n",
+    )
+    .unwrap();
+}
+
+fn bad_inputs(out: &str, dir: &str) -> Vec<Bad> {
     let ev = format!("evolve --config configs/smoke.toml --quiet --out {out}");
     let oa = format!("evolve --config configs/oa-ug.toml --quiet --out {out}");
     vec![
@@ -491,42 +507,159 @@ fn bad_inputs(out: &str) -> Vec<Bad> {
             "evolve --config configs/smoke.toml --out configs/smoke.toml",
             "also an input",
         ),
+        bad(
+            "a device as the config",
+            &format!("evolve --config /dev/zero --quiet --out {out}"),
+            "/dev/zero: the config is a device",
+        ),
+        bad(
+            "a pipe as the config",
+            &format!("check {dir}/fifo.toml"),
+            "fifo.toml: the config is a pipe",
+        ),
+        bad(
+            "a config of more than 1 MiB",
+            &format!("check {dir}/big.toml"),
+            "big.toml: the config has 2 MiB",
+        ),
+        bad(
+            "a device as the world file",
+            &format!("evolve --config {dir}/device-world.toml --quiet --out {out}"),
+            "/dev/urandom: the world file is a device",
+        ),
+        bad(
+            "a device as the run file to report",
+            "report /dev/zero",
+            "/dev/zero: the run file is a device",
+        ),
+        bad(
+            "a device as the run file to repair",
+            &format!("repair /dev/urandom --out {out}"),
+            "/dev/urandom: the run file is a device",
+        ),
+        bad(
+            "a pipe as the run file to replay",
+            &format!("replay {dir}/fifo.mcap"),
+            "fifo.mcap: the run file is a pipe",
+        ),
+        bad(
+            "a device as the run file to resume",
+            &format!("{ev} --resume /dev/zero"),
+            "/dev/zero: the run file is a device",
+        ),
+        bad(
+            "a folder as the config",
+            &format!("evolve --config configs --quiet --out {out}"),
+            "configs: the config is a folder",
+        ),
+        bad(
+            "a NaN collision penalty",
+            &format!("{ev} --set grid.collision=nan"),
+            "grid.collision",
+        ),
+        bad(
+            "an infinite collision penalty",
+            &format!("{ev} --set grid.collision=inf"),
+            "grid.collision",
+        ),
+        bad(
+            "a collision penalty whose sums overflow",
+            &format!("{ev} --set grid.collision=-1e308"),
+            "grid.collision",
+        ),
+        bad(
+            "a NaN off-wall penalty",
+            &format!("{ev} --set grid.off_wall=nan"),
+            "grid.off_wall",
+        ),
+        bad(
+            "an infinite idle penalty",
+            &format!("{ev} --set grid.idle_penalty=-inf"),
+            "grid.idle_penalty",
+        ),
+        bad(
+            "a NaN task collision penalty",
+            &format!("{oa} --set task.collision=nan"),
+            "task.collision",
+        ),
+        bad(
+            "an infinite never-left penalty",
+            &format!("{oa} --set task.never_left=inf"),
+            "task.never_left",
+        ),
+        bad(
+            "a negative run count",
+            &format!("{ev} --set runs=-5"),
+            "key `runs`: invalid value: integer `-5`",
+        ),
+        bad(
+            "a fractional population",
+            &format!("{ev} --set evolution.population=1.5"),
+            "key `evolution.population`",
+        ),
+        bad(
+            "a string for a task's steps",
+            &format!("{oa} --set task.steps=many"),
+            "key `task.steps`",
+        ),
+        bad(
+            "10^5 threads",
+            &format!("{ev} --threads 100000"),
+            "--threads 100000: give at most",
+        ),
+        bad(
+            "10^5 threads for the study",
+            &format!("study {dir}/study --threads 100000"),
+            "--threads 100000: give at most",
+        ),
+        bad(
+            "10^4 CPUs a Slurm task",
+            &format!("study {dir}/study --slurm --threads 10000"),
+            "--threads 10000: give at most",
+        ),
     ]
 }
 
 #[test]
 fn every_bad_input_gets_one_line_before_any_work() {
     let dir = scratch("bad-inputs");
+    bad_files(&dir);
     let out = dir.join("never.mcap");
     let mut rows = Vec::new();
-    for b in bad_inputs(out.to_str().unwrap()) {
+    let d = dir.to_str().unwrap();
+    for b in bad_inputs(out.to_str().unwrap(), d) {
         let args: Vec<&str> = b.args.iter().map(String::as_str).collect();
-        let o = gepbot(&args);
+        // a pipe or a device could block or feed the process for ever
+        let o = gepbot_within(&args, 20);
         let e = text(&o.stderr);
         assert_eq!(o.status.code(), Some(2), "{}: {e}", b.case);
         assert_eq!(e.trim_end().lines().count(), 1, "{}: {e}", b.case);
         assert!(e.contains(b.names), "{}: {e}", b.case);
         assert!(
-            !out.exists() && !partial(&out).exists(),
+            !out.exists() && !partial(&out).exists() && !dir.join("study").exists(),
             "{}: no work started",
             b.case
         );
+        let here = |t: &str| t.replace(out.to_str().unwrap(), "OUT").replace(d, "DIR");
         rows.push(format!(
             "| {} | `gepbot {}` | {} |",
             b.case,
-            b.args.join(" ").replace(out.to_str().unwrap(), "OUT"),
-            machine_free(&e.trim().replace(out.to_str().unwrap(), "OUT")).replace('|', "\\|")
+            here(&b.args.join(" ")),
+            machine_free(&here(e.trim())).replace('|', "\\|")
         ));
     }
     check_table("bad-inputs", &rows);
 }
 
-/// The message without this machine's memory size, so that the table holds on any machine.
+/// The message without this machine's memory size (M) and threads (T), so that the table
+/// holds on any machine.
 fn machine_free(e: &str) -> String {
-    match e.split_once("memory (") {
-        Some((a, b)) => format!("{a}memory (M){}", b.split_once(')').map_or("", |x| x.1)),
-        None => e.to_string(),
-    }
+    [("memory (", "M"), ("this machine (", "T")]
+        .iter()
+        .fold(e.to_string(), |e, (at, name)| match e.split_once(at) {
+            Some((a, b)) => format!("{a}{at}{name}){}", b.split_once(')').map_or("", |x| x.1)),
+            None => e,
+        })
 }
 
 #[test]

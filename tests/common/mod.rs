@@ -3,7 +3,8 @@
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
 
 use gep_runfile::{
     BestMessage, GenerationMessage, PopulationMessage, RunFile, SummaryMessage, each_message,
@@ -17,6 +18,29 @@ pub fn gepbot(args: &[&str]) -> Output {
         .current_dir(root())
         .output()
         .expect("gepbot runs")
+}
+
+/// Runs gepbot from the repository root, failing the test if it has not ended after `secs`
+/// seconds (then it is killed): for inputs that could block or never end.
+pub fn gepbot_within(args: &[&str], secs: u64) -> Output {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_gepbot"))
+        .args(args)
+        .current_dir(root())
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("gepbot runs");
+    let t0 = Instant::now();
+    while child.try_wait().unwrap().is_none() {
+        if t0.elapsed() > Duration::from_secs(secs) {
+            let _ = child.kill();
+            let _ = child.wait();
+            panic!("gepbot {}: still running after {secs} s", args.join(" "));
+        }
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    child.wait_with_output().unwrap()
 }
 
 pub fn root() -> PathBuf {

@@ -4,6 +4,7 @@
 use std::path::{Path, PathBuf};
 
 use gep_core::EngineConfig;
+use gep_runfile::files;
 use gep_sim::continuous::{ControlMode, RobotParams, TaskKind, TerminalSet};
 use gep_sim::grid::GridParams;
 use serde::{Deserialize, Serialize};
@@ -169,7 +170,7 @@ impl std::fmt::Display for ConfigError {
 
 /// The config text with each `key=value` of `sets` applied (dotted keys make tables).
 pub fn apply_sets(text: &str, sets: &[String]) -> Result<String, String> {
-    let mut doc: toml::Table = toml::from_str(text).map_err(|e| e.message().replace('\n', " "))?;
+    let mut doc: toml::Table = toml::from_str(text).map_err(|e| toml_error(text, &e))?;
     for set in sets {
         let (key, value) = set.split_once('=').ok_or_else(|| {
             format!("--set {set}: write key=value, e.g. --set grid.heading=compass")
@@ -211,8 +212,7 @@ impl Config {
     /// before parsing; a value is read as TOML (number, boolean, array, inline table) or
     /// else as a string.
     pub fn load_with(path: &Path, sets: &[String]) -> anyhow::Result<Config> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| anyhow::anyhow!("{}: cannot read the config: {e}", path.display()))?;
+        let text = files::read_text(path, files::MAX_TEXT_FILE, "config")?;
         let text = if sets.is_empty() {
             text
         } else {
@@ -221,18 +221,18 @@ impl Config {
         Self::parse(&text).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))
     }
 
-    /// Parses config text; a TOML error becomes one line with its line number.
+    /// Parses config text. A TOML syntax error is one line with its line number; a value of
+    /// the wrong type, an unknown key or a number that is not finite or beyond
+    /// ±[`MAX_NUMBER`] names its key.
     pub fn parse(text: &str) -> Result<Config, String> {
-        toml::from_str(text).map_err(|e: toml::de::Error| {
-            let line = e
-                .span()
-                .map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1);
-            let msg = e.message().replace('\n', " ");
-            match line {
-                Some(l) => format!("line {l}: {msg}"),
-                None => msg,
-            }
-        })
+        let doc: toml::Table = toml::from_str(text).map_err(|e| toml_error(text, &e))?;
+        check_numbers(&toml::Value::Table(doc), "")?;
+        let config: Config = toml::from_str(text).map_err(|e| toml_error(text, &e))?;
+        // a whole number given for a float key, or a float beyond f32 in an f32 key
+        if let Ok(v) = toml::Value::try_from(&config) {
+            check_numbers(&v, "")?;
+        }
+        Ok(config)
     }
 
     /// Trains in the built-in world `name` instead (`--world`); it is no longer a test world.
@@ -297,4 +297,282 @@ fn differing_key(a: &toml::Value, b: &toml::Value, prefix: &str) -> Option<Strin
             (None, None) => None,
             _ => Some(key(k)),
         })
+}
+
+/// The largest magnitude of a number in a config or a world file: 10^12. Fitness adds such
+/// values over at most 10^13 control steps a run (`limits::MAX_RUN_STEPS`), so no sum can
+/// overflow (10^25, far below f64's 1.8·10^308 and f32's 3.4·10^38), and below 2^53 ≈ 9·10^15
+/// the +1 of each new cell still counts exactly beside a penalty; the study's values are at
+/// most 100.
+pub const MAX_NUMBER: f64 = 1e12;
+
+/// The first float under `prefix` that is not finite or beyond ±[`MAX_NUMBER`], as an
+/// error naming its key (`grid.collision`, `terminals.constants[0]`).
+pub fn check_numbers(v: &toml::Value, prefix: &str) -> Result<(), String> {
+    match v {
+        toml::Value::Float(x) if !x.is_finite() || x.abs() > MAX_NUMBER => {
+            let what = if x.is_finite() {
+                "is larger in magnitude than 1e12 (sums over a run's steps must not overflow)"
+            } else {
+                "is not a finite number"
+            };
+            Err(format!(
+                "key `{prefix}`: {} {what}; give a number between -1e12 and 1e12",
+                number_words(*x)
+            ))
+        }
+        toml::Value::Table(t) => t
+            .iter()
+            .try_for_each(|(k, v)| check_numbers(v, &dotted(prefix, k))),
+        toml::Value::Array(a) => a
+            .iter()
+            .enumerate()
+            .try_for_each(|(i, v)| check_numbers(v, &format!("{prefix}[{i}]"))),
+        _ => Ok(()),
+    }
+}
+
+/// A float as a config would spell it (`nan`, `inf`, `-inf`, `1e300`).
+fn number_words(x: f64) -> String {
+    if x.is_nan() {
+        "nan".into()
+    } else if x.is_infinite() {
+        if x > 0.0 { "inf" } else { "-inf" }.into()
+    } else {
+        format!("{x:e}")
+    }
+}
+
+fn dotted(prefix: &str, key: &str) -> String {
+    if prefix.is_empty() {
+        key.to_string()
+    } else {
+        format!("{prefix}.{key}")
+    }
+}
+
+/// A TOML error as one line: the key whose value is at fault where the error points at one
+/// (`key `runs`: invalid value: integer `-5`, expected a whole number, 0 or more`), else the
+/// line (a syntax error).
+pub fn toml_error(text: &str, e: &toml::de::Error) -> String {
+    let msg = plain_types(&e.message().replace('\n', " "));
+    let Some(span) = e.span() else {
+        return msg;
+    };
+    if let Some(key) = key_at(text, &span) {
+        let key = inner_key(text, &key, e.message()).unwrap_or(key);
+        return format!("key `{key}`: {msg}");
+    }
+    let before = text.get(..span.start).unwrap_or(text);
+    let line = before.matches('\n').count() + 1;
+    format!("line {line}: {msg}")
+}
+
+/// serde's names of Rust types in an error, in the user's words.
+fn plain_types(msg: &str) -> String {
+    let mut out = msg.to_string();
+    for (rust, words) in [
+        ("usize", "a whole number, 0 or more"),
+        ("u64", "a whole number, 0 or more"),
+        ("u32", "a whole number, 0 or more"),
+        ("u16", "a whole number, 0 or more"),
+        ("u8", "a whole number, 0 or more"),
+        ("i64", "a whole number"),
+        ("i32", "a whole number"),
+        ("f64", "a number"),
+        ("f32", "a number"),
+    ] {
+        out = out.replace(&format!("expected {rust}"), &format!("expected {words}"));
+    }
+    out
+}
+
+/// The dotted key of the smallest key or value of `text` whose span holds `span` (None if
+/// the text does not parse, or no key does).
+fn key_at(text: &str, span: &std::ops::Range<usize>) -> Option<String> {
+    use toml::de::{DeTable, DeValue};
+    type Span = std::ops::Range<usize>;
+    fn consider(s: Span, path: &str, span: &Span, best: &mut Option<(usize, String)>) {
+        let holds = s.start <= span.start && span.end <= s.end;
+        if holds && !path.is_empty() && best.as_ref().is_none_or(|b| s.len() <= b.0) {
+            *best = Some((s.len(), path.to_string()));
+        }
+    }
+    fn visit(
+        v: &toml::Spanned<DeValue<'_>>,
+        path: &str,
+        span: &Span,
+        best: &mut Option<(usize, String)>,
+    ) {
+        consider(v.span(), path, span, best);
+        match v.get_ref() {
+            DeValue::Table(t) => {
+                for (k, child) in t.iter() {
+                    let p = dotted(path, k.get_ref());
+                    consider(k.span(), &p, span, best);
+                    visit(child, &p, span, best);
+                }
+            }
+            DeValue::Array(a) => {
+                for (i, child) in a.iter().enumerate() {
+                    visit(child, &format!("{path}[{i}]"), span, best);
+                }
+            }
+            _ => {}
+        }
+    }
+    let doc = DeTable::parse(text).ok()?;
+    let (doc_span, table) = (doc.span(), doc.into_inner());
+    let root = toml::Spanned::new(doc_span, DeValue::Table(table));
+    let mut best = None;
+    visit(&root, "", span, &mut best);
+    best.map(|b| b.1)
+}
+
+/// For an error that points at a whole table (a tagged section such as `[task]`, whose
+/// fields serde reads in one piece), the one value under `key` that the error quotes
+/// (`invalid type: string "x", expected ...`), with its key.
+fn inner_key(text: &str, key: &str, msg: &str) -> Option<String> {
+    let quoted = ["invalid type: ", "invalid value: "]
+        .iter()
+        .find_map(|p| msg.strip_prefix(p))?
+        .split(", expected")
+        .next()?;
+    let doc: toml::Table = toml::from_str(text).ok()?;
+    let mut v = &toml::Value::Table(doc);
+    for part in key.split('.') {
+        v = v.get(part)?;
+    }
+    fn leaves(v: &toml::Value, path: &str, quoted: &str, found: &mut Vec<String>) {
+        let shown = match v {
+            toml::Value::Table(t) => {
+                for (k, child) in t {
+                    leaves(child, &dotted(path, k), quoted, found);
+                }
+                return;
+            }
+            toml::Value::Array(a) => {
+                for (i, child) in a.iter().enumerate() {
+                    leaves(child, &format!("{path}[{i}]"), quoted, found);
+                }
+                return;
+            }
+            toml::Value::String(s) => format!("string {s:?}"),
+            toml::Value::Integer(i) => format!("integer `{i}`"),
+            toml::Value::Float(f) => format!("floating point `{f:?}`"),
+            toml::Value::Boolean(b) => format!("boolean `{b}`"),
+            toml::Value::Datetime(_) => return,
+        };
+        if shown == quoted {
+            found.push(path.to_string());
+        }
+    }
+    if !matches!(v, toml::Value::Table(_) | toml::Value::Array(_)) {
+        return None;
+    }
+    let mut found = Vec::new();
+    leaves(v, key, quoted, &mut found);
+    (found.len() == 1).then(|| found.remove(0))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const GRID: &str = "[world]\nname = \"room2\"\n[algorithm]\nkind = \"unigenic\"\nhead = 8\n";
+    const OA: &str = "[world]\nname = \"test2\"\n[algorithm]\nkind = \"unigenic\"\nhead = 8\n\
+                      [task]\nkind = \"obstacle-avoidance\"\n";
+
+    fn error(text: &str, sets: &[&str]) -> String {
+        let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+        let text = apply_sets(text, &sets).unwrap();
+        Config::parse(&text).unwrap_err()
+    }
+
+    #[test]
+    fn every_float_key_is_finite_and_bounded() {
+        for (base, key) in [
+            (GRID, "grid.collision"),
+            (GRID, "grid.off_wall"),
+            (GRID, "grid.idle_penalty"),
+            (OA, "task.collision"),
+            (OA, "task.never_left"),
+            (OA, "task.cell"),
+            (GRID, "evolution.target"),
+            (GRID, "evolution.rates.is"),
+            (OA, "robot.radius"),
+        ] {
+            for v in ["nan", "inf", "-inf", "-1e308", "1e13"] {
+                let e = error(base, &[&format!("{key}={v}")]);
+                assert!(
+                    e.starts_with(&format!("key `{key}`: {v} "))
+                        && e.contains("between -1e12 and 1e12"),
+                    "{key}={v}: {e}"
+                );
+            }
+            assert!(Config::parse(&apply_sets(base, &[format!("{key}=-1e12")]).unwrap()).is_ok());
+        }
+        // a whole number for a float key
+        let e = error(GRID, &["grid.collision=-10000000000000"]);
+        assert!(e.starts_with("key `grid.collision`: -1e13 "), "{e}");
+        let e = error(OA, &["terminals.constants=[0.5, nan]"]);
+        assert!(e.starts_with("key `terminals.constants[1]`: nan "), "{e}");
+    }
+
+    #[test]
+    fn type_errors_name_their_key() {
+        let e = Config::parse(&format!("runs = -5\n{GRID}")).unwrap_err();
+        assert_eq!(
+            e,
+            "key `runs`: invalid value: integer `-5`, expected a whole number, 0 or more"
+        );
+        let e = Config::parse(&format!("{GRID}[evolution]\npopulation = 1.5\n")).unwrap_err();
+        assert!(
+            e.starts_with("key `evolution.population`: invalid type: floating point `1.5`"),
+            "{e}"
+        );
+        let e = Config::parse(&format!("{GRID}[grid]\nsteps = \"x\"\n")).unwrap_err();
+        assert!(e.starts_with("key `grid.steps`: "), "{e}");
+        // a tagged section, which serde reads in one piece
+        let e = Config::parse(&format!("{OA}steps = \"many\"\n")).unwrap_err();
+        assert!(
+            e.starts_with("key `task.steps`: invalid type: string \"many\""),
+            "{e}"
+        );
+        let e = Config::parse(&format!("{OA}stop_on_collision = 3\n")).unwrap_err();
+        assert!(e.starts_with("key `task.stop_on_collision`: "), "{e}");
+        // inline tables and arrays
+        let e = Config::parse(&format!("{OA}[robot]\nradius = \"big\"\n")).unwrap_err();
+        assert!(e.starts_with("key `robot.radius`: "), "{e}");
+        let e = Config::parse(&format!(
+            "{GRID}[evolution]\nrates = {{ mutation = {{ per_chromosome = \"two\" }} }}\n"
+        ))
+        .unwrap_err();
+        assert!(e.starts_with("key `evolution.rates.mutation"), "{e}");
+        let e = Config::parse(&GRID.replace("name = \"room2\"", "name = \"room2\"\ntest = [1]"))
+            .unwrap_err();
+        assert!(e.starts_with("key `world.test[0]`: "), "{e}");
+        // an unknown key and a missing one
+        let e = Config::parse(&format!("colour = \"red\"\n{GRID}")).unwrap_err();
+        assert!(e.starts_with("key `colour`: unknown field"), "{e}");
+        let e = Config::parse(&GRID.replace("head = 8\n", "")).unwrap_err();
+        assert!(
+            e.starts_with("key `algorithm`: missing field `head`"),
+            "{e}"
+        );
+        // a syntax error names its line
+        let e = Config::parse("[world\nname = 1").unwrap_err();
+        assert!(e.starts_with("line 1: "), "{e}");
+    }
+
+    #[test]
+    fn shipped_configs_pass_the_number_checks() {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs");
+        for entry in std::fs::read_dir(dir).unwrap() {
+            let path = entry.unwrap().path();
+            if path.extension().is_some_and(|e| e == "toml") {
+                Config::load(&path).unwrap_or_else(|e| panic!("{e:#}"));
+            }
+        }
+    }
 }

@@ -183,12 +183,46 @@ pub fn planned(a: &EvolveRequest) -> anyhow::Result<(Config, Experiment)> {
 /// computed is read by the others instead of computed again.
 const SHARED_BEHAVIOURS: usize = 64 << 20;
 
-/// Sets the worker threads of the process (`--threads`; default: all cores).
+/// Worker threads `--threads` may ask for per core of this machine. Results do not depend on
+/// the number of threads; beyond the cores, more only cost: each runs a run side by side with
+/// its population in memory, and they take turns on the cores (1000 threads made a 0.1 s run
+/// take 6.9 s). Four per core leave room for cores the system under-reports (a CPU quota,
+/// simultaneous multithreading).
+pub const THREADS_PER_CORE: usize = 4;
+
+/// This machine's cores, as the operating system grants them to this process (1 where it
+/// cannot tell).
+pub fn cores() -> usize {
+    std::thread::available_parallelism().map_or(1, usize::from)
+}
+
+/// The most threads `--threads` may ask for on this machine, and what that is in words.
+pub fn max_threads() -> (usize, String) {
+    (
+        THREADS_PER_CORE * cores(),
+        format!("{THREADS_PER_CORE} per core of this machine"),
+    )
+}
+
+/// Refuses `--threads t` unless 1 ≤ t ≤ `max`; `per` says what `max` is (in the error).
+pub fn check_threads(t: usize, max: usize, per: &str) -> anyhow::Result<()> {
+    if t == 0 {
+        bail!("--threads 0: give at least 1 thread");
+    }
+    if t > max {
+        bail!(
+            "--threads {t}: give at most {per} ({max}); results do not depend on the number of threads, and more threads than cores only slow the runs down"
+        );
+    }
+    Ok(())
+}
+
+/// Sets the worker threads of the process (`--threads`, at most [`THREADS_PER_CORE`] per
+/// core; default: all cores).
 pub fn thread_pool(threads: Option<usize>) -> anyhow::Result<()> {
     if let Some(t) = threads {
-        if t == 0 {
-            bail!("--threads 0: give at least 1 thread");
-        }
+        let (max, per) = max_threads();
+        check_threads(t, max, &per)?;
         rayon::ThreadPoolBuilder::new()
             .num_threads(t)
             .build_global()
@@ -639,4 +673,27 @@ fn evolve_one(
     writer.record(&RunTopic::Summary.of(k), t.nanos(), &summary)?;
     writer.flush()?;
     Ok(summary)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn threads_are_bounded_by_the_cores() {
+        let (max, per) = max_threads();
+        assert_eq!(max, THREADS_PER_CORE * cores());
+        assert!(check_threads(1, max, &per).is_ok());
+        assert!(check_threads(max, max, &per).is_ok());
+        let e = check_threads(max + 1, max, &per).unwrap_err().to_string();
+        assert!(
+            e.starts_with(&format!(
+                "--threads {}: give at most 4 per core of this machine ({max})",
+                max + 1
+            )),
+            "{e}"
+        );
+        let e = check_threads(0, max, &per).unwrap_err().to_string();
+        assert_eq!(e, "--threads 0: give at least 1 thread");
+    }
 }

@@ -258,19 +258,19 @@ fn load_world(c: &Config, base: &Path) -> Result<WorldChoice, ConfigError> {
         }),
         (None, Some(f)) => {
             let path = base.join(f);
-            let text = std::fs::read_to_string(&path)
-                .map_err(|e| bad("world.file", format!("cannot read {}: {e}", path.display())))?;
-            let value: toml::Table = toml::from_str(&text)
-                .map_err(|e| bad("world.file", format!("{}: {}", path.display(), e.message())))?;
-            if value.contains_key("grid") {
-                let room: Room = value
-                    .try_into()
-                    .map_err(|e: toml::de::Error| bad("world.file", format!("{}: {}", path.display(), e.message())))?;
+            let text = gep_runfile::files::read_text(&path, gep_runfile::files::MAX_TEXT_FILE, "world file")
+                .map_err(|e| bad("world.file", format!("{e:#}")))?;
+            let toml_error = |e: toml::de::Error| {
+                bad("world.file", format!("{}: {}", path.display(), crate::config::toml_error(&text, &e)))
+            };
+            let value = toml::Value::Table(toml::from_str(&text).map_err(toml_error)?);
+            crate::config::check_numbers(&value, "")
+                .map_err(|e| bad("world.file", format!("{}: {e}", path.display())))?;
+            if value.get("grid").is_some() {
+                let room: Room = toml::from_str(&text).map_err(toml_error)?;
                 Ok(WorldChoice::Grid(room))
             } else {
-                let world: World = value
-                    .try_into()
-                    .map_err(|e: toml::de::Error| bad("world.file", format!("{}: {}", path.display(), e.message())))?;
+                let world: World = toml::from_str(&text).map_err(toml_error)?;
                 Ok(WorldChoice::Continuous(world))
             }
         }

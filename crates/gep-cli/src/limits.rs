@@ -141,6 +141,18 @@ pub fn check(c: &Config, exp: &Experiment) -> Result<(), ConfigError> {
             ),
         ));
     }
+    // the run file is read back whole: it must stay within what the readers accept
+    let max_file = gep_runfile::files::MAX_RUN_FILE as f64;
+    if records > max_file {
+        return Err(bad(
+            "runs",
+            format!(
+                "runs × generations of records make a run file of about {}, more than the {} a run file may have; lower it or evolution.generations",
+                gib(records),
+                gib(max_file)
+            ),
+        ));
+    }
     let per_run = work_per_run(exp);
     if per_run > MAX_RUN_STEPS {
         return Err(bad(

@@ -53,6 +53,116 @@ fn same_inode(_: &Path, _: &Path) -> bool {
     false
 }
 
+/// The most bytes a config or a world file may have: 1 MiB (the largest shipped config has
+/// 8 KiB; a world of 10 000 obstacles fits).
+pub const MAX_TEXT_FILE: u64 = 1 << 20;
+
+/// The most bytes a run file may have: 16 GiB, hundreds of times the largest run file of the
+/// study at full scale (tens of MB); `evolve` refuses a run set whose records would be larger
+/// (a run file is read whole into memory).
+pub const MAX_RUN_FILE: u64 = 16 << 30;
+
+/// What is at `meta` when it is not a regular file, in words.
+fn kind_of(meta: &std::fs::Metadata) -> &'static str {
+    let t = meta.file_type();
+    if t.is_dir() {
+        return "a folder";
+    }
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::FileTypeExt;
+        if t.is_fifo() {
+            return "a pipe (FIFO)";
+        }
+        if t.is_char_device() || t.is_block_device() {
+            return "a device";
+        }
+        if t.is_socket() {
+            return "a socket";
+        }
+    }
+    "not a regular file"
+}
+
+/// A size in words: bytes, KiB, MiB or GiB (`1 MiB`, `2.5 GiB`).
+pub fn size_words(bytes: u64) -> String {
+    for (unit, shift) in [("GiB", 30), ("MiB", 20), ("KiB", 10)] {
+        if bytes >= 1 << shift {
+            return if bytes.is_multiple_of(1 << shift) {
+                format!("{} {unit}", bytes >> shift)
+            } else {
+                format!("{:.1} {unit}", bytes as f64 / (1u64 << shift) as f64)
+            };
+        }
+    }
+    format!("{bytes} bytes")
+}
+
+/// Reads the regular file `path` whole, at most `limit` bytes of it; `what` names it in the
+/// errors (`"config"`, `"world file"`, `"run file"`). What is not a regular file (a folder, a
+/// device such as /dev/zero, a pipe) is refused before it is opened, so a pipe never blocks
+/// and a device is never read; a file of more than `limit` bytes (or one that grows past it
+/// while read) is refused. Every error is one line naming the file, what it is, and the fix.
+pub fn read_bounded(path: &Path, limit: u64, what: &str) -> anyhow::Result<Vec<u8>> {
+    use std::io::Read;
+    let file_of = if what.ends_with("file") {
+        what.to_string()
+    } else {
+        format!("{what} file")
+    };
+    let not_regular = |meta: &std::fs::Metadata| {
+        anyhow::anyhow!(
+            "{}: the {what} is {}, not a regular file; give the path of a {file_of}",
+            path.display(),
+            kind_of(meta)
+        )
+    };
+    let too_big = |size: Option<u64>| {
+        let has = size.map_or("more".to_string(), |s| format!("{}, more", size_words(s)));
+        anyhow::anyhow!(
+            "{}: the {what} has {has} than the {} a {what} may have; give the path of a {file_of}",
+            path.display(),
+            size_words(limit)
+        )
+    };
+    let meta = std::fs::metadata(path)
+        .with_context(|| format!("{}: cannot read the {what}", path.display()))?;
+    if !meta.is_file() {
+        return Err(not_regular(&meta));
+    }
+    if meta.len() > limit {
+        return Err(too_big(Some(meta.len())));
+    }
+    let file = std::fs::File::open(path)
+        .with_context(|| format!("{}: cannot read the {what}", path.display()))?;
+    // the path may have been replaced between the two looks: judge what was opened
+    let opened = file
+        .metadata()
+        .with_context(|| format!("{}: cannot read the {what}", path.display()))?;
+    if !opened.is_file() {
+        return Err(not_regular(&opened));
+    }
+    let mut buf = Vec::with_capacity(opened.len().min(limit) as usize);
+    file.take(limit.saturating_add(1))
+        .read_to_end(&mut buf)
+        .with_context(|| format!("{}: cannot read the {what}", path.display()))?;
+    if buf.len() as u64 > limit {
+        return Err(too_big(None));
+    }
+    Ok(buf)
+}
+
+/// [`read_bounded`] for a text file (a config, a world file): its bytes as UTF-8.
+pub fn read_text(path: &Path, limit: u64, what: &str) -> anyhow::Result<String> {
+    String::from_utf8(read_bounded(path, limit, what)?).map_err(|e| {
+        anyhow::anyhow!(
+            "{}: the {what} is not UTF-8 text (byte {}); give the path of a TOML file",
+            path.display(),
+            e.utf8_error().valid_up_to()
+        )
+    })
+}
+
 /// Refuses `path` if it is one of `inputs`, if something is there and `force` is off, or if
 /// what is there is not a regular file (a folder, a device, a pipe), even with `force`.
 pub fn check_new(path: &Path, inputs: &[&Path], force: bool) -> anyhow::Result<()> {
@@ -342,6 +452,63 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("not a regular file"), "{e}");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn only_a_regular_file_within_its_limit_is_read() {
+        let dir = std::env::temp_dir().join(format!("gepbot-read-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        let file = dir.join("c.toml");
+        std::fs::write(&file, b"0123456789").unwrap();
+        assert_eq!(read_bounded(&file, 10, "config").unwrap(), b"0123456789");
+        assert_eq!(read_text(&file, 10, "config").unwrap(), "0123456789");
+        let e = read_bounded(&file, 9, "config").unwrap_err().to_string();
+        assert!(
+            e.contains("c.toml: the config has 10 bytes, more than the 9 bytes"),
+            "{e}"
+        );
+        let e = read_bounded(&dir, 1 << 20, "config")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("the config is a folder, not a regular file"),
+            "{e}"
+        );
+        let e = format!(
+            "{:#}",
+            read_bounded(&dir.join("no"), 10, "run file").unwrap_err()
+        );
+        assert!(e.contains("no: cannot read the run file: "), "{e}");
+        std::fs::write(&file, [b'a', 0xff, b'b']).unwrap();
+        let e = read_text(&file, 10, "world file").unwrap_err().to_string();
+        assert!(e.contains("not UTF-8 text (byte 1)"), "{e}");
+        #[cfg(unix)]
+        {
+            // a device is never read, a pipe never opened (opening it would wait for a writer)
+            let e = read_bounded(Path::new("/dev/zero"), 1 << 20, "run file")
+                .unwrap_err()
+                .to_string();
+            assert!(e.contains("/dev/zero: the run file is a device"), "{e}");
+            let fifo = dir.join("fifo");
+            let made = std::process::Command::new("mkfifo").arg(&fifo).status();
+            if made.is_ok_and(|s| s.success()) {
+                let e = read_bounded(&fifo, 1 << 20, "config")
+                    .unwrap_err()
+                    .to_string();
+                assert!(e.contains("the config is a pipe (FIFO)"), "{e}");
+            }
+        }
+        // a file whose size the system does not tell (as /proc's) is still bounded
+        if let Ok(m) = std::fs::metadata("/proc/self/status")
+            && m.len() == 0
+        {
+            let e = read_bounded(Path::new("/proc/self/status"), 8, "config").unwrap_err();
+            assert!(e.to_string().contains("has more than the 8 bytes"), "{e}");
+        }
+        assert_eq!(size_words(1 << 20), "1 MiB");
+        assert_eq!(size_words(3 << 29), "1.5 GiB");
         std::fs::remove_dir_all(&dir).unwrap();
     }
 

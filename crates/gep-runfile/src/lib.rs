@@ -47,7 +47,9 @@ pub mod scene;
 pub mod topics;
 mod writer;
 
-pub use reader::{OwnedMessage, RunData, RunFile, generation_messages, holds_nothing};
+pub use reader::{
+    OwnedMessage, RunData, RunFile, generation_messages, holds_nothing, read_run_file,
+};
 pub use records::{
     BestMessage, ConfigMessage, EffectMessage, GenerationMessage, PopulationMessage, Record,
     SummaryMessage, Time,

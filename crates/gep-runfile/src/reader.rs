@@ -4,14 +4,21 @@
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use anyhow::{Context, anyhow};
+use anyhow::anyhow;
 
+use crate::files::{MAX_RUN_FILE, read_bounded};
 use crate::records::{
     BestMessage, ConfigMessage, GenerationMessage, PopulationMessage, PopulationSizes,
     SummaryMessage,
 };
 use crate::scan::{Damage, each_message};
 use crate::topics::{CONFIG as CONFIG_TOPIC, RunTopic};
+
+/// The bytes of the run file `path`: a regular file of at most [`MAX_RUN_FILE`] bytes (a
+/// device, a pipe or a folder is refused before it is opened).
+pub fn read_run_file(path: &Path) -> anyhow::Result<Vec<u8>> {
+    read_bounded(path, MAX_RUN_FILE, "run file")
+}
 
 /// One run as read back.
 #[derive(Clone, Debug, Default)]
@@ -53,8 +60,7 @@ impl RunFile {
     /// generation and the final population's chromosomes (the tables need neither, and they
     /// are most of a long run's records).
     pub fn read_parts(path: &Path, chromosomes: bool) -> anyhow::Result<RunFile> {
-        let buf = std::fs::read(path)
-            .with_context(|| format!("{}: cannot read the run file", path.display()))?;
+        let buf = read_run_file(path)?;
         Self::parse(&buf, chromosomes).map_err(|e| anyhow!("{}: {e}", path.display()))
     }
 
@@ -70,8 +76,7 @@ impl RunFile {
             }
         }
         impl std::error::Error for Found {}
-        let buf = std::fs::read(path)
-            .with_context(|| format!("{}: cannot read the run file", path.display()))?;
+        let buf = read_run_file(path)?;
         let mut config: Option<ConfigMessage> = None;
         let read = each_message(&buf, |m| {
             if m.topic != CONFIG_TOPIC {
@@ -166,7 +171,7 @@ impl RunFile {
 /// Whether a file holds no complete message: a prefix of the MCAP magic, or the magic
 /// followed by no complete message (what a run killed before its first record leaves).
 pub fn holds_nothing(path: &Path) -> bool {
-    let Ok(buf) = std::fs::read(path) else {
+    let Ok(buf) = read_run_file(path) else {
         return false;
     };
     if buf.len() < mcap::MAGIC.len() {
@@ -207,8 +212,7 @@ pub fn generation_messages(
     struct Generation {
         generation: usize,
     }
-    let buf = std::fs::read(path)
-        .with_context(|| format!("{}: cannot read the run file", path.display()))?;
+    let buf = read_run_file(path)?;
     let topics = [RunTopic::Evolution.of(run), RunTopic::Best.of(run)];
     let mut out = Vec::new();
     each_message(&buf, |m| {

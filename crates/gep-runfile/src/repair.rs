@@ -5,7 +5,7 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use anyhow::{Context, anyhow};
+use anyhow::anyhow;
 
 use crate::files;
 use crate::reader::RunFile;
@@ -47,8 +47,7 @@ pub fn repaired_path(file: &Path) -> PathBuf {
 /// renamed into place once complete.
 pub fn repair(input: &Path, out: &Path, force: bool) -> anyhow::Result<Repaired> {
     files::check_new(out, &[input], force)?;
-    let buf = std::fs::read(input)
-        .with_context(|| format!("{}: cannot read the run file", input.display()))?;
+    let buf = crate::reader::read_run_file(input)?;
     let file = RunFile::from_bytes(&buf).map_err(|e| anyhow!("{}: {e}", input.display()))?;
     let temp = files::partial_path(out);
     let (messages, scan) = copy(&buf, &temp, &file)?;

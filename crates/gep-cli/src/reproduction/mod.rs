@@ -15,6 +15,11 @@ use crate::signals::Outcome;
 use plan::RunSet;
 use run::{State, Timing, duration, run_all, survey};
 
+/// The most CPUs a Slurm task may ask for (`--threads` with `--slurm`, the job's
+/// `--cpus-per-task`): more than the largest cluster nodes have (2 × 192 cores with two
+/// hardware threads each is 768), so a typing slip is refused here, not by `sbatch`.
+pub const MAX_SLURM_CPUS: usize = 1024;
+
 /// What to run of the study, and where.
 #[derive(Clone, Debug)]
 pub struct StudyRequest {
@@ -75,6 +80,19 @@ fn plan_flags(a: &StudyRequest) -> Vec<String> {
 /// array for them), then its report.
 pub fn study(a: &StudyRequest) -> anyhow::Result<Outcome> {
     let dir = a.folder.clone();
+    // threads of this machine, or the CPUs of a Slurm task on a cluster node
+    match a.threads {
+        Some(t) if a.slurm => crate::evolution::check_threads(
+            t,
+            MAX_SLURM_CPUS,
+            "the CPUs a Slurm task can have on one node",
+        )?,
+        Some(t) => {
+            let (max, per) = crate::evolution::max_threads();
+            crate::evolution::check_threads(t, max, &per)?
+        }
+        None => {}
+    }
     if !a.configs.is_dir() {
         bail!(
             "--configs {}: no such folder; run from the gepbot repository or give --configs DIR",
