@@ -50,7 +50,7 @@ pub mod shell;
 pub mod topics;
 mod writer;
 
-pub use reader::{OwnedMessage, RunData, RunFile, holds_nothing};
+pub use reader::{OwnedMessage, RunData, RunFile, holds_nothing, read_run_file};
 pub use records::{
     BestMessage, ConfigMessage, EffectMessage, GenerationMessage, PopulationMessage, Record,
     SummaryMessage, Time,

@@ -5,7 +5,7 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use anyhow::{Context, anyhow};
+use anyhow::anyhow;
 
 use crate::files;
 use crate::reader::RunFile;
@@ -47,8 +47,7 @@ pub fn repaired_path(file: &Path) -> PathBuf {
 /// renamed into place once complete.
 pub fn repair(input: &Path, out: &Path, force: bool) -> anyhow::Result<Repaired> {
     let claimed = files::Claimed::new(out, &[input], force)?;
-    let buf = std::fs::read(input)
-        .with_context(|| format!("{}: cannot read the run file", input.display()))?;
+    let buf = crate::reader::read_run_file(input)?;
     let file = RunFile::from_bytes(&buf).map_err(|e| anyhow!("{}: {e}", input.display()))?;
     let (messages, scan) = copy(&buf, &claimed.temp, &file)?;
     claimed.complete()?;
