@@ -285,7 +285,7 @@ pub fn evolve(a: EvolveRequest, slots: Option<&SlotUser<'_>>) -> anyhow::Result<
     let pb = output::Progress::new((runs.len() * exp.engine.generations) as u64, a.quiet);
     let started = Instant::now();
     let mut lines = Vec::new();
-    let plan = RunPlan {
+    let plan = RunBatch {
         exp: &exp,
         runs: &runs,
         seed: config.seed,
@@ -334,7 +334,7 @@ pub fn evolve(a: EvolveRequest, slots: Option<&SlotUser<'_>>) -> anyhow::Result<
 }
 
 /// The runs of one `evolve` and what they share.
-struct RunPlan<'a> {
+struct RunBatch<'a> {
     exp: &'a Experiment,
     runs: &'a [usize],
     seed: u64,
@@ -357,7 +357,7 @@ enum Event {
     Done(anyhow::Result<SummaryMessage>),
 }
 
-impl RunPlan<'_> {
+impl RunBatch<'_> {
     /// Runs the `i`-th run of the plan into `sink`.
     fn evolve(&self, i: usize, sink: &mut impl Sink) -> anyhow::Result<SummaryMessage> {
         let k = self.runs[i];
@@ -399,7 +399,7 @@ impl RunPlan<'_> {
 
     /// `workers` runs at a time, each on one thread; the file receives the oldest run's
     /// messages as they come and the others' once the runs before them are written, so it
-    /// holds the same bytes as [`RunPlan::one_by_one`] would write.
+    /// holds the same bytes as [`RunBatch::one_by_one`] would write.
     fn side_by_side(
         &self,
         workers: usize,

@@ -9,7 +9,7 @@ use anyhow::{Context, anyhow};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use crate::analysis::summary::mutation_shares;
+use crate::analysis::statistics::mutation_shares;
 use crate::analysis::{Comparison, ExperimentRuns, curves};
 
 /// DejaVu Sans (licence in assets/), so PNG charts have their text on any machine.

@@ -4,7 +4,7 @@
 
 pub mod generalisation;
 pub mod runs;
-pub mod summary;
+pub mod statistics;
 
 pub use runs::{ExperimentRuns, load, load_parts};
-pub use summary::{Comparison, HeadRow, Summary, compare, curves, run_averages, summary};
+pub use statistics::{Comparison, HeadRow, Statistics, compare, curves, run_averages, statistics};

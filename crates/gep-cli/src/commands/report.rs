@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use anyhow::bail;
 use serde::Serialize;
 
-use crate::analysis::{self, Comparison, ExperimentRuns, HeadRow, Summary};
+use crate::analysis::{self, Comparison, ExperimentRuns, HeadRow, Statistics};
 use crate::cli::ReportArgs;
 use crate::output::{terminal, terminal_path};
 use crate::plots;
@@ -14,7 +14,7 @@ use crate::plots;
 /// What `report --json` writes.
 #[derive(Serialize)]
 struct Report {
-    experiments: Vec<Summary>,
+    experiments: Vec<Statistics>,
     #[serde(skip_serializing_if = "Option::is_none")]
     comparison: Option<Comparison>,
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -115,7 +115,7 @@ pub fn run(args: ReportArgs) -> anyhow::Result<()> {
         eprintln!("gepbot: partial: {}", terminal(note));
     }
     let mut report = Report {
-        experiments: exps.iter().map(|e| analysis::summary(e)).collect(),
+        experiments: exps.iter().map(|e| analysis::statistics(e)).collect(),
         comparison: b.as_ref().map(|b| analysis::compare(&a, b)),
         plots: None,
         csv: None,
@@ -158,11 +158,11 @@ fn opt(v: Option<f64>) -> String {
 /// A row of the table: its label and one cell per experiment.
 type Row = (String, Vec<String>);
 
-fn row(label: &str, exps: &[Summary], cell: impl Fn(&Summary) -> String) -> Row {
+fn row(label: &str, exps: &[Statistics], cell: impl Fn(&Statistics) -> String) -> Row {
     (label.to_string(), exps.iter().map(cell).collect())
 }
 
-fn quartile(s: &Summary, f: impl Fn(&gep_core::analysis::Quartiles) -> f64) -> String {
+fn quartile(s: &Statistics, f: impl Fn(&gep_core::analysis::Quartiles) -> f64) -> String {
     num(s.final_best.as_ref().map_or(f64::NAN, f))
 }
 
@@ -211,7 +211,7 @@ fn rows(report: &Report) -> Vec<Row> {
         ));
     }
     if exps.iter().any(|e| e.mutation_effect.is_some()) {
-        let share = |e: &Summary, f: fn(&analysis::summary::MutationShares) -> f64| {
+        let share = |e: &Statistics, f: fn(&analysis::statistics::MutationShares) -> f64| {
             num(e.mutation_effect.as_ref().map_or(f64::NAN, f))
         };
         rows.push(row("mutation effect +/0/−", exps, |e| {

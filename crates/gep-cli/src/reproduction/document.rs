@@ -13,7 +13,7 @@ use gep_core::stats::mean;
 use super::plan::{Pair, Plan, RunSet, StudyExperiment};
 use super::run::{State, survey};
 use crate::analysis::generalisation::{Scores, generalise};
-use crate::analysis::summary::{evaluations_to_success, first_successes};
+use crate::analysis::statistics::{evaluations_to_success, first_successes};
 use crate::analysis::{self, ExperimentRuns, curves, run_averages};
 use crate::config::Config;
 
@@ -340,7 +340,7 @@ fn linker_table(out: &mut String, l: &mut Loaded, e: &StudyExperiment) -> anyhow
         if x.linkers.is_empty() {
             continue;
         }
-        let shares = analysis::summary(x).linker_usage_successful;
+        let shares = analysis::statistics(x).linker_usage_successful;
         let cells = x
             .linkers
             .iter()
@@ -361,7 +361,7 @@ fn linker_table(out: &mut String, l: &mut Loaded, e: &StudyExperiment) -> anyhow
 fn mutation_table(out: &mut String, l: &mut Loaded, e: &StudyExperiment) -> anyhow::Result<()> {
     let mut rows = Vec::new();
     for name in &e.rows {
-        let Some(m) = analysis::summary::mutation_shares(l.get(name, 0)?) else {
+        let Some(m) = analysis::statistics::mutation_shares(l.get(name, 0)?) else {
             continue;
         };
         rows.push(vec![
@@ -393,7 +393,7 @@ fn mutation_table(out: &mut String, l: &mut Loaded, e: &StudyExperiment) -> anyh
 fn tests_table(out: &mut String, l: &mut Loaded, e: &StudyExperiment) -> anyhow::Result<()> {
     let mut rows = Vec::new();
     for name in &e.rows {
-        let s = analysis::summary(l.get(name, 0)?);
+        let s = analysis::statistics(l.get(name, 0)?);
         for (world, g) in &s.generalisation {
             rows.push(vec![
                 format!("`{name}`"),

@@ -59,7 +59,7 @@ pub struct TestWorld {
 
 /// The study's statistics of one experiment (`report --json` writes it as is).
 #[derive(Clone, Debug, Serialize)]
-pub struct Summary {
+pub struct Statistics {
     /// The experiment's name.
     pub name: String,
     /// The files read.
@@ -273,7 +273,7 @@ fn one_node_shares(e: &ExperimentRuns) -> (Option<f64>, Option<f64>) {
 }
 
 /// The study's statistics of one experiment.
-pub fn summary(e: &ExperimentRuns) -> Summary {
+pub fn statistics(e: &ExperimentRuns) -> Statistics {
     let c = curves(e);
     let to_success = evaluations_to_success(e);
     let mut orf_lengths: BTreeMap<usize, usize> = BTreeMap::new();
@@ -286,7 +286,7 @@ pub fn summary(e: &ExperimentRuns) -> Summary {
         *orf_lengths.entry(*s).or_default() += 1;
     }
     let (terminal_root_share, one_node_controller_share) = one_node_shares(e);
-    Summary {
+    Statistics {
         name: e.label.clone(),
         files: e.files.iter().map(|f| f.display().to_string()).collect(),
         runs: e.runs.len(),
@@ -354,7 +354,7 @@ pub struct HeadRow {
 impl HeadRow {
     /// The row of one experiment.
     pub fn of(e: &ExperimentRuns) -> Self {
-        let s = summary(e);
+        let s = statistics(e);
         HeadRow {
             head: e.head,
             file: e.files[0].display().to_string(),
