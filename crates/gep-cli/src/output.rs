@@ -182,6 +182,13 @@ pub fn count(n: usize, thing: &str) -> String {
     }
 }
 
+/// Pretty JSON with its object keys in sorted order: the order the `--json` outputs of
+/// `report`, `generalize` and `worlds` have always had, whatever the field order of the
+/// struct they serialize.
+pub fn sorted_json(v: &impl serde::Serialize) -> anyhow::Result<String> {
+    Ok(serde_json::to_string_pretty(&serde_json::to_value(v)?)?)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

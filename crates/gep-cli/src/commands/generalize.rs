@@ -16,8 +16,7 @@ pub fn run(a: GeneralizeArgs) -> anyhow::Result<()> {
     let report = generalise(std::slice::from_ref(&a.file), &a.world, a.threshold)?;
     let threshold = report.threshold;
     if a.json {
-        let json = serde_json::to_value(&report)?;
-        println!("{}", serde_json::to_string_pretty(&json)?);
+        println!("{}", crate::output::sorted_json(&report)?);
         return Ok(());
     }
     let p = &report.final_population;

@@ -8,6 +8,7 @@ use serde::Serialize;
 
 use crate::analysis::{self, Comparison, ExperimentRuns, HeadRow, Statistics};
 use crate::cli::ReportArgs;
+use crate::output::sorted_json;
 use crate::output::{terminal, terminal_path};
 use crate::plots;
 
@@ -29,11 +30,6 @@ struct Sweep {
     by_head: Vec<HeadRow>,
     #[serde(skip_serializing_if = "Option::is_none")]
     plots: Option<Vec<String>>,
-}
-
-/// Pretty JSON with the keys in sorted order (the order `report --json` has always had).
-fn sorted_json(v: &impl Serialize) -> anyhow::Result<String> {
-    Ok(serde_json::to_string_pretty(&serde_json::to_value(v)?)?)
 }
 
 fn displayed(paths: &[PathBuf]) -> Vec<String> {

@@ -1,30 +1,21 @@
 //! `gepbot sample`: scores random chromosomes drawn as the config's initial population is
 //! drawn, and says how often chance alone reaches the success predicate.
 
-use anyhow::anyhow;
-
 use crate::cli::SampleArgs;
-use crate::config::Config;
-use crate::experiment::resolve_file;
+use crate::evolution::{EvolveRequest, planned};
 use crate::sampling::sample;
 
 /// Runs the command.
 pub fn run(a: SampleArgs) -> anyhow::Result<()> {
-    let mut c = Config::load_with(&a.config, &a.sets)?;
-    if let Some(h) = a.head {
-        c.algorithm.head = h;
-    }
-    if let Some(w) = &a.world {
-        c.set_world(w).map_err(|e| anyhow!(e))?;
-    }
-    let mut flags = Vec::new();
-    flags.extend(a.head.map(|h| ("algorithm.head", format!("--head {h}"))));
-    flags.extend(
-        a.world
-            .as_ref()
-            .map(|w| ("world.name", format!("--world {w}"))),
-    );
-    let exp = resolve_file(&c, &a.config, &flags)?;
+    // the config and its overrides resolved as `evolve` resolves them
+    let request = EvolveRequest {
+        config: a.config.clone(),
+        head: a.head,
+        world: a.world.clone(),
+        sets: a.sets.clone(),
+        ..EvolveRequest::default()
+    };
+    let (c, exp) = planned(&request)?;
     let s = sample(
         &exp,
         &a.config.display().to_string(),

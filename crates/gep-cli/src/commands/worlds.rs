@@ -54,9 +54,7 @@ fn describe() -> anyhow::Result<Vec<WorldInfo>> {
 pub fn list(a: WorldsArgs) -> anyhow::Result<()> {
     let worlds = describe()?;
     if a.json {
-        // keys in sorted order, as `worlds --json` has always written them
-        let json = serde_json::to_value(&worlds)?;
-        println!("{}", serde_json::to_string_pretty(&json)?);
+        println!("{}", crate::output::sorted_json(&worlds)?);
         return Ok(());
     }
     println!(
