@@ -366,3 +366,79 @@ fn slurm_paths_are_quoted_and_control_characters_refused() {
         .unwrap();
     assert!(o.status.success(), "{}", text(&o.stderr));
 }
+
+/// The whole study at 2%: REPORT.md opens with every claim of the study's data file and its
+/// verdict, and each chapter's section sets the study's values beside gepbot's.
+#[test]
+fn a_whole_study_sets_the_published_values_beside_its_own() {
+    let dir = scratch("study-published");
+    let o = gepbot(&["study", dir.to_str().unwrap(), "--scale", "0.02", "--quiet"]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let report = std::fs::read_to_string(dir.join("REPORT.md")).unwrap();
+    let data =
+        std::fs::read_to_string(root().join("crates/gep-cli/data/study-values.toml")).unwrap();
+    let claims = data.lines().filter(|l| *l == "[[claim]]").count();
+    assert!(claims >= 20, "{claims} claims");
+    // the summary: one line per claim, each with a verdict and a link to its section
+    let top = &report[..report.find("<a id=").unwrap()];
+    assert!(top.contains("## The study's claims at a glance"));
+    let lines: Vec<&str> = top
+        .lines()
+        .filter(|l| l.starts_with("| ") && l.contains("](#"))
+        .collect();
+    assert_eq!(lines.len(), claims, "{top}");
+    let (mut hold, mut partly, mut not) = (0, 0, 0);
+    for l in &lines {
+        match () {
+            _ if l.contains("**holds**") => hold += 1,
+            _ if l.contains("**partly**") => partly += 1,
+            _ if l.contains("**does not hold**") => not += 1,
+            _ => panic!("no verdict: {l}"),
+        }
+        let id = l
+            .rsplit("](#")
+            .next()
+            .unwrap()
+            .trim_end_matches(" |")
+            .trim_end_matches(')');
+        assert!(
+            report.contains(&format!("<a id=\"{id}\"></a>")),
+            "no section {id}"
+        );
+    }
+    assert!(
+        top.contains(&format!(
+            "Of {claims} claims: {hold} hold, {partly} hold partly, {not} do not hold."
+        )),
+        "{top}"
+    );
+    assert!(
+        top.contains("95% Wilson interval"),
+        "the rules are stated once at the top"
+    );
+    // a "study" column in the sections of chapters 3, 4 and 5
+    for id in [
+        "oa-ug",
+        "wall-grid",
+        "le-grid",
+        "mutation-effect",
+        "le-rg-cont",
+    ] {
+        let start = report.find(&format!("<a id=\"{id}\"></a>")).unwrap();
+        let end = report[start + 1..]
+            .find("<a id=")
+            .map_or(report.len(), |e| start + 1 + e);
+        let section = &report[start..end];
+        assert!(
+            section.contains("| claim | cite | measured | gepbot | study | verdict |"),
+            "{id}: no study column"
+        );
+    }
+    // Table 4.1's predicates are gepbot's own (cells times starts): they hold at any scale
+    for (room, cells) in [("room1", 600), ("room3", 680), ("room5", 760)] {
+        let row = format!(
+            "| Table 4.1 | success predicate: `wall-grid-mg-{room}` | {cells} | {cells} | holds |"
+        );
+        assert!(report.contains(&row), "{row}");
+    }
+}

@@ -17,18 +17,25 @@ run() { # name config [evolve flags...]
   shift
   evolve_once "$OUT/$name.mcap" "$@"
 }
+shipped() { # name study-run-set config [evolve flags...]: the study's run set when it has it
+  local name=$1 set=$2
+  shift 2
+  from_study "$OUT/$name.mcap" "$set" || evolve_once "$OUT/$name.mcap" "$@"
+}
 for part in $PARTS; do
   case $part in
   wall)
     for room in wall2 wall3 wall4 wall5; do
-      for alg in ug mg; do run "wall-$alg-$room" "wall-cont-$alg" --world "$room"; done
+      for alg in ug mg; do
+        shipped "wall-$alg-$room" "wall-cont-$alg-$room" "wall-cont-$alg" --world "$room"
+      done
     done
     for alg in ug mg; do run "wall-cells-$alg-wall2" "wall-cont-$alg" --set task.points=cells; done
     ;;
   chapter3)
-    for h in 2 3 4 5 6 7 8 9 10; do run "oa-ug-h$h" oa-ug --head "$h"; done
+    for h in 2 3 4 5 6 7 8 9 10; do shipped "oa-ug-h$h" "oa-ug-h$h" oa-ug --head "$h"; done
     for c in "${CHAPTER3[@]}"; do
-      run "$c" "$c"
+      shipped "$c" "$c" "$c"
     done
     # Simbad's DifferentialKinematic uses the robot's radius as the half wheel base
     run wheel-base-0.3-multi-out-dd multi-out-dd --set robot.wheel_base=0.3
@@ -44,15 +51,17 @@ for part in $PARTS; do
     ;;
   forage)
     for c in ug oa energy cascaded; do
-      run "forage-$c" "forage-$c"
+      shipped "forage-$c" "forage-$c" "forage-$c"
       run "forage-cells-$c" "forage-$c" --set task.coordinates=cells
     done
     ;;
   lerg)
     for room in wall2 wall3 wall4 wall5; do
-      for alg in mg le rg mgl; do run "lerg-$alg-$room" "le-rg-cont-$alg" --world "$room"; done
+      for alg in mg le rg mgl; do
+        shipped "lerg-$alg-$room" "le-rg-cont-$alg-$room" "le-rg-cont-$alg" --world "$room"
+      done
     done
-    run lerg-le-ifand-wall2 le-rg-cont-le-ifand
+    shipped lerg-le-ifand-wall2 le-rg-cont-le-ifand-wall2 le-rg-cont-le-ifand
     ;;
   lerg-cells)
     # the earlier reading of eq. 4.2 (a point per wall-adjacent 1 m cell entered: a lap per start)

@@ -10,6 +10,7 @@ source docs/fidelity/lib.sh
 OUT=${1:-runs/fidelity/gp}
 mkdir -p "$OUT"
 for room in room1 room2 room3 room4 room5; do
-  evolve_once "$OUT/gp-$room.mcap" wall-grid-gp --world "$room"
+  from_study "$OUT/gp-$room.mcap" "wall-grid-gp-$room" ||
+    evolve_once "$OUT/gp-$room.mcap" wall-grid-gp --world "$room"
 done
-evolve_once "$OUT/oa-gp.mcap" oa-gp
+from_study "$OUT/oa-gp.mcap" oa-gp || evolve_once "$OUT/oa-gp.mcap" oa-gp

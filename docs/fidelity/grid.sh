@@ -18,7 +18,13 @@ set_sel=$(selection_set "$SEL")
 run() { # config world out
   local gens=$GENS
   [[ $2 == room1 ]] && gens=200
-  evolve_once "$3" "$1" --world "$2" --runs "$RUNS" --generations "$gens" --set "$set_sel"
+  # the shipped readings at the study's sizes: the study's own run set
+  if [[ $SEL == roulette && $RUNS == 50 && $GENS == 500 ]] && from_study "$3" "$1-$2"; then
+    return 0
+  fi
+  local sel=()
+  [[ $SEL == roulette ]] || sel=(--set "$set_sel")
+  evolve_once "$3" "$1" --world "$2" --runs "$RUNS" --generations "$gens" "${sel[@]}"
 }
 for room in $ROOMS; do
   for alg in ug mg; do run "wall-grid-$alg" "$room" "$OUT/$SEL-$alg-$room.mcap"; done

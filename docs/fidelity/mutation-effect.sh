@@ -9,5 +9,7 @@ OUT=${1:-runs/fidelity/mutation-effect}; SEL=${2:-roulette}
 mkdir -p "$OUT"
 set_sel=$(selection_set "$SEL")
 for alg in ug mg le rg; do
-  evolve_once "$OUT/$SEL-$alg.mcap" "mutation-effect-$alg" --set "$set_sel"
+  f=$OUT/$SEL-$alg.mcap
+  [[ $SEL == roulette ]] && from_study "$f" "mutation-effect-$alg" && continue
+  evolve_once "$f" "mutation-effect-$alg" --set "$set_sel"
 done

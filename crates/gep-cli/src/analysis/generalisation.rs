@@ -78,6 +78,11 @@ pub struct Generalisation {
     /// The unique successful controllers by phenotype length (keyed by its digits, in the
     /// order of text, as every report so far lists them).
     pub successful_unique_by_length: BTreeMap<String, Scores>,
+    /// Every controller of the final populations that reached the maximum in training (each
+    /// copy counted), by phenotype length: Table 3.4's controllers of the last population.
+    pub successful_by_length: BTreeMap<usize, Scores>,
+    /// The runs whose final population was tested.
+    pub runs: usize,
 }
 
 /// Every controller of the final populations of `files` (one experiment) tested in `world`:
@@ -140,8 +145,15 @@ pub fn generalise(
     // unique controllers that reached the maximum in training, grouped by phenotype length
     let mut seen = BTreeSet::new();
     let mut groups: BTreeMap<usize, (Vec<f64>, Vec<f64>)> = BTreeMap::new();
+    let mut copies: BTreeMap<usize, (Vec<f64>, Vec<f64>)> = BTreeMap::new();
     for i in 0..train.len() {
-        if train[i] >= exp.task.success() && seen.insert(expressions[i].clone()) {
+        if train[i] < exp.task.success() {
+            continue;
+        }
+        let c = copies.entry(sizes[i]).or_default();
+        c.0.push(train[i]);
+        c.1.push(tested[i]);
+        if seen.insert(expressions[i].clone()) {
             let g = groups.entry(sizes[i]).or_default();
             g.0.push(train[i]);
             g.1.push(tested[i]);
@@ -170,5 +182,10 @@ pub fn generalise(
             .iter()
             .map(|(len, (tr, te))| (len.to_string(), Scores::of(tr, te, threshold)))
             .collect(),
+        successful_by_length: copies
+            .iter()
+            .map(|(len, (tr, te))| (*len, Scores::of(tr, te, threshold)))
+            .collect(),
+        runs: runs.iter().filter(|r| r.population.is_some()).count(),
     })
 }

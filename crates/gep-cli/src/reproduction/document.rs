@@ -12,7 +12,7 @@ use gep_core::stats::mean;
 
 use super::plan::{Pair, Plan, RunSet, StudyExperiment};
 use super::run::{State, survey};
-use crate::analysis::generalisation::{Scores, generalise};
+use crate::analysis::generalisation::{Generalisation, Scores, generalise};
 use crate::analysis::statistics::{evaluations_to_success, first_successes};
 use crate::analysis::{self, ExperimentRuns, curves, run_averages};
 use crate::config::Config;
@@ -32,11 +32,15 @@ const READINGS: [&str; 10] = [
 ];
 
 /// Loaded run sets, each at the generation arms asked for.
-struct Loaded {
+pub(super) struct Loaded {
     files: BTreeMap<String, Vec<PathBuf>>,
-    cache: BTreeMap<Key, ExperimentRuns>,
+    /// The run sets loaded so far.
+    pub(super) cache: BTreeMap<Key, ExperimentRuns>,
     sets: BTreeMap<String, RunSet>,
-    configs: BTreeMap<String, Config>,
+    /// Each run set's config.
+    pub(super) configs: BTreeMap<String, Config>,
+    /// Final populations tested in a world: (run set, world).
+    tested: BTreeMap<(String, String), Generalisation>,
 }
 
 /// A loaded run set: its name and the generations it is cut to.
@@ -66,8 +70,22 @@ impl Loaded {
             .retain(|(name, arm), _| sets[name].generations == *arm);
     }
 
+    /// The final populations of `name` tested in `world` (once per study report).
+    pub(super) fn generalisation(
+        &mut self,
+        name: &str,
+        world: &str,
+    ) -> anyhow::Result<&Generalisation> {
+        let key = (name.to_string(), world.to_string());
+        if !self.tested.contains_key(&key) {
+            let g = generalise(&self.files[name], world, None)?;
+            self.tested.insert(key.clone(), g);
+        }
+        Ok(&self.tested[&key])
+    }
+
     /// The run set `name` cut to `arm` generations (0: all it has).
-    fn get(&mut self, name: &str, arm: usize) -> anyhow::Result<&ExperimentRuns> {
+    pub(super) fn get(&mut self, name: &str, arm: usize) -> anyhow::Result<&ExperimentRuns> {
         let key = self.load(name, arm)?;
         Ok(&self.cache[&key])
     }
@@ -422,9 +440,9 @@ fn tests_table(out: &mut String, l: &mut Loaded, e: &StudyExperiment) -> anyhow:
 }
 
 /// The generalisation protocol: every controller of the final populations in a test world.
-fn generalise_tables(out: &mut String, l: &Loaded, e: &StudyExperiment) -> anyhow::Result<()> {
+fn generalise_tables(out: &mut String, l: &mut Loaded, e: &StudyExperiment) -> anyhow::Result<()> {
     for (name, world) in &e.generalise {
-        let g = generalise(&l.files[name], world, None)?;
+        let g = l.generalisation(name, world)?;
         let _ = writeln!(
             out,
             "### Generalisation of `{name}` in {world} (threshold {})\n",
@@ -580,6 +598,7 @@ fn files(
         cache: BTreeMap::new(),
         sets: BTreeMap::new(),
         configs: BTreeMap::new(),
+        tested: BTreeMap::new(),
     };
     let mut missing = Vec::new();
     for f in survey(&super::plan::needed(plan, exps), runs, configs)? {
@@ -687,7 +706,10 @@ pub fn write(
             format!(" --only {}", only.join(" "))
         }
     );
+    let judged = super::published::judge(&mut l, plan, exps)?;
+    super::published::summary(&mut out, &judged);
     for (k, e) in exps.iter().enumerate() {
+        let _ = writeln!(out, "<a id=\"{}\"></a>\n", e.id);
         let _ = writeln!(out, "## {}. {}: {}\n", k + 1, e.id, e.title);
         let names: Vec<String> = e.rows.iter().map(|r| format!("`runs/{r}.mcap`")).collect();
         let _ = writeln!(out, "Run files: {}.\n", names.join(", "));
@@ -707,7 +729,8 @@ pub fn write(
         linker_table(&mut out, &mut l, e)?;
         mutation_table(&mut out, &mut l, e)?;
         tests_table(&mut out, &mut l, e)?;
-        generalise_tables(&mut out, &l, e)?;
+        generalise_tables(&mut out, &mut l, e)?;
+        super::published::section(&mut out, &judged, e.id);
         let plots = dir.join("plots").join(e.id);
         let mut pictures = Vec::new();
         pictures.extend(sweep_table(&mut out, &mut l, e, &plots)?);

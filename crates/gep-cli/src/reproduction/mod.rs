@@ -4,6 +4,7 @@
 
 pub mod document;
 pub mod plan;
+pub mod published;
 pub mod run;
 pub mod slurm;
 
