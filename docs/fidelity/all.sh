@@ -18,6 +18,7 @@ docs/fidelity/cells.sh
 docs/fidelity/test2-irregular.sh
 docs/fidelity/grid.sh runs/fidelity/grid roulette
 docs/fidelity/grid-readings.sh
+docs/fidelity/continuous.sh runs/fidelity/continuous wall-readings
 docs/fidelity/grid.sh runs/fidelity/grid roulette-clipped
 docs/fidelity/grid.sh runs/fidelity/grid tournament
 docs/fidelity/continuous.sh runs/fidelity/continuous lerg-cells lerg-half

@@ -2,6 +2,7 @@
 # The continuous part of the study at full size (each config's own runs and sizes) under the
 # shipped readings, and under the earlier readings where docs/FIDELITY.md compares them.
 # Usage: docs/fidelity/continuous.sh [OUT] [PART...]   PART: wall chapter3 forage lerg (all),
+#   wall-readings (wall following within 0.5 m and from the robot's edge),
 #   lerg-half (le-rg-cont in wall2 with points within 0.5 m), lerg-cells (wall2 under the earlier
 #   cell points)
 set -euo pipefail
@@ -31,6 +32,16 @@ for part in $PARTS; do
       done
     done
     for alg in ug mg; do run "wall-cells-$alg-wall2" "wall-cont-$alg" --set task.points=cells; done
+    ;;
+  wall-readings)
+    # the study's other wording of eq. 4.2 ("less than 0.5 metres away") and the distance
+    # measured from the robot's edge: does ugGEP fall toward the study's 40%?
+    for room in wall2 wall3 wall4 wall5; do
+      for alg in ug mg; do
+        run "wall-half-$alg-$room" "wall-cont-$alg" --world "$room" --set task.distance=0.5
+        run "wall-edge-$alg-$room" "wall-cont-$alg" --world "$room" --set task.measured_from=edge
+      done
+    done
     ;;
   chapter3)
     for h in 2 3 4 5 6 7 8 9 10; do shipped "oa-ug-h$h" "oa-ug-h$h" oa-ug --head "$h"; done
@@ -72,6 +83,6 @@ for part in $PARTS; do
     for alg in mg le rg mgl; do run "lerg-half-$alg-wall2" "le-rg-cont-$alg" --set task.distance=0.5; done
     run lerg-half-le-ifand-wall2 le-rg-cont-le-ifand --set task.distance=0.5
     ;;
-  *) echo "unknown part $part: wall, chapter3, forage, lerg, lerg-half or lerg-cells" >&2; exit 2 ;;
+  *) echo "unknown part $part: wall, wall-readings, chapter3, forage, lerg, lerg-half or lerg-cells" >&2; exit 2 ;;
   esac
 done

@@ -20,6 +20,11 @@ READINGS=(
   "root-half-forward|ug mg|room1 room3|--set evolution.init=root-function-half --set grid.no_action=forward"
   "idle-evaluation|ug mg|room1|--set evolution.init=uniform --set grid.no_action=stay --set grid.idle_stops=evaluation"
   "if-obstacle-g1|mg|room1 room3|--set evolution.init=uniform --set grid.no_action=stay --set algorithm.linker=IF-OBSTACLE-G1"
+  # the compass robot (Lazarus & Hu's) under the other selections, with the shipped init and
+  # no-action readings: the combination issue 27 asks about
+  "compass-shipped|ug mg|room1 room3|--set grid.heading=compass"
+  "compass-tournament|ug mg|room1 room3|--set grid.heading=compass --set evolution.selection={tournament={fraction=0.05}}"
+  "compass-clipped|ug mg|room1 room3|--set grid.heading=compass --set evolution.selection=roulette-clipped"
 )
 for r in "${READINGS[@]}"; do
   IFS='|' read -r name algs rooms sets <<<"$r"

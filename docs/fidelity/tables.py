@@ -212,7 +212,8 @@ def generalisation_table(files):
 def readings():
     d = f"{ROOT}/grid-readings"
     names = ["default", "compass", "back-keep", "init-root", "init-root-half", "no-action-forward",
-             "root-half-forward", "idle-evaluation", "if-obstacle-g1"]
+             "root-half-forward", "idle-evaluation", "if-obstacle-g1", "compass-shipped",
+             "compass-tournament", "compass-clipped"]
     rows = []
     for n in names:
         for room in ["room1", "room3"]:
@@ -250,6 +251,9 @@ def main():
     out.append("## Mutation effect (grid room 2, 10 runs of 500 x 200)\n\n" + mutation_table())
     walls = [(f"{alg} {room}", f"{c}/wall-{alg}-{room}.mcap") for room in ["wall2", "wall3", "wall4", "wall5"] for alg in ["ug", "mg"]]
     walls += [(f"{alg} wall2, cells reading", f"{c}/wall-cells-{alg}-wall2.mcap") for alg in ["ug", "mg"]]
+    walls += [(f"{alg} {room}, {tag}", f"{c}/wall-{pre}-{alg}-{room}.mcap") for tag, pre in
+              [("within 0.5 m", "half"), ("from the edge", "edge")]
+              for room in ["wall2", "wall3", "wall4", "wall5"] for alg in ["ug", "mg"]]
     out.append("## Continuous wall following (20 runs of 500 x 200)\n\n" + simple_table(walls) + "\n\n" +
                pairs_table([(f"mg vs ug {r}", f"{c}/wall-mg-{r}.mcap", f"{c}/wall-ug-{r}.mcap") for r in ["wall2", "wall3", "wall4", "wall5"]] +
                            [("mg vs ug wall2, cells reading", f"{c}/wall-cells-mg-wall2.mcap", f"{c}/wall-cells-ug-wall2.mcap")]) +

@@ -84,6 +84,33 @@ pub fn work_per_run(exp: &Experiment) -> f64 {
         * steps(&exp.task) as f64
 }
 
+/// What a run costs, in nanoseconds of one core on the machine it was measured on: its
+/// control steps ([`work_per_run`]) at what a step of its kind cost over a full `gepbot study`
+/// (2 cores, 2026-12-18; `reproduction/study-timings.txt`). Grid steps are cheap and often
+/// cached, tree GP's are not, continuous obstacle avoidance and foraging evaluate their whole
+/// episodes; rapier's dynamic steps are about 10 times a kinematic one (BENCHMARKS.md).
+pub fn cost_per_run(exp: &Experiment) -> f64 {
+    use gep_sim::continuous::TaskKind;
+    let gp = exp.variation.is_some();
+    let per_step = match &exp.task {
+        Task::Grid(_) if gp => 7.4,
+        Task::Grid(_) => 1.2,
+        Task::Continuous(c, physics) => {
+            let kinematic = match c.task() {
+                TaskKind::ObstacleAvoidance(_) if gp => 60.0,
+                TaskKind::ObstacleAvoidance(_) => 5.0,
+                TaskKind::WallFollowing(_) => 1.3,
+                TaskKind::Foraging(_) => 23.0,
+            };
+            match physics {
+                crate::config::Physics::Kinematic => kinematic,
+                crate::config::Physics::Dynamic => 10.0 * kinematic,
+            }
+        }
+    };
+    work_per_run(exp) * per_step
+}
+
 /// Checks an experiment against the ranges and this machine's memory and time.
 pub fn check(c: &Config, exp: &Experiment) -> Result<(), ConfigError> {
     if steps(&exp.task) == 0 {

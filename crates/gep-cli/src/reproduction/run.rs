@@ -180,7 +180,8 @@ pub struct Timing {
 struct Pending<'a> {
     set: &'a RunSet,
     resume: Option<PathBuf>,
-    /// Control steps (runs × generations × population × starts × steps).
+    /// Its planned cost: control steps (runs × generations × population × starts × steps),
+    /// each weighted by what a step of its kind costs ([`crate::limits::cost_per_run`]).
     work: f64,
 }
 
@@ -248,6 +249,12 @@ fn run_side_by_side(
     })
 }
 
+/// The study's time left: the planned cost of the run sets not finished at the seconds per
+/// unit of cost the finished sets took, over the `threads` sets that run side by side.
+pub fn time_left(left_cost: f64, done_cost: f64, done_seconds: f64, threads: usize) -> f64 {
+    left_cost.max(0.0) * done_seconds / done_cost.max(f64::MIN_POSITIVE) / threads.max(1) as f64
+}
+
 /// `12 min 5 s`, `3.2 s`.
 pub fn duration(s: f64) -> String {
     if s < 60.0 {
@@ -280,7 +287,7 @@ pub fn run_all(
             State::Partial(p) => Some(p),
             State::Missing => None,
         };
-        let work = f.set.runs as f64 * crate::limits::work_per_run(&f.exp);
+        let work = f.set.runs as f64 * crate::limits::cost_per_run(&f.exp);
         pending.push(Pending {
             set: f.set,
             resume,
@@ -308,7 +315,7 @@ pub fn run_all(
             seconds: 0.0,
         })
         .collect();
-    let (mut done_work, mut done_runs) = (0.0, 0);
+    let (mut done_work, mut done_seconds, mut done_runs) = (0.0, 0.0, 0);
     let threads = rayon::current_num_threads();
     let mut finished_sets = vec![false; pending.len()];
     let mut stopped = None;
@@ -323,6 +330,7 @@ pub fn run_all(
         };
         finished_sets[k] = true;
         done_work += p.work;
+        done_seconds += secs;
         done_runs += p.set.runs;
         let owner = exps
             .iter()
@@ -337,7 +345,7 @@ pub fn run_all(
             return Ok(());
         }
         let elapsed = started.elapsed().as_secs_f64();
-        let left = elapsed * (total - done_work).max(0.0) / done_work.max(1.0);
+        let left = time_left(total - done_work, done_work, done_seconds, threads);
         eprintln!(
             "study: [{}/{} run sets, {done_runs}/{all_runs} runs] {}: {} runs in {}; {} elapsed, about {} left",
             finished_sets.iter().filter(|&&f| f).count(),
@@ -375,4 +383,73 @@ pub fn run_all(
         return Ok(Err(code));
     }
     Ok(Ok((timings, started.elapsed().as_secs_f64())))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Each run set's wall time and the study's elapsed time when it finished, in the order
+    /// they finished, from a full `gepbot study` on 2 threads (18 min 10 s in all).
+    const TIMINGS: &str = include_str!("study-timings.txt");
+    const WALL: f64 = 1090.0;
+
+    /// Replays the full study's completions through the estimate: from the first finished
+    /// set on, the time left it prints is within a factor of 2 of the time that was left
+    /// (the estimate from planned steps alone said 2 h 6 min at the first set, 7 times over).
+    #[test]
+    fn the_time_left_is_within_twice_the_truth_from_the_first_run_set() {
+        let configs = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs");
+        let plan = super::super::plan::plan(&configs, 1.0).unwrap();
+        let sets: Vec<&RunSet> = plan.sets.iter().collect();
+        let found = survey(&sets, std::path::Path::new("/nonexistent"), &configs).unwrap();
+        let cost = |name: &str| {
+            let f = found.iter().find(|f| f.set.name == name).unwrap();
+            f.set.runs as f64 * crate::limits::cost_per_run(&f.exp)
+        };
+        let steps = |name: &str| {
+            let f = found.iter().find(|f| f.set.name == name).unwrap();
+            f.set.runs as f64 * crate::limits::work_per_run(&f.exp)
+        };
+        let total: f64 = found.iter().map(|f| cost(&f.set.name)).sum();
+        let total_steps: f64 = found.iter().map(|f| steps(&f.set.name)).sum();
+        let (mut done, mut seconds, mut done_steps) = (0.0, 0.0, 0.0);
+        let (mut seen, mut checked) = (0, 0);
+        let mut worst_before: f64 = 1.0;
+        for line in TIMINGS.lines().filter(|l| !l.starts_with('#')) {
+            let w: Vec<&str> = line.split_whitespace().collect();
+            let (name, secs, elapsed) = (
+                w[0],
+                w[1].parse::<f64>().unwrap(),
+                w[2].parse::<f64>().unwrap(),
+            );
+            done += cost(name);
+            done_steps += steps(name);
+            seconds += secs;
+            seen += 1;
+            let truth = WALL - elapsed;
+            if truth < 60.0 {
+                continue;
+            }
+            let left = time_left(total - done, done, seconds, 2);
+            assert!(
+                (0.5..=2.0).contains(&(left / truth)),
+                "after {name} at {elapsed} s: {left:.0} s left estimated, {truth:.0} s true"
+            );
+            // the estimate from planned steps and elapsed time only
+            let before = elapsed * (total_steps - done_steps) / done_steps;
+            worst_before = worst_before.max(before / truth).max(truth / before);
+            checked += 1;
+        }
+        assert_eq!(
+            seen,
+            found.len(),
+            "every run set of the study is in the timings"
+        );
+        assert!(checked > 80, "{checked} estimates checked");
+        assert!(
+            worst_before > 5.0,
+            "the earlier estimate was off by {worst_before:.1}x"
+        );
+    }
 }
