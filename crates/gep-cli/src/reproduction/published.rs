@@ -25,7 +25,7 @@ Each of the study's values is set beside gepbot's by one rule for every row of i
 - **z** (Mann-Whitney U, two-tailed, on each run's average best fitness, A against B): the p \
 of each falls in a band (below 0.02, 0.02-0.05, 0.05-0.10, 0.10 and above: not significant). \
 *Holds*: the same band, with the same sign where significant; *same direction*: the same sign \
-in another band; *does not hold*: otherwise.
+in another band (a z of 0 has none); *does not hold*: otherwise.
 - **better** (the text says A beats B, without a number): *holds* when z > 0 with p < 0.05; \
 *same direction* when z > 0 with p ≥ 0.05; *does not hold* otherwise.
 - **rate** (a success rate of runs): *holds* when the study's value lies in the 95% Wilson \
@@ -274,7 +274,8 @@ pub fn band(p: f64) -> u8 {
 /// The rule for z: the study's (z, p) against gepbot's.
 pub fn judge_z(study: (f64, f64), ours: (f64, f64)) -> Verdict {
     let (bs, bo) = (band(study.1), band(ours.1));
-    let same_sign = study.0.signum() == ours.0.signum() || study.0 == 0.0 || ours.0 == 0.0;
+    // a z of 0 has no direction: only "not significant" agrees with it
+    let same_sign = study.0 != 0.0 && study.0.signum() == ours.0.signum();
     if bs == bo && (bs == 3 || same_sign) {
         Verdict::Holds
     } else if same_sign {
@@ -788,6 +789,9 @@ mod tests {
         // opposite sign, significant
         assert_eq!(judge_z((0.23, 0.82), (-6.0, 1e-9)), Verdict::DoesNotHold);
         assert_eq!(judge_z((3.16, 0.0008), (-4.98, 1e-6)), Verdict::DoesNotHold);
+        // the study's z of 0 (Table 5.9, room 4) has no direction to keep
+        assert_eq!(judge_z((0.0, 1.0), (-4.40, 1.1e-5)), Verdict::DoesNotHold);
+        assert_eq!(judge_z((0.0, 1.0), (0.3, 0.7)), Verdict::Holds);
         assert_eq!(band(0.0199), 0);
         assert_eq!(band(0.02), 1);
         assert_eq!(band(0.0999), 2);
