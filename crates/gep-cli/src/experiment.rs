@@ -321,7 +321,9 @@ pub fn resolve(c: &Config, base: &Path) -> Result<Experiment, ConfigError> {
                     ));
                 }
             }
-            let genome = grid::genome(&alg, head, genes).map_err(|e| sim_error("algorithm", e))?;
+            let reading = c.grid.as_ref().map(|g| g.regulator).unwrap_or_default();
+            let genome = grid::genome_with(&alg, head, genes, reading)
+                .map_err(|e| sim_error("algorithm", e))?;
             (
                 genome,
                 Task::Grid(WallFollowing::with_params(

@@ -340,6 +340,37 @@ fn the_regulator_sends_actions_to_gene_2_and_the_rest_to_gene_3() {
     assert!(grid::genome(&Algorithm::Independent, 4, 2).is_err());
 }
 
+/// The `truth` reading of the regulator reads its value as the IF linker reads F: a
+/// regulator `F` is then the designer's IF linker (0 → gene 2, 1 → gene 3), which under the
+/// `action` reading always runs gene 3.
+#[test]
+fn the_truth_regulator_reads_its_value_as_a_condition() {
+    use gep_sim::grid::RegulatorReading;
+    let truth = grid::genome_with(&Algorithm::Regulated, 4, 3, RegulatorReading::Truth).unwrap();
+    let action = grid::genome(&Algorithm::Regulated, 4, 3).unwrap();
+    let gene = |g: &gep_core::Genome, regulator: &str, mask: u8| {
+        let c = Chromosome::from_expressions(&[regulator, "MR", "ML"], g, None).unwrap();
+        express(g, &c).eval_traced(&GridPrimitives, &mask).1
+    };
+    assert_eq!(gene(&truth, "F", 0), 1);
+    assert_eq!(gene(&truth, "F", F), 2);
+    assert_eq!(gene(&action, "F", 0), 2);
+    assert_eq!(gene(&action, "F", F), 2);
+    // a bare bit reads as itself
+    assert_eq!(gene(&truth, "Not(F)", 0), 2);
+    assert_eq!(gene(&truth, "Not(F)", F), 1);
+    // a move reads as 0, as If, And and Or read it: gene 2 under both readings
+    assert_eq!(gene(&truth, "MB", 0), 1);
+    assert_eq!(gene(&action, "MB", 0), 1);
+    // the routed gene's move is the program's
+    let c = Chromosome::from_expressions(&["F", "MR", "ML"], &truth, None).unwrap();
+    let ph = express(&truth, &c);
+    assert_eq!(
+        ph.eval_traced(&GridPrimitives, &F).0,
+        GridValue::Action(Move::Left)
+    );
+}
+
 #[test]
 fn ascii_rendering_shows_walls_path_and_robot() {
     let g = grid::genome(&Algorithm::Unigenic, 8, 1).unwrap();

@@ -3,7 +3,8 @@
 
 use gep_core::{Genome, LinkerTemplate, Phenotype, RegulatorRule};
 
-use super::semantics::{ACTIONS, GridPrimitives, Move, alphabet};
+use super::semantics::{ACTIONS, GridPrimitives, Move, TRUE, alphabet};
+use super::task::RegulatorReading;
 use crate::algorithm::Algorithm;
 use crate::error::SimError;
 
@@ -15,6 +16,16 @@ use crate::error::SimError;
 /// `OR` = Or(g1, g2); any other text is parsed as a template. The regulator sends an action
 /// to gene 2 and anything else (a sensor, a bare 0/1) to gene 3.
 pub fn genome(algorithm: &Algorithm, head: usize, genes: usize) -> Result<Genome, SimError> {
+    genome_with(algorithm, head, genes, RegulatorReading::Action)
+}
+
+/// As [`genome`], with the regulator's routing read as `reading` says.
+pub fn genome_with(
+    algorithm: &Algorithm,
+    head: usize,
+    genes: usize,
+    reading: RegulatorReading,
+) -> Result<Genome, SimError> {
     let a = alphabet();
     let template = |name: &str| -> Result<LinkerTemplate, SimError> {
         let text = match name {
@@ -26,15 +37,21 @@ pub fn genome(algorithm: &Algorithm, head: usize, genes: usize) -> Result<Genome
         };
         Ok(LinkerTemplate::parse(name, text, &a)?)
     };
-    let regulator = || {
-        let actions = ACTIONS
-            .iter()
-            .map(|n| a.symbol(n).expect("action"))
-            .collect();
-        RegulatorRule {
-            routes: vec![(actions, 1)],
-            otherwise: 2,
+    let regulator = || match reading {
+        RegulatorReading::Action => {
+            let actions = ACTIONS
+                .iter()
+                .map(|n| a.symbol(n).expect("action"))
+                .collect();
+            RegulatorRule {
+                routes: vec![(actions, 1)],
+                otherwise: 2,
+            }
         }
+        RegulatorReading::Truth => RegulatorRule {
+            routes: vec![(vec![TRUE], 2)],
+            otherwise: 1,
+        },
     };
     let single = Err("independent outputs drive two wheels; the grid robot has one move a step");
     let linking = algorithm.linking(genes, template, regulator, single)?;

@@ -112,6 +112,10 @@ pub struct GridPrimitives;
 
 const NF: u16 = FUNCTIONS.len() as u16;
 
+/// What a sensor reading or bare bit of 1 names for the regulator's routes: no symbol of the
+/// alphabet, so that only a route for it (the `truth` reading) can match it.
+pub const TRUE: Symbol = Symbol(u16::MAX);
+
 impl Primitives for GridPrimitives {
     type Value = GridValue;
     type Env = u8;
@@ -135,11 +139,12 @@ impl Primitives for GridPrimitives {
         apply(f, |i| a.get(i))
     }
 
+    /// A move names its terminal; any other value names [`TRUE`] when it reads as 1 and
+    /// nothing when it reads as 0 (the regulator's routes read either, as its reading says).
     fn symbol_of(&self, v: &GridValue) -> Option<Symbol> {
         match *v {
-            GridValue::Sensor(i, _) => Some(Symbol(NF + i as u16)),
             GridValue::Action(m) => Some(Symbol(NF + 8 + m as u16)),
-            GridValue::Bit(_) => None,
+            GridValue::Sensor(_, b) | GridValue::Bit(b) => b.then_some(TRUE),
         }
     }
 }

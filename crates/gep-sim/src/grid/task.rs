@@ -33,6 +33,25 @@ pub enum IdleStops {
     Evaluation,
 }
 
+/// How mgGEP-RG's regulator picks the structural gene from the value it returns (the study
+/// says the regulator's result selects gene 2 or gene 3, not how).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum RegulatorReading {
+    /// By the value's class: a move → gene 2; anything else (a sensor, a bare 0/1) → gene 3.
+    #[default]
+    Action,
+    /// By the value read as a condition, as the IF linker reads F: 0 → gene 2, 1 → gene 3 (a
+    /// move reads as 0, as If, And and Or read it).
+    Truth,
+}
+
+impl RegulatorReading {
+    fn is_default(&self) -> bool {
+        *self == RegulatorReading::default()
+    }
+}
+
 /// Parameters of the grid wall-following fitness; defaults are the study's.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -57,6 +76,10 @@ pub struct GridParams {
     pub no_action: NoAction,
     /// The idle rule ends the `start` (default) or the whole `evaluation`.
     pub idle_stops: IdleStops,
+    /// mgGEP-RG's routing: `action` (default) or `truth` (written only when not the default,
+    /// so that configs of every other reading record the bytes they always did).
+    #[serde(skip_serializing_if = "RegulatorReading::is_default")]
+    pub regulator: RegulatorReading,
 }
 
 impl Default for GridParams {
@@ -71,6 +94,7 @@ impl Default for GridParams {
             back: BackMove::default(),
             no_action: NoAction::default(),
             idle_stops: IdleStops::default(),
+            regulator: RegulatorReading::default(),
         }
     }
 }
