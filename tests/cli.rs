@@ -772,6 +772,49 @@ fn sample(extra: &[&str]) -> serde_json::Value {
     serde_json::from_slice(&o.stdout).unwrap()
 }
 
+/// `sample` says which gene drives random programs: the IF linker splits the 256 sensor masks
+/// on F, half to each gene, in every chromosome; a regulator never drives the move itself, and
+/// the `truth` reading routes more random regulators than the `action` one.
+#[test]
+fn sample_shows_which_gene_drives_random_programs() {
+    let mg = sample(&[]);
+    assert_eq!(mg["gene_use"]["shares"], serde_json::json!([0.5, 0.5]));
+    assert_eq!(mg["gene_use"]["single_gene"], 0.0);
+    let rg = |reading: &str| {
+        let mut args = vec![
+            "sample",
+            "--config",
+            "configs/rg-grid.toml",
+            "--count",
+            "4000",
+        ];
+        args.extend(["--json", "--set", reading]);
+        let o = gepbot(&args);
+        assert!(o.status.success(), "{}", text(&o.stderr));
+        serde_json::from_slice::<serde_json::Value>(&o.stdout).unwrap()["gene_use"].clone()
+    };
+    let (action, truth) = (rg("grid.regulator=action"), rg("grid.regulator=truth"));
+    for g in [&action, &truth] {
+        assert_eq!(g["shares"][0], 0.0, "the regulator drives no move: {g}");
+        let sum: f64 = (0..3).map(|k| g["shares"][k].as_f64().unwrap()).sum();
+        assert!((sum - 1.0).abs() < 1e-9, "{g}");
+    }
+    let single = |g: &serde_json::Value| g["single_gene"].as_f64().unwrap();
+    assert!(single(&truth) < single(&action), "{truth} {action}");
+    // continuous worlds have no finite set of sensor masks
+    let o = gepbot(&[
+        "sample",
+        "--config",
+        "configs/wall-cont-mg.toml",
+        "--count",
+        "20",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!(v.get("gene_use").is_none(), "{v}");
+}
+
 #[test]
 fn sample_measures_how_often_chance_solves_room1_under_each_reading() {
     // the study's robot with a heading, as configured: about 9% of random mgGEP chromosomes

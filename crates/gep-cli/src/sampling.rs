@@ -34,6 +34,48 @@ pub struct Sample {
     pub mean: f64,
     /// Best fitness.
     pub best: f64,
+    /// Grid worlds: which gene drives the program's move, over every sensor mask (for the
+    /// linker's or the regulator's routing); none in continuous worlds.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub gene_use: Option<GeneUse>,
+}
+
+/// Which gene a random program's move comes from, over the 256 sensor masks of the grid.
+#[derive(Debug, Serialize)]
+pub struct GeneUse {
+    /// Share of (chromosome, mask) cases each gene drives (gene 1 first).
+    pub shares: Vec<f64>,
+    /// Share of chromosomes one gene drives on every mask (their routing never changes).
+    pub single_gene: f64,
+}
+
+/// The gene use of grid programs `phenotypes`; none when the task is not a grid room.
+fn gene_use(exp: &Experiment, phenotypes: &[Phenotype]) -> Option<GeneUse> {
+    if !matches!(exp.task, crate::experiment::Task::Grid(_)) || exp.genome.genes() < 2 {
+        return None;
+    }
+    let genes = exp.genome.genes();
+    let counts: Vec<(Vec<usize>, bool)> = phenotypes
+        .par_iter()
+        .map(|p| {
+            let mut c = gep_sim::grid::GridController::new(p);
+            let mut n = vec![0usize; genes];
+            for mask in 0..=255u8 {
+                n[c.decide(mask).1.min(genes - 1)] += 1;
+            }
+            let single = n.iter().filter(|&&k| k > 0).count() == 1;
+            (n, single)
+        })
+        .collect();
+    let cases = (phenotypes.len() * 256) as f64;
+    let shares = (0..genes)
+        .map(|g| counts.iter().map(|(n, _)| n[g]).sum::<usize>() as f64 / cases)
+        .collect();
+    let single = counts.iter().filter(|(_, s)| *s).count();
+    Some(GeneUse {
+        shares,
+        single_gene: single as f64 / phenotypes.len() as f64,
+    })
 }
 
 /// Scores `count` random chromosomes of `exp` drawn from `seed` (`config` names its file).
@@ -54,13 +96,11 @@ pub fn sample(exp: &Experiment, config: &str, count: usize, seed: u64) -> anyhow
             })
             .collect(),
     };
-    let fitness: Vec<f64> = chromosomes
+    let phenotypes: Vec<Phenotype> = chromosomes
         .par_iter()
-        .map(|c| {
-            exp.task
-                .fitness(&Phenotype::express(&exp.genome, &linkers, c))
-        })
+        .map(|c| Phenotype::express(&exp.genome, &linkers, c))
         .collect();
+    let fitness: Vec<f64> = phenotypes.par_iter().map(|p| exp.task.fitness(p)).collect();
     let success = exp.task.success();
     let solved = fitness.iter().filter(|&&f| f >= success).count();
     let share = solved as f64 / count as f64;
@@ -79,5 +119,6 @@ pub fn sample(exp: &Experiment, config: &str, count: usize, seed: u64) -> anyhow
         positive: fitness.iter().filter(|&&f| f > 0.0).count(),
         mean: fitness.iter().sum::<f64>() / count as f64,
         best: fitness.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+        gene_use: gene_use(exp, &phenotypes),
     })
 }

@@ -40,6 +40,19 @@ pub fn run(a: SampleArgs) -> anyhow::Result<()> {
             s.mean,
             s.best
         );
+        if let Some(g) = &s.gene_use {
+            let shares: Vec<String> = g
+                .shares
+                .iter()
+                .enumerate()
+                .map(|(k, x)| format!("gene {} {:.1}%", k + 1, 100.0 * x))
+                .collect();
+            println!(
+                "the move comes from {} of the (chromosome, sensor mask) cases; one gene drives every mask in {:.1}% of the chromosomes",
+                shares.join(", "),
+                100.0 * g.single_gene
+            );
+        }
     }
     Ok(())
 }
