@@ -92,6 +92,11 @@ pub struct EvolveArgs {
     /// No progress bar or per-run lines.
     #[arg(long, short)]
     pub quiet: bool,
+    /// Serve the run live to Foxglove (Open connection → Foxglove WebSocket) while it runs:
+    /// every run's statistics and best, and the best controller's episode (default address
+    /// 127.0.0.1:8765; port 0: any free one).
+    #[arg(long, value_name = "HOST:PORT", num_args = 0..=1, default_missing_value = crate::live::DEFAULT_ADDR)]
+    pub live: Option<String>,
 }
 
 /// Flags of `gepbot replay`.
@@ -132,6 +137,13 @@ pub struct ReplayArgs {
     /// Print a JSON summary instead of text.
     #[arg(long)]
     pub json: bool,
+    /// Then stream the replay live to Foxglove in real time, again and again, until Ctrl-C
+    /// (default address 127.0.0.1:8765; port 0: any free one).
+    #[arg(long, value_name = "HOST:PORT", num_args = 0..=1, default_missing_value = crate::live::DEFAULT_ADDR)]
+    pub live: Option<String>,
+    /// With `--live`: play this many times faster (0.5: half speed).
+    #[arg(long, default_value_t = 1.0, requires = "live")]
+    pub speed: f64,
 }
 
 /// Flags of `gepbot export`.
@@ -319,4 +331,8 @@ pub struct StudyArgs {
     /// No progress lines.
     #[arg(long, short)]
     pub quiet: bool,
+    /// Serve the run sets in flight live to Foxglove, each under `/<run set>/...` (default
+    /// address 127.0.0.1:8765; port 0: any free one).
+    #[arg(long, value_name = "HOST:PORT", num_args = 0..=1, default_missing_value = crate::live::DEFAULT_ADDR, conflicts_with_all = ["slurm", "report_only"])]
+    pub live: Option<String>,
 }

@@ -104,6 +104,8 @@ pub struct EvolveRequest {
     pub force: bool,
     /// No progress bar or per-run lines.
     pub quiet: bool,
+    /// Serve the run live to Foxglove on this address (`HOST:PORT`).
+    pub live: Option<String>,
 }
 
 /// The config keys the flags set, with the flag as typed (for error messages).
@@ -234,6 +236,22 @@ pub fn thread_pool(threads: Option<usize>) -> anyhow::Result<()> {
 /// Evolves the runs `a` asks for into its run file; with `slots`, each run computes only
 /// while it holds one of them (shared with other run sets in this process).
 pub fn evolve(a: EvolveRequest, slots: Option<&SlotUser<'_>>) -> anyhow::Result<Outcome> {
+    match a.live.clone() {
+        Some(addr) => {
+            let live = crate::live::Live::start(&addr, "gepbot evolve", a.quiet)?;
+            evolve_live(a, slots, Some((&live, "")))
+        }
+        None => evolve_live(a, slots, None),
+    }
+}
+
+/// As [`evolve`], every message also handed to `live` under its topic prefix (the study's run
+/// set), and the current best controller's episode played there.
+pub fn evolve_live(
+    a: EvolveRequest,
+    slots: Option<&SlotUser<'_>>,
+    live: Option<(&crate::live::Live, &str)>,
+) -> anyhow::Result<Outcome> {
     let (config, exp) = planned(&a)?;
     thread_pool(a.threads)?;
     let Shard {
@@ -296,6 +314,7 @@ pub fn evolve(a: EvolveRequest, slots: Option<&SlotUser<'_>>) -> anyhow::Result<
         slots,
         shared: matches!(exp.task, Task::Continuous(..))
             .then(|| Arc::new(SharedBehaviours::new(SHARED_BEHAVIOURS))),
+        live,
     };
     let workers = rayon::current_num_threads().min(runs.len());
     let done = if workers > 1 {
@@ -347,6 +366,8 @@ struct RunBatch<'a> {
     /// The behaviours the runs have computed, shared between them (continuous worlds, whose
     /// evaluations are long enough to gain from it).
     shared: Option<Arc<SharedBehaviours>>,
+    /// The live view and the prefix of its topics (`--live`).
+    live: Option<(&'a crate::live::Live, &'a str)>,
 }
 
 /// What a run computed beside others sends to the thread that writes the file.
@@ -363,14 +384,29 @@ impl RunBatch<'_> {
         let k = self.runs[i];
         let prior_run = self.prior.and_then(|p| p.runs.iter().find(|r| r.run == k));
         let seed = run_seed(self.seed, k);
-        let live = (self.pb, self.stop);
+        let progress = (self.pb, self.stop);
+        let Some((live, prefix)) = self.live else {
+            return evolve_one(
+                self.exp,
+                sink,
+                (k, seed),
+                progress,
+                prior_run,
+                (self.shared.as_ref(), None),
+            );
+        };
+        let mut tee = crate::live::LiveTee {
+            inner: sink,
+            live,
+            prefix,
+        };
         evolve_one(
             self.exp,
-            sink,
+            &mut tee,
             (k, seed),
-            live,
+            progress,
             prior_run,
-            self.shared.as_ref(),
+            (self.shared.as_ref(), Some((live, prefix))),
         )
     }
 
@@ -571,7 +607,10 @@ fn evolve_one(
     (k, seed): (usize, u64),
     (pb, stop): (&output::Progress, &Stop),
     prior: Option<&RunData>,
-    shared: Option<&Arc<SharedBehaviours>>,
+    (shared, live): (
+        Option<&Arc<SharedBehaviours>>,
+        Option<(&crate::live::Live, &str)>,
+    ),
 ) -> anyhow::Result<SummaryMessage> {
     let mut builder = Engine::builder(
         exp.genome.clone(),
@@ -624,8 +663,20 @@ fn evolve_one(
         None => builder.build()?,
     };
     let tick = Instant::now();
+    let mut shown = f64::NEG_INFINITY;
     while let Some(r) = engine.step() {
         writer.generation(k, seed, &r)?;
+        // the live view plays the best controller's episode again whenever the best improves
+        // (and to a client that has just connected)
+        if let Some((l, prefix)) = live {
+            if !l.watched() {
+                shown = f64::NEG_INFINITY;
+            } else if r.best > shown {
+                shown = r.best;
+                let best = engine.express(&r.best_chromosome);
+                l.show_best(&format!("{prefix}{}", run_prefix(k)), &exp.task, &best)?;
+            }
+        }
         if first_success.is_none() && r.best >= success {
             first_success = Some((r.generation, r.evaluations));
         }

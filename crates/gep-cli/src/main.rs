@@ -15,6 +15,7 @@ mod controller;
 mod evolution;
 mod experiment;
 mod limits;
+mod live;
 #[cfg(test)]
 mod malformed_inputs;
 mod output;

@@ -26,6 +26,7 @@ fn request(a: EvolveArgs) -> anyhow::Result<EvolveRequest> {
         out: a.out,
         force: a.force,
         quiet: a.quiet,
+        live: a.live,
     })
 }
 

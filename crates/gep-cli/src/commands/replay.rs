@@ -25,6 +25,12 @@ pub fn run(a: ReplayArgs) -> anyhow::Result<()> {
     for out in a.svg.iter().chain(&a.mcap) {
         files::check_new(out, &inputs, a.force)?;
     }
+    if !(a.speed.is_finite() && a.speed > 0.0) {
+        bail!(
+            "--speed {}: give a factor above 0 (1: real time, 2: twice as fast)",
+            a.speed
+        );
+    }
     let c = match (&a.chromosome, &a.config, &a.file) {
         (Some(text), Some(config), _) => Controller::given(text, config)?,
         (_, _, Some(file)) => Controller::recorded(file, a.run, a.generation)?,
@@ -92,7 +98,7 @@ pub fn run(a: ReplayArgs) -> anyhow::Result<()> {
             "success": task.success(),
         });
         println!("{}", serde_json::to_string_pretty(&j)?);
-        return Ok(());
+        return stream(&a, &task, &r);
     }
     let shown = terminal(&world);
     match c.recorded {
@@ -132,5 +138,24 @@ pub fn run(a: ReplayArgs) -> anyhow::Result<()> {
     if let (Task::Grid(t), Some((start, path))) = (&task, &r.grid_path) {
         println!("first start:\n{}", render_ascii(t.room(), *start, path));
     }
+    stream(&a, &task, &r)
+}
+
+/// With `--live`: plays the replay's scene to Foxglove in a loop until Ctrl-C or SIGTERM.
+fn stream(a: &ReplayArgs, task: &Task, r: &crate::simulate::Replay) -> anyhow::Result<()> {
+    let Some(addr) = &a.live else {
+        return Ok(());
+    };
+    let stop = crate::signals::Stop::install()?;
+    let live = crate::live::Live::start(addr, "gepbot replay", false)?;
+    let mut episode = crate::live::EpisodeSink::default();
+    let prefix = gep_runfile::topics::REPLAY_PREFIX;
+    crate::simulate::write_scene(&mut episode, prefix, task, r, usize::MAX, 0.0)?;
+    live.show(prefix, episode.messages, a.speed);
+    eprintln!("live: playing the replay at {}x until Ctrl-C", a.speed);
+    while !stop.requested() {
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    eprintln!("live: stopped");
     Ok(())
 }

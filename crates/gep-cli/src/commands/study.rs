@@ -18,6 +18,7 @@ pub fn run(a: StudyArgs) -> anyhow::Result<Outcome> {
         shards: a.shards,
         report_only: a.report_only,
         quiet: a.quiet,
+        live: a.live,
     };
     study(&request)
 }

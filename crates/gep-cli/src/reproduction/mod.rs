@@ -43,6 +43,8 @@ pub struct StudyRequest {
     pub report_only: bool,
     /// No progress lines.
     pub quiet: bool,
+    /// Serve the run sets in flight live to Foxglove on this address.
+    pub live: Option<String>,
 }
 
 /// The time of each experiment and the wall time of the whole as a Markdown table (what the
@@ -149,7 +151,12 @@ pub fn study(a: &StudyRequest) -> anyhow::Result<Outcome> {
         crate::evolution::thread_pool(a.threads)?;
         std::fs::create_dir_all(&runs)
             .with_context(|| format!("{}: cannot create the folder", runs.display()))?;
-        match run_all(&sets, &exps, &runs, &a.configs, a.quiet)? {
+        let live = a
+            .live
+            .as_deref()
+            .map(|addr| crate::live::Live::start(addr, "gepbot study", a.quiet))
+            .transpose()?;
+        match run_all(&sets, &exps, &runs, &a.configs, a.quiet, live.as_deref())? {
             Err(code) => return Ok(Outcome::Interrupted(code)),
             Ok((timings, wall)) => {
                 if !a.quiet {

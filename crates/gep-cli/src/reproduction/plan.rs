@@ -54,6 +54,7 @@ impl RunSet {
             out: Some(out),
             force: false,
             quiet: true,
+            live: None,
         }
     }
 

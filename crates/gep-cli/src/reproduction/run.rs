@@ -199,7 +199,7 @@ enum SetDone {
 /// of each set as it ends, in the order they end. No set starts after a stop or a failure.
 fn run_side_by_side(
     pending: &[Pending<'_>],
-    threads: usize,
+    (threads, live): (usize, Option<&crate::live::Live>),
     configs: &Path,
     runs: &Path,
     mut done: impl FnMut(usize, SetDone) -> anyhow::Result<()>,
@@ -221,13 +221,16 @@ fn run_side_by_side(
                     request.resume = p.resume.clone();
                     let user = slots.user();
                     let t0 = Instant::now();
-                    let outcome = evolution::evolve(request, Some(&user)).map(|o| match o {
-                        Outcome::Done => SetDone::Finished {
-                            seconds: t0.elapsed().as_secs_f64(),
-                            share: user.seconds() / threads as f64,
-                        },
-                        Outcome::Interrupted(code) => SetDone::Interrupted(code),
-                    });
+                    let prefix = format!("/{}", p.set.name);
+                    let live = live.map(|l| (l, prefix.as_str()));
+                    let outcome =
+                        evolution::evolve_live(request, Some(&user), live).map(|o| match o {
+                            Outcome::Done => SetDone::Finished {
+                                seconds: t0.elapsed().as_secs_f64(),
+                                share: user.seconds() / threads as f64,
+                            },
+                            Outcome::Interrupted(code) => SetDone::Interrupted(code),
+                        });
                     let failed = outcome.is_err();
                     if tx.send((k, outcome)).is_err() || failed {
                         abort.store(true, Ordering::Relaxed);
@@ -279,6 +282,7 @@ pub fn run_all(
     runs: &Path,
     configs: &Path,
     quiet: bool,
+    live: Option<&crate::live::Live>,
 ) -> anyhow::Result<Result<(Vec<Timing>, f64), u8>> {
     let mut pending = Vec::new();
     for f in survey(sets, runs, configs)? {
@@ -319,7 +323,7 @@ pub fn run_all(
     let threads = rayon::current_num_threads();
     let mut finished_sets = vec![false; pending.len()];
     let mut stopped = None;
-    let each = run_side_by_side(&pending, threads, configs, runs, |k, done| {
+    let each = run_side_by_side(&pending, (threads, live), configs, runs, |k, done| {
         let p = &pending[k];
         let (secs, share) = match done {
             SetDone::Interrupted(code) => {

@@ -1,0 +1,312 @@
+//! The live view (`--live`): a Foxglove WebSocket server (the official SDK) that receives every
+//! message a run file receives, on the same topics and schemas, as it is written, and plays
+//! the current best controller's episode in a loop, in real time.
+
+use std::collections::{BTreeMap, HashMap};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+
+use anyhow::{anyhow, bail};
+use foxglove::websocket::ServerListener;
+use foxglove::{Context, PartialMetadata, RawChannel, Schema, WebSocketServerHandle};
+use gep_core::Phenotype;
+use gep_runfile::Sink;
+use gep_runfile::topics::schema_text;
+
+use crate::experiment::Task;
+use crate::simulate::{replay, write_scene};
+
+/// Where `--live` listens when given no address.
+pub const DEFAULT_ADDR: &str = "127.0.0.1:8765";
+
+/// The messages (log times from the episode's start) shown again and again.
+type Episode = Vec<Message>;
+
+/// One message: topic, schema, log time (ns), JSON bytes.
+type Message = (String, String, u64, Vec<u8>);
+
+/// An episode being played: its messages, the next one, when this loop started.
+struct Playing {
+    messages: Episode,
+    next: usize,
+    since: Instant,
+}
+
+/// A running live view: the server, its channels and the episodes it plays.
+pub struct Live {
+    context: Arc<Context>,
+    server: Mutex<Option<WebSocketServerHandle>>,
+    channels: Mutex<HashMap<String, Arc<RawChannel>>>,
+    playing: Arc<Mutex<BTreeMap<String, Playing>>>,
+    stop: Arc<AtomicBool>,
+    player: Mutex<Option<std::thread::JoinHandle<()>>>,
+    started: Instant,
+    port: u16,
+}
+
+/// Says when a Foxglove app connects and leaves.
+struct Clients {
+    quiet: bool,
+}
+
+impl ServerListener for Clients {
+    fn on_client_connect(&self) {
+        if !self.quiet {
+            eprintln!("live: a Foxglove client connected");
+        }
+    }
+
+    fn on_client_disconnect(&self) {
+        if !self.quiet {
+            eprintln!("live: a Foxglove client disconnected; evolution goes on");
+        }
+    }
+}
+
+/// `HOST:PORT` of `--live`, or a one-line error saying what to give.
+fn parse_addr(addr: &str) -> anyhow::Result<(String, u16)> {
+    let (host, port) = addr
+        .rsplit_once(':')
+        .ok_or_else(|| anyhow!("--live {addr}: give HOST:PORT, e.g. --live {DEFAULT_ADDR}"))?;
+    let port = port.parse::<u16>().map_err(|_| {
+        anyhow!("--live {addr}: {port:?} is no port (0-65535); give HOST:PORT, e.g. --live {DEFAULT_ADDR}")
+    })?;
+    let host = host.trim_start_matches('[').trim_end_matches(']');
+    if host.is_empty() {
+        bail!("--live {addr}: no host; give HOST:PORT, e.g. --live {DEFAULT_ADDR}");
+    }
+    Ok((host.to_string(), port))
+}
+
+impl Live {
+    /// Starts a server on `addr` (`HOST:PORT`, port 0: any free one) named `name`; prints
+    /// where to connect unless `quiet`.
+    pub fn start(addr: &str, name: &str, quiet: bool) -> anyhow::Result<Arc<Live>> {
+        let (host, port) = parse_addr(addr)?;
+        let context = Context::new();
+        let server = context
+            .websocket_server()
+            .name(name)
+            .bind(&host, port)
+            .listener(Arc::new(Clients { quiet }))
+            .start_blocking()
+            .map_err(|e| {
+                anyhow!("--live {addr}: cannot listen there ({e}); give another address, e.g. --live {host}:0 for any free port")
+            })?;
+        let port = server.port();
+        let live = Arc::new(Live {
+            context,
+            server: Mutex::new(Some(server)),
+            channels: Mutex::new(HashMap::new()),
+            playing: Arc::new(Mutex::new(BTreeMap::new())),
+            stop: Arc::new(AtomicBool::new(false)),
+            player: Mutex::new(None),
+            started: Instant::now(),
+            port,
+        });
+        let player = {
+            let live = Arc::downgrade(&live);
+            std::thread::spawn(move || {
+                while let Some(l) = live.upgrade() {
+                    if l.stop.load(Ordering::Relaxed) {
+                        break;
+                    }
+                    l.play_due();
+                    drop(l);
+                    std::thread::sleep(Duration::from_millis(20));
+                }
+            })
+        };
+        *live.player.lock().expect("player lock") = Some(player);
+        if !quiet {
+            eprintln!(
+                "live: ws://{host}:{} (Foxglove: Open connection → Foxglove WebSocket; layout foxglove/gepbot-layout.json)",
+                live.port()
+            );
+        }
+        Ok(live)
+    }
+
+    /// The port it listens on.
+    pub fn port(&self) -> u16 {
+        self.port
+    }
+
+    /// Whether a client is connected (episodes are computed only then).
+    pub fn watched(&self) -> bool {
+        self.server
+            .lock()
+            .ok()
+            .and_then(|s| s.as_ref().map(|s| s.client_count() > 0))
+            .unwrap_or(false)
+    }
+
+    /// Logs `data` on `topic` (created on first use with the run file's schema `schema`)
+    /// at `log_ns`. Never blocks: a slow client loses its oldest messages.
+    pub fn log(&self, topic: &str, schema: &str, log_ns: u64, data: &[u8]) {
+        let channel = {
+            let Ok(mut channels) = self.channels.lock() else {
+                return;
+            };
+            if let Some(c) = channels.get(topic) {
+                c.clone()
+            } else {
+                let built = self
+                    .context
+                    .channel_builder(topic)
+                    .message_encoding("json")
+                    .schema(Schema::new(
+                        schema,
+                        "jsonschema",
+                        schema_text(schema).into_bytes(),
+                    ))
+                    .build_raw();
+                let Ok(c) = built else { return };
+                channels.insert(topic.to_string(), c.clone());
+                c
+            }
+        };
+        if channel.has_sinks() {
+            channel.log_with_meta(data, PartialMetadata::with_log_time(log_ns));
+        }
+    }
+
+    /// Plays `messages` (log times from the episode's start) under `key` in a loop, in real
+    /// time times `speed`, instead of what played there before.
+    pub fn show(&self, key: &str, messages: Episode, speed: f64) {
+        let mut messages = messages;
+        for m in &mut messages {
+            m.2 = (m.2 as f64 / speed.max(1e-6)) as u64;
+        }
+        messages.sort_by_key(|m| m.2);
+        if let Ok(mut p) = self.playing.lock() {
+            p.insert(
+                key.to_string(),
+                Playing {
+                    messages,
+                    next: 0,
+                    since: Instant::now(),
+                },
+            );
+        }
+    }
+
+    /// Plays the episode of `best` in `task` under `prefix` (its scene topics), in a loop.
+    pub fn show_best(&self, prefix: &str, task: &Task, best: &Phenotype) -> anyhow::Result<()> {
+        let r = replay(task, best);
+        let mut episode = EpisodeSink::default();
+        write_scene(&mut episode, prefix, task, &r, usize::MAX, 0.0)?;
+        self.show(prefix, episode.messages, 1.0);
+        Ok(())
+    }
+
+    /// Logs every message of the playing episodes that is due; a finished episode starts
+    /// again a second after its end.
+    fn play_due(&self) {
+        let now = self.started.elapsed().as_nanos() as u64;
+        let mut due = Vec::new();
+        if let Ok(mut playing) = self.playing.lock() {
+            for p in playing.values_mut() {
+                let at = p.since.elapsed().as_nanos() as u64;
+                while let Some(m) = p.messages.get(p.next).filter(|m| m.2 <= at) {
+                    due.push((m.0.clone(), m.1.clone(), m.3.clone()));
+                    p.next += 1;
+                }
+                let end = p.messages.last().map_or(0, |m| m.2);
+                if p.next >= p.messages.len() && at > end + 1_000_000_000 {
+                    p.next = 0;
+                    p.since = Instant::now();
+                }
+            }
+        }
+        for (topic, schema, data) in due {
+            self.log(&topic, &schema, now, &data);
+        }
+    }
+}
+
+impl Drop for Live {
+    fn drop(&mut self) {
+        self.stop.store(true, Ordering::Relaxed);
+        if let Some(s) = self.server.get_mut().ok().and_then(Option::take) {
+            s.stop().wait_blocking();
+        }
+    }
+}
+
+/// The scene messages of an episode, kept in memory.
+#[derive(Default)]
+pub struct EpisodeSink {
+    /// Topic, schema, log time, JSON bytes, in the order written.
+    pub messages: Episode,
+}
+
+impl Sink for EpisodeSink {
+    fn raw(&mut self, topic: &str, schema: &str, log_ns: u64, data: Vec<u8>) -> anyhow::Result<()> {
+        self.messages
+            .push((topic.to_string(), schema.to_string(), log_ns, data));
+        Ok(())
+    }
+
+    fn flush(&mut self) -> anyhow::Result<()> {
+        Ok(())
+    }
+
+    fn generation_written(&mut self) {}
+}
+
+/// A run's sink that also hands every message to the live view, under `prefix` (the study's
+/// run set; empty for `evolve`): the file gets the same bytes as without `--live`.
+pub struct LiveTee<'a, S: Sink> {
+    /// The run file's sink.
+    pub inner: &'a mut S,
+    /// The live view.
+    pub live: &'a Live,
+    /// Put before every topic.
+    pub prefix: &'a str,
+}
+
+impl<S: Sink> Sink for LiveTee<'_, S> {
+    fn raw(&mut self, topic: &str, schema: &str, log_ns: u64, data: Vec<u8>) -> anyhow::Result<()> {
+        self.live
+            .log(&format!("{}{topic}", self.prefix), schema, log_ns, &data);
+        self.inner.raw(topic, schema, log_ns, data)
+    }
+
+    fn flush(&mut self) -> anyhow::Result<()> {
+        self.inner.flush()
+    }
+
+    fn generation_written(&mut self) {
+        self.inner.generation_written();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn addresses_are_host_and_port() {
+        assert_eq!(
+            parse_addr("127.0.0.1:8765").unwrap(),
+            ("127.0.0.1".into(), 8765)
+        );
+        assert_eq!(parse_addr("[::1]:0").unwrap(), ("::1".into(), 0));
+        for bad in ["8765", "localhost:", "localhost:99999", ":80"] {
+            let e = parse_addr(bad).unwrap_err().to_string();
+            assert!(e.starts_with(&format!("--live {bad}:")), "{e}");
+            assert!(!e.contains('\n'), "{e}");
+        }
+    }
+
+    #[test]
+    fn a_port_in_use_is_a_one_line_error() {
+        let first = Live::start("127.0.0.1:0", "test", true).unwrap();
+        let addr = format!("127.0.0.1:{}", first.port());
+        let e = Live::start(&addr, "test", true).err().unwrap().to_string();
+        assert!(e.contains("cannot listen there"), "{e}");
+        assert!(!e.contains('\n'), "{e}");
+    }
+}
