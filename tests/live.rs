@@ -249,3 +249,31 @@ fn live_leaves_the_run_file_unchanged() {
     );
     assert_eq!(std::fs::read(plain).unwrap(), std::fs::read(live).unwrap());
 }
+
+/// `study --live` shows the run sets in flight, each under its own name.
+#[test]
+fn a_live_study_streams_each_run_set_under_its_name() {
+    let dir = scratch("live-study");
+    let port = free_port();
+    let addr = format!("127.0.0.1:{port}");
+    let mut child = start(&[
+        "study",
+        dir.to_str().unwrap(),
+        "--scale",
+        "0.1",
+        "--only",
+        "le-rg-cont",
+        "--live",
+        &addr,
+        "--quiet",
+    ]);
+    let mut ws = connect(port, &mut child);
+    // the last run set of the plan: it starts after the client has connected
+    let topic = "/le-rg-cont-le-ifand-wall2/run0/evolution";
+    let (info, channels, got) = receive(&mut ws, &[(topic, 1)]);
+    assert_eq!(info["name"], "gepbot study");
+    assert_eq!(channels[topic], "gepbot.Generation");
+    assert_eq!(got[topic][0]["run"], 0);
+    drop(ws);
+    stop(child);
+}

@@ -309,8 +309,14 @@ mod tests {
         assert!(e.contains("cannot listen there"), "{e}");
         assert!(!e.contains('\n'), "{e}");
         // an address of no interface of this machine (TEST-NET-1) cannot be bound
-        let e = Live::start("192.0.2.1:0", "test", true).err().unwrap().to_string();
-        assert!(e.starts_with("--live 192.0.2.1:0: cannot listen there"), "{e}");
+        let e = Live::start("192.0.2.1:0", "test", true)
+            .err()
+            .unwrap()
+            .to_string();
+        assert!(
+            e.starts_with("--live 192.0.2.1:0: cannot listen there"),
+            "{e}"
+        );
         assert!(!e.contains('\n'), "{e}");
     }
 }
