@@ -6,26 +6,7 @@ use std::process::ExitCode;
 
 use clap::Parser;
 
-mod analysis;
-mod cli;
-mod codegen;
-mod commands;
-mod config;
-mod controller;
-mod evolution;
-mod experiment;
-mod limits;
-mod live;
-#[cfg(test)]
-mod malformed_inputs;
-mod output;
-mod plots;
-mod reproduction;
-mod sampling;
-mod signals;
-mod simulate;
-mod slots;
-mod tables;
+use gep_cli::{cli, commands, output};
 
 /// mimalloc: the engine allocates small vectors (genes, programs, keys) at a high rate.
 #[global_allocator]

@@ -9,19 +9,27 @@ use crate::cli::{ShowArgs, WorldsArgs};
 /// One built-in world as `worlds` lists it (`--json` writes it as is; grid rooms have no
 /// obstacles or food).
 #[derive(Serialize)]
-struct WorldInfo {
-    name: &'static str,
-    kind: &'static str,
-    size: String,
+pub struct WorldInfo {
+    /// Its name, as `--world` takes it.
+    pub name: &'static str,
+    /// `grid` or `continuous`.
+    pub kind: &'static str,
+    /// Its size in words (cells or metres).
+    pub size: String,
+    /// Obstacles (continuous worlds).
     #[serde(skip_serializing_if = "Option::is_none")]
-    obstacles: Option<usize>,
+    pub obstacles: Option<usize>,
+    /// Food items (continuous worlds).
     #[serde(skip_serializing_if = "Option::is_none")]
-    food: Option<usize>,
-    wall_adjacent_cells: usize,
-    starts: usize,
+    pub food: Option<usize>,
+    /// Cells next to a wall (the wall-following predicate's count).
+    pub wall_adjacent_cells: usize,
+    /// Start poses.
+    pub starts: usize,
 }
 
-fn describe() -> anyhow::Result<Vec<WorldInfo>> {
+/// Every built-in world, grid rooms first.
+pub fn describe() -> anyhow::Result<Vec<WorldInfo>> {
     let mut out = Vec::new();
     for n in BUILTIN_ROOMS {
         let r = Room::builtin(n)?;

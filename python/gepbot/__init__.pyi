@@ -1,0 +1,68 @@
+from os import PathLike
+from typing import Any, Dict, List, Optional, Union
+
+import numpy as np
+
+__version__: str
+
+class Controller:
+    """A run's best controller."""
+
+    @property
+    def expression(self) -> str:
+        """Its expression."""
+    @property
+    def karva(self) -> str:
+        """Its genes in Karva notation."""
+    @property
+    def fitness(self) -> float:
+        """Its recorded fitness."""
+    @property
+    def generation(self) -> int:
+        """The generation it is the best of."""
+    def evaluate(self, world: Optional[str] = None) -> float:
+        """Its fitness in the training world, or in ``world``."""
+    def replay(self, world: Optional[str] = None) -> Dict[str, Union[np.ndarray, float]]:
+        """Its episode from the first start as numpy arrays: ``time`` (s), ``position``
+        (n x 2, m), ``heading`` (rad), ``readings`` (n x 8, continuous worlds; NaN at the start pose), ``gene`` (the
+        gene whose result drove each step), and ``fitness``."""
+
+class RunFile:
+    """An opened run file (a killed one too)."""
+
+    @property
+    def path(self) -> PathLike[str]:
+        """The file's path."""
+    @property
+    def config(self) -> Dict[str, Any]:
+        """The recorded config, as a dict."""
+    @property
+    def truncated(self) -> bool:
+        """Whether the file ends early (a killed run)."""
+    def runs(self) -> List[int]:
+        """The runs in the file, by index."""
+    def generations(self, *, as_dicts: bool = False) -> Any:
+        """One row per run and generation with the columns of ``report --csv``'s
+        generations.csv: a pandas DataFrame, or a list of dicts without pandas (or with
+        ``as_dicts=True``)."""
+    def best(self, run: int = 0, generation: Optional[int] = None) -> Controller:
+        """The best controller of ``run`` at ``generation`` (default: the last recorded)."""
+
+def evolve(
+    config: Union[str, PathLike[str], Dict[str, Any]],
+    *,
+    runs: Optional[int] = None,
+    seed: Optional[int] = None,
+    threads: Optional[int] = None,
+    generations: Optional[int] = None,
+    out: Optional[Union[str, PathLike[str]]] = None,
+    overrides: Optional[Dict[str, Any]] = None,
+    force: bool = False,
+) -> RunFile:
+    """Run a config as ``gepbot evolve`` does and return the run file it wrote, opened."""
+
+def open(path: Union[str, PathLike[str]]) -> RunFile:
+    """Open any run file (a killed one too)."""
+
+def worlds() -> List[Dict[str, Any]]:
+    """The built-in worlds, as ``gepbot worlds --json`` lists them."""

@@ -1,0 +1,354 @@
+//! `gepbot._native`: gepbot's engine, worlds and run files for Python (PyO3, abi3). The
+//! Python package `gepbot` (beside this crate) re-exports it with its docstrings and stubs.
+
+use std::path::{Path, PathBuf};
+
+use gep_cli::controller::Controller;
+use gep_cli::evolution::{EvolveRequest, evolve};
+use gep_cli::signals::Outcome;
+use gep_runfile::RunFile;
+use numpy::{IntoPyArray, PyArray1, PyArray2};
+use pyo3::exceptions::{PyKeyboardInterrupt, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+
+/// The columns of `report --csv`'s generations.csv.
+const COLUMNS: [&str; 12] = [
+    "experiment",
+    "run",
+    "seed",
+    "generation",
+    "best",
+    "mean",
+    "median",
+    "worst",
+    "evaluations",
+    "computed",
+    "successes",
+    "mean_size",
+];
+
+/// A gepbot error as a Python `ValueError` with the CLI's one-line message.
+fn err(e: anyhow::Error) -> PyErr {
+    PyValueError::new_err(format!("{e:#}").replace('\n', " "))
+}
+
+/// Serialisable data as Python objects (through JSON: numbers, strings, lists, dicts).
+fn to_py<'py, T: serde::Serialize>(py: Python<'py>, value: &T) -> PyResult<Bound<'py, PyAny>> {
+    let text = serde_json::to_string(value).map_err(|e| err(e.into()))?;
+    py.import("json")?.call_method1("loads", (text,))
+}
+
+/// A config given as a dict in the TOML's shape, written as TOML where the run file's header
+/// records it (a temporary file named after `name`).
+fn dict_config(py: Python<'_>, config: &Bound<'_, PyDict>) -> PyResult<PathBuf> {
+    let json: String = py
+        .import("json")?
+        .call_method1("dumps", (config,))?
+        .extract()?;
+    let value: serde_json::Value = serde_json::from_str(&json).map_err(|e| err(e.into()))?;
+    let toml_value: toml::Value =
+        serde_json::from_value(value).map_err(|e| PyValueError::new_err(format!("config: {e}")))?;
+    let text =
+        toml::to_string(&toml_value).map_err(|e| PyValueError::new_err(format!("config: {e}")))?;
+    let name = toml_value
+        .get("name")
+        .and_then(|n| n.as_str())
+        .unwrap_or("config")
+        .chars()
+        .filter(|c| c.is_ascii_alphanumeric() || *c == '-' || *c == '_')
+        .collect::<String>();
+    let dir = std::env::temp_dir().join(format!("gepbot-py-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).map_err(|e| err(e.into()))?;
+    let path = dir.join(format!(
+        "{}.toml",
+        if name.is_empty() { "config" } else { &name }
+    ));
+    std::fs::write(&path, text).map_err(|e| err(e.into()))?;
+    Ok(path)
+}
+
+/// A Python value as the TOML text of `--set KEY=VALUE`.
+fn toml_literal(py: Python<'_>, v: &Bound<'_, PyAny>) -> PyResult<String> {
+    if let Ok(s) = v.extract::<String>() {
+        return Ok(toml::Value::String(s).to_string());
+    }
+    let json: String = py.import("json")?.call_method1("dumps", (v,))?.extract()?;
+    let value: serde_json::Value = serde_json::from_str(&json).map_err(|e| err(e.into()))?;
+    let t: toml::Value = serde_json::from_value(value)
+        .map_err(|e| PyValueError::new_err(format!("override: {e}")))?;
+    Ok(t.to_string())
+}
+
+/// Runs a config (a path, or a dict in the TOML's shape) as `gepbot evolve` does, with the
+/// interpreter's lock released; returns the run file it wrote, opened.
+#[pyfunction]
+#[pyo3(signature = (config, *, runs=None, seed=None, threads=None, generations=None, out=None, overrides=None, force=false))]
+#[allow(clippy::too_many_arguments)]
+fn evolve_config(
+    py: Python<'_>,
+    config: &Bound<'_, PyAny>,
+    runs: Option<usize>,
+    seed: Option<u64>,
+    threads: Option<usize>,
+    generations: Option<usize>,
+    out: Option<PathBuf>,
+    overrides: Option<&Bound<'_, PyDict>>,
+    force: bool,
+) -> PyResult<RunFileHandle> {
+    let path = match config.cast::<PyDict>() {
+        Ok(d) => dict_config(py, d)?,
+        Err(_) => config.extract::<PathBuf>()?,
+    };
+    let mut sets = Vec::new();
+    for (k, v) in overrides.into_iter().flat_map(|d| d.iter()) {
+        let key: String = k.extract()?;
+        sets.push(format!("{key}={}", toml_literal(py, &v)?));
+    }
+    let stem = path
+        .file_stem()
+        .map_or("run".into(), |s| s.to_string_lossy().into_owned());
+    let out = out.unwrap_or_else(|| Path::new("runs").join(format!("{stem}.mcap")));
+    let request = EvolveRequest {
+        config: path,
+        runs,
+        seed,
+        threads,
+        generations,
+        sets,
+        out: Some(out.clone()),
+        force,
+        quiet: true,
+        ..EvolveRequest::default()
+    };
+    match py.detach(|| evolve(request, None)).map_err(err)? {
+        Outcome::Done => open(out),
+        Outcome::Interrupted(_) => Err(PyKeyboardInterrupt::new_err(format!(
+            "{}: stopped; the partial file keeps every finished generation",
+            out.display()
+        ))),
+    }
+}
+
+/// Opens any run file (a killed one too).
+#[pyfunction]
+fn open(path: PathBuf) -> PyResult<RunFileHandle> {
+    let file = RunFile::read(&path).map_err(err)?;
+    Ok(RunFileHandle { path, file })
+}
+
+/// The built-in worlds, as `gepbot worlds --json` lists them.
+#[pyfunction]
+fn worlds(py: Python<'_>) -> PyResult<Bound<'_, PyAny>> {
+    let w = gep_cli::commands::worlds::describe().map_err(err)?;
+    to_py(py, &w)
+}
+
+/// An opened run file.
+#[pyclass(name = "RunFile", module = "gepbot")]
+struct RunFileHandle {
+    path: PathBuf,
+    file: RunFile,
+}
+
+#[pymethods]
+impl RunFileHandle {
+    /// The file's path.
+    #[getter]
+    fn path(&self) -> PathBuf {
+        self.path.clone()
+    }
+
+    /// The recorded config, as a dict.
+    #[getter]
+    fn config<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let value: toml::Value = toml::from_str(&self.file.config.config).map_err(|e| {
+            PyValueError::new_err(format!("{}: recorded config: {e}", self.path.display()))
+        })?;
+        to_py(py, &value)
+    }
+
+    /// Whether the file ends early (a killed run).
+    #[getter]
+    fn truncated(&self) -> bool {
+        self.file.truncated
+    }
+
+    /// The runs in the file, by index.
+    fn runs(&self) -> Vec<usize> {
+        self.file.runs.iter().map(|r| r.run).collect()
+    }
+
+    /// One row per run and generation with the columns of `report --csv`'s generations.csv:
+    /// a pandas DataFrame, or a list of dicts when pandas is missing (or `as_dicts=True`).
+    #[pyo3(signature = (*, as_dicts=false))]
+    fn generations<'py>(&self, py: Python<'py>, as_dicts: bool) -> PyResult<Bound<'py, PyAny>> {
+        let rows = PyList::empty(py);
+        let label = self.file.config.name.clone();
+        for r in &self.file.runs {
+            for g in &r.generations {
+                let d = PyDict::new(py);
+                d.set_item("experiment", &label)?;
+                d.set_item("run", r.run)?;
+                d.set_item("seed", r.seed)?;
+                d.set_item("generation", g.generation)?;
+                d.set_item("best", g.best)?;
+                d.set_item("mean", g.mean)?;
+                d.set_item("median", g.median)?;
+                d.set_item("worst", g.worst)?;
+                d.set_item("evaluations", g.evaluations)?;
+                d.set_item("computed", g.computed)?;
+                d.set_item("successes", g.successes)?;
+                d.set_item("mean_size", g.mean_size)?;
+                rows.append(d)?;
+            }
+        }
+        if as_dicts {
+            return Ok(rows.into_any());
+        }
+        match py.import("pandas") {
+            Ok(pd) => {
+                let columns = PyList::new(py, COLUMNS)?;
+                let kwargs = PyDict::new(py);
+                kwargs.set_item("columns", columns)?;
+                pd.call_method("DataFrame", (rows,), Some(&kwargs))
+            }
+            Err(_) => Ok(rows.into_any()),
+        }
+    }
+
+    /// The best controller of `run` at `generation` (default: the last recorded).
+    #[pyo3(signature = (run=0, generation=None))]
+    fn best(&self, py: Python<'_>, run: usize, generation: Option<usize>) -> PyResult<Best> {
+        let path = self.path.clone();
+        let c = py
+            .detach(|| Controller::recorded(&path, run, generation))
+            .map_err(err)?;
+        Ok(Best { controller: c })
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "gepbot.RunFile({:?}: {} run(s) of {})",
+            self.path.display().to_string(),
+            self.file.runs.len(),
+            self.file.config.name
+        )
+    }
+}
+
+/// A run's best controller.
+#[pyclass(name = "Controller", module = "gepbot")]
+struct Best {
+    controller: Controller,
+}
+
+impl Best {
+    /// The training task, or the same task in `world`.
+    fn task(&self, world: Option<&str>) -> PyResult<gep_cli::experiment::Task> {
+        let task = &self.controller.exp.task;
+        match world {
+            None => Ok(task.clone()),
+            Some(w) => task
+                .in_world(w)
+                .map_err(|e| PyValueError::new_err(format!("world {w}: {e}"))),
+        }
+    }
+}
+
+#[pymethods]
+impl Best {
+    /// Its expression.
+    #[getter]
+    fn expression(&self) -> String {
+        self.controller.best.expression.clone()
+    }
+
+    /// Its genes in Karva notation.
+    #[getter]
+    fn karva(&self) -> String {
+        self.controller.best.karva.clone()
+    }
+
+    /// Its recorded fitness.
+    #[getter]
+    fn fitness(&self) -> f64 {
+        self.controller.best.fitness
+    }
+
+    /// The generation it is the best of.
+    #[getter]
+    fn generation(&self) -> usize {
+        self.controller.best.generation
+    }
+
+    /// Its fitness in the training world, or in `world`.
+    #[pyo3(signature = (world=None))]
+    fn evaluate(&self, py: Python<'_>, world: Option<&str>) -> PyResult<f64> {
+        let task = self.task(world)?;
+        let p = self.controller.phenotype();
+        Ok(py.detach(|| task.fitness(&p)))
+    }
+
+    /// Its episode from the first start (in the training world, or `world`) as numpy arrays:
+    /// `time` (s), `position` (n × 2, m), `heading` (rad), `readings` (n × 8, continuous
+    /// worlds; NaN at the start pose, before the first reading), `gene` (the gene whose result drove each step), and `fitness`.
+    #[pyo3(signature = (world=None))]
+    fn replay<'py>(&self, py: Python<'py>, world: Option<&str>) -> PyResult<Bound<'py, PyDict>> {
+        let task = self.task(world)?;
+        let p = self.controller.phenotype();
+        let r = py.detach(|| gep_cli::simulate::replay(&task, &p));
+        let n = r.frames.len();
+        let time: Vec<f64> = r.frames.iter().map(|f| f.t).collect();
+        let position: Vec<Vec<f64>> = r.frames.iter().map(|f| vec![f.x, f.y]).collect();
+        let heading: Vec<f64> = r.frames.iter().map(|f| f.theta).collect();
+        let width = r.frames.iter().map(|f| f.readings.len()).max().unwrap_or(0);
+        let readings: Vec<Vec<f64>> = r
+            .frames
+            .iter()
+            .map(|f| {
+                let mut v: Vec<f64> = f.readings.iter().map(|&x| x as f64).collect();
+                v.resize(width, f64::NAN);
+                v
+            })
+            .collect();
+        let gene: Vec<u64> = r.frames.iter().map(|f| f.gene as u64).collect();
+        let d = PyDict::new(py);
+        d.set_item("time", time.into_pyarray(py))?;
+        d.set_item(
+            "position",
+            PyArray2::from_vec2(py, &position).map_err(|e| PyValueError::new_err(e.to_string()))?,
+        )?;
+        d.set_item("heading", heading.into_pyarray(py))?;
+        let readings = if width == 0 {
+            PyArray2::<f64>::zeros(py, [n, 0], false)
+        } else {
+            PyArray2::from_vec2(py, &readings).map_err(|e| PyValueError::new_err(e.to_string()))?
+        };
+        d.set_item("readings", readings)?;
+        d.set_item("gene", PyArray1::from_vec(py, gene))?;
+        d.set_item("fitness", r.fitness)?;
+        Ok(d)
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "gepbot.Controller(generation {}, fitness {}: {})",
+            self.controller.best.generation,
+            self.controller.best.fitness,
+            self.controller.best.expression
+        )
+    }
+}
+
+/// The native module.
+#[pymodule]
+fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(evolve_config, m)?)?;
+    m.add_function(wrap_pyfunction!(open, m)?)?;
+    m.add_function(wrap_pyfunction!(worlds, m)?)?;
+    m.add_class::<RunFileHandle>()?;
+    m.add_class::<Best>()?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    Ok(())
+}

@@ -1,0 +1,127 @@
+"""The Python package against the CLI: the same engine and bytes, the same run files, the
+same errors (as ValueError with the CLI's one-line message), and no crash of the interpreter."""
+
+import os
+import shutil
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import gepbot
+
+ROOT = Path(__file__).resolve().parents[2]
+GEPBOT = os.environ.get("GEPBOT", str(ROOT / "target" / "release" / "gepbot"))
+SMOKE = str(ROOT / "configs" / "smoke.toml")
+
+
+@pytest.fixture(autouse=True)
+def fixed_clock(monkeypatch):
+    # the run file records wall-clock times; fixed, a run is the same bytes every time
+    monkeypatch.setenv("SOURCE_DATE_EPOCH", "1700000000")
+
+
+def test_a_run_from_python_is_the_clis_bytes(tmp_path):
+    py = gepbot.evolve(SMOKE, out=tmp_path / "py.mcap", seed=7, threads=2)
+    cli = tmp_path / "cli.mcap"
+    subprocess.run(
+        [GEPBOT, "evolve", "--config", SMOKE, "--seed", "7", "--threads", "1", "--quiet", "--out", str(cli)],
+        check=True,
+        cwd=ROOT,
+        env={**os.environ, "SOURCE_DATE_EPOCH": "1700000000"},
+    )
+    assert Path(py.path).read_bytes() == cli.read_bytes()
+
+
+def test_generations_runs_config_and_the_best(tmp_path):
+    run = gepbot.evolve(SMOKE, out=tmp_path / "s.mcap", generations=5, runs=3)
+    assert run.runs() == [0, 1, 2]
+    assert run.config["name"] == "smoke"
+    rows = run.generations(as_dicts=True)
+    assert len(rows) == 15
+    assert list(rows[0]) == [
+        "experiment", "run", "seed", "generation", "best", "mean", "median", "worst",
+        "evaluations", "computed", "successes", "mean_size",
+    ]
+    df = run.generations()
+    pandas = pytest.importorskip("pandas")
+    assert isinstance(df, pandas.DataFrame) and df.shape == (15, 12)
+    assert df["generation"].max() == 4
+    best = run.best(run=1)
+    last = [r for r in rows if r["run"] == 1][-1]
+    assert best.fitness == last["best"] and best.generation == 4
+    # the recorded fitness is what the controller scores again
+    assert best.evaluate() == best.fitness
+    assert isinstance(best.evaluate("room3"), float)
+    assert best.karva and best.expression
+    assert run.best(run=1, generation=2).generation == 2
+
+
+def test_a_replay_is_numpy_arrays():
+    run = gepbot.evolve(SMOKE, out=Path(os.environ["GEPBOT_PY_TMP"]) / "r.mcap", force=True)
+    ep = run.best().replay()
+    n = len(ep["time"])
+    assert n > 1
+    assert ep["position"].shape == (n, 2) and ep["heading"].shape == (n,)
+    assert ep["gene"].dtype.kind == "u"
+    assert ep["fitness"] == run.best().fitness
+    assert np.all(np.diff(ep["time"]) > 0)
+
+
+def test_a_continuous_replay_has_eight_readings(tmp_path):
+    run = gepbot.evolve(
+        str(ROOT / "configs" / "wall-cont-mg.toml"), out=tmp_path / "w.mcap", runs=1, generations=2
+    )
+    ep = run.best().replay()
+    assert ep["readings"].shape == (len(ep["time"]), 8)
+    # the start pose has no reading yet (NaN); every step's readings lie in the sensors' range
+    assert np.all(np.isnan(ep["readings"][0]))
+    steps = ep["readings"][1:]
+    assert np.all((steps >= 0) & (steps <= 1.5))
+
+
+def test_a_config_as_a_dict_and_overrides(tmp_path):
+    tomllib = pytest.importorskip("tomllib")
+    config = tomllib.loads(Path(SMOKE).read_text())
+    a = gepbot.evolve(config, out=tmp_path / "d.mcap", generations=3)
+    b = gepbot.evolve(SMOKE, out=tmp_path / "p.mcap", generations=3)
+    assert a.generations(as_dicts=True) == b.generations(as_dicts=True)
+    c = gepbot.evolve(SMOKE, out=tmp_path / "c.mcap", generations=3, overrides={"grid.heading": "compass"})
+    assert c.config["grid"]["heading"] == "compass"
+
+
+def test_a_killed_file_reads_back(tmp_path):
+    whole = gepbot.evolve(SMOKE, out=tmp_path / "whole.mcap", generations=30)
+    data = Path(whole.path).read_bytes()
+    cut = tmp_path / "cut.partial.mcap"
+    cut.write_bytes(data[: len(data) // 2])
+    f = gepbot.open(cut)
+    assert f.truncated
+    rows = f.generations(as_dicts=True)
+    assert 0 < len(rows) < len(whole.generations(as_dicts=True))
+
+
+def test_errors_are_value_errors_with_the_clis_message(tmp_path):
+    with pytest.raises(ValueError, match="no-such.toml"):
+        gepbot.evolve(str(tmp_path / "no-such.toml"), out=tmp_path / "x.mcap")
+    with pytest.raises(ValueError, match="missing.mcap"):
+        gepbot.open(tmp_path / "missing.mcap")
+    with pytest.raises(ValueError, match="grid.heading"):
+        gepbot.evolve(SMOKE, out=tmp_path / "y.mcap", overrides={"grid.heading": "sideways"})
+    foreign = tmp_path / "foreign.mcap"
+    foreign.write_bytes(b"not an mcap file at all")
+    with pytest.raises(ValueError, match="foreign.mcap"):
+        gepbot.open(foreign)
+    # a result is never replaced without force
+    gepbot.evolve(SMOKE, out=tmp_path / "kept.mcap", generations=2)
+    with pytest.raises(ValueError, match="--force|force"):
+        gepbot.evolve(SMOKE, out=tmp_path / "kept.mcap", generations=2)
+    with pytest.raises(ValueError, match="world"):
+        gepbot.open(tmp_path / "kept.mcap").best().evaluate("no-such-world")
+
+
+def test_worlds_lists_the_built_in_worlds():
+    names = {w["name"]: w for w in gepbot.worlds()}
+    assert {"room1", "room5", "test1", "test2", "wall2"} <= set(names)
+    assert names["room2"]["kind"] == "grid" and names["room2"]["wall_adjacent_cells"] == 64
