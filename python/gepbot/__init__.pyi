@@ -66,3 +66,24 @@ def open(path: Union[str, PathLike[str]]) -> RunFile:
 
 def worlds() -> List[Dict[str, Any]]:
     """The built-in worlds, as ``gepbot worlds --json`` lists them."""
+
+def report(
+    paths: List[Union[str, PathLike[str]]],
+    compare: Optional[List[Union[str, PathLike[str]]]] = None,
+    generations: Optional[int] = None,
+) -> Dict[str, Any]:
+    """The study's statistics of one experiment's run files, and with ``compare`` (another
+    experiment's files) the Mann-Whitney comparison, as ``gepbot report --json`` gives them:
+    ``{"experiments": [...], "comparison": {...} or None}``."""
+
+def study(
+    out: Union[str, PathLike[str]],
+    *,
+    scale: float = 1.0,
+    only: Optional[List[str]] = None,
+    configs: Optional[Union[str, PathLike[str]]] = None,
+    threads: Optional[int] = None,
+) -> PathLike[str]:
+    """The whole study (or the experiments ``only``) into ``out`` at ``scale``, as ``gepbot
+    study`` runs it; the path of the REPORT.md it wrote. A stopped study continues where it
+    stopped when called again."""

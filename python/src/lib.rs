@@ -137,6 +137,70 @@ fn open(path: PathBuf) -> PyResult<RunFileHandle> {
     Ok(RunFileHandle { path, file })
 }
 
+/// The study's statistics of one experiment's run files (`paths`), and with `compare` (another
+/// experiment's files) the Mann-Whitney comparison, as `gepbot report --json` gives them.
+#[pyfunction]
+#[pyo3(signature = (paths, compare=None, generations=None))]
+fn report<'py>(
+    py: Python<'py>,
+    paths: Vec<PathBuf>,
+    compare: Option<Vec<PathBuf>>,
+    generations: Option<usize>,
+) -> PyResult<Bound<'py, PyAny>> {
+    use gep_cli::analysis;
+    let (stats, comparison) = py
+        .detach(|| -> anyhow::Result<_> {
+            let a = analysis::load(&paths, generations)?;
+            let mut stats = vec![analysis::statistics(&a)];
+            let mut comparison = None;
+            if let Some(b) = &compare {
+                let b = analysis::load(b, generations)?;
+                stats.push(analysis::statistics(&b));
+                comparison = Some(analysis::compare(&a, &b));
+            }
+            Ok((stats, comparison))
+        })
+        .map_err(err)?;
+    let out = serde_json::json!({ "experiments": stats, "comparison": comparison });
+    to_py(py, &out)
+}
+
+/// The whole study (or the experiments `only`) into `out` at `scale`, as `gepbot study`
+/// runs it (configs from `configs`); the path of the REPORT.md it wrote.
+#[pyfunction]
+#[pyo3(signature = (out, *, scale=1.0, only=None, configs=None, threads=None))]
+fn study(
+    py: Python<'_>,
+    out: PathBuf,
+    scale: f64,
+    only: Option<Vec<String>>,
+    configs: Option<PathBuf>,
+    threads: Option<usize>,
+) -> PyResult<PathBuf> {
+    let request = gep_cli::reproduction::StudyRequest {
+        folder: out.clone(),
+        only: only.unwrap_or_default(),
+        scale,
+        threads,
+        configs: configs.unwrap_or_else(|| PathBuf::from("configs")),
+        slurm: false,
+        shards: 1,
+        report_only: false,
+        quiet: true,
+        live: None,
+    };
+    match py
+        .detach(|| gep_cli::reproduction::study(&request))
+        .map_err(err)?
+    {
+        Outcome::Done => Ok(out.join("REPORT.md")),
+        Outcome::Interrupted(_) => Err(PyKeyboardInterrupt::new_err(format!(
+            "{}: stopped; the same call continues where it stopped",
+            out.display()
+        ))),
+    }
+}
+
 /// The built-in worlds, as `gepbot worlds --json` lists them.
 #[pyfunction]
 fn worlds(py: Python<'_>) -> PyResult<Bound<'_, PyAny>> {
@@ -347,6 +411,8 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(evolve_config, m)?)?;
     m.add_function(wrap_pyfunction!(open, m)?)?;
     m.add_function(wrap_pyfunction!(worlds, m)?)?;
+    m.add_function(wrap_pyfunction!(report, m)?)?;
+    m.add_function(wrap_pyfunction!(study, m)?)?;
     m.add_class::<RunFileHandle>()?;
     m.add_class::<Best>()?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;

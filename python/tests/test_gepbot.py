@@ -125,3 +125,24 @@ def test_worlds_lists_the_built_in_worlds():
     names = {w["name"]: w for w in gepbot.worlds()}
     assert {"room1", "room5", "test1", "test2", "wall2"} <= set(names)
     assert names["room2"]["kind"] == "grid" and names["room2"]["wall_adjacent_cells"] == 64
+
+
+def test_report_and_compare(tmp_path):
+    a = gepbot.evolve(SMOKE, out=tmp_path / "a.mcap", generations=6, runs=4)
+    b = gepbot.evolve(SMOKE, out=tmp_path / "b.mcap", generations=6, runs=4, seed=99)
+    r = gepbot.report([a.path], compare=[b.path])
+    assert len(r["experiments"]) == 2
+    assert r["experiments"][0]["runs"] == 4
+    assert r["comparison"]["mann_whitney"] is None or "z" in r["comparison"]["mann_whitney"]
+    cli = subprocess.run(
+        [GEPBOT, "report", str(a.path), "--json"], check=True, capture_output=True, text=True
+    )
+    import json
+
+    assert json.loads(cli.stdout)["experiments"][0]["success_rate"] == r["experiments"][0]["success_rate"]
+
+
+def test_a_small_study_writes_its_report(tmp_path):
+    path = gepbot.study(tmp_path / "study", scale=0.02, only=["mutation-effect"], configs=ROOT / "configs")
+    text = Path(path).read_text()
+    assert "## The study's claims at a glance" in text and "mutation-effect" in text
