@@ -67,9 +67,9 @@ fn connect(port: u16, child: &mut Child) -> Socket {
     }
 }
 
-/// Reads until `n` messages of each topic `(topic, n)` in `want` arrived (subscribing to each
-/// as it is advertised); the server's info, every channel advertised (topic → schema name),
-/// and the decoded messages of each wanted topic.
+/// Reads until `n` messages of each `(topic, n)` in `want` arrived (subscribing to every
+/// advertised channel whose topic ends with it); the server's info, every channel advertised
+/// (topic → schema name), and the decoded messages of each wanted topic, keyed by `want`'s.
 fn receive(
     ws: &mut Socket,
     want: &[(&str, usize)],
@@ -80,6 +80,7 @@ fn receive(
 ) {
     let mut info = serde_json::Value::Null;
     let mut channels = BTreeMap::new();
+    // subscription id → the entry of `want` it serves
     let mut subscribed: BTreeMap<u32, String> = BTreeMap::new();
     let mut got: BTreeMap<String, Vec<serde_json::Value>> = BTreeMap::new();
     let deadline = Instant::now() + Duration::from_secs(120);
@@ -105,12 +106,12 @@ fn receive(
                             assert!(c["schema"].as_str().unwrap().starts_with('{'));
                             channels
                                 .insert(topic.clone(), c["schemaName"].as_str().unwrap().into());
-                            if want.iter().any(|(t, _)| *t == topic) {
+                            if let Some((w, _)) = want.iter().find(|(t, _)| topic.ends_with(t)) {
                                 let id = subscribed.len() as u32 + 1;
                                 let sub = serde_json::json!({"op": "subscribe",
                                     "subscriptions": [{"id": id, "channelId": c["id"]}]});
                                 ws.send(Message::Text(sub.to_string().into())).unwrap();
-                                subscribed.insert(id, topic);
+                                subscribed.insert(id, w.to_string());
                             }
                         }
                     }
@@ -268,12 +269,19 @@ fn a_live_study_streams_each_run_set_under_its_name() {
         "--quiet",
     ]);
     let mut ws = connect(port, &mut child);
-    // the last run set of the plan: it starts after the client has connected
-    let topic = "/le-rg-cont-le-ifand-wall2/run0/evolution";
-    let (info, channels, got) = receive(&mut ws, &[(topic, 1)]);
+    // whichever run set is in flight when the client subscribes: every one is under its name
+    let (info, channels, got) = receive(&mut ws, &[("/run0/evolution", 1)]);
     assert_eq!(info["name"], "gepbot study");
-    assert_eq!(channels[topic], "gepbot.Generation");
-    assert_eq!(got[topic][0]["run"], 0);
+    let topics: Vec<&String> = channels
+        .keys()
+        .filter(|t| t.ends_with("/run0/evolution"))
+        .collect();
+    assert!(!topics.is_empty());
+    for t in topics {
+        assert!(t.starts_with("/le-rg-cont-"), "{t}");
+        assert_eq!(channels[t], "gepbot.Generation");
+    }
+    assert_eq!(got["/run0/evolution"][0]["run"], 0);
     drop(ws);
     stop(child);
 }

@@ -15,9 +15,19 @@ seed, and every run file the CLI writes (a killed one too) opens here.
 from os import PathLike
 from typing import Any, Dict, List, Optional, Union
 
-from ._native import Controller, RunFile, __version__, evolve_config, open, report, study, worlds
+from ._native import (
+    Controller,
+    Regressor,
+    RunFile,
+    __version__,
+    evolve_config,
+    open,
+    report,
+    study,
+    worlds,
+)
 
-__all__ = ["Controller", "RunFile", "__version__", "evolve", "open", "report", "study", "worlds"]
+__all__ = ["Controller", "Regressor", "RunFile", "__version__", "evolve", "open", "report", "study", "worlds"]
 
 
 def evolve(

@@ -87,3 +87,38 @@ def study(
     """The whole study (or the experiments ``only``) into ``out`` at ``scale``, as ``gepbot
     study`` runs it; the path of the REPORT.md it wrote. A stopped study continues where it
     stopped when called again."""
+
+class Regressor:
+    """Gene Expression Programming for symbolic regression on numpy arrays (Ferreira's
+    multigenic chromosomes linked by ``linker``, optional random constants ``?`` and homeotic
+    genes), evaluated natively column by column, deterministic from ``seed``. Functions from
+    the named set ``+ - * / min max sin cos exp log sqrt abs neg`` (division, log and sqrt
+    protected, exp capped); fitness 1000 / (1 + RMSE)."""
+
+    def __init__(
+        self,
+        *,
+        functions: str = "+ - * /",
+        head: int = 7,
+        genes: int = 3,
+        linker: str = "+",
+        constants: int = 0,
+        homeotic: int = 0,
+        population: int = 100,
+        generations: int = 100,
+        mutation: float = 0.044,
+        seed: int = 1,
+    ) -> None: ...
+    def fit(self, X: np.ndarray, y: np.ndarray) -> "Regressor":
+        """Evolve a program mapping the rows of ``X`` (n x d, float64) to ``y`` (n)."""
+    def predict(self, X: np.ndarray) -> np.ndarray:
+        """The fitted program's predictions for the rows of ``X``."""
+    @property
+    def expression(self) -> str:
+        """The fitted program (variables ``x`` or ``x0``, ``x1``, ...)."""
+    @property
+    def fitness(self) -> float:
+        """1000 / (1 + RMSE) on the training cases."""
+    @property
+    def generations_run(self) -> int:
+        """Generations run (fewer than asked after a perfect fit)."""

@@ -1,6 +1,8 @@
 //! `gepbot._native`: gepbot's engine, worlds and run files for Python (PyO3, abi3). The
 //! Python package `gepbot` (beside this crate) re-exports it with its docstrings and stubs.
 
+mod regression;
+
 use std::path::{Path, PathBuf};
 
 use gep_cli::controller::Controller;
@@ -415,6 +417,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(study, m)?)?;
     m.add_class::<RunFileHandle>()?;
     m.add_class::<Best>()?;
+    m.add_class::<regression::Regressor>()?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

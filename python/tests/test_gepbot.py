@@ -146,3 +146,39 @@ def test_a_small_study_writes_its_report(tmp_path):
     path = gepbot.study(tmp_path / "study", scale=0.02, only=["mutation-effect"], configs=ROOT / "configs")
     text = Path(path).read_text()
     assert "## The study's claims at a glance" in text and "mutation-effect" in text
+
+
+def test_symbolic_regression_fits_koza_s_quartic_and_is_deterministic():
+    rng = np.random.default_rng(2001)
+    x = rng.uniform(-1, 1, size=(50, 1))
+    y = x[:, 0] ** 4 + x[:, 0] ** 3 + x[:, 0] ** 2 + x[:, 0]
+    fits = [
+        gepbot.Regressor(head=7, genes=3, population=200, generations=300, seed=5).fit(x, y)
+        for _ in range(2)
+    ]
+    a, b = fits
+    assert a.expression == b.expression and a.fitness == b.fitness
+    pred = a.predict(x)
+    assert pred.shape == (50,)
+    rmse = float(np.sqrt(np.mean((pred - y) ** 2)))
+    assert abs(a.fitness - 1000 / (1 + rmse)) < 1e-6
+    # far better than the best constant (the mean)
+    assert rmse < 0.1 * float(np.std(y)), a.expression
+    assert "x" in a.expression
+
+
+def test_regression_with_constants_homeotic_genes_and_several_variables():
+    rng = np.random.default_rng(3)
+    x = rng.uniform(-2, 2, size=(80, 2))
+    y = 3.5 * x[:, 0] - x[:, 1]
+    r = gepbot.Regressor(functions="+ - *", constants=10, population=150, generations=200, seed=2).fit(x, y)
+    assert "x0" in r.expression or "x1" in r.expression
+    assert r.predict(x).shape == (80,)
+    h = gepbot.Regressor(functions="+ - * sin", homeotic=1, genes=2, generations=20, seed=1).fit(x, y)
+    assert np.isfinite(h.predict(x)).all()
+    with pytest.raises(ValueError, match="named set"):
+        gepbot.Regressor(functions="+ tanh")
+    with pytest.raises(ValueError, match="rows"):
+        gepbot.Regressor().fit(x, y[:10])
+    with pytest.raises(RuntimeError, match="fit"):
+        gepbot.Regressor().predict(x)
