@@ -17,17 +17,19 @@ from typing import Any, Dict, List, Optional, Union
 
 from ._native import (
     Controller,
+    Program,
     Regressor,
     RunFile,
     __version__,
     evolve_config,
+    evolve_program,
     open,
     report,
     study,
     worlds,
 )
 
-__all__ = ["Controller", "Regressor", "RunFile", "__version__", "evolve", "open", "report", "study", "worlds"]
+__all__ = ["Controller", "Program", "Regressor", "RunFile", "__version__", "evolve", "evolve_program", "open", "report", "study", "worlds"]
 
 
 def evolve(

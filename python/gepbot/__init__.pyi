@@ -122,3 +122,35 @@ class Regressor:
     @property
     def generations_run(self) -> int:
         """Generations run (fewer than asked after a perfect fit)."""
+
+class Program:
+    """A program evolved by ``evolve_program``: callable on an array of inputs (n x d)."""
+
+    def __call__(self, X: np.ndarray) -> np.ndarray:
+        """Its outputs for the rows of ``X``."""
+    @property
+    def expression(self) -> str:
+        """Its expression."""
+    @property
+    def size(self) -> int:
+        """Its size (nodes of its ORFs)."""
+
+def evolve_program(
+    fitness: Any,
+    *,
+    inputs: int = 1,
+    functions: str = "+ - * /",
+    head: int = 7,
+    genes: int = 3,
+    linker: str = "+",
+    constants: int = 0,
+    population: int = 100,
+    generations: int = 100,
+    mutation: float = 0.044,
+    target: Optional[float] = None,
+    seed: int = 1,
+) -> Program:
+    """Evolve programs of ``inputs`` variables scored by a Python function
+    ``fitness(program) -> float`` (higher is better; ``target`` stops early) and return the best.
+    Each evaluation is one Python call plus what the function does (see README); an exception
+    in ``fitness`` ends the run and is raised here. Deterministic from ``seed``."""

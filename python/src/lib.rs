@@ -418,6 +418,8 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<RunFileHandle>()?;
     m.add_class::<Best>()?;
     m.add_class::<regression::Regressor>()?;
+    m.add_class::<regression::Program>()?;
+    m.add_function(wrap_pyfunction!(regression::evolve_program, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

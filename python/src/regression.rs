@@ -416,3 +416,154 @@ impl Regressor {
         Ok((genome, funs))
     }
 }
+
+/// A program evolved by [`FitnessEngine`], handed to the Python fitness function: callable on
+/// an array of inputs (n × d), with its expression.
+#[pyclass(name = "Program", module = "gepbot", frozen)]
+pub struct Program {
+    phenotype: Phenotype,
+    genome: std::sync::Arc<Genome>,
+    prims: std::sync::Arc<Arith>,
+}
+
+#[pymethods]
+impl Program {
+    /// Its outputs for the rows of `X` (n × d).
+    fn __call__<'py>(
+        &self,
+        py: Python<'py>,
+        x: PyReadonlyArray2<'py, f64>,
+    ) -> Bound<'py, PyArray1<f64>> {
+        let x = x.as_array();
+        let columns: Vec<Vec<f64>> = (0..x.ncols()).map(|j| x.column(j).to_vec()).collect();
+        let mut scratch = Vec::new();
+        self.phenotype
+            .eval_columns(&*self.prims, &Columns { columns }, x.nrows(), &mut scratch)
+            .to_vec()
+            .into_pyarray(py)
+    }
+
+    /// Its expression.
+    #[getter]
+    fn expression(&self) -> String {
+        self.phenotype.expression(self.genome.alphabet())
+    }
+
+    /// Its size (nodes of its ORFs).
+    #[getter]
+    fn size(&self) -> usize {
+        self.phenotype.size()
+    }
+}
+
+/// A problem scored by a Python function of a [`Program`] (higher is better).
+struct PythonFitness {
+    fitness: Py<PyAny>,
+    genome: std::sync::Arc<Genome>,
+    prims: std::sync::Arc<Arith>,
+    error: std::sync::Mutex<Option<PyErr>>,
+}
+
+impl Problem for PythonFitness {
+    fn evaluate(&self, p: &Phenotype, _ctx: &mut EvalContext) -> f64 {
+        Python::attach(|py| {
+            let program = Program {
+                phenotype: p.clone(),
+                genome: self.genome.clone(),
+                prims: self.prims.clone(),
+            };
+            let scored = self
+                .fitness
+                .call1(py, (program,))
+                .and_then(|v| v.extract::<f64>(py));
+            match scored {
+                Ok(f) if f.is_finite() => f,
+                Ok(_) => 0.0,
+                Err(e) => {
+                    if let Ok(mut slot) = self.error.lock() {
+                        slot.get_or_insert(e);
+                    }
+                    0.0
+                }
+            }
+        })
+    }
+}
+
+/// Evolves programs over the inputs of `Regressor`'s settings scored by a Python function
+/// `fitness(program) -> float` (higher is better; `target` stops the run early); returns the
+/// best program. Each evaluation is one Python call (about 9 µs per evaluation with a trivial
+/// function, 32 µs when it runs the program on 21 rows, README): use `Regressor` where the
+/// fitness is an error over arrays.
+#[pyfunction]
+#[pyo3(signature = (fitness, *, inputs=1, functions="+ - * /", head=7, genes=3, linker="+", constants=0, population=100, generations=100, mutation=0.044, target=None, seed=1))]
+#[allow(clippy::too_many_arguments)]
+pub fn evolve_program(
+    py: Python<'_>,
+    fitness: Py<PyAny>,
+    inputs: usize,
+    functions: &str,
+    head: usize,
+    genes: usize,
+    linker: &str,
+    constants: usize,
+    population: usize,
+    generations: usize,
+    mutation: f64,
+    target: Option<f64>,
+    seed: u64,
+) -> PyResult<Program> {
+    let settings = Regressor::new(
+        functions,
+        head,
+        genes,
+        linker,
+        constants,
+        0,
+        population,
+        generations,
+        mutation,
+        seed,
+    )?;
+    let (genome, funs) = settings.genome(inputs.max(1))?;
+    let genome = std::sync::Arc::new(genome);
+    let prims = std::sync::Arc::new(Arith { funs });
+    let problem = PythonFitness {
+        fitness,
+        genome: genome.clone(),
+        prims: prims.clone(),
+        error: std::sync::Mutex::new(None),
+    };
+    let config = EngineConfig {
+        population,
+        generations,
+        target,
+        rates: Rates {
+            mutation: MutationRate::Rate(mutation),
+            one_point: 0.3,
+            two_point: 0.3,
+            ..Rates::default()
+        },
+        ..EngineConfig::default()
+    };
+    let mut engine = Engine::builder((*genome).clone(), problem, config, seed)
+        .build()
+        .map_err(|e| PyValueError::new_err(e.to_string()))?;
+    let last = py.detach(|| engine.run(|_| {}));
+    if let Some(e) = engine
+        .problem()
+        .error
+        .lock()
+        .ok()
+        .and_then(|mut e| e.take())
+    {
+        return Err(e);
+    }
+    let last = last.ok_or_else(|| PyRuntimeError::new_err("the engine ran no generation"))?;
+    let phenotype = engine.express(&last.best_chromosome);
+    Ok(Program {
+        phenotype,
+        genome,
+        prims,
+    })
+}

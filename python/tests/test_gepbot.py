@@ -182,3 +182,26 @@ def test_regression_with_constants_homeotic_genes_and_several_variables():
         gepbot.Regressor().fit(x, y[:10])
     with pytest.raises(RuntimeError, match="fit"):
         gepbot.Regressor().predict(x)
+
+
+def test_an_engine_with_a_python_fitness_function():
+    xs = np.linspace(-1, 1, 21).reshape(-1, 1)
+    want = xs[:, 0] ** 2 + xs[:, 0]
+    calls = []
+
+    def fitness(program):
+        calls.append(1)
+        err = np.abs(program(xs) - want).sum()
+        return 1000.0 / (1.0 + err)
+
+    best = gepbot.evolve_program(fitness, population=50, generations=40, seed=3, target=1000.0)
+    again = gepbot.evolve_program(fitness, population=50, generations=40, seed=3, target=1000.0)
+    assert best.expression == again.expression
+    assert len(calls) >= 50
+    assert np.abs(best(xs) - want).sum() < np.abs(want - want.mean()).sum()
+
+    def broken(program):
+        raise KeyError("no such thing")
+
+    with pytest.raises(KeyError, match="no such thing"):
+        gepbot.evolve_program(broken, population=10, generations=2)
