@@ -143,12 +143,36 @@ impl BatchPrimitives for Arith {
     }
 }
 
-/// Fitness 1000 / (1 + RMSE) over the cases (1000 is a perfect fit; a program with a
-/// non-finite output scores 0).
+/// How a fit is scored.
+#[derive(Clone, Copy, Debug)]
+enum Score {
+    /// 1000 / (1 + RMSE) over the cases (1000 is a perfect fit).
+    Rmse,
+    /// Ferreira's: per case `m` when the error is within `precision`, else
+    /// max(0, m − penalty · |error|) (geppy's and gep-core's sextic).
+    Hits {
+        m: f64,
+        precision: f64,
+        penalty: f64,
+    },
+}
+
+impl Score {
+    /// The best possible fitness over `n` cases.
+    fn perfect(self, n: usize) -> f64 {
+        match self {
+            Score::Rmse => 1000.0,
+            Score::Hits { m, .. } => m * n as f64,
+        }
+    }
+}
+
+/// The fitness of programs over the cases (a program with a non-finite output scores 0).
 struct Fit {
     prims: Arith,
     x: Columns,
     y: Vec<f64>,
+    score: Score,
 }
 
 impl Fit {
@@ -164,11 +188,33 @@ impl Problem for Fit {
         thread_local! {
             static SCRATCH: std::cell::RefCell<Vec<f64>> = const { std::cell::RefCell::new(Vec::new()) };
         }
-        let rmse = SCRATCH.with_borrow_mut(|s| self.rmse(p, s));
-        if rmse.is_finite() {
-            1000.0 / (1.0 + rmse)
-        } else {
-            0.0
+        match self.score {
+            Score::Rmse => {
+                let rmse = SCRATCH.with_borrow_mut(|s| self.rmse(p, s));
+                if rmse.is_finite() {
+                    1000.0 / (1.0 + rmse)
+                } else {
+                    0.0
+                }
+            }
+            Score::Hits {
+                m,
+                precision,
+                penalty,
+            } => SCRATCH.with_borrow_mut(|s| {
+                let out = p.eval_columns(&self.prims, &self.x, self.y.len(), s);
+                out.iter()
+                    .zip(&self.y)
+                    .map(|(o, y)| {
+                        let err = (o - y).abs();
+                        if err <= precision {
+                            m
+                        } else {
+                            (m - penalty * err).max(0.0)
+                        }
+                    })
+                    .sum()
+            }),
         }
     }
 }
@@ -197,13 +243,15 @@ pub struct Regressor {
     generations: usize,
     mutation: f64,
     seed: u64,
+    score: Score,
+    stop: bool,
     fitted: Option<Fitted>,
 }
 
 #[pymethods]
 impl Regressor {
     #[new]
-    #[pyo3(signature = (*, functions="+ - * /", head=7, genes=3, linker="+", constants=0, homeotic=0, population=100, generations=100, mutation=0.044, seed=1))]
+    #[pyo3(signature = (*, functions="+ - * /", head=7, genes=3, linker="+", constants=0, homeotic=0, population=100, generations=100, mutation=0.044, seed=1, score="rmse", m=100.0, precision=1e-4, penalty=1000.0, stop=true))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         functions: &str,
@@ -216,7 +264,25 @@ impl Regressor {
         generations: usize,
         mutation: f64,
         seed: u64,
+        score: &str,
+        m: f64,
+        precision: f64,
+        penalty: f64,
+        stop: bool,
     ) -> PyResult<Self> {
+        let score = match score {
+            "rmse" => Score::Rmse,
+            "hits" => Score::Hits {
+                m,
+                precision,
+                penalty,
+            },
+            other => {
+                return Err(PyValueError::new_err(format!(
+                    "score {other:?}: give \"rmse\" (1000 / (1 + RMSE)) or \"hits\" (Ferreira's m per case within precision)"
+                )));
+            }
+        };
         let functions: Vec<String> = functions.split_whitespace().map(str::to_string).collect();
         if let Some(bad) = functions.iter().find(|f| Fun::parse(f).is_none()) {
             return Err(PyValueError::new_err(format!(
@@ -244,6 +310,8 @@ impl Regressor {
             generations,
             mutation,
             seed,
+            score,
+            stop,
             fitted: None,
         })
     }
@@ -265,15 +333,17 @@ impl Regressor {
         }
         let columns: Vec<Vec<f64>> = (0..x.ncols()).map(|j| x.column(j).to_vec()).collect();
         let (genome, funs) = slf.genome(columns.len())?;
+        let n = y.len();
         let problem = Fit {
             prims: Arith { funs: funs.clone() },
             x: Columns { columns },
             y,
+            score: slf.score,
         };
         let config = EngineConfig {
             population: slf.population,
             generations: slf.generations,
-            target: Some(1000.0),
+            target: slf.stop.then(|| slf.score.perfect(n)),
             rates: Rates {
                 mutation: MutationRate::Rate(slf.mutation),
                 one_point: 0.3,
@@ -325,7 +395,7 @@ impl Regressor {
         Ok(p.expression(f.genome.alphabet()))
     }
 
-    /// Its fitness, 1000 / (1 + RMSE) on the training cases.
+    /// Its fitness on the training cases (by `score`).
     #[getter]
     fn fitness(&self) -> PyResult<f64> {
         Ok(self.fitted()?.fitness)
@@ -524,6 +594,11 @@ pub fn evolve_program(
         generations,
         mutation,
         seed,
+        "rmse",
+        100.0,
+        1e-4,
+        1000.0,
+        true,
     )?;
     let (genome, funs) = settings.genome(inputs.max(1))?;
     let genome = std::sync::Arc::new(genome);
