@@ -42,6 +42,7 @@ def evolve(
     out: Optional[Union[str, "PathLike[str]"]] = None,
     overrides: Optional[Dict[str, Any]] = None,
     force: bool = False,
+    callback: Optional[Any] = None,
 ) -> RunFile:
     """Run a config as ``gepbot evolve`` does and return the run file it wrote, opened.
 
@@ -50,7 +51,10 @@ def evolve(
     (``{"grid.heading": "compass"}``). The interpreter's lock is released while it runs;
     Ctrl-C stops it as it stops the CLI (``KeyboardInterrupt``; the partial file keeps every
     finished generation). ``out`` defaults to ``runs/<config stem>.mcap`` and is never
-    replaced unless ``force``. Errors are ``ValueError`` with the CLI's one-line message.
+    replaced unless ``force``. ``callback(stats)``, when given, sees each generation of each
+    run as it ends (a dict: run, generation, best, mean, median, worst, evaluations,
+    successes, expression); an exception in it is raised after the run file is written.
+    Errors are ``ValueError`` with the CLI's one-line message.
     """
     return evolve_config(
         config,
@@ -61,4 +65,5 @@ def evolve(
         out=out,
         overrides=overrides,
         force=force,
+        callback=callback,
     )

@@ -58,8 +58,10 @@ def evolve(
     out: Optional[Union[str, PathLike[str]]] = None,
     overrides: Optional[Dict[str, Any]] = None,
     force: bool = False,
+    callback: Optional[Any] = None,
 ) -> RunFile:
-    """Run a config as ``gepbot evolve`` does and return the run file it wrote, opened."""
+    """Run a config as ``gepbot evolve`` does and return the run file it wrote, opened;
+    ``callback(stats)`` sees each generation of each run as it ends."""
 
 def open(path: Union[str, PathLike[str]]) -> RunFile:
     """Open any run file (a killed one too)."""

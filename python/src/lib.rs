@@ -6,7 +6,7 @@ mod regression;
 use std::path::{Path, PathBuf};
 
 use gep_cli::controller::Controller;
-use gep_cli::evolution::{EvolveRequest, evolve};
+use gep_cli::evolution::EvolveRequest;
 use gep_cli::signals::Outcome;
 use gep_runfile::RunFile;
 use numpy::{IntoPyArray, PyArray1, PyArray2};
@@ -82,10 +82,26 @@ fn toml_literal(py: Python<'_>, v: &Bound<'_, PyAny>) -> PyResult<String> {
     Ok(t.to_string())
 }
 
+/// Runs `f` on `threads` worker threads (default: the process's pool, all cores), checked as
+/// the CLI checks `--threads`.
+fn in_pool<T: Send>(
+    threads: Option<usize>,
+    f: impl FnOnce() -> anyhow::Result<T> + Send,
+) -> anyhow::Result<T> {
+    let Some(t) = threads else { return f() };
+    let (max, per) = gep_cli::evolution::max_threads();
+    gep_cli::evolution::check_threads(t, max, &per)?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(t)
+        .build()
+        .map_err(|e| anyhow::anyhow!("threads={t}: cannot set up the thread pool ({e})"))?;
+    pool.install(f)
+}
+
 /// Runs a config (a path, or a dict in the TOML's shape) as `gepbot evolve` does, with the
 /// interpreter's lock released; returns the run file it wrote, opened.
 #[pyfunction]
-#[pyo3(signature = (config, *, runs=None, seed=None, threads=None, generations=None, out=None, overrides=None, force=false))]
+#[pyo3(signature = (config, *, runs=None, seed=None, threads=None, generations=None, out=None, overrides=None, force=false, callback=None))]
 #[allow(clippy::too_many_arguments)]
 fn evolve_config(
     py: Python<'_>,
@@ -97,6 +113,7 @@ fn evolve_config(
     out: Option<PathBuf>,
     overrides: Option<&Bound<'_, PyDict>>,
     force: bool,
+    callback: Option<Py<PyAny>>,
 ) -> PyResult<RunFileHandle> {
     let path = match config.cast::<PyDict>() {
         Ok(d) => dict_config(py, d)?,
@@ -115,7 +132,8 @@ fn evolve_config(
         config: path,
         runs,
         seed,
-        threads,
+        // a process-wide pool can be set once; each call here runs in a pool of its own
+        threads: None,
         generations,
         sets,
         out: Some(out.clone()),
@@ -123,7 +141,46 @@ fn evolve_config(
         quiet: true,
         ..EvolveRequest::default()
     };
-    match py.detach(|| evolve(request, None)).map_err(err)? {
+    // the callback's first exception ends nothing here: it is raised once the run file is done
+    let failed: std::sync::Mutex<Option<PyErr>> = std::sync::Mutex::new(None);
+    let observe = |run: usize, r: &gep_core::GenerationRecord| {
+        let Some(cb) = &callback else { return };
+        Python::attach(|py| {
+            let stats = PyDict::new(py);
+            let called = (|| -> PyResult<()> {
+                stats.set_item("run", run)?;
+                stats.set_item("generation", r.generation)?;
+                stats.set_item("best", r.best)?;
+                stats.set_item("mean", r.mean)?;
+                stats.set_item("median", r.median)?;
+                stats.set_item("worst", r.worst)?;
+                stats.set_item("evaluations", r.evaluations)?;
+                stats.set_item("successes", r.successes)?;
+                stats.set_item("expression", &r.best_expression)?;
+                cb.call1(py, (stats,))?;
+                Ok(())
+            })();
+            if let Err(e) = called
+                && let Ok(mut f) = failed.lock()
+            {
+                f.get_or_insert(e);
+            }
+        });
+    };
+    let observer: Option<gep_cli::evolution::Observer<'_>> = callback
+        .as_ref()
+        .map(|_| &observe as gep_cli::evolution::Observer<'_>);
+    let outcome = py
+        .detach(|| {
+            in_pool(threads, || {
+                gep_cli::evolution::evolve_observed(request, None, None, observer)
+            })
+        })
+        .map_err(err)?;
+    if let Some(e) = failed.lock().ok().and_then(|mut f| f.take()) {
+        return Err(e);
+    }
+    match outcome {
         Outcome::Done => open(out),
         Outcome::Interrupted(_) => Err(PyKeyboardInterrupt::new_err(format!(
             "{}: stopped; the partial file keeps every finished generation",
@@ -183,7 +240,7 @@ fn study(
         folder: out.clone(),
         only: only.unwrap_or_default(),
         scale,
-        threads,
+        threads: None,
         configs: configs.unwrap_or_else(|| PathBuf::from("configs")),
         slurm: false,
         shards: 1,
@@ -192,7 +249,7 @@ fn study(
         live: None,
     };
     match py
-        .detach(|| gep_cli::reproduction::study(&request))
+        .detach(|| in_pool(threads, || gep_cli::reproduction::study(&request)))
         .map_err(err)?
     {
         Outcome::Done => Ok(out.join("REPORT.md")),

@@ -205,3 +205,17 @@ def test_an_engine_with_a_python_fitness_function():
 
     with pytest.raises(KeyError, match="no such thing"):
         gepbot.evolve_program(broken, population=10, generations=2)
+
+
+def test_a_callback_sees_every_generation(tmp_path):
+    seen = []
+    run = gepbot.evolve(SMOKE, out=tmp_path / "cb.mcap", generations=6, runs=3, threads=2, callback=seen.append)
+    assert sorted((s["run"], s["generation"]) for s in seen) == [(r, g) for r in range(3) for g in range(6)]
+    rows = {(r["run"], r["generation"]): r["best"] for r in run.generations(as_dicts=True)}
+    assert all(rows[(s["run"], s["generation"])] == s["best"] for s in seen)
+
+    def broken(stats):
+        raise RuntimeError("callback failed")
+
+    with pytest.raises(RuntimeError, match="callback failed"):
+        gepbot.evolve(SMOKE, out=tmp_path / "cb2.mcap", generations=2, callback=broken)

@@ -252,6 +252,28 @@ pub fn evolve_live(
     slots: Option<&SlotUser<'_>>,
     live: Option<(&crate::live::Live, &str)>,
 ) -> anyhow::Result<Outcome> {
+    evolve_observed(a, slots, live, None)
+}
+
+/// Sees each generation of each run as it ends (run index, its record), from the thread that
+/// ran it.
+pub type Observer<'a> = &'a (dyn Fn(usize, &GenerationRecord) + Sync);
+
+/// What a run shares and who watches it: the behaviours shared between runs, the live view
+/// (with its topic prefix) and the observer of its generations.
+type RunHooks<'a> = (
+    Option<&'a Arc<SharedBehaviours>>,
+    Option<(&'a crate::live::Live, &'a str)>,
+    Option<Observer<'a>>,
+);
+
+/// As [`evolve_live`], `observe` called with each generation of each run as it ends.
+pub fn evolve_observed(
+    a: EvolveRequest,
+    slots: Option<&SlotUser<'_>>,
+    live: Option<(&crate::live::Live, &str)>,
+    observe: Option<Observer<'_>>,
+) -> anyhow::Result<Outcome> {
     let (config, exp) = planned(&a)?;
     thread_pool(a.threads)?;
     let Shard {
@@ -315,6 +337,7 @@ pub fn evolve_live(
         shared: matches!(exp.task, Task::Continuous(..))
             .then(|| Arc::new(SharedBehaviours::new(SHARED_BEHAVIOURS))),
         live,
+        observe,
     };
     let workers = rayon::current_num_threads().min(runs.len());
     let done = if workers > 1 {
@@ -368,6 +391,8 @@ struct RunBatch<'a> {
     shared: Option<Arc<SharedBehaviours>>,
     /// The live view and the prefix of its topics (`--live`).
     live: Option<(&'a crate::live::Live, &'a str)>,
+    /// Sees each generation as it ends.
+    observe: Option<Observer<'a>>,
 }
 
 /// What a run computed beside others sends to the thread that writes the file.
@@ -392,7 +417,7 @@ impl RunBatch<'_> {
                 (k, seed),
                 progress,
                 prior_run,
-                (self.shared.as_ref(), None),
+                (self.shared.as_ref(), None, self.observe),
             );
         };
         let mut tee = crate::live::LiveTee {
@@ -406,7 +431,7 @@ impl RunBatch<'_> {
             (k, seed),
             progress,
             prior_run,
-            (self.shared.as_ref(), Some((live, prefix))),
+            (self.shared.as_ref(), Some((live, prefix)), self.observe),
         )
     }
 
@@ -607,10 +632,7 @@ fn evolve_one(
     (k, seed): (usize, u64),
     (pb, stop): (&output::Progress, &Stop),
     prior: Option<&RunData>,
-    (shared, live): (
-        Option<&Arc<SharedBehaviours>>,
-        Option<(&crate::live::Live, &str)>,
-    ),
+    (shared, live, observe): RunHooks<'_>,
 ) -> anyhow::Result<SummaryMessage> {
     let mut builder = Engine::builder(
         exp.genome.clone(),
@@ -666,6 +688,9 @@ fn evolve_one(
     let mut shown = f64::NEG_INFINITY;
     while let Some(r) = engine.step() {
         writer.generation(k, seed, &r)?;
+        if let Some(f) = observe {
+            f(k, &r);
+        }
         // the live view plays the best controller's episode again whenever the best improves
         // (and to a client that has just connected)
         if let Some((l, prefix)) = live {
