@@ -82,6 +82,16 @@ fn toml_literal(py: Python<'_>, v: &Bound<'_, PyAny>) -> PyResult<String> {
     Ok(t.to_string())
 }
 
+/// Runs `f` with the stop request cleared before and after: a Ctrl-C stops this run only, and
+/// one at the prompt later is the interpreter's own again.
+fn stoppable<T>(f: impl FnOnce() -> anyhow::Result<T>) -> anyhow::Result<T> {
+    let stop = gep_cli::signals::Stop::install()?;
+    stop.clear();
+    let result = f();
+    stop.clear();
+    result
+}
+
 /// Runs `f` on `threads` worker threads (default: the process's pool, all cores), checked as
 /// the CLI checks `--threads`.
 fn in_pool<T: Send>(
@@ -172,8 +182,10 @@ fn evolve_config(
         .map(|_| &observe as gep_cli::evolution::Observer<'_>);
     let outcome = py
         .detach(|| {
-            in_pool(threads, || {
-                gep_cli::evolution::evolve_observed(request, None, None, observer)
+            stoppable(|| {
+                in_pool(threads, || {
+                    gep_cli::evolution::evolve_observed(request, None, None, observer)
+                })
             })
         })
         .map_err(err)?;
@@ -182,10 +194,14 @@ fn evolve_config(
     }
     match outcome {
         Outcome::Done => open(out),
-        Outcome::Interrupted(_) => Err(PyKeyboardInterrupt::new_err(format!(
-            "{}: stopped; the partial file keeps every finished generation",
-            out.display()
-        ))),
+        Outcome::Interrupted(_) => {
+            // Python saw the signal too: its own handler raises (KeyboardInterrupt for Ctrl-C)
+            py.check_signals()?;
+            Err(PyKeyboardInterrupt::new_err(format!(
+                "{}: stopped; the partial file keeps every finished generation",
+                out.display()
+            )))
+        }
     }
 }
 
@@ -249,14 +265,17 @@ fn study(
         live: None,
     };
     match py
-        .detach(|| in_pool(threads, || gep_cli::reproduction::study(&request)))
+        .detach(|| stoppable(|| in_pool(threads, || gep_cli::reproduction::study(&request))))
         .map_err(err)?
     {
         Outcome::Done => Ok(out.join("REPORT.md")),
-        Outcome::Interrupted(_) => Err(PyKeyboardInterrupt::new_err(format!(
-            "{}: stopped; the same call continues where it stopped",
-            out.display()
-        ))),
+        Outcome::Interrupted(_) => {
+            py.check_signals()?;
+            Err(PyKeyboardInterrupt::new_err(format!(
+                "{}: stopped; the same call continues where it stopped",
+                out.display()
+            )))
+        }
     }
 }
 

@@ -219,3 +219,22 @@ def test_a_callback_sees_every_generation(tmp_path):
 
     with pytest.raises(RuntimeError, match="callback failed"):
         gepbot.evolve(SMOKE, out=tmp_path / "cb2.mcap", generations=2, callback=broken)
+
+
+def test_ctrl_c_stops_the_run_and_keeps_its_file(tmp_path):
+    import signal
+    import threading
+
+    out = tmp_path / "stopped.mcap"
+    timer = threading.Timer(1.0, os.kill, (os.getpid(), signal.SIGINT))
+    timer.start()
+    with pytest.raises(KeyboardInterrupt):
+        gepbot.evolve(SMOKE, out=out, generations=100000, runs=1)
+    timer.cancel()
+    partial = tmp_path / "stopped.partial.mcap"
+    kept = partial if partial.exists() else out
+    rows = gepbot.open(kept).generations(as_dicts=True)
+    assert len(rows) > 0
+    # the next run is not stopped by the earlier request
+    again = gepbot.evolve(SMOKE, out=tmp_path / "again.mcap", generations=3)
+    assert len(again.generations(as_dicts=True)) == 6

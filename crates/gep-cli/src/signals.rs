@@ -36,6 +36,14 @@ impl Stop {
         Ok(STOP.get_or_init(|| stop).clone())
     }
 
+    /// Forgets a stop asked for earlier: a process that goes on after a stopped run (the
+    /// Python package's interpreter) starts its next run unstopped, and a later signal is
+    /// again a first one.
+    pub fn clear(&self) {
+        self.asked.store(false, Ordering::SeqCst);
+        self.signal.store(0, Ordering::SeqCst);
+    }
+
     /// Whether a stop was asked for.
     pub fn requested(&self) -> bool {
         self.asked.load(Ordering::SeqCst)
