@@ -25,7 +25,9 @@ class Controller:
     def replay(self, world: Optional[str] = None) -> Dict[str, Union[np.ndarray, float]]:
         """Its episode from the first start as numpy arrays: ``time`` (s), ``position``
         (n x 2, m), ``heading`` (rad), ``readings`` (n x 8, continuous worlds; NaN at the start pose), ``gene`` (the
-        gene whose result drove each step), and ``fitness``."""
+        gene whose result drove each step), ``action`` (n x 2: each step's command as an index
+        into ``action_names``, the alphabet's terminals; the second column is the right wheel
+        of differential drive; -1: none), and ``fitness``."""
 
 class RunFile:
     """An opened run file (a killed one too)."""

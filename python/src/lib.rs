@@ -434,7 +434,7 @@ impl Best {
 
     /// Its episode from the first start (in the training world, or `world`) as numpy arrays:
     /// `time` (s), `position` (n × 2, m), `heading` (rad), `readings` (n × 8, continuous
-    /// worlds; NaN at the start pose, before the first reading), `gene` (the gene whose result drove each step), and `fitness`.
+    /// worlds; NaN at the start pose, before the first reading), `gene` (the gene whose result drove each step), `action` (n × 2: the command of each step as an index into `action_names`, the terminals of the alphabet; the second column is the right wheel of differential drive; -1: none), and `fitness`.
     #[pyo3(signature = (world=None))]
     fn replay<'py>(&self, py: Python<'py>, world: Option<&str>) -> PyResult<Bound<'py, PyDict>> {
         let task = self.task(world)?;
@@ -469,6 +469,25 @@ impl Best {
         };
         d.set_item("readings", readings)?;
         d.set_item("gene", PyArray1::from_vec(py, gene))?;
+        let action: Vec<Vec<i64>> = r
+            .frames
+            .iter()
+            .map(|f| f.action.iter().map(|&a| a as i64).collect())
+            .collect();
+        d.set_item(
+            "action",
+            PyArray2::from_vec2(py, &action).map_err(|e| PyValueError::new_err(e.to_string()))?,
+        )?;
+        let names: Vec<String> = self
+            .controller
+            .exp
+            .genome
+            .alphabet()
+            .terminals()
+            .iter()
+            .map(|t| t.name.clone())
+            .collect();
+        d.set_item("action_names", names)?;
         d.set_item("fitness", r.fitness)?;
         Ok(d)
     }

@@ -67,6 +67,11 @@ def test_a_replay_is_numpy_arrays():
     assert ep["gene"].dtype.kind == "u"
     assert ep["fitness"] == run.best().fitness
     assert np.all(np.diff(ep["time"]) > 0)
+    # each step's move, by name: the grid's four moves (or none)
+    assert ep["action"].shape == (n, 2) and ep["action"][0, 0] == -1
+    names = ep["action_names"]
+    moves = {names[a] for a in ep["action"][1:, 0] if a >= 0}
+    assert moves and moves <= {"MF", "MB", "MR", "ML"}
 
 
 def test_a_continuous_replay_has_eight_readings(tmp_path):

@@ -28,6 +28,10 @@ pub struct Frame {
     pub readings: Vec<f32>,
     /// The gene that produced the result.
     pub gene: usize,
+    /// The command(s) of the step as terminal indices of the genome's alphabet, one per
+    /// output (-1: none; the start pose has none).
+    #[serde(skip)]
+    pub action: [i32; 2],
 }
 
 /// A replayed controller.
@@ -69,10 +73,20 @@ pub fn replay(task: &Task, p: &Phenotype) -> Replay {
             let w = room.width();
             let h = room.height() as f64;
             let cell_xy = |c: usize| ((c % w) as f64 - 0.5, h - 1.5 - (c / w) as f64);
-            let frames = std::iter::once((start.cell, start.heading, 0))
-                .chain(first.iter().map(|st| (st.cell, st.heading, st.gene)))
+            let alphabet = gep_sim::grid::alphabet();
+            let command = |st: &GridStep| {
+                st.action
+                    .and_then(|name| alphabet.terminal(name))
+                    .map_or(-1, |t| t.0 as i32)
+            };
+            let frames = std::iter::once((start.cell, start.heading, 0, -1))
+                .chain(
+                    first
+                        .iter()
+                        .map(|st| (st.cell, st.heading, st.gene, command(st))),
+                )
                 .enumerate()
-                .map(|(k, (c, heading, gene))| {
+                .map(|(k, (c, heading, gene, action))| {
                     let (x, y) = cell_xy(c);
                     Frame {
                         t: k as f64 * 0.1,
@@ -81,6 +95,7 @@ pub fn replay(task: &Task, p: &Phenotype) -> Replay {
                         theta: heading.radians(),
                         readings: vec![],
                         gene,
+                        action: [action, -1],
                     }
                 })
                 .collect();
@@ -107,6 +122,7 @@ pub fn replay(task: &Task, p: &Phenotype) -> Replay {
                         theta: s.pose.theta as f64,
                         readings: s.readings.to_vec(),
                         gene: s.gene,
+                        action: s.action.map(i32::from),
                     });
                 }
             };
@@ -135,6 +151,7 @@ pub fn replay(task: &Task, p: &Phenotype) -> Replay {
                     theta: start.theta as f64,
                     readings: vec![],
                     gene: 0,
+                    action: [-1, -1],
                 },
             );
             let mut gene_use = vec![0; p.genes()];
