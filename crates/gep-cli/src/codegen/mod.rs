@@ -2,7 +2,7 @@
 //! becomes nested comparisons of its readings (IFLTE), its linker or regulator included; a
 //! grid controller, a pure function of the 8-bit sensor mask, becomes its 256-entry table.
 //!
-//! The walk over the controller is written once, here; one [`Emitter`] per language (rust.rs,
+//! The walk over the controller is written once, here; one `Emitter` per language (rust.rs,
 //! c.rs, python.rs) says how its constructs are spelled. Text from a run file (its path, the
 //! recorded expression) reaches the code only inside comments, escaped for the language; the
 //! code itself is rebuilt from the chromosome and the alphabet.

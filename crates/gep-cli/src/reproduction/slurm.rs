@@ -25,7 +25,7 @@ fn script_word(word: &str, what: &str) -> anyhow::Result<String> {
     Ok(shell::word(word))
 }
 
-/// A path as a word of a script ([`script_word`]); a path that is not UTF-8 text is refused.
+/// A path as a word of a script (`script_word`); a path that is not UTF-8 text is refused.
 pub fn script_path(path: &Path) -> anyhow::Result<String> {
     let Some(text) = path.to_str() else {
         bail!(

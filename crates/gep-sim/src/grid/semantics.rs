@@ -139,7 +139,7 @@ impl Primitives for GridPrimitives {
         apply(f, |i| a.get(i))
     }
 
-    /// A move names its terminal; any other value names [`TRUE`] when it reads as 1 and
+    /// A move names its terminal; any other value names `TRUE` when it reads as 1 and
     /// nothing when it reads as 0 (the regulator's routes read either, as its reading says).
     fn symbol_of(&self, v: &GridValue) -> Option<Symbol> {
         match *v {
