@@ -16,7 +16,8 @@ VENV=target/py-peer
 cargo build --release --quiet -p gep-core --example symbolic_regression
 target/release/examples/symbolic_regression --cases > target/sextic-cases.txt
 export RAYON_NUM_THREADS=1
-PKG=$("$VENV/bin/python" benches/peer/python_sextic.py target/sextic-cases.txt "${SEEDS[@]}")
+PKG=$("$VENV/bin/python" benches/peer/python_sextic.py target/sextic-cases.txt "${SEEDS[@]}" 2>/dev/null |
+  grep -E '^[0-9]+ [0-9.]+ ')
 GEPPY=$("$VENV/bin/python" benches/peer/geppy_sextic.py target/sextic-cases.txt "${SEEDS[@]}" 2>/dev/null |
   grep -E '^[0-9]+ [0-9.]+ ')
 echo "sextic: seed  gepbot (s)  geppy (s)  ratio   best gepbot / geppy (2000 = solved)"

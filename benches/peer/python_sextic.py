@@ -12,16 +12,13 @@ import numpy as np
 
 import gepbot
 
+sys.path.insert(0, __file__.rsplit("/", 1)[0])
+import geppy_sextic  # noqa: E402  (the same cases file reader; geppy itself is imported there)
+
 
 def read_cases(path):
-    xs, ys, m, precision, penalty = [], [], None, None, None
-    for line in open(path):
-        words = line.split()
-        if line.startswith("#"):
-            m, precision, penalty = float(words[2]), float(words[4]), float(words[6])
-        elif words:
-            xs.append(float(words[0]))
-            ys.append(float(words[1]))
+    """geppy_sextic.py's cases, as numpy arrays."""
+    xs, ys, m, precision, penalty = geppy_sextic.read_cases(path)
     return np.array(xs).reshape(-1, 1), np.array(ys), m, precision, penalty
 
 

@@ -14,22 +14,6 @@ use pyo3::exceptions::{PyKeyboardInterrupt, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
-/// The columns of `report --csv`'s generations.csv.
-const COLUMNS: [&str; 12] = [
-    "experiment",
-    "run",
-    "seed",
-    "generation",
-    "best",
-    "mean",
-    "median",
-    "worst",
-    "evaluations",
-    "computed",
-    "successes",
-    "mean_size",
-];
-
 /// A gepbot error as a Python `ValueError` with the CLI's one-line message.
 fn err(e: anyhow::Error) -> PyErr {
     PyValueError::new_err(format!("{e:#}").replace('\n', " "))
@@ -350,7 +334,7 @@ impl RunFileHandle {
         }
         match py.import("pandas") {
             Ok(pd) => {
-                let columns = PyList::new(py, COLUMNS)?;
+                let columns = PyList::new(py, gep_cli::tables::GENERATION_COLUMNS)?;
                 let kwargs = PyDict::new(py);
                 kwargs.set_item("columns", columns)?;
                 pd.call_method("DataFrame", (rows,), Some(&kwargs))

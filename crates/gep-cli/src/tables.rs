@@ -93,27 +93,26 @@ fn csv_text(header: &[&str], rows: &Rows) -> anyhow::Result<Vec<u8>> {
     Ok(w.into_inner()?)
 }
 
+/// The columns of `generations.csv` (one row per run and generation).
+pub const GENERATION_COLUMNS: [&str; 12] = [
+    "experiment",
+    "run",
+    "seed",
+    "generation",
+    "best",
+    "mean",
+    "median",
+    "worst",
+    "evaluations",
+    "computed",
+    "successes",
+    "mean_size",
+];
+
 /// Writes `generations.csv`, `runs.csv` and `tests.csv` of the experiments into `dir`.
 pub fn write(dir: &Path, exps: &[&ExperimentRuns], force: bool) -> anyhow::Result<Vec<PathBuf>> {
     let tables: [Table; 3] = [
-        (
-            "generations.csv",
-            &[
-                "experiment",
-                "run",
-                "seed",
-                "generation",
-                "best",
-                "mean",
-                "median",
-                "worst",
-                "evaluations",
-                "computed",
-                "successes",
-                "mean_size",
-            ],
-            generations,
-        ),
+        ("generations.csv", &GENERATION_COLUMNS, generations),
         (
             "runs.csv",
             &[
