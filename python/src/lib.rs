@@ -44,8 +44,16 @@ fn dict_config(py: Python<'_>, config: &Bound<'_, PyDict>) -> PyResult<PathBuf> 
         .chars()
         .filter(|c| c.is_ascii_alphanumeric() || *c == '-' || *c == '_')
         .collect::<String>();
-    let dir = std::env::temp_dir().join(format!("gepbot-py-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).map_err(|e| err(e.into()))?;
+    // a folder of its own per call (created, never reused): two calls never share a file
+    static CALLS: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+    let call = CALLS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let dir = std::env::temp_dir().join(format!("gepbot-py-{}-{call}", std::process::id()));
+    std::fs::create_dir(&dir).map_err(|e| {
+        PyValueError::new_err(format!(
+            "{}: cannot create the config's folder ({e})",
+            dir.display()
+        ))
+    })?;
     let path = dir.join(format!(
         "{}.toml",
         if name.is_empty() { "config" } else { &name }
@@ -71,7 +79,9 @@ fn toml_literal(py: Python<'_>, v: &Bound<'_, PyAny>) -> PyResult<String> {
 fn stoppable<T>(f: impl FnOnce() -> anyhow::Result<T>) -> anyhow::Result<T> {
     let stop = gep_cli::signals::Stop::install()?;
     stop.clear();
+    stop.arm(true);
     let result = f();
+    stop.arm(false);
     stop.clear();
     result
 }
@@ -109,10 +119,45 @@ fn evolve_config(
     force: bool,
     callback: Option<Py<PyAny>>,
 ) -> PyResult<RunFileHandle> {
-    let path = match config.cast::<PyDict>() {
-        Ok(d) => dict_config(py, d)?,
-        Err(_) => config.extract::<PathBuf>()?,
+    let (path, temporary) = match config.cast::<PyDict>() {
+        Ok(d) => (dict_config(py, d)?, true),
+        Err(_) => (config.extract::<PathBuf>()?, false),
     };
+    let result = run_config(
+        py,
+        path.clone(),
+        runs,
+        seed,
+        threads,
+        generations,
+        out,
+        overrides,
+        force,
+        callback,
+    );
+    if temporary {
+        let _ = std::fs::remove_file(&path);
+        if let Some(dir) = path.parent() {
+            let _ = std::fs::remove_dir(dir);
+        }
+    }
+    result
+}
+
+/// [`evolve_config`] on a config file.
+#[allow(clippy::too_many_arguments)]
+fn run_config(
+    py: Python<'_>,
+    path: PathBuf,
+    runs: Option<usize>,
+    seed: Option<u64>,
+    threads: Option<usize>,
+    generations: Option<usize>,
+    out: Option<PathBuf>,
+    overrides: Option<&Bound<'_, PyDict>>,
+    force: bool,
+    callback: Option<Py<PyAny>>,
+) -> PyResult<RunFileHandle> {
     let mut sets = Vec::new();
     for (k, v) in overrides.into_iter().flat_map(|d| d.iter()) {
         let key: String = k.extract()?;

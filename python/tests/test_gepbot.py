@@ -243,3 +243,11 @@ def test_ctrl_c_stops_the_run_and_keeps_its_file(tmp_path):
     # the next run is not stopped by the earlier request
     again = gepbot.evolve(SMOKE, out=tmp_path / "again.mcap", generations=3)
     assert len(again.generations(as_dicts=True)) == 6
+    # between calls Ctrl-C is the interpreter's own: twice in a row, two KeyboardInterrupts
+    # (not the end of the process that a second signal of a run means)
+    import time
+
+    for _ in range(2):
+        with pytest.raises(KeyboardInterrupt):
+            os.kill(os.getpid(), signal.SIGINT)
+            time.sleep(2)

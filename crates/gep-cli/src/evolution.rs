@@ -712,6 +712,10 @@ fn evolve_one(
             break;
         }
     }
+    if let Some((l, prefix)) = live {
+        // the run's last scene is in the file's records; its loop ends with the run
+        l.forget(&format!("{prefix}{}", run_prefix(k)));
+    }
     let last = last.ok_or_else(|| anyhow!("run {k} produced no generation"))?;
     let t = Time::from_secs(last.generation as f64);
     let sizes = engine

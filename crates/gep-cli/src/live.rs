@@ -192,6 +192,13 @@ impl Live {
         }
     }
 
+    /// Stops playing the episode under `key` (a run that ended).
+    pub fn forget(&self, key: &str) {
+        if let Ok(mut p) = self.playing.lock() {
+            p.remove(key);
+        }
+    }
+
     /// Plays the episode of `best` in `task` under `prefix` (its scene topics), in a loop.
     pub fn show_best(&self, prefix: &str, task: &Task, best: &Phenotype) -> anyhow::Result<()> {
         let r = replay(task, best);

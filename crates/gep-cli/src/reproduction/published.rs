@@ -274,8 +274,10 @@ pub fn band(p: f64) -> u8 {
 /// The rule for z: the study's (z, p) against gepbot's.
 pub fn judge_z(study: (f64, f64), ours: (f64, f64)) -> Verdict {
     let (bs, bo) = (band(study.1), band(ours.1));
-    // a z of 0 has no direction: only "not significant" agrees with it
-    let same_sign = study.0 != 0.0 && study.0.signum() == ours.0.signum();
+    // a z of 0 has no direction (and `0.0.signum()` is 1): only "not significant" agrees
+    // with it
+    let sign = |z: f64| (z > 0.0) as i8 - (z < 0.0) as i8;
+    let same_sign = sign(study.0) != 0 && sign(study.0) == sign(ours.0);
     if bs == bo && (bs == 3 || same_sign) {
         Verdict::Holds
     } else if same_sign {
@@ -792,6 +794,8 @@ mod tests {
         // the study's z of 0 (Table 5.9, room 4) has no direction to keep
         assert_eq!(judge_z((0.0, 1.0), (-4.40, 1.1e-5)), Verdict::DoesNotHold);
         assert_eq!(judge_z((0.0, 1.0), (0.3, 0.7)), Verdict::Holds);
+        // our z of 0 has no direction either
+        assert_eq!(judge_z((3.16, 0.0008), (0.0, 1.0)), Verdict::DoesNotHold);
         assert_eq!(band(0.0199), 0);
         assert_eq!(band(0.02), 1);
         assert_eq!(band(0.0999), 2);
