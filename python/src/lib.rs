@@ -223,14 +223,22 @@ fn run_config(
     }
     match outcome {
         Outcome::Done => open(out),
-        Outcome::Interrupted(_) => {
-            // Python saw the signal too: its own handler raises (KeyboardInterrupt for Ctrl-C)
-            py.check_signals()?;
-            Err(PyKeyboardInterrupt::new_err(format!(
+        Outcome::Interrupted(_) => Err(stopped(
+            py,
+            format!(
                 "{}: stopped; the partial file keeps every finished generation",
                 out.display()
-            )))
-        }
+            ),
+        )),
+    }
+}
+
+/// The error of a run a signal stopped: the interpreter's own (its handler saw the signal
+/// too: KeyboardInterrupt for Ctrl-C), else a KeyboardInterrupt saying `what`.
+fn stopped(py: Python<'_>, what: String) -> PyErr {
+    match py.check_signals() {
+        Err(e) => e,
+        Ok(()) => PyKeyboardInterrupt::new_err(what),
     }
 }
 
@@ -298,13 +306,13 @@ fn study(
         .map_err(err)?
     {
         Outcome::Done => Ok(out.join("REPORT.md")),
-        Outcome::Interrupted(_) => {
-            py.check_signals()?;
-            Err(PyKeyboardInterrupt::new_err(format!(
+        Outcome::Interrupted(_) => Err(stopped(
+            py,
+            format!(
                 "{}: stopped; the same call continues where it stopped",
                 out.display()
-            )))
-        }
+            ),
+        )),
     }
 }
 

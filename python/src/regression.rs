@@ -30,22 +30,22 @@ enum Fun {
 }
 
 impl Fun {
-    /// The function of a name of the named set, with its arity.
-    fn parse(name: &str) -> Option<(Fun, usize)> {
+    /// The function of a name of the named set.
+    fn parse(name: &str) -> Option<Fun> {
         Some(match name {
-            "+" => (Fun::Add, 2),
-            "-" => (Fun::Sub, 2),
-            "*" => (Fun::Mul, 2),
-            "/" => (Fun::Div, 2),
-            "min" => (Fun::Min, 2),
-            "max" => (Fun::Max, 2),
-            "sin" => (Fun::Sin, 1),
-            "cos" => (Fun::Cos, 1),
-            "exp" => (Fun::Exp, 1),
-            "log" => (Fun::Log, 1),
-            "sqrt" => (Fun::Sqrt, 1),
-            "abs" => (Fun::Abs, 1),
-            "neg" => (Fun::Neg, 1),
+            "+" => Fun::Add,
+            "-" => Fun::Sub,
+            "*" => Fun::Mul,
+            "/" => Fun::Div,
+            "min" => Fun::Min,
+            "max" => Fun::Max,
+            "sin" => Fun::Sin,
+            "cos" => Fun::Cos,
+            "exp" => Fun::Exp,
+            "log" => Fun::Log,
+            "sqrt" => Fun::Sqrt,
+            "abs" => Fun::Abs,
+            "neg" => Fun::Neg,
             _ => return None,
         })
     }
@@ -431,8 +431,8 @@ impl Regressor {
         let mut b = Alphabet::builder();
         let mut funs = Vec::new();
         for name in &self.functions {
-            let (f, arity) = Fun::parse(name).expect("checked in new");
-            b = b.function(name, arity);
+            let f = Fun::parse(name).expect("checked in new");
+            b = b.function(name, f.arity());
             funs.push(f);
         }
         for j in 0..inputs {

@@ -239,20 +239,10 @@ pub fn evolve(a: EvolveRequest, slots: Option<&SlotUser<'_>>) -> anyhow::Result<
     match a.live.clone() {
         Some(addr) => {
             let live = crate::live::Live::start(&addr, "gepbot evolve", a.quiet)?;
-            evolve_live(a, slots, Some((&live, "")))
+            evolve_observed(a, slots, Some((&live, "")), None)
         }
-        None => evolve_live(a, slots, None),
+        None => evolve_observed(a, slots, None, None),
     }
-}
-
-/// As [`evolve`], every message also handed to `live` under its topic prefix (the study's run
-/// set), and the current best controller's episode played there.
-pub fn evolve_live(
-    a: EvolveRequest,
-    slots: Option<&SlotUser<'_>>,
-    live: Option<(&crate::live::Live, &str)>,
-) -> anyhow::Result<Outcome> {
-    evolve_observed(a, slots, live, None)
 }
 
 /// Sees each generation of each run as it ends (run index, its record), from the thread that
@@ -267,7 +257,9 @@ type RunHooks<'a> = (
     Option<Observer<'a>>,
 );
 
-/// As [`evolve_live`], `observe` called with each generation of each run as it ends.
+/// As [`evolve`], every message also handed to `live` under its topic prefix (the study's run
+/// set) with the current best controller's episode played there, and `observe` called with
+/// each generation of each run as it ends.
 pub fn evolve_observed(
     a: EvolveRequest,
     slots: Option<&SlotUser<'_>>,

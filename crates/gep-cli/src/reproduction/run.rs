@@ -223,14 +223,15 @@ fn run_side_by_side(
                     let t0 = Instant::now();
                     let prefix = format!("/{}", p.set.name);
                     let live = live.map(|l| (l, prefix.as_str()));
-                    let outcome =
-                        evolution::evolve_live(request, Some(&user), live).map(|o| match o {
+                    let outcome = evolution::evolve_observed(request, Some(&user), live, None).map(
+                        |o| match o {
                             Outcome::Done => SetDone::Finished {
                                 seconds: t0.elapsed().as_secs_f64(),
                                 share: user.seconds() / threads as f64,
                             },
                             Outcome::Interrupted(code) => SetDone::Interrupted(code),
-                        });
+                        },
+                    );
                     let failed = outcome.is_err();
                     if tx.send((k, outcome)).is_err() || failed {
                         abort.store(true, Ordering::Relaxed);
