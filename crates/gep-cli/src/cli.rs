@@ -112,12 +112,16 @@ pub struct ReplayArgs {
     /// The experiment a `--chromosome` belongs to.
     #[arg(long, short)]
     pub config: Option<PathBuf>,
-    /// Which run (default 0).
+    /// Which run (default 0); in a co-evolved file, role r of team-run k is run k·R + r,
+    /// replayed in the team it was scored in.
     #[arg(long, default_value_t = 0)]
     pub run: usize,
     /// Which generation's best (default: the last recorded).
     #[arg(long)]
     pub generation: Option<usize>,
+    /// The team a co-evolved team-run ended with (each role's last best), instead of a run.
+    #[arg(long, conflicts_with_all = ["run", "generation", "chromosome"])]
+    pub team: Option<usize>,
     /// Replay in another world (generalisation); the fitness check is then skipped.
     #[arg(long)]
     pub world: Option<String>,

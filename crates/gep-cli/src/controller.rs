@@ -28,6 +28,11 @@ pub struct Controller {
     pub truncated: bool,
     /// What of its run file was damaged and skipped.
     pub damaged: Vec<gep_runfile::Damage>,
+    /// A co-evolved team's members, member i playing role i (empty otherwise: every member
+    /// runs `best`).
+    pub members: Vec<Chromosome>,
+    /// Which role it plays in `members`, for a co-evolved role's run.
+    pub role: Option<usize>,
 }
 
 /// The experiment the config recorded in `file` (read from `path`) resolves to.
@@ -71,12 +76,45 @@ impl Controller {
                 anyhow!("{}: run {run} has no generation recorded", path.display())
             })?,
         };
-        best.chromosome.validate(&exp.genome).map_err(|e| {
-            anyhow!(
-                "{}: the recorded chromosome does not fit the config: {e}",
-                path.display()
-            )
-        })?;
+        let roles = exp.roles();
+        let (members, role) = match roles {
+            1 => (Vec::new(), None),
+            _ => {
+                let (k, r) = crate::coevolve::team_of(run, roles);
+                let partners = file
+                    .teams
+                    .iter()
+                    .find(|t| t.team == k)
+                    .and_then(|t| t.partners_at(best.generation))
+                    .ok_or_else(|| {
+                        anyhow!(
+                            "{}: run {run} is role {r} of team-run {k}, whose partners of generation {} are not in the file",
+                            path.display(),
+                            best.generation
+                        )
+                    })?;
+                let mut members = partners.chromosomes.clone();
+                if let Some(m) = members.get_mut(r) {
+                    *m = best.chromosome.clone();
+                }
+                (members, Some(r))
+            }
+        };
+        for c in std::iter::once(&best.chromosome).chain(&members) {
+            c.validate(&exp.genome).map_err(|e| {
+                anyhow!(
+                    "{}: the recorded chromosome does not fit the config: {e}",
+                    path.display()
+                )
+            })?;
+        }
+        if roles > 1 && members.len() != roles {
+            anyhow::bail!(
+                "{}: team-run of run {run} records {} partners for {roles} roles",
+                path.display(),
+                members.len()
+            );
+        }
         Ok(Controller {
             source: path.to_path_buf(),
             exp,
@@ -86,6 +124,78 @@ impl Controller {
             header: file.config.clone(),
             truncated: file.truncated,
             damaged: file.damaged.clone(),
+            members,
+            role,
+        })
+    }
+
+    /// The team co-evolved team-run `team` of a run file ended with, checked against its
+    /// recorded fitness.
+    pub fn recorded_team(path: &Path, team: usize) -> anyhow::Result<Self> {
+        let file = RunFile::read(path)?;
+        let exp = recorded_experiment(path, &file)?;
+        if exp.roles() == 1 {
+            anyhow::bail!(
+                "--team {team}: {} holds no co-evolved team (its config has no team.control = \"coevolved\"); use --run",
+                path.display()
+            );
+        }
+        let have: Vec<String> = (file.teams.iter())
+            .filter(|t| t.summary.is_some())
+            .map(|t| t.team.to_string())
+            .collect();
+        let t = (file.teams.iter())
+            .find(|t| t.team == team)
+            .and_then(|t| t.summary.as_ref())
+            .ok_or_else(|| {
+                anyhow!(
+                    "--team {team}: the file holds finished team-runs {}",
+                    if have.is_empty() {
+                        "none".into()
+                    } else {
+                        have.join(", ")
+                    }
+                )
+            })?;
+        if t.chromosomes.len() != exp.roles() {
+            anyhow::bail!(
+                "{}: team-run {team} records {} members for {} roles",
+                path.display(),
+                t.chromosomes.len(),
+                exp.roles()
+            );
+        }
+        for c in &t.chromosomes {
+            c.validate(&exp.genome).map_err(|e| {
+                anyhow!(
+                    "{}: the recorded chromosome does not fit the config: {e}",
+                    path.display()
+                )
+            })?;
+        }
+        let genome = &exp.genome;
+        let first = &t.chromosomes[0];
+        let p = Phenotype::express(genome, &LinkerPrograms::new(genome), first);
+        let best = BestMessage {
+            timestamp: t.timestamp,
+            run: t.roles[0],
+            generation: t.generation,
+            fitness: t.fitness,
+            karva: first.to_karva(genome),
+            expression: p.expression(genome.alphabet()),
+            chromosome: first.clone(),
+        };
+        Ok(Controller {
+            source: path.to_path_buf(),
+            recorded: Some(t.fitness),
+            best,
+            seed: t.seed,
+            header: file.config.clone(),
+            truncated: file.truncated,
+            damaged: file.damaged.clone(),
+            members: t.chromosomes.clone(),
+            role: None,
+            exp,
         })
     }
 
@@ -123,6 +233,8 @@ impl Controller {
             header,
             truncated: false,
             damaged: Vec::new(),
+            members: Vec::new(),
+            role: None,
         })
     }
 
@@ -143,5 +255,17 @@ impl Controller {
     pub fn phenotype(&self) -> Phenotype {
         let genome = &self.exp.genome;
         Phenotype::express(genome, &LinkerPrograms::new(genome), &self.best.chromosome)
+    }
+
+    /// The team's members expressed, member i first at i (one, `best`, unless co-evolved).
+    pub fn team(&self) -> Vec<Phenotype> {
+        if self.members.is_empty() {
+            return vec![self.phenotype()];
+        }
+        let genome = &self.exp.genome;
+        let linkers = LinkerPrograms::new(genome);
+        (self.members.iter())
+            .map(|c| Phenotype::express(genome, &linkers, c))
+            .collect()
     }
 }

@@ -302,10 +302,7 @@ pub fn evolve_observed(
         config: config.to_toml(),
         name: name.clone(),
         version: env!("CARGO_PKG_VERSION").to_string(),
-        seeds: runs
-            .iter()
-            .map(|&k| (k, run_seed(config.seed, k)))
-            .collect(),
+        seeds: recorded_seeds(&exp, &runs, config.seed),
         started_unix: now(),
     };
     // a partial file killed before its first record holds nothing to continue: the runs
@@ -378,6 +375,18 @@ pub fn evolve_observed(
     Ok(Outcome::Done)
 }
 
+/// The runs a file of these runs records, with their seeds: each run's, or each role's of
+/// each co-evolved team-run.
+fn recorded_seeds(exp: &Experiment, runs: &[usize], seed: u64) -> Vec<(usize, u64)> {
+    let roles = exp.roles();
+    runs.iter()
+        .flat_map(|&k| match roles {
+            1 => vec![(k, run_seed(seed, k))],
+            _ => crate::coevolve::role_seeds(k, run_seed(seed, k), roles),
+        })
+        .collect()
+}
+
 /// The runs of one `evolve` and what they share.
 struct RunBatch<'a> {
     exp: &'a Experiment,
@@ -412,6 +421,9 @@ impl RunBatch<'_> {
         let k = self.runs[i];
         let prior_run = self.prior.and_then(|p| p.runs.iter().find(|r| r.run == k));
         let seed = run_seed(self.seed, k);
+        if let Some(team) = &self.exp.coevolved() {
+            return self.evolve_team(team, (k, seed), sink);
+        }
         let progress = (self.pb, self.stop);
         let Some((live, prefix)) = self.live else {
             return evolve_one(
@@ -438,9 +450,43 @@ impl RunBatch<'_> {
         )
     }
 
+    /// Evolves co-evolved team-run `k` into `sink` (and the live view's topics).
+    fn evolve_team(
+        &self,
+        team: &crate::experiment::TeamTask,
+        (k, seed): (usize, u64),
+        sink: &mut impl Sink,
+    ) -> anyhow::Result<SummaryMessage> {
+        match self.live {
+            None => crate::coevolve::TeamRun {
+                exp: self.exp,
+                team,
+                sink,
+                pb: self.pb,
+                stop: self.stop,
+            }
+            .evolve((k, seed), self.prior),
+            Some((live, prefix)) => crate::coevolve::TeamRun {
+                exp: self.exp,
+                team,
+                sink: &mut crate::live::LiveTee {
+                    inner: sink,
+                    live,
+                    prefix,
+                },
+                pb: self.pb,
+                stop: self.stop,
+            }
+            .evolve((k, seed), self.prior),
+        }
+    }
+
     /// Notes a finished run's line; whether the run was interrupted.
     fn finished(&self, summary: &SummaryMessage, lines: &mut Vec<String>) -> bool {
-        let line = output::run_line(summary, self.exp.task.success());
+        let line = match self.exp.roles() {
+            1 => output::run_line(summary, self.exp.task.success()),
+            _ => output::team_line(summary, self.exp.task.success()),
+        };
         if !self.quiet {
             self.pb.bar_println(&line);
         }

@@ -4,11 +4,12 @@
 use std::path::Path;
 use std::sync::Arc;
 
+use gep_core::coevolution::{PartnerChoice, TeamProblem};
 use gep_core::gp::{GpConfig, TreeGp};
 use gep_core::{EngineConfig, Genome, Phenotype, Problem, Variation};
 use gep_sim::continuous::{
     self, ContinuousTask, ControlMode, Noise, NoiseKey, RobotParams, SampledSensors, SampledTable,
-    TaskKind, World, noise_key,
+    TaskKind, TeamControl, World, noise_key,
 };
 use gep_sim::grid::{self, Room, WallFollowing};
 use gep_sim::{Algorithm, SimError};
@@ -192,6 +193,52 @@ pub struct Experiment {
     pub tests: Vec<Task>,
     /// Engine parameters (success set to the task's predicate unless given).
     pub engine: EngineConfig,
+}
+
+impl Experiment {
+    /// The team problem of a co-evolved team (none for other experiments).
+    pub fn coevolved(&self) -> Option<TeamTask> {
+        match &self.task {
+            Task::Continuous(t, Physics::Kinematic)
+                if t.team().control == TeamControl::Coevolved =>
+            {
+                Some(TeamTask(t.clone()))
+            }
+            _ => None,
+        }
+    }
+
+    /// The roles evolved: one population each (one unless co-evolved).
+    pub fn roles(&self) -> usize {
+        self.coevolved().map_or(1, |t| t.roles())
+    }
+}
+
+/// A co-evolved team's problem: the task scored for a team of one controller per role
+/// (member i plays role i).
+#[derive(Clone)]
+pub struct TeamTask(pub ContinuousTask);
+
+impl TeamTask {
+    /// The roles: one per member.
+    pub fn roles(&self) -> usize {
+        self.0.team().size
+    }
+
+    /// How partners are chosen.
+    pub fn partners(&self) -> PartnerChoice {
+        self.0.team().partners
+    }
+}
+
+impl TeamProblem for TeamTask {
+    fn evaluate_team(&self, team: &[&Phenotype], ctx: &mut gep_core::EvalContext) -> f64 {
+        self.0.team_fitness_under(team, noise_key(ctx))
+    }
+
+    fn behaviour_key(&self, member: &Phenotype) -> Option<Vec<u64>> {
+        Problem::behaviour_key(&self.0, member)
+    }
 }
 
 /// Every built-in world's name, comma-separated.
@@ -476,6 +523,16 @@ pub fn resolve(c: &Config, base: &Path) -> Result<Experiment, ConfigError> {
         other => bad("evolution", other.to_string()),
     })?;
     let variation = gp_variation(c)?;
+    let coevolved = c
+        .team
+        .as_ref()
+        .is_some_and(|t| t.control == TeamControl::Coevolved);
+    if coevolved && variation.is_some() {
+        return Err(bad(
+            "team.control",
+            "co-evolution evolves one GEP population per role, and kind = \"gp\" is tree GP: choose a GEP algorithm or control = \"homogeneous\"",
+        ));
+    }
     let exp = Experiment {
         variation,
         genome,

@@ -6,6 +6,7 @@
 pub mod analysis;
 pub mod cli;
 pub mod codegen;
+pub mod coevolve;
 pub mod commands;
 pub mod config;
 pub mod controller;

@@ -142,6 +142,12 @@ fn clock(secs: f64) -> String {
     format!("{}:{:02}:{:02}", s / 3600, s / 60 % 60, s % 60)
 }
 
+/// A finished co-evolved team-run's line for the terminal.
+pub fn team_line(s: &SummaryMessage, success: f64) -> String {
+    let line = run_line(s, success);
+    format!("team{}", line.strip_prefix("run").unwrap_or(&line))
+}
+
 /// One line per finished run.
 pub fn run_line(s: &SummaryMessage, success: f64) -> String {
     let solved = match s.first_success {

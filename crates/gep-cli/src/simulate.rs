@@ -70,6 +70,13 @@ pub struct Replay {
 /// Runs `p` in `task` from every start under the noise of `key`, recording the first start
 /// of the first trial.
 pub fn replay(task: &Task, p: &Phenotype, key: NoiseKey) -> Replay {
+    replay_members(task, &[p], key)
+}
+
+/// As [`replay`], for a heterogeneous team: member i runs `programs[i]` (one program: every
+/// member runs it).
+pub fn replay_members(task: &Task, programs: &[&Phenotype], key: NoiseKey) -> Replay {
+    let p = programs[0];
     match task {
         Task::Grid(t) => {
             let room = t.room();
@@ -142,6 +149,7 @@ pub fn replay(task: &Task, p: &Phenotype, key: NoiseKey) -> Replay {
                 }
             };
             let trials = match physics {
+                _ if programs.len() > 1 => t.team_trials(programs, key, &mut record),
                 Physics::Kinematic => t.trials(p, key, || t.kinematic_body(), &mut record),
                 Physics::Dynamic => t.trials(p, key, || dynamic_body(t), &mut record),
             };
@@ -161,7 +169,8 @@ pub fn replay(task: &Task, p: &Phenotype, key: NoiseKey) -> Replay {
                 );
             }
             let frames = all.remove(0);
-            let mut gene_use = vec![0; p.genes()];
+            let genes = programs.iter().map(|p| p.genes()).max().unwrap_or(1);
+            let mut gene_use = vec![0; genes];
             for o in outcomes {
                 for (g, n) in o.gene_use.iter().enumerate() {
                     gene_use[g] += n;

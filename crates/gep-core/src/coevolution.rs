@@ -8,6 +8,7 @@
 
 use std::sync::{Arc, RwLock};
 
+use crate::chromosome::Chromosome;
 use crate::engine::{Engine, EngineConfig};
 use crate::error::GepError;
 use crate::fitness::{EvalContext, Problem};
@@ -21,6 +22,12 @@ use rand::RngExt;
 pub trait TeamProblem: Sync + Send {
     /// The team's fitness (higher is better).
     fn evaluate_team(&self, team: &[&Phenotype], ctx: &mut EvalContext) -> f64;
+
+    /// A key of a member's behaviour: members with equal keys must give every team the same
+    /// fitness (as [`Problem::behaviour_key`]); the default, `None`, caches by code alone.
+    fn behaviour_key(&self, _member: &Phenotype) -> Option<Vec<u64>> {
+        None
+    }
 }
 
 /// Which partners an individual is scored with.
@@ -52,6 +59,22 @@ impl<T: TeamProblem> Problem for RoleProblem<T> {
     fn varies_by_generation(&self) -> bool {
         true
     }
+
+    fn behaviour_key(&self, p: &Phenotype) -> Option<Vec<u64>> {
+        self.problem.behaviour_key(p)
+    }
+}
+
+/// Where a co-evolution goes on from (a resumed run): each role's population at
+/// `generation` and the partners that generation was scored with.
+#[derive(Clone, Debug)]
+pub struct Resume {
+    /// The generation the populations are of.
+    pub generation: usize,
+    /// Each role's population at it.
+    pub populations: Vec<Vec<Chromosome>>,
+    /// The partner of each role it was scored with.
+    pub partners: Vec<Chromosome>,
 }
 
 /// The engines of a cooperative co-evolution, stepped together one generation at a time.
@@ -91,6 +114,10 @@ pub struct Coevolution<T: TeamProblem> {
     seed: u64,
     generation: usize,
     last: Option<Vec<GenerationRecord>>,
+    /// The partners of the next step, when they are given (a resumed run's).
+    given: Option<Vec<Chromosome>>,
+    /// The partners of the last step, one per role.
+    chosen: Vec<Chromosome>,
 }
 
 impl<T: TeamProblem> Coevolution<T> {
@@ -102,6 +129,42 @@ impl<T: TeamProblem> Coevolution<T> {
         config: EngineConfig,
         seed: u64,
         choice: PartnerChoice,
+    ) -> Result<Self, GepError> {
+        Self::build(genomes, problem, config, seed, choice, None)
+    }
+
+    /// As [`Coevolution::new`], going on from `from`: the first step scores the recorded
+    /// populations again with their recorded partners, and the steps after it are those the
+    /// run would have made had it not stopped.
+    pub fn resumed(
+        genomes: Vec<Genome>,
+        problem: T,
+        config: EngineConfig,
+        seed: u64,
+        choice: PartnerChoice,
+        from: Resume,
+    ) -> Result<Self, GepError> {
+        if from.populations.len() != genomes.len() || from.partners.len() != genomes.len() {
+            return Err(GepError::Parameter {
+                key: "roles",
+                reason: format!(
+                    "{} roles, and the run to resume holds {} populations and {} partners",
+                    genomes.len(),
+                    from.populations.len(),
+                    from.partners.len()
+                ),
+            });
+        }
+        Self::build(genomes, problem, config, seed, choice, Some(from))
+    }
+
+    fn build(
+        genomes: Vec<Genome>,
+        problem: T,
+        config: EngineConfig,
+        seed: u64,
+        choice: PartnerChoice,
+        from: Option<Resume>,
     ) -> Result<Self, GepError> {
         if genomes.is_empty() {
             return Err(GepError::Parameter {
@@ -118,30 +181,35 @@ impl<T: TeamProblem> Coevolution<T> {
                 role,
                 partners: partners.clone(),
             };
-            let e = Engine::builder(
+            let mut b = Engine::builder(
                 g.clone(),
                 role_problem,
                 config.clone(),
                 role_seed(seed, role),
-            )
-            .build()?;
-            engines.push(e);
+            );
+            if let Some(f) = &from {
+                b = b.resume_from(f.generation, f.populations[role].clone());
+            }
+            engines.push(b.build()?);
         }
-        let genomes = genomes
+        let genomes: Vec<(Genome, LinkerPrograms)> = genomes
             .into_iter()
             .map(|g| {
                 let l = LinkerPrograms::new(&g);
                 (g, l)
             })
             .collect();
+        let given = from.as_ref().map(|f| f.partners.clone());
         Ok(Coevolution {
             engines,
             genomes,
             partners,
             choice,
             seed,
-            generation: 0,
+            generation: from.map_or(0, |f| f.generation),
             last: None,
+            given,
+            chosen: Vec::new(),
         })
     }
 
@@ -150,17 +218,24 @@ impl<T: TeamProblem> Coevolution<T> {
         &self.engines[r]
     }
 
+    /// The engine of role `r`, to change (e.g. its count of computed evaluations).
+    pub fn engine_mut(&mut self, r: usize) -> &mut Engine<RoleProblem<T>> {
+        &mut self.engines[r]
+    }
+
+    /// The shared problem every role is scored by.
+    pub fn problem(&self) -> &T {
+        &self.engines[0].problem().problem
+    }
+
     /// The roles.
     pub fn roles(&self) -> usize {
         self.engines.len()
     }
 
     /// The partners the last generation was scored with, one per role.
-    pub fn partners(&self) -> Vec<Phenotype> {
-        self.partners
-            .read()
-            .unwrap_or_else(|e| e.into_inner())
-            .clone()
+    pub fn partners(&self) -> &[Chromosome] {
+        &self.chosen
     }
 
     /// Chooses this generation's partners (from each role's previous generation, or its
@@ -170,8 +245,14 @@ impl<T: TeamProblem> Coevolution<T> {
         if self.engines.iter().any(Engine::is_finished) {
             return None;
         }
-        let chosen: Vec<Phenotype> = (0..self.roles()).map(|r| self.partner(r)).collect();
-        *self.partners.write().unwrap_or_else(|e| e.into_inner()) = chosen;
+        self.chosen = match self.given.take() {
+            Some(given) => given,
+            None => (0..self.roles()).map(|r| self.partner(r)).collect(),
+        };
+        let expressed = (self.genomes.iter().zip(&self.chosen))
+            .map(|((g, l), c)| Phenotype::express(g, l, c))
+            .collect();
+        *self.partners.write().unwrap_or_else(|e| e.into_inner()) = expressed;
         let records: Option<Vec<GenerationRecord>> =
             self.engines.iter_mut().map(Engine::step).collect();
         self.generation += 1;
@@ -180,13 +261,11 @@ impl<T: TeamProblem> Coevolution<T> {
     }
 
     /// Role `r`'s partner for the next generation.
-    fn partner(&self, r: usize) -> Phenotype {
-        let (genome, linkers) = &self.genomes[r];
+    fn partner(&self, r: usize) -> Chromosome {
         let e = &self.engines[r];
-        let express = |c| Phenotype::express(genome, linkers, c);
         match (&self.last, self.choice) {
-            (None, _) => express(&e.population()[0]),
-            (Some(records), PartnerChoice::Best) => express(&records[r].best_chromosome),
+            (None, _) => e.population()[0].clone(),
+            (Some(records), PartnerChoice::Best) => records[r].best_chromosome.clone(),
             (Some(_), PartnerChoice::Random) => {
                 let pop = e.population();
                 let mut rng = stream(
@@ -195,7 +274,7 @@ impl<T: TeamProblem> Coevolution<T> {
                     r as u64,
                     Purpose::Partners,
                 );
-                express(&pop[rng.random_range(0..pop.len())])
+                pop[rng.random_range(0..pop.len())].clone()
             }
         }
     }
@@ -256,5 +335,47 @@ mod tests {
         let random = run(PartnerChoice::Random, 3);
         assert_eq!(random, run(PartnerChoice::Random, 3));
         assert_ne!(random, a, "random partners are other draws");
+    }
+
+    #[test]
+    fn a_resumed_coevolution_goes_on_as_the_whole_run() {
+        let config = EngineConfig {
+            population: 20,
+            generations: 12,
+            ..EngineConfig::default()
+        };
+        for choice in [PartnerChoice::Best, PartnerChoice::Random] {
+            let make = || {
+                Coevolution::new(vec![genome(), genome()], Apart, config.clone(), 5, choice)
+                    .unwrap()
+            };
+            let karva = |r: Vec<GenerationRecord>| -> Vec<String> {
+                r.into_iter().map(|r| r.best_karva).collect()
+            };
+            let mut whole = make();
+            let all: Vec<Vec<String>> = std::iter::from_fn(|| whole.step().map(karva)).collect();
+            let mut first = make();
+            for _ in 0..=5 {
+                first.step();
+            }
+            let from = Resume {
+                generation: 5,
+                populations: (0..2)
+                    .map(|r| first.engine(r).population().to_vec())
+                    .collect(),
+                partners: first.partners().to_vec(),
+            };
+            let mut resumed = Coevolution::resumed(
+                vec![genome(), genome()],
+                Apart,
+                config.clone(),
+                5,
+                choice,
+                from,
+            )
+            .unwrap();
+            let rest: Vec<Vec<String>> = std::iter::from_fn(|| resumed.step().map(karva)).collect();
+            assert_eq!(rest, all[5..], "{choice:?}");
+        }
     }
 }

@@ -2,7 +2,7 @@
 //! JSON schemas that Foxglove opens.
 //!
 //! - [`records`]: every record as a typed struct (config, generation, best, population,
-//!   summary), written and read back through the same types; [`scene`]: the Foxglove scene
+//!   summary; a co-evolved team's partners and team), written and read back through the same types; [`scene`]: the Foxglove scene
 //!   of a replayed episode.
 //! - [`topics`]: every topic and schema name, in one place.
 //! - [`RunWriter`]: writes a file incrementally, one chunk per generation, so a killed
@@ -50,10 +50,10 @@ pub mod shell;
 pub mod topics;
 mod writer;
 
-pub use reader::{OwnedMessage, RunData, RunFile, holds_nothing, read_run_file};
+pub use reader::{OwnedMessage, RunData, RunFile, TeamData, holds_nothing, read_run_file};
 pub use records::{
-    BestMessage, ConfigMessage, EffectMessage, GenerationMessage, PopulationMessage, Record,
-    SummaryMessage, Time,
+    BestMessage, ConfigMessage, EffectMessage, GenerationMessage, PartnersMessage,
+    PopulationMessage, Record, SummaryMessage, TeamMessage, Time,
 };
 pub use scan::{Damage, Message, Scan, each_message};
 pub use writer::{Forward, RunWriter, Sink, SinkOp};

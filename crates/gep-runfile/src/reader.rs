@@ -8,11 +8,11 @@ use anyhow::anyhow;
 
 use crate::files::{MAX_RUN_FILE, read_bounded};
 use crate::records::{
-    BestMessage, ConfigMessage, GenerationMessage, PopulationMessage, PopulationSizes,
-    SummaryMessage,
+    BestMessage, ConfigMessage, GenerationMessage, PartnersMessage, PopulationMessage,
+    PopulationSizes, SummaryMessage, TeamMessage,
 };
 use crate::scan::{Damage, Message, each_message};
-use crate::topics::{CONFIG as CONFIG_TOPIC, RunTopic};
+use crate::topics::{CONFIG as CONFIG_TOPIC, RunTopic, TeamTopic};
 
 /// The bytes of the run file `path`: a regular file of at most [`MAX_RUN_FILE`] bytes (a
 /// device, a pipe or a folder is refused before it is opened).
@@ -60,6 +60,39 @@ impl RunData {
     }
 }
 
+/// One co-evolved team-run as read back (its roles are runs of their own).
+#[derive(Clone, Debug, Default)]
+pub struct TeamData {
+    /// Team-run index.
+    pub team: usize,
+    /// The partners of every generation.
+    pub partners: Vec<PartnersMessage>,
+    /// The team it ended with, if it finished.
+    pub summary: Option<TeamMessage>,
+    /// Its partners messages byte for byte, with their generation (only when read with
+    /// [`RunFile::read_verbatim`]).
+    pub verbatim: Vec<(usize, OwnedMessage)>,
+}
+
+impl TeamData {
+    /// The partners of generation `g`.
+    pub fn partners_at(&self, g: usize) -> Option<&PartnersMessage> {
+        self.partners.iter().find(|p| p.generation == g)
+    }
+
+    /// Cuts the team-run at its first missing generation, as [`RunData`]'s runs are.
+    fn cut_at_gap(&mut self) {
+        let at = (self.partners.iter().enumerate())
+            .find(|(i, p)| *i != p.generation)
+            .map(|(i, _)| i);
+        if let Some(at) = at {
+            self.partners.retain(|p| p.generation < at);
+            self.verbatim.retain(|(g, _)| *g < at);
+            self.summary = None;
+        }
+    }
+}
+
 /// A run file as read back.
 #[derive(Clone, Debug)]
 pub struct RunFile {
@@ -67,6 +100,8 @@ pub struct RunFile {
     pub config: ConfigMessage,
     /// The runs, by index.
     pub runs: Vec<RunData>,
+    /// The co-evolved team-runs, by index (none in other files).
+    pub teams: Vec<TeamData>,
     /// Whether the file ended early (a killed process); what was there is kept.
     pub truncated: bool,
     /// The damaged chunks and unreadable bytes skipped (their records are missing).
@@ -145,6 +180,7 @@ impl RunFile {
         } = parts;
         let mut config: Option<ConfigMessage> = None;
         let mut runs: BTreeMap<usize, RunData> = BTreeMap::new();
+        let mut teams: BTreeMap<usize, TeamData> = BTreeMap::new();
         let scan = each_message(buf, |m| {
             let topic = m.topic;
             let data = m.data;
@@ -152,6 +188,25 @@ impl RunFile {
                 |e: serde_json::Error| anyhow!("message on {topic} is not valid gepbot JSON: {e}");
             if topic == CONFIG_TOPIC {
                 config = Some(serde_json::from_slice(data).map_err(bad)?);
+                return Ok(());
+            }
+            if let Some((team, kind)) = TeamTopic::parse(topic) {
+                let entry = teams.entry(team).or_insert_with(|| TeamData {
+                    team,
+                    ..TeamData::default()
+                });
+                match kind {
+                    TeamTopic::Partners => {
+                        let p: PartnersMessage = serde_json::from_slice(data).map_err(bad)?;
+                        if verbatim {
+                            entry.verbatim.push((p.generation, OwnedMessage::of(m)));
+                        }
+                        entry.partners.push(p);
+                    }
+                    TeamTopic::Summary => {
+                        entry.summary = Some(serde_json::from_slice(data).map_err(bad)?)
+                    }
+                }
                 return Ok(());
             }
             let Some((run, kind)) = RunTopic::parse(topic) else {
@@ -197,9 +252,13 @@ impl RunFile {
         for r in runs.values_mut() {
             r.cut_at_gap();
         }
+        for t in teams.values_mut() {
+            t.cut_at_gap();
+        }
         Ok(RunFile {
             config,
             runs: runs.into_values().collect(),
+            teams: teams.into_values().collect(),
             truncated: scan.truncated,
             damaged: scan.damaged,
         })

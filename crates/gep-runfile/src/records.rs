@@ -201,6 +201,50 @@ pub struct SummaryMessage {
     pub interrupted: bool,
 }
 
+/// `/team<k>/partners`: the partners the roles of co-evolved team-run k were scored with in
+/// one generation (the individual of role r in the team of the others' partners).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PartnersMessage {
+    /// Log time (the generation number, in seconds).
+    pub timestamp: Time,
+    /// Team-run index.
+    pub team: usize,
+    /// Generation.
+    pub generation: usize,
+    /// The run index each role is recorded under.
+    pub roles: Vec<usize>,
+    /// Each role's partner.
+    pub chromosomes: Vec<Chromosome>,
+}
+
+/// `/team<k>/summary`: the team co-evolved team-run k ended with (each role's last best),
+/// scored together.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TeamMessage {
+    /// Log time.
+    pub timestamp: Time,
+    /// Team-run index.
+    pub team: usize,
+    /// The team-run's seed (its roles' seeds derive from it).
+    pub seed: u64,
+    /// The run index each role is recorded under.
+    pub roles: Vec<usize>,
+    /// The last generation.
+    pub generation: usize,
+    /// Each role's controller.
+    pub chromosomes: Vec<Chromosome>,
+    /// Each role's controller in Karva notation.
+    pub karva: Vec<String>,
+    /// The team's fitness (under the team-run's noise at the last generation).
+    pub fitness: f64,
+    /// Each member's fitness (first trial).
+    pub members: Vec<f64>,
+    /// Food the team collected (first trial).
+    pub food: usize,
+    /// Whether Ctrl-C stopped the run early.
+    pub interrupted: bool,
+}
+
 impl GenerationMessage {
     /// The statistics of generation record `r` of run `run` with seed `seed`.
     pub fn of(run: usize, seed: u64, r: &GenerationRecord) -> Self {
@@ -264,4 +308,12 @@ impl Record for PopulationMessage {
 
 impl Record for SummaryMessage {
     const SCHEMA: &'static str = schema::SUMMARY;
+}
+
+impl Record for PartnersMessage {
+    const SCHEMA: &'static str = schema::PARTNERS;
+}
+
+impl Record for TeamMessage {
+    const SCHEMA: &'static str = schema::TEAM;
 }

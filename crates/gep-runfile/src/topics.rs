@@ -18,6 +18,10 @@ pub mod schema {
     pub const POPULATION: &str = "gepbot.Population";
     /// How a run ended.
     pub const SUMMARY: &str = "gepbot.Summary";
+    /// The partners of a co-evolved team's roles in one generation.
+    pub const PARTNERS: &str = "gepbot.Partners";
+    /// The team a co-evolved team-run ended with.
+    pub const TEAM: &str = "gepbot.Team";
     /// Foxglove's scene of entities (arena, robot, path).
     pub const SCENE_UPDATE: &str = "foxglove.SceneUpdate";
     /// Foxglove's transform of one frame into its parent.
@@ -43,6 +47,8 @@ pub fn schema_text(name: &str) -> String {
         ),
         schema::POPULATION => object_schema(name, &["run", "generation", "chromosomes", "fitness"]),
         schema::SUMMARY => object_schema(name, &["run", "seed", "best", "generations"]),
+        schema::PARTNERS => object_schema(name, &["team", "generation", "roles", "chromosomes"]),
+        schema::TEAM => object_schema(name, &["team", "seed", "roles", "chromosomes", "fitness"]),
         other => object_schema(other, &[]),
     }
 }
@@ -102,6 +108,45 @@ impl RunTopic {
     }
 }
 
+/// The topics of one co-evolved team-run: `/team<k>/<kind>`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TeamTopic {
+    /// Each generation's partners.
+    Partners,
+    /// The team it ended with.
+    Summary,
+}
+
+impl TeamTopic {
+    const ALL: [TeamTopic; 2] = [TeamTopic::Partners, TeamTopic::Summary];
+
+    /// The last part of the topic's name.
+    pub fn kind(self) -> &'static str {
+        match self {
+            TeamTopic::Partners => "partners",
+            TeamTopic::Summary => "summary",
+        }
+    }
+
+    /// The topic of team-run `team`.
+    pub fn of(self, team: usize) -> String {
+        format!("/team{team}/{}", self.kind())
+    }
+
+    /// The team-run and kind of a `/team<k>/<kind>` topic (`None` for any other topic).
+    pub fn parse(topic: &str) -> Option<(usize, TeamTopic)> {
+        let rest = topic.strip_prefix("/team")?;
+        let (k, kind) = rest.split_once('/')?;
+        let t = Self::ALL.into_iter().find(|t| t.kind() == kind)?;
+        Some((k.parse().ok()?, t))
+    }
+}
+
+/// The replay prefix of co-evolved team-run `team` in a run file.
+pub fn team_prefix(team: usize) -> String {
+    format!("/team{team}")
+}
+
 /// The topics of a replayed episode under a prefix (`/run<k>` in a run file).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum SceneTopic {
@@ -148,5 +193,10 @@ mod tests {
         assert_eq!(RunTopic::parse("/run3/arena"), None);
         assert_eq!(RunTopic::parse("/runx/best"), None);
         assert_eq!(RunTopic::parse(CONFIG), None);
+        for t in TeamTopic::ALL {
+            assert_eq!(TeamTopic::parse(&t.of(7)), Some((7, t)));
+        }
+        assert_eq!(TeamTopic::parse("/team2/robot"), None);
+        assert_eq!(TeamTopic::parse("/run2/summary"), None);
     }
 }

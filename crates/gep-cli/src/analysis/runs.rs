@@ -5,7 +5,9 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use anyhow::{anyhow, bail};
-use gep_runfile::{RunData, RunFile};
+use gep_runfile::{
+    BestMessage, GenerationMessage, PopulationMessage, RunData, RunFile, SummaryMessage,
+};
 
 use crate::config::Config;
 use crate::experiment::resolve;
@@ -94,6 +96,10 @@ pub fn load_parts(
     if runs.is_empty() {
         bail!("{}: no finished generation in the file(s)", first.display());
     }
+    let roles = exp.roles();
+    if roles > 1 {
+        runs = team_runs(runs, roles);
+    }
     runs.sort_by_key(|r| r.seed);
     Ok(ExperimentRuns {
         label: config.display_name(first),
@@ -106,6 +112,121 @@ pub fn load_parts(
         genes: exp.genome.genes(),
         incomplete,
     })
+}
+
+/// The team-runs of a co-evolved experiment's role runs (role r of team-run k is run
+/// k·R + r), each as one run: a generation's best is the best team any role scored in it
+/// (every individual is scored in a whole team), its counts the roles' sums, its means
+/// their means; the team-run is known by its first role's seed.
+fn team_runs(runs: Vec<RunData>, roles: usize) -> Vec<RunData> {
+    let mut teams: BTreeMap<usize, Vec<RunData>> = BTreeMap::new();
+    for r in runs {
+        let (k, _) = crate::coevolve::team_of(r.run, roles);
+        teams.entry(k).or_default().push(r);
+    }
+    teams
+        .into_iter()
+        .map(|(k, mut members)| {
+            members.sort_by_key(|r| r.run);
+            team_run(k, &members)
+        })
+        .collect()
+}
+
+/// The first generation any role's best reached the success predicate, with its evaluations.
+fn first(summaries: &[SummaryMessage]) -> Option<(usize, u64)> {
+    (summaries.iter())
+        .filter_map(|s| s.first_success.zip(s.evaluations_to_success))
+        .min()
+}
+
+/// One team-run from its roles' runs.
+fn team_run(k: usize, roles: &[RunData]) -> RunData {
+    let n = roles.iter().map(|r| r.generations.len()).min().unwrap_or(0);
+    let mean = |v: &mut dyn Iterator<Item = f64>| {
+        let (s, c) = v.fold((0.0, 0usize), |(s, c), x| (s + x, c + 1));
+        s / c.max(1) as f64
+    };
+    let sum = |a: &[usize], b: &[usize]| -> Vec<usize> {
+        let mut v = a.to_vec();
+        v.resize(a.len().max(b.len()), 0);
+        for (x, y) in v.iter_mut().zip(b) {
+            *x += y;
+        }
+        v
+    };
+    let mut generations = Vec::new();
+    let mut best = Vec::new();
+    for g in 0..n {
+        let gens: Vec<&GenerationMessage> = roles.iter().map(|r| &r.generations[g]).collect();
+        let top = (0..gens.len())
+            .max_by(|&a, &b| gens[a].best.total_cmp(&gens[b].best).then(b.cmp(&a)))
+            .unwrap_or(0);
+        let fold = |f: fn(&GenerationMessage) -> &Vec<usize>| {
+            gens.iter().fold(Vec::new(), |acc, m| sum(&acc, f(m)))
+        };
+        generations.push(GenerationMessage {
+            run: k,
+            seed: roles[0].seed,
+            best: gens[top].best,
+            mean: mean(&mut gens.iter().map(|m| m.mean)),
+            median: mean(&mut gens.iter().map(|m| m.median)),
+            worst: gens.iter().map(|m| m.worst).fold(f64::INFINITY, f64::min),
+            evaluations: gens.iter().map(|m| m.evaluations).sum(),
+            computed: gens.iter().map(|m| m.computed).sum(),
+            mean_size: mean(&mut gens.iter().map(|m| m.mean_size)),
+            terminal_roots: gens.iter().map(|m| m.terminal_roots).sum(),
+            successes: gens.iter().map(|m| m.successes).sum(),
+            best_orf_lengths: gens[top].best_orf_lengths.clone(),
+            linker_usage: fold(|m| &m.linker_usage),
+            linker_usage_successful: fold(|m| &m.linker_usage_successful),
+            mutation_effect: None,
+            ..gens[0].clone()
+        });
+        if let Some(b) = roles[top].best.get(g) {
+            best.push(BestMessage {
+                run: k,
+                ..b.clone()
+            });
+        }
+    }
+    let population = roles
+        .iter()
+        .map(|r| r.population.clone())
+        .collect::<Option<Vec<PopulationMessage>>>()
+        .map(|pops| PopulationMessage {
+            run: k,
+            chromosomes: pops.iter().flat_map(|p| p.chromosomes.clone()).collect(),
+            fitness: pops.iter().flat_map(|p| p.fitness.clone()).collect(),
+            sizes: pops.iter().flat_map(|p| p.sizes.clone()).collect(),
+            ..pops[0].clone()
+        });
+    let summary = roles
+        .iter()
+        .map(|r| r.summary.clone())
+        .collect::<Option<Vec<SummaryMessage>>>()
+        .map(|s| SummaryMessage {
+            run: k,
+            seed: roles[0].seed,
+            best: s.iter().map(|s| s.best).fold(f64::MIN, f64::max),
+            evaluations: s.iter().map(|s| s.evaluations).sum(),
+            computed: s.iter().map(|s| s.computed).sum(),
+            first_success: first(&s).map(|f| f.0),
+            // every role evaluated its population up to then
+            evaluations_to_success: first(&s).map(|f| f.1 * s.len() as u64),
+            gene_use: s.iter().fold(Vec::new(), |acc, s| sum(&acc, &s.gene_use)),
+            interrupted: s.iter().any(|s| s.interrupted),
+            ..s[0].clone()
+        });
+    RunData {
+        run: k,
+        seed: roles[0].seed,
+        generations,
+        best,
+        population,
+        summary,
+        verbatim: Vec::new(),
+    }
 }
 
 /// What of a file's runs is incomplete: damaged chunks (with their offsets), runs that end

@@ -11,7 +11,7 @@ use crate::config::Physics;
 use crate::controller::Controller;
 use crate::experiment::Task;
 use crate::output::{terminal, terminal_path};
-use crate::simulate::{picture, replay, write_replay_file};
+use crate::simulate::{picture, replay_members, write_replay_file};
 use gep_runfile::files;
 
 /// Runs the command.
@@ -33,7 +33,10 @@ pub fn run(a: ReplayArgs) -> anyhow::Result<()> {
     }
     let c = match (&a.chromosome, &a.config, &a.file) {
         (Some(text), Some(config), _) => Controller::given(text, config)?,
-        (_, _, Some(file)) => Controller::recorded(file, a.run, a.generation)?,
+        (_, _, Some(file)) => match a.team {
+            Some(k) => Controller::recorded_team(file, k)?,
+            None => Controller::recorded(file, a.run, a.generation)?,
+        },
         _ => bail!("give a run file, or --chromosome with --config"),
     };
     for note in c.damage_notes() {
@@ -70,14 +73,17 @@ pub fn run(a: ReplayArgs) -> anyhow::Result<()> {
         && a.world.is_none()
         && a.noise.is_none()
         && (!a.dynamic || recorded_dynamic);
-    let r = replay(&task, &c.phenotype(), c.noise_key());
+    let team = c.team();
+    let members: Vec<&gep_core::Phenotype> = team.iter().collect();
+    let r = replay_members(&task, &members, c.noise_key());
     if checked && r.fitness != best.fitness {
         bail!(
-            "{}: replayed fitness {} differs from the recorded {} (run {}, generation {}): the file and this gepbot disagree",
+            "{}: replayed fitness {} differs from the recorded {} ({}, generation {}): the file and this gepbot disagree",
             c.source.display(),
             r.fitness,
             best.fitness,
-            a.run,
+            a.team
+                .map_or(format!("run {}", a.run), |k| format!("team-run {k}")),
             best.generation
         );
     }
@@ -109,16 +115,46 @@ pub fn run(a: ReplayArgs) -> anyhow::Result<()> {
         if r.trials.len() > 1 {
             j["trials"] = serde_json::json!(r.trials);
         }
+        if !c.members.is_empty() {
+            let g = &c.exp.genome;
+            let karva: Vec<String> = c.members.iter().map(|m| m.to_karva(g)).collect();
+            let expressions: Vec<String> =
+                team.iter().map(|p| p.expression(g.alphabet())).collect();
+            j["team"] = serde_json::json!(a.team);
+            j["role"] = serde_json::json!(c.role);
+            j["members_karva"] = serde_json::json!(karva);
+            j["members_expression"] = serde_json::json!(expressions);
+        }
         println!("{}", serde_json::to_string_pretty(&j)?);
         return stream(&a, &task, &r);
     }
     let shown = terminal(&world);
-    match c.recorded {
-        Some(_) => println!("run {} generation {} in {shown}", a.run, best.generation),
-        None => println!("the given chromosome in {shown}"),
+    match (c.recorded, a.team) {
+        (Some(_), Some(k)) => println!(
+            "the team co-evolved team-run {k} ended with, generation {} in {shown}",
+            best.generation
+        ),
+        (Some(_), None) => println!("run {} generation {} in {shown}", a.run, best.generation),
+        (None, _) => println!("the given chromosome in {shown}"),
     }
-    println!("controller: {}", terminal(&best.expression));
-    println!("chromosome: {}", terminal(&best.karva));
+    if c.members.is_empty() {
+        println!("controller: {}", terminal(&best.expression));
+        println!("chromosome: {}", terminal(&best.karva));
+    }
+    for (i, (m, p)) in c.members.iter().zip(&team).enumerate() {
+        let role = if c.role == Some(i) {
+            " (this run's role)"
+        } else {
+            ""
+        };
+        let g = &c.exp.genome;
+        println!(
+            "member {}{role}: {}  [{}]",
+            i + 1,
+            terminal(&p.expression(g.alphabet())),
+            terminal(&m.to_karva(g))
+        );
+    }
     let recorded = match (c.recorded, checked) {
         (Some(f), true) => format!(" (recorded {f}, identical)"),
         (Some(f), false) => format!(" (recorded {f}, not compared)"),

@@ -42,5 +42,5 @@ pub use task::{
     AvoidanceParams, ContinuousTask, DispersionParams, EndReason, EpisodeOutcome, ForagingParams,
     StepRecord, TaskKind, Trials, WallParams, noise_key,
 };
-pub use team::Team;
+pub use team::{Team, TeamControl};
 pub use world::{Pose, Shape, WALL_THICKNESS, World};

@@ -302,6 +302,20 @@ pub(super) struct Sensing {
 }
 
 impl Sensing {
+    /// No reading.
+    pub(super) const NONE: Sensing = Sensing {
+        used: 0,
+        near: false,
+    };
+
+    /// The readings of either.
+    pub(super) fn union(self, other: Sensing) -> Sensing {
+        Sensing {
+            used: self.used | other.used,
+            near: self.near || other.near,
+        }
+    }
+
     /// Every reading.
     pub(super) const ALL: Sensing = Sensing {
         used: u8::MAX,
@@ -634,12 +648,8 @@ impl ContinuousTask {
         if self.is_team() {
             // a homogeneous team: every member runs the program
             let mut decide = |_: usize, r: &[f32], out: &mut [u16; 2]| decide(r, out);
-            let trials = (0..self.noise.trials).map(|t| {
-                let team = (self.team.size, phenotype.genes());
-                let o = self.team_episode(team, key, t, sensing, &mut decide, |_, _| {});
-                o.iter().map(|e| e.fitness).sum()
-            });
-            return self.aggregate(trials);
+            let team = (self.team.size, phenotype.genes());
+            return self.team_fitness_with(team, key, sensing, &mut decide);
         }
         let mut body = self.kinematic_body();
         let trials = (0..self.noise.trials).map(|t| {
@@ -665,7 +675,7 @@ impl ContinuousTask {
 
     /// The sensors a program can read (the terminals in its expressed code; all of them when
     /// it reads NEAR), so that an unobserved episode casts only those rays.
-    fn sensing(&self, phenotype: &Phenotype) -> Sensing {
+    pub(super) fn sensing(&self, phenotype: &Phenotype) -> Sensing {
         let terminals = phenotype.ops().iter().filter_map(|op| match *op {
             Op::Terminal(t) | Op::FixedConstant(t, _) => Some(t.0),
             _ => None,
@@ -675,7 +685,7 @@ impl ContinuousTask {
 
     /// The sensors a decision diagram reads: those it compares, and those it returns when the
     /// control mode reads the returned terminal's value.
-    fn diagram_sensing(&self, diagram: &Diagram) -> Sensing {
+    pub(super) fn diagram_sensing(&self, diagram: &Diagram) -> Sensing {
         let (compared, returned) = diagram.terminals();
         let reads_returned = !matches!(self.mode, ControlMode::Actions { .. });
         let returned = returned.into_iter().filter(|_| reads_returned);

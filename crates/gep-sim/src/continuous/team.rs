@@ -6,8 +6,10 @@
 //! keep apart from each other and the walls.
 
 use gep_core::Phenotype;
+use gep_core::coevolution::PartnerChoice;
 use serde::{Deserialize, Serialize};
 
+use super::behaviour::{Diagram, diagram};
 use super::noise::{NoiseDraw, NoiseKey};
 use super::robot::{Body, KinematicBody, RobotState};
 use super::task::{
@@ -16,18 +18,84 @@ use super::task::{
 use super::world::Pose;
 use crate::error::SimError;
 
-/// A team (`[team]`): how many robots share the world. One robot by default; every member
-/// runs the same controller (a homogeneous team).
+/// A team (`[team]`): how many robots share the world and where their controllers come
+/// from. One robot by default.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Team {
     /// Robots in the world, at its first `size` start poses. Default 1.
     pub size: usize,
+    /// Every member runs the evolved controller (`homogeneous`, the default), or member i
+    /// plays role i, each role evolved in a population of its own (`coevolved`).
+    #[serde(skip_serializing_if = "is_default")]
+    pub control: TeamControl,
+    /// The partners a co-evolved member is scored with: the best of each other role's
+    /// previous generation (`best`, the default) or a random member of it (`random`).
+    #[serde(skip_serializing_if = "is_default", with = "partners")]
+    pub partners: PartnerChoice,
+    /// The roles, when given: one per member when co-evolved, one when homogeneous (a check
+    /// of what the config means; `control` decides).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub roles: Option<usize>,
+}
+
+/// How a team's members get their controllers.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum TeamControl {
+    /// One controller for every member.
+    #[default]
+    Homogeneous,
+    /// A heterogeneous team by cooperative co-evolution (Potter & De Jong 1994): one role
+    /// per member, one population per role.
+    Coevolved,
+}
+
+fn is_default<T: Default + PartialEq>(v: &T) -> bool {
+    *v == T::default()
+}
+
+/// `team.partners` as `"best"` or `"random"`.
+mod partners {
+    use gep_core::coevolution::PartnerChoice;
+    use serde::{Deserialize, Deserializer, Serializer, de::Error};
+
+    pub fn serialize<S: Serializer>(p: &PartnerChoice, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(match p {
+            PartnerChoice::Best => "best",
+            PartnerChoice::Random => "random",
+        })
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<PartnerChoice, D::Error> {
+        match String::deserialize(d)?.as_str() {
+            "best" => Ok(PartnerChoice::Best),
+            "random" => Ok(PartnerChoice::Random),
+            other => Err(D::Error::custom(format!(
+                "unknown partners `{other}`: give \"best\" or \"random\""
+            ))),
+        }
+    }
 }
 
 impl Default for Team {
     fn default() -> Self {
-        Team { size: 1 }
+        Team {
+            size: 1,
+            control: TeamControl::Homogeneous,
+            partners: PartnerChoice::Best,
+            roles: None,
+        }
+    }
+}
+
+impl Team {
+    /// The roles its controllers are evolved in: one per member when co-evolved, else one.
+    pub fn roles(&self) -> usize {
+        match self.control {
+            TeamControl::Homogeneous => 1,
+            TeamControl::Coevolved => self.size,
+        }
     }
 }
 
@@ -84,6 +152,31 @@ impl ContinuousTask {
                 self.world.starts.len()
             ));
         }
+        if team.control == TeamControl::Coevolved && team.size < 2 {
+            return bad(format!(
+                "control = \"coevolved\" evolves one role per member, and size {} gives one role: give size = 2 or more, or control = \"homogeneous\"",
+                team.size
+            ));
+        }
+        if let Some(roles) = team.roles
+            && roles != team.roles()
+        {
+            return Err(SimError::Setting {
+                key: "team.roles",
+                reason: match team.control {
+                    TeamControl::Homogeneous => format!(
+                        "{roles} roles, and a homogeneous team has one (every member runs the same controller): set control = \"coevolved\" with size = {roles}, or drop roles"
+                    ),
+                    TeamControl::Coevolved => format!(
+                        "{roles} roles, and a co-evolved team of {} has one per member: give roles = {} or drop it",
+                        team.size, team.size
+                    ),
+                },
+            });
+        }
+        if team.control == TeamControl::Homogeneous && team.partners != PartnerChoice::Best {
+            return bad("partners chooses the partners of co-evolved roles: set control = \"coevolved\" or drop partners".into());
+        }
         if team.size > 1 && matches!(self.task, TaskKind::WallFollowing(_)) {
             return bad("wall following scores one robot from each start in turn; a team needs obstacle-avoidance, foraging or dispersion".into());
         }
@@ -136,6 +229,49 @@ impl ContinuousTask {
             .collect();
         let fitness = self.aggregate(outcomes.iter().map(|o| o.iter().map(|e| e.fitness).sum()));
         Trials { outcomes, fitness }
+    }
+
+    /// The fitness of the team whose member i runs `programs[i]`, under the noise of `key`
+    /// (each member deciding by its program's decision diagram where it has one).
+    pub fn team_fitness_under(&self, programs: &[&Phenotype], key: NoiseKey) -> f64 {
+        let outputs = self.mode.outputs();
+        let diagrams: Vec<Option<Diagram>> = programs
+            .iter()
+            .map(|p| diagram(&self.terminals, p, outputs))
+            .collect();
+        let sensing = programs
+            .iter()
+            .zip(&diagrams)
+            .map(|(p, d)| match d {
+                Some(d) => self.diagram_sensing(d),
+                None => self.sensing(p),
+            })
+            .fold(Sensing::NONE, Sensing::union);
+        let mut decide = |i: usize, r: &[f32], out: &mut [u16; 2]| match &diagrams[i] {
+            Some(d) => {
+                d.decide(r, out);
+                0
+            }
+            None => self.decide(programs[i], r, out),
+        };
+        let genes = programs.iter().map(|p| p.genes()).max().unwrap_or(1);
+        self.team_fitness_with((programs.len(), genes), key, sensing, &mut decide)
+    }
+
+    /// The fitness of a team of `n` members with at most `genes` genes, member i deciding by
+    /// `decide(i, readings, out)`, casting the rays of `sensing`.
+    pub(super) fn team_fitness_with(
+        &self,
+        team: (usize, usize),
+        key: NoiseKey,
+        sensing: Sensing,
+        decide: &mut impl FnMut(usize, &[f32], &mut [u16; 2]) -> usize,
+    ) -> f64 {
+        let trials = (0..self.noise.trials).map(|t| {
+            let o = self.team_episode(team, key, t, sensing, &mut *decide, |_, _| {});
+            o.iter().map(|e| e.fitness).sum()
+        });
+        self.aggregate(trials)
     }
 
     /// One trial of a team of `n` members whose programs have at most `genes` genes, member
