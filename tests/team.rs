@@ -291,3 +291,35 @@ fn bad_coevolution_input_gets_one_line_naming_the_key() {
         assert!(!o.status.success() && e.contains(key), "{sets:?}: {e}");
     }
 }
+
+#[test]
+fn the_study_writes_the_team_section() {
+    let dir = scratch("team-study");
+    let o = gepbot(&[
+        "study",
+        dir.to_str().unwrap(),
+        "--scale",
+        "0.02",
+        "--only",
+        "teams",
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let report = std::fs::read_to_string(dir.join("REPORT.md")).unwrap();
+    assert!(
+        report.contains("teams: beyond the study"),
+        "marked as beyond the study"
+    );
+    assert!(report.contains("### Teams, per robot (beyond the study)"));
+    for row in [
+        "| `team-forage-1` | 1 | homogeneous | 2 |",
+        "| `team-forage-4` | 4 | homogeneous | 2 |",
+        "| `team-coevolved-4` | 4 | co-evolved, best partners | 2 |",
+    ] {
+        assert!(report.contains(row), "{row}\n{report}");
+    }
+    assert!(
+        report.contains("| `team-coevolved-4` against `team-forage-4` | food per robot |"),
+        "{report}"
+    );
+}

@@ -5,6 +5,7 @@
 pub mod generalisation;
 pub mod runs;
 pub mod statistics;
+pub mod teams;
 pub mod transfer;
 
 pub use runs::{ExperimentRuns, load, load_parts};

@@ -579,6 +579,120 @@ Test noise: the noisy arm's, over {} trials (streams of no generation of evoluti
     Ok(())
 }
 
+/// Teams (beyond the study): each team run set's best team of its last generation, per
+/// robot, and Mann-Whitney per robot between the experiment's team pairs.
+fn team_tables(out: &mut String, l: &Loaded, e: &StudyExperiment) -> anyhow::Result<()> {
+    use crate::analysis::teams::{TeamScore, team_scores};
+    if e.teams.is_empty() {
+        return Ok(());
+    }
+    let mut scores: BTreeMap<&String, Vec<TeamScore>> = BTreeMap::new();
+    for name in &e.teams {
+        scores.insert(name, team_scores(&l.files[name])?);
+    }
+    let _ = writeln!(
+        out,
+        "### Teams, per robot (beyond the study)
+
+Each run's best team of its last generation: a homogeneous run's best controller run by every member, a co-evolved team-run's best team (the role that scored highest, with the partners it was scored with). Success: the team reached the predicate (every member a point at every step). Food per robot: sources eaten by the team (first trial) over its robots. \"Assembled\": the team of each role's last best, scored together after the run.
+"
+    );
+    let stat = |v: Vec<f64>| {
+        let (m, sd) = (mean(&v), gep_core::stats::std_dev(&v));
+        format!("{} ± {}", num(m, 1), num(sd, 1))
+    };
+    let mut rows = Vec::new();
+    for name in &e.teams {
+        let s = &scores[name];
+        let team = l.configs[name].team.clone().unwrap_or_default();
+        let controllers = match team.control {
+            gep_sim::continuous::TeamControl::Homogeneous => "homogeneous".to_string(),
+            gep_sim::continuous::TeamControl::Coevolved => format!(
+                "co-evolved, {} partners",
+                match team.partners {
+                    gep_core::coevolution::PartnerChoice::Best => "best",
+                    gep_core::coevolution::PartnerChoice::Random => "random",
+                }
+            ),
+        };
+        let food: Vec<f64> = s.iter().map(TeamScore::food_per_robot).collect();
+        let assembled: Vec<f64> = (s.iter())
+            .filter_map(|t| t.assembled.map(|a| a / t.robots as f64))
+            .collect();
+        rows.push(vec![
+            format!("`{name}`"),
+            team.size.to_string(),
+            controllers,
+            s.len().to_string(),
+            num(
+                s.iter().filter(|t| t.success).count() as f64 / s.len().max(1) as f64,
+                2,
+            ),
+            stat(s.iter().map(TeamScore::fitness_per_robot).collect()),
+            stat(food.clone()),
+            quartiles((!food.is_empty()).then(|| Quartiles::of(&food)).as_ref()),
+            if assembled.is_empty() {
+                "–".into()
+            } else {
+                stat(assembled)
+            },
+        ]);
+    }
+    table(
+        out,
+        &[
+            "run set",
+            "robots",
+            "controllers",
+            "runs",
+            "success rate",
+            "fitness per robot",
+            "food per robot",
+            "food per robot: median [Q1–Q3]",
+            "assembled, per robot",
+        ],
+        &rows,
+    );
+    let mut rows = Vec::new();
+    for p in &e.team_pairs {
+        type Of = fn(&TeamScore) -> f64;
+        let measures: [(&str, Of); 2] = [
+            ("food per robot", TeamScore::food_per_robot),
+            ("fitness per robot", TeamScore::fitness_per_robot),
+        ];
+        for (measure, of) in measures {
+            let a: Vec<f64> = scores[&p.a].iter().map(of).collect();
+            let b: Vec<f64> = scores[&p.b].iter().map(of).collect();
+            let mut row = vec![format!("`{}` against `{}`", p.a, p.b), measure.to_string()];
+            row.extend(match mann_whitney_u(&a, &b) {
+                Some(m) => vec![
+                    num(m.z, 2),
+                    num(m.p_two_sided, 4),
+                    if m.p_two_sided >= 0.05 {
+                        "neither (p ≥ 0.05)".to_string()
+                    } else if m.z > 0.0 {
+                        format!("`{}`", p.a)
+                    } else {
+                        format!("`{}`", p.b)
+                    },
+                ],
+                None => vec!["–".into(), "–".into(), "all tied".into()],
+            });
+            rows.push(row);
+        }
+    }
+    let _ = writeln!(
+        out,
+        "Mann-Whitney U per robot (z > 0: the first run set higher):\n"
+    );
+    table(
+        out,
+        &["pair", "measure", "z", "p (two-sided)", "higher"],
+        &rows,
+    );
+    Ok(())
+}
+
 /// One row of the generalisation table; a group of no controller has no statistics.
 fn scores_row(label: &str, s: &Scores) -> Vec<String> {
     if s.count == 0 {
@@ -826,6 +940,7 @@ pub fn write(
         tests_table(&mut out, &mut l, e)?;
         generalise_tables(&mut out, &mut l, e)?;
         reality_gap_tables(&mut out, &l, e)?;
+        team_tables(&mut out, &l, e)?;
         super::published::section(&mut out, &judged, e.id);
         let plots = dir.join("plots").join(e.id);
         let mut pictures = Vec::new();

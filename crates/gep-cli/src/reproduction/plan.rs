@@ -120,6 +120,10 @@ pub struct StudyExperiment {
     pub generalise: Vec<(String, String)>,
     /// Reality-gap tests (beyond the study): `a` evolved without noise, `b` with it.
     pub reality_gap: Vec<Pair>,
+    /// Team run sets, scored per robot (beyond the study).
+    pub teams: Vec<String>,
+    /// Team comparisons per robot (beyond the study).
+    pub team_pairs: Vec<Pair>,
 }
 
 /// The whole study at one scale.
@@ -142,7 +146,7 @@ impl Plan {
 }
 
 /// Every experiment id, in the study's order.
-pub const IDS: [&str; 14] = [
+pub const IDS: [&str; 15] = [
     "oa-ug",
     "adapt-similar",
     "adapt-complex",
@@ -157,6 +161,7 @@ pub const IDS: [&str; 14] = [
     "mutation-effect",
     "le-rg-cont",
     "reality-gap",
+    "teams",
 ];
 
 /// Generations (or a generation arm) at a scale: at least 1.
@@ -227,9 +232,9 @@ mod tests {
     use super::*;
 
     /// [`fnv1a`] of the plan's text at scale 0.05 (see [`the_plan_is_the_golden_files`]).
-    const SCALE_0_05: u64 = 0x8799_2358_5990_7bd4;
+    const SCALE_0_05: u64 = 0x2d7d_5a3c_0236_c676;
     /// [`fnv1a`] of the plan's text at scale 0.02.
-    const SCALE_0_02: u64 = 0xce35_52dd_9257_4dce;
+    const SCALE_0_02: u64 = 0x6c7d_d77a_8a1e_55e1;
 
     fn study() -> Plan {
         let configs = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs");
@@ -292,7 +297,9 @@ mod tests {
                 .chain(e.sweep.iter())
                 .chain(e.generalise.iter().map(|g| &g.0))
                 .chain(e.pairs.iter().flat_map(|q| [&q.a, &q.b]))
-                .chain(e.reality_gap.iter().flat_map(|q| [&q.a, &q.b]));
+                .chain(e.reality_gap.iter().flat_map(|q| [&q.a, &q.b]))
+                .chain(e.teams.iter())
+                .chain(e.team_pairs.iter().flat_map(|q| [&q.a, &q.b]));
             for r in refs {
                 assert!(p.set(r).is_some(), "{}: {r} is not planned", e.id);
                 assert!(e.rows.contains(r), "{}: {r} is not a row", e.id);

@@ -410,7 +410,7 @@ mod tests {
         let beyond: Vec<&String> = plan
             .experiments
             .iter()
-            .filter(|e| e.id == "reality-gap")
+            .filter(|e| ["reality-gap", "teams"].contains(&e.id))
             .flat_map(|e| &e.owns)
             .collect();
         let sets: Vec<&RunSet> = plan

@@ -1,8 +1,10 @@
 //! Beyond the study: experiments on the further work of its section 6.3, each marked so in
 //! REPORT.md. The reality gap (6.3.1): controllers evolved without and with sensor and wheel
 //! noise, scored again without noise, with noise, and on rapier2d's dynamic bodies with noise.
+//! Teams (6.3.2): collective foraging by 1, 2 and 4 robots, homogeneous teams of one mgGEP
+//! controller against heterogeneous teams by cooperative co-evolution.
 
-use super::table::Names::Are;
+use super::table::Names::{self, Are};
 use super::table::{Alg, ExperimentRow, Pairs, Runs};
 
 /// ugGEP with actions.
@@ -21,7 +23,42 @@ pub const NOISE: &[&str] = &[
 ];
 
 /// The experiments beyond the study.
-pub const EXPERIMENTS: &[ExperimentRow] = &[ExperimentRow {
+pub const EXPERIMENTS: &[ExperimentRow] = &[REALITY_GAP, TEAMS];
+
+/// Collective foraging (6.3.2): the team's best of its last generation, per robot.
+const TEAMS: ExperimentRow = ExperimentRow {
+    id: "teams",
+    title: "beyond the study (its 6.3.2): collective foraging by 1, 2 and 4 robots, homogeneous mgGEP teams against co-evolved heterogeneous ones",
+    runs: &[
+        Runs::new("team-forage-1", "team-forage", MG).sets(&["team.size=1"]),
+        Runs::new("team-forage-2", "team-forage", MG).sets(&["team.size=2"]),
+        Runs::new("team-forage-4", "team-forage", MG),
+        Runs::new("team-coevolved-2", "team-forage-coevolved", MG).sets(&["team.size=2"]),
+        Runs::new("team-coevolved-4", "team-forage-coevolved", MG),
+    ],
+    rows: &[Names::Own],
+    pairs: &[Pairs::Are(&[
+        ("team-coevolved-2", "team-forage-2"),
+        ("team-coevolved-4", "team-forage-4"),
+    ])],
+    teams: &[
+        "team-forage-1",
+        "team-forage-2",
+        "team-forage-4",
+        "team-coevolved-2",
+        "team-coevolved-4",
+    ],
+    team_pairs: &[
+        ("team-forage-1", "team-forage-2"),
+        ("team-forage-1", "team-forage-4"),
+        ("team-coevolved-2", "team-forage-2"),
+        ("team-coevolved-4", "team-forage-4"),
+    ],
+    ..ExperimentRow::NONE
+};
+
+/// The reality gap (6.3.1).
+const REALITY_GAP: ExperimentRow = ExperimentRow {
     id: "reality-gap",
     title: "beyond the study (its 6.3.1): evolved without and with noise, scored without noise, with noise and on dynamic bodies with noise",
     runs: &[
@@ -54,4 +91,4 @@ pub const EXPERIMENTS: &[ExperimentRow] = &[ExperimentRow {
         ("wall-cont-ug-wall2", "gap-wall-ug-noisy"),
     ],
     ..ExperimentRow::NONE
-}];
+};

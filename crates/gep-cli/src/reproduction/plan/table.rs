@@ -208,6 +208,10 @@ pub struct ExperimentRow {
     pub generalise: &'static [(&'static str, &'static str)],
     /// Reality-gap tests: (run set evolved without noise, the same evolved with noise).
     pub reality_gap: &'static [(&'static str, &'static str)],
+    /// Team run sets, scored per robot (beyond the study).
+    pub teams: &'static [&'static str],
+    /// Team comparisons per robot: (run set, run set).
+    pub team_pairs: &'static [(&'static str, &'static str)],
 }
 
 impl ExperimentRow {
@@ -224,6 +228,8 @@ impl ExperimentRow {
         sweep: &[],
         generalise: &[],
         reality_gap: &[],
+        teams: &[],
+        team_pairs: &[],
     };
 
     /// Its own run sets at `scale`, their sizes read from the configs in `configs`.
@@ -252,6 +258,8 @@ impl ExperimentRow {
                 .map(|(s, w)| (s.to_string(), w.to_string()))
                 .collect(),
             reality_gap: self.reality_gap.iter().map(|&(a, b)| pair(a, b)).collect(),
+            teams: self.teams.iter().map(|t| t.to_string()).collect(),
+            team_pairs: self.team_pairs.iter().map(|&(a, b)| pair(a, b)).collect(),
             owns,
         }
     }
