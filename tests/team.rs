@@ -195,6 +195,32 @@ fn a_coevolved_team_records_every_role_and_replays_each_in_its_team() {
     assert_eq!(entity_ids(&message_json(&scene), "/replay/robot").len(), 4);
     // the run file holds each team-run's scene, one entity per member
     assert_eq!(entity_ids(&message_json(&file), "/team0/robot").len(), 4);
+    // export writes each role's controller of a team, and says which role a run plays
+    let out = dir.join("team-code");
+    let _ = std::fs::remove_dir_all(&out);
+    let o = gepbot(&[
+        "export",
+        file.to_str().unwrap(),
+        "--team",
+        "0",
+        "--lang",
+        "python",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    for i in 1..=4 {
+        let code = std::fs::read_to_string(out.join(format!("role{i}.py"))).unwrap();
+        assert!(code.contains(&format!("role {i} of 4")), "{code}");
+        assert!(code.contains("def controller"), "{code}");
+    }
+    let o = gepbot(&["export", file.to_str().unwrap(), "--run", "6", "--lang", "c"]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    assert!(
+        text(&o.stdout).contains("run 6 (role 3 of co-evolved team-run 1)"),
+        "{}",
+        text(&o.stdout)
+    );
     // report counts team-runs, not roles
     let o = gepbot(&["report", file.to_str().unwrap(), "--json"]);
     assert!(o.status.success(), "{}", text(&o.stderr));

@@ -160,19 +160,23 @@ pub struct ReplayArgs {
 pub struct ExportArgs {
     /// A run file written by `gepbot evolve`.
     pub file: PathBuf,
-    /// Which run (default 0).
+    /// Which run (default 0); in a co-evolved file, role r of team-run k is run k·R + r.
     #[arg(long, default_value_t = 0)]
     pub run: usize,
     /// Which generation's best (default: the last recorded).
     #[arg(long)]
     pub generation: Option<usize>,
+    /// Every role's controller of the team a co-evolved team-run ended with, one file per
+    /// role (`role1.rs`, ...) in the folder `--out`.
+    #[arg(long, requires = "out", conflicts_with_all = ["run", "generation", "vectors"])]
+    pub team: Option<usize>,
     /// The language of the code.
     #[arg(long, value_parser = lang_parser())]
     pub lang: Lang,
     /// Add a main that reads one input per line on standard input and prints the output(s).
     #[arg(long)]
     pub main: bool,
-    /// Write here instead of standard output.
+    /// Write here instead of standard output (with `--team`: the folder of the roles' files).
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Also write test vectors (inputs;outputs per line, computed by gepbot) to this file.

@@ -60,6 +60,15 @@ impl Lang {
         }
     }
 
+    /// The file extension of its code.
+    pub fn extension(self) -> &'static str {
+        match self {
+            Lang::Rust => "rs",
+            Lang::C => "c",
+            Lang::Python => "py",
+        }
+    }
+
     /// The emitter that spells its code.
     fn emitter(self) -> &'static dyn Emitter {
         match self {

@@ -1,4 +1,9 @@
-//! `gepbot export`: a recorded controller as standalone code, with optional test vectors.
+//! `gepbot export`: a recorded controller as standalone code, with optional test vectors; a
+//! co-evolved team's controllers, one file per role.
+
+use std::path::Path;
+
+use gep_core::{LinkerPrograms, Phenotype};
 
 use crate::cli::ExportArgs;
 use crate::codegen::{Provenance, export, vectors};
@@ -7,6 +12,9 @@ use gep_runfile::files;
 
 /// Runs the command.
 pub fn run(a: ExportArgs) -> anyhow::Result<()> {
+    if let (Some(k), Some(dir)) = (a.team, &a.out) {
+        return team(&a, k, dir);
+    }
     for out in a.out.iter().chain(&a.vectors) {
         files::check_new(out, &[&a.file], a.force)?;
     }
@@ -15,9 +23,17 @@ pub fn run(a: ExportArgs) -> anyhow::Result<()> {
         eprintln!("{note}");
     }
     let p = c.phenotype();
+    let role = match c.role {
+        Some(r) => format!(
+            " (role {} of co-evolved team-run {})",
+            r + 1,
+            crate::coevolve::team_of(a.run, c.exp.roles()).0
+        ),
+        None => String::new(),
+    };
     let why = Provenance {
         source: format!(
-            "{} run {} generation {}",
+            "{} run {}{role} generation {}",
             a.file.display(),
             a.run,
             c.best.generation
@@ -35,5 +51,48 @@ pub fn run(a: ExportArgs) -> anyhow::Result<()> {
         let text = vectors(&c.exp.task, &p, 1000);
         files::write_new(v, text.as_bytes(), &[&a.file], a.force)?;
     }
+    Ok(())
+}
+
+/// Every role's controller of the team co-evolved team-run `k` ended with, as
+/// `dir/role<i>.<ext>`.
+fn team(a: &ExportArgs, k: usize, dir: &Path) -> anyhow::Result<()> {
+    let c = Controller::recorded_team(&a.file, k)?;
+    for note in c.damage_notes() {
+        eprintln!("{note}");
+    }
+    let paths: Vec<_> = (1..=c.members.len())
+        .map(|i| dir.join(format!("role{i}.{}", a.lang.extension())))
+        .collect();
+    for p in &paths {
+        files::check_new(p, &[&a.file], a.force)?;
+    }
+    std::fs::create_dir_all(dir)
+        .map_err(|e| anyhow::anyhow!("{}: cannot create the folder: {e}", dir.display()))?;
+    let genome = &c.exp.genome;
+    let linkers = LinkerPrograms::new(genome);
+    for (i, (m, path)) in c.members.iter().zip(&paths).enumerate() {
+        let p = Phenotype::express(genome, &linkers, m);
+        let why = Provenance {
+            source: format!(
+                "{} team-run {k}, role {} of {} (generation {}; the team scored {} together)",
+                a.file.display(),
+                i + 1,
+                c.members.len(),
+                c.best.generation,
+                c.best.fitness
+            ),
+            seed: c.seed,
+            fitness: c.best.fitness,
+            expression: p.expression(genome.alphabet()),
+        };
+        let code = export(&c.exp.task, &p, a.lang, &why, a.main)?;
+        files::write_new(path, code.as_bytes(), &[&a.file], a.force)?;
+    }
+    println!(
+        "team-run {k}: {} controllers in {}",
+        paths.len(),
+        crate::output::terminal_path(dir)
+    );
     Ok(())
 }
