@@ -63,6 +63,55 @@ fn a_team_evolves_replays_to_its_fitness_and_gives_the_same_bytes_on_any_thread_
 }
 
 #[test]
+fn teams_on_dynamic_bodies_evolve_and_replay_to_their_fitness_on_any_thread_count() {
+    let dir = scratch("team-dynamic");
+    for config in ["configs/team-forage.toml", COEVOLVED] {
+        let run = |name: &str, threads: &str| {
+            let extra = [
+                "--runs",
+                "2",
+                "--generations",
+                "3",
+                "--population",
+                "10",
+                "--set",
+                "physics=\"dynamic\"",
+                "--threads",
+                threads,
+                "--force",
+            ];
+            evolve_fixed_clock(config, &dir.join(name), &extra)
+        };
+        let one = std::fs::read(run("d1.mcap", "1")).unwrap();
+        let two = run("d2.mcap", "2");
+        assert_eq!(one, std::fs::read(&two).unwrap(), "{config}: same bytes");
+        let o = gepbot(&["replay", two.to_str().unwrap(), "--run", "1", "--json"]);
+        assert!(o.status.success(), "{config}: {}", text(&o.stderr));
+        let r: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        assert_eq!(r["checked"], true, "{r}");
+        assert_eq!(r["per_start"].as_array().map(Vec::len), Some(4), "{r}");
+    }
+    // a kinematic team replayed on dynamic bodies scores another fitness, not checked
+    let kinematic = evolve_fixed_clock(
+        "configs/team-forage.toml",
+        &dir.join("k.mcap"),
+        &[
+            "--runs",
+            "1",
+            "--generations",
+            "3",
+            "--population",
+            "10",
+            "--force",
+        ],
+    );
+    let o = gepbot(&["replay", kinematic.to_str().unwrap(), "--dynamic", "--json"]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let r: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(r["checked"], false, "{r}");
+}
+
+#[test]
 fn bad_team_input_gets_one_line_naming_the_key() {
     let dir = scratch("team-bad");
     let world = dir.join("two-starts.toml");
@@ -74,11 +123,6 @@ fn bad_team_input_gets_one_line_naming_the_key() {
     for (config, sets, key) in [
         ("configs/team-forage.toml", vec!["team.size=5"], "team"),
         ("configs/team-forage.toml", vec!["team.size=0"], "team"),
-        (
-            "configs/team-forage.toml",
-            vec!["physics=\"dynamic\""],
-            "team.size",
-        ),
         ("configs/wall-cont-mg.toml", vec!["team.size=2"], "team"),
         (
             "configs/team-forage.toml",
@@ -214,7 +258,14 @@ fn a_coevolved_team_records_every_role_and_replays_each_in_its_team() {
         assert!(code.contains(&format!("role {i} of 4")), "{code}");
         assert!(code.contains("def controller"), "{code}");
     }
-    let o = gepbot(&["export", file.to_str().unwrap(), "--run", "6", "--lang", "c"]);
+    let o = gepbot(&[
+        "export",
+        file.to_str().unwrap(),
+        "--run",
+        "6",
+        "--lang",
+        "c",
+    ]);
     assert!(o.status.success(), "{}", text(&o.stderr));
     assert!(
         text(&o.stdout).contains("run 6 (role 3 of co-evolved team-run 1)"),

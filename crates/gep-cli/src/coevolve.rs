@@ -277,8 +277,8 @@ impl<S: Sink> TeamRun<'_, S> {
         let tests = (self.exp.tests.iter())
             .map(|task| {
                 let fitness = match task {
-                    crate::experiment::Task::Continuous(t, _) => {
-                        t.team_fitness_under(&members, NoiseKey::default())
+                    crate::experiment::Task::Continuous(t, physics) => {
+                        TeamTask(t.clone(), *physics).fitness(&members, NoiseKey::default())
                     }
                     crate::experiment::Task::Grid(_) => f64::NAN,
                 };

@@ -63,8 +63,13 @@ impl Problem for Task {
     }
 }
 
-/// Fitness on rapier2d bodies (the dynamic mode), under the noise of `key`.
+/// Fitness on rapier2d bodies (the dynamic mode), under the noise of `key` (a team: every
+/// member running `p`, in one physics world).
 pub fn dynamic_fitness(t: &ContinuousTask, p: &Phenotype, key: NoiseKey) -> f64 {
+    if t.is_team() {
+        let team = vec![p; t.team().size];
+        return t.dynamic_team_trials(&team, key, |_, _, _| {}).fitness;
+    }
     t.trials(p, key, || dynamic_body(t), |_, _, _| {}).fitness
 }
 
@@ -199,10 +204,8 @@ impl Experiment {
     /// The team problem of a co-evolved team (none for other experiments).
     pub fn coevolved(&self) -> Option<TeamTask> {
         match &self.task {
-            Task::Continuous(t, Physics::Kinematic)
-                if t.team().control == TeamControl::Coevolved =>
-            {
-                Some(TeamTask(t.clone()))
+            Task::Continuous(t, physics) if t.team().control == TeamControl::Coevolved => {
+                Some(TeamTask(t.clone(), *physics))
             }
             _ => None,
         }
@@ -215,9 +218,9 @@ impl Experiment {
 }
 
 /// A co-evolved team's problem: the task scored for a team of one controller per role
-/// (member i plays role i).
+/// (member i plays role i), on the kinematic body or rapier2d's dynamic bodies.
 #[derive(Clone)]
-pub struct TeamTask(pub ContinuousTask);
+pub struct TeamTask(pub ContinuousTask, pub Physics);
 
 impl TeamTask {
     /// The roles: one per member.
@@ -231,9 +234,19 @@ impl TeamTask {
     }
 }
 
+impl TeamTask {
+    /// The fitness of the team whose member i runs `team[i]`, under the noise of `key`.
+    pub fn fitness(&self, team: &[&Phenotype], key: NoiseKey) -> f64 {
+        match self.1 {
+            Physics::Kinematic => self.0.team_fitness_under(team, key),
+            Physics::Dynamic => self.0.dynamic_team_trials(team, key, |_, _, _| {}).fitness,
+        }
+    }
+}
+
 impl TeamProblem for TeamTask {
     fn evaluate_team(&self, team: &[&Phenotype], ctx: &mut gep_core::EvalContext) -> f64 {
-        self.0.team_fitness_under(team, noise_key(ctx))
+        self.fitness(team, noise_key(ctx))
     }
 
     fn behaviour_key(&self, member: &Phenotype) -> Option<Vec<u64>> {
@@ -498,12 +511,6 @@ pub fn resolve(c: &Config, base: &Path) -> Result<Experiment, ConfigError> {
                 .with_noise(noise, sampled)
                 .map_err(|e| sim_error("noise", e))?;
             let team = c.team.clone().unwrap_or_default();
-            if team.size > 1 && c.physics == Physics::Dynamic {
-                return Err(bad(
-                    "team.size",
-                    "teams run on the kinematic body: set physics = \"kinematic\"",
-                ));
-            }
             let task = task.with_team(team).map_err(|e| sim_error("team", e))?;
             (genome, Task::Continuous(task, c.physics))
         }

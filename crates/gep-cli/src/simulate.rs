@@ -148,8 +148,15 @@ pub fn replay_members(task: &Task, programs: &[&Phenotype], key: NoiseKey) -> Re
                     });
                 }
             };
+            let homogeneous = vec![p; team];
+            let members = if programs.len() > 1 {
+                programs
+            } else {
+                &homogeneous[..]
+            };
             let trials = match physics {
-                _ if programs.len() > 1 => t.team_trials(programs, key, &mut record),
+                Physics::Dynamic if t.is_team() => t.dynamic_team_trials(members, key, &mut record),
+                _ if t.is_team() => t.team_trials(members, key, &mut record),
                 Physics::Kinematic => t.trials(p, key, || t.kinematic_body(), &mut record),
                 Physics::Dynamic => t.trials(p, key, || dynamic_body(t), &mut record),
             };

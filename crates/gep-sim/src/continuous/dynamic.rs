@@ -95,42 +95,9 @@ impl FreeBody {
 impl DynamicBody {
     /// Builds the physics world of `world` with a robot of `radius` and `mass`.
     pub fn new(world: &World, radius: f32, mass: f32, dt: f32) -> Self {
-        let mut w = PhysicsWorld::new();
-        w.gravity = Vector::ZERO;
-        w.integration_parameters.dt = dt;
-        let ground = w.insert_body(RigidBodyBuilder::fixed());
-        for s in world.solids() {
-            let c = match s {
-                Shape::Box { x, y, w, h } => ColliderBuilder::cuboid(w / 2.0, h / 2.0)
-                    .translation(Vector::new(x + w / 2.0, y + h / 2.0)),
-                Shape::Disc { x, y, r } => ColliderBuilder::ball(r).translation(Vector::new(x, y)),
-                Shape::Segment { x1, y1, x2, y2 } => {
-                    ColliderBuilder::segment(Vector::new(x1, y1), Vector::new(x2, y2))
-                }
-            };
-            w.insert_collider(c, Some(ground));
-        }
-        let solids = w
-            .colliders
-            .iter()
-            .map(|(_, c)| {
-                let b = c.compute_aabb();
-                StaticSolid {
-                    bounds: [b.mins.x, b.mins.y, b.maxs.x, b.maxs.y],
-                    pose: *c.position(),
-                    shape: c.shared_shape().clone(),
-                }
-            })
-            .collect();
-        let area = std::f32::consts::PI * radius * radius;
-        let (robot, collider) = w.insert(
-            RigidBodyBuilder::dynamic()
-                .can_sleep(false)
-                .ccd_enabled(true),
-            ColliderBuilder::ball(radius)
-                .density(mass / area)
-                .friction(0.0),
-        );
+        let (mut w, solids) = physics_world(world, dt);
+        let (body, collider) = robot_body(radius, mass);
+        let (robot, collider) = w.insert(body, collider);
         DynamicBody {
             world: w,
             robot,
@@ -393,6 +360,176 @@ impl Body for DynamicBody {
     }
 }
 
+/// A rapier2d world of `world`'s static solids without gravity, stepping `dt`, and the
+/// solids as its colliders hold them.
+fn physics_world(world: &World, dt: f32) -> (PhysicsWorld, Vec<StaticSolid>) {
+    let mut w = PhysicsWorld::new();
+    w.gravity = Vector::ZERO;
+    w.integration_parameters.dt = dt;
+    let ground = w.insert_body(RigidBodyBuilder::fixed());
+    for s in world.solids() {
+        let c = match s {
+            Shape::Box { x, y, w, h } => ColliderBuilder::cuboid(w / 2.0, h / 2.0)
+                .translation(Vector::new(x + w / 2.0, y + h / 2.0)),
+            Shape::Disc { x, y, r } => ColliderBuilder::ball(r).translation(Vector::new(x, y)),
+            Shape::Segment { x1, y1, x2, y2 } => {
+                ColliderBuilder::segment(Vector::new(x1, y1), Vector::new(x2, y2))
+            }
+        };
+        w.insert_collider(c, Some(ground));
+    }
+    let solids = w
+        .colliders
+        .iter()
+        .map(|(_, c)| {
+            let b = c.compute_aabb();
+            StaticSolid {
+                bounds: [b.mins.x, b.mins.y, b.maxs.x, b.maxs.y],
+                pose: *c.position(),
+                shape: c.shared_shape().clone(),
+            }
+        })
+        .collect();
+    (w, solids)
+}
+
+/// The robot's rigid body and collider: a disc of `radius` and `mass` on frictionless
+/// wheels, never asleep, with continuous collision detection.
+fn robot_body(radius: f32, mass: f32) -> (RigidBodyBuilder, ColliderBuilder) {
+    let area = std::f32::consts::PI * radius * radius;
+    (
+        RigidBodyBuilder::dynamic()
+            .can_sleep(false)
+            .ccd_enabled(true),
+        ColliderBuilder::ball(radius)
+            .density(mass / area)
+            .friction(0.0),
+    )
+}
+
+/// A team's robots as rapier2d bodies in one physics world with the static solids: each
+/// member's velocities are targets each control step, one physics step moves them all
+/// together, and contacts (with a wall or another robot) are collisions. Every step goes
+/// through rapier's pipeline.
+pub struct DynamicTeam {
+    world: PhysicsWorld,
+    robots: Vec<(RigidBodyHandle, ColliderHandle)>,
+    solids: Vec<StaticSolid>,
+    radius: f32,
+    angles: [f32; 8],
+    /// Each member's position before the last step.
+    before: Vec<[f32; 2]>,
+}
+
+impl DynamicTeam {
+    /// The physics world of `world` with one robot of `radius` and `mass` at each of
+    /// `starts`, stepping `dt`.
+    pub fn new(world: &World, starts: &[Pose], (radius, mass, dt): (f32, f32, f32)) -> Self {
+        let (mut w, solids) = physics_world(world, dt);
+        let robots = (starts.iter())
+            .map(|s| {
+                let (body, collider) = robot_body(radius, mass);
+                let at = Pose2::new(Vector::new(s.x, s.y), s.theta);
+                w.insert(body.pose(at), collider)
+            })
+            .collect();
+        DynamicTeam {
+            world: w,
+            robots,
+            solids,
+            radius,
+            angles: SENSOR_ANGLES,
+            before: starts.iter().map(|s| [s.x, s.y]).collect(),
+        }
+    }
+
+    /// The same team, its sensors looking at `angles` (rad from the heading).
+    pub fn with_sensors(mut self, angles: [f32; 8]) -> Self {
+        self.angles = angles;
+        self
+    }
+
+    /// Member `i`'s pose.
+    pub fn pose(&self, i: usize) -> Pose {
+        let p = self.world.bodies[self.robots[i].0].position();
+        Pose {
+            x: p.translation.x,
+            y: p.translation.y,
+            theta: wrap(p.rotation.angle()),
+        }
+    }
+
+    /// Member `i`'s 8 readings within `range`: rays from its rim to the nearest solid or
+    /// other robot.
+    pub fn sense(&self, i: usize, range: f32, out: &mut [f32; 8]) {
+        let Pose { x, y, theta } = self.pose(i);
+        let others: Vec<Pose> = (0..self.robots.len())
+            .filter(|&j| j != i)
+            .map(|j| self.pose(j))
+            .collect();
+        let ball = Ball::new(self.radius);
+        for (o, a) in out.iter_mut().zip(self.angles) {
+            let (s, c) = (theta + a).sin_cos();
+            let ray = Ray::new(
+                Vector::new(x + self.radius * c, y + self.radius * s),
+                Vector::new(c, s),
+            );
+            let mut best = range;
+            for solid in &self.solids {
+                if let Some(t) = solid.shape.cast_ray(&solid.pose, &ray, best, true) {
+                    best = best.min(t);
+                }
+            }
+            for p in &others {
+                let at = Pose2::new(Vector::new(p.x, p.y), 0.0);
+                if let Some(t) = ball.cast_ray(&at, &ray, best, true) {
+                    best = best.min(t);
+                }
+            }
+            *o = best;
+        }
+    }
+
+    /// Member `i`'s command for the next step: speed `v`, turn rate `omega`, and an instant
+    /// turn of the heading by `turn` (as the kinematic model's actions turn).
+    pub fn command(&mut self, i: usize, v: f32, omega: f32, turn: f32) {
+        let rb = &mut self.world.bodies[self.robots[i].0];
+        let p = *rb.position();
+        let theta = p.rotation.angle() + turn;
+        if turn != 0.0 {
+            rb.set_position(Pose2::new(p.translation, theta), true);
+        }
+        let heading = theta + omega * self.world.integration_parameters.dt;
+        rb.set_linvel(Vector::new(v * heading.cos(), v * heading.sin()), true);
+        rb.set_angvel(omega, true);
+    }
+
+    /// One physics step of every member.
+    pub fn step(&mut self) {
+        self.before = (0..self.robots.len())
+            .map(|i| {
+                let p = self.pose(i);
+                [p.x, p.y]
+            })
+            .collect();
+        self.world.step();
+    }
+
+    /// How member `i` moved in the last step: the distance, and whether it is in contact
+    /// with a wall or another robot.
+    pub fn advance_of(&self, i: usize) -> Advance {
+        let now = self.pose(i);
+        let b = self.before[i];
+        let collided = (self.world.narrow_phase)
+            .contact_pairs_with(self.robots[i].1)
+            .any(|p| p.has_any_active_contact());
+        Advance {
+            collided,
+            moved: ((now.x - b[0]).powi(2) + (now.y - b[1]).powi(2)).sqrt(),
+        }
+    }
+}
+
 /// The least of squared distances, NaN if any is NaN (so that a NaN distance is never clear,
 /// as `d2 > margin²` is false for it).
 fn nearest_of(d2: impl IntoIterator<Item = f32>) -> f32 {
@@ -483,5 +620,44 @@ mod tests {
                 );
             }
         }
+    }
+
+    #[test]
+    fn team_members_see_and_meet_each_other_as_rapier_bodies() {
+        let world = builtin("open12").unwrap();
+        let r = 0.3;
+        let starts = [
+            Pose {
+                x: 4.0,
+                y: 6.0,
+                theta: 0.0,
+            },
+            Pose {
+                x: 6.0,
+                y: 6.0,
+                theta: std::f32::consts::PI,
+            },
+        ];
+        let mut team = DynamicTeam::new(&world, &starts, (r, 50.0, 0.05));
+        let mut rays = [0.0; 8];
+        team.sense(0, 1.5, &mut rays);
+        // the front ray leaves member 1's rim and meets member 2's: 2 m apart, 1.4 m between
+        assert!((rays[0] - (2.0 - 2.0 * r)).abs() < 1e-4, "{rays:?}");
+        assert_eq!(rays[4], 1.5, "nothing behind within range");
+        let mut met = None;
+        for step in 0..100 {
+            team.command(0, 1.0, 0.0, 0.0);
+            team.command(1, 1.0, 0.0, 0.0);
+            team.step();
+            let (a, b) = (team.pose(0), team.pose(1));
+            assert!(b.x - a.x > 2.0 * r - 0.05, "step {step}: they pass through");
+            if team.advance_of(0).collided && team.advance_of(1).collided {
+                met = Some(step);
+                break;
+            }
+        }
+        // 1.4 m closed at 2 m/s: contact after about 14 steps of 0.05 s
+        let met = met.expect("the robots meet");
+        assert!((12..=16).contains(&met), "met at step {met}");
     }
 }

@@ -10,8 +10,9 @@ use gep_core::coevolution::PartnerChoice;
 use serde::{Deserialize, Serialize};
 
 use super::behaviour::{Diagram, diagram};
+use super::dynamic::DynamicTeam;
 use super::noise::{NoiseDraw, NoiseKey};
-use super::robot::{Body, KinematicBody, RobotState};
+use super::robot::{Advance, Body, KinematicBody, RobotState};
 use super::task::{
     ContinuousTask, EndReason, EpisodeOutcome, Sensing, StepRecord, TaskKind, Trials,
 };
@@ -101,7 +102,6 @@ impl Team {
 
 /// One member during a team episode.
 struct Member<'t> {
-    body: KinematicBody<'t>,
     state: RobotState,
     outcome: EpisodeOutcome,
     scorer: super::scoring::Scorer<'t>,
@@ -231,6 +231,28 @@ impl ContinuousTask {
         Trials { outcomes, fitness }
     }
 
+    /// Every trial of the team whose member i runs `programs[i]` on rapier2d's dynamic
+    /// bodies, all in one physics world, under the noise of `key`, reporting each step with
+    /// its trial's and member's index; `outcomes[trial][member]`.
+    pub fn dynamic_team_trials(
+        &self,
+        programs: &[&Phenotype],
+        key: NoiseKey,
+        mut observe: impl FnMut(usize, usize, &StepRecord),
+    ) -> Trials {
+        let mut decide = |i: usize, r: &[f32], out: &mut [u16; 2]| self.decide(programs[i], r, out);
+        let genes = programs.iter().map(|p| p.genes()).max().unwrap_or(1);
+        let outcomes: Vec<Vec<EpisodeOutcome>> = (0..self.noise.trials)
+            .map(|t| {
+                let observe = |i: usize, r: &StepRecord| observe(t, i, r);
+                let team = (programs.len(), genes);
+                self.dynamic_team_episode(team, key, t, &mut decide, observe)
+            })
+            .collect();
+        let fitness = self.aggregate(outcomes.iter().map(|o| o.iter().map(|e| e.fitness).sum()));
+        Trials { outcomes, fitness }
+    }
+
     /// The fitness of the team whose member i runs `programs[i]`, under the noise of `key`
     /// (each member deciding by its program's decision diagram where it has one).
     pub fn team_fitness_under(&self, programs: &[&Phenotype], key: NoiseKey) -> f64 {
@@ -276,7 +298,8 @@ impl ContinuousTask {
 
     /// One trial of a team of `n` members whose programs have at most `genes` genes, member
     /// i acting on `decide(i, readings, out)` (which returns the gene it used) and casting
-    /// the rays of `sensing`: each member's episode.
+    /// the rays of `sensing`: each member's episode. On the kinematic body the members move
+    /// in turn, each seeing the others where they are now.
     pub(super) fn team_episode(
         &self,
         (n, genes): (usize, usize),
@@ -287,21 +310,108 @@ impl ContinuousTask {
         mut observe: impl FnMut(usize, &StepRecord),
     ) -> Vec<EpisodeOutcome> {
         let starts = &self.world.starts[..n];
+        let mut members = self.members(starts, genes, key, trial);
+        let mut bodies: Vec<KinematicBody<'_>> = (starts.iter())
+            .map(|&start| {
+                let mut body = self.kinematic_body();
+                body.reset(start);
+                body
+            })
+            .collect();
+        let mut eaten = vec![false; self.world.food.len()];
+        let mut at: Vec<[f32; 2]> = starts.iter().map(|s| [s.x, s.y]).collect();
+        for step in 0..self.task.steps() {
+            if !members.iter().any(|m| m.acting) {
+                break;
+            }
+            for (i, (m, body)) in members.iter_mut().zip(&mut bodies).enumerate() {
+                if m.acting {
+                    let decide = |r: &[f32], out: &mut [u16; 2]| decide(i, r, out);
+                    let rays = self.member_rays(body, (i, &at), sensing);
+                    let act = self.member_decide(m, rays, sensing, decide);
+                    let adv = self.member_move(body, (i, &at), &act);
+                    m.state.pose = body.pose();
+                    at[i] = [m.state.pose.x, m.state.pose.y];
+                    let record = self.member_score(m, (i, &at), act, adv, step, &mut eaten);
+                    observe(i, &record);
+                }
+            }
+        }
+        self.team_outcomes(members)
+    }
+
+    /// One trial of the team on rapier2d's dynamic bodies, all in one physics world: every
+    /// member senses (rays meet the other bodies' colliders) and decides in member order,
+    /// then one physics step moves them all together; contacts, with a wall or another
+    /// robot, are collisions.
+    pub(super) fn dynamic_team_episode(
+        &self,
+        (n, genes): (usize, usize),
+        key: NoiseKey,
+        trial: usize,
+        decide: &mut impl FnMut(usize, &[f32], &mut [u16; 2]) -> usize,
+        mut observe: impl FnMut(usize, &StepRecord),
+    ) -> Vec<EpisodeOutcome> {
+        let starts = &self.world.starts[..n];
+        let mut members = self.members(starts, genes, key, trial);
+        let r = &self.robot;
+        let mut world = DynamicTeam::new(&self.world, starts, (r.radius, r.mass, r.dt))
+            .with_sensors(self.sensors.angles);
+        let mut eaten = vec![false; self.world.food.len()];
+        let mut at: Vec<[f32; 2]> = starts.iter().map(|s| [s.x, s.y]).collect();
+        let mut acts: Vec<Option<Act>> = vec![None; n];
+        for step in 0..self.task.steps() {
+            if !members.iter().any(|m| m.acting) {
+                break;
+            }
+            for (i, m) in members.iter_mut().enumerate() {
+                acts[i] = None;
+                if !m.acting {
+                    world.command(i, 0.0, 0.0, 0.0);
+                    continue;
+                }
+                let decide = |r: &[f32], out: &mut [u16; 2]| decide(i, r, out);
+                let mut rays = [0.0f32; 8];
+                world.sense(i, self.sensors.reach, &mut rays);
+                let act = self.member_decide(m, rays, Sensing::ALL, decide);
+                world.command(i, act.v, act.omega, act.turn);
+                acts[i] = Some(act);
+            }
+            world.step();
+            for (i, m) in members.iter_mut().enumerate() {
+                m.state.pose = world.pose(i);
+                at[i] = [m.state.pose.x, m.state.pose.y];
+            }
+            for (i, m) in members.iter_mut().enumerate() {
+                let Some(act) = acts[i].take() else {
+                    continue;
+                };
+                let adv = world.advance_of(i);
+                let record = self.member_score(m, (i, &at), act, adv, step, &mut eaten);
+                observe(i, &record);
+            }
+        }
+        self.team_outcomes(members)
+    }
+
+    /// The members of a team at `starts`, before their first step.
+    fn members(
+        &self,
+        starts: &[Pose],
+        genes: usize,
+        key: NoiseKey,
+        trial: usize,
+    ) -> Vec<Member<'_>> {
         let battery = match &self.task {
             TaskKind::Foraging(p) => p.battery,
             _ => 1.0,
         };
-        let mut members: Vec<Member<'_>> = starts
-            .iter()
-            .enumerate()
+        (starts.iter().enumerate())
             .map(|(i, &start)| {
-                let mut body = self.kinematic_body();
-                body.reset(start);
                 let mut scorer = self.scorer();
                 let start_key = scorer.key(start);
                 scorer.visit(start_key);
                 Member {
-                    body,
                     state: RobotState {
                         pose: start,
                         battery,
@@ -325,22 +435,11 @@ impl ContinuousTask {
                     readings: self.terminals.readings(),
                 }
             })
-            .collect();
-        let mut eaten = vec![false; self.world.food.len()];
-        let mut at: Vec<[f32; 2]> = starts.iter().map(|s| [s.x, s.y]).collect();
-        for step in 0..self.task.steps() {
-            if !members.iter().any(|m| m.acting) {
-                break;
-            }
-            for (i, m) in members.iter_mut().enumerate() {
-                if m.acting {
-                    let decide = |r: &[f32], out: &mut [u16; 2]| decide(i, r, out);
-                    let record =
-                        self.member_step(m, (i, &mut at), sensing, decide, step, &mut eaten);
-                    observe(i, &record);
-                }
-            }
-        }
+            .collect()
+    }
+
+    /// Each member's episode, the never-left-the-start penalty of obstacle avoidance added.
+    fn team_outcomes(&self, members: Vec<Member<'_>>) -> Vec<EpisodeOutcome> {
         members
             .into_iter()
             .map(|mut m| {
@@ -354,24 +453,19 @@ impl ContinuousTask {
             .collect()
     }
 
-    /// Member `i`'s control step: sense (the scene and the other bodies), decide, move unless
-    /// the move meets a wall or another body, score.
-    /// `at` holds every member's position (this one's, `i`, updated here).
-    fn member_step(
+    /// The rays of member `i` on the kinematic body: the scene's, shortened where they meet
+    /// another member's disc (`at` holds every member's position).
+    fn member_rays(
         &self,
-        m: &mut Member<'_>,
-        (i, at): (usize, &mut [[f32; 2]]),
+        body: &mut KinematicBody<'_>,
+        (i, at): (usize, &[[f32; 2]]),
         sensing: Sensing,
-        mut decide: impl FnMut(&[f32], &mut [u16; 2]) -> usize,
-        step: usize,
-        eaten: &mut [bool],
-    ) -> StepRecord {
-        let t = &*self.terminals;
+    ) -> [f32; 8] {
         let r = self.robot.radius;
         let mut rays = [0.0f32; 8];
         let cast = sensing.used & !self.sensors.sampled;
-        m.body.sense_some(self.sensors.reach, cast, &mut rays);
-        let pose = m.body.pose();
+        body.sense_some(self.sensors.reach, cast, &mut rays);
+        let pose = body.pose();
         let reach = self.sensors.reach + 2.0 * r;
         for (j, c) in at.iter().enumerate() {
             let (dx, dy) = (c[0] - pose.x, c[1] - pose.y);
@@ -389,7 +483,20 @@ impl ContinuousTask {
                 }
             }
         }
-        self.read_sensors(pose, &mut rays, sensing.used, &mut m.noise);
+        rays
+    }
+
+    /// A member's readings from its `rays` and its decision: the command, the gene that
+    /// chose it and the velocities its wheels carry out.
+    fn member_decide(
+        &self,
+        m: &mut Member<'_>,
+        mut rays: [f32; 8],
+        sensing: Sensing,
+        mut decide: impl FnMut(&[f32], &mut [u16; 2]) -> usize,
+    ) -> Act {
+        let t = &*self.terminals;
+        self.read_sensors(m.state.pose, &mut rays, sensing.used, &mut m.noise);
         m.readings[..8].copy_from_slice(&rays);
         if sensing.near {
             m.readings[t.near] = rays.iter().copied().fold(f32::INFINITY, f32::min);
@@ -409,25 +516,52 @@ impl ContinuousTask {
             &m.readings,
         );
         let (v, omega, turn) = self.wheels(&m.state, turn, &mut m.noise);
-        let before = m.body.pose();
-        let mut adv = m.body.advance(v, omega, turn, self.robot.dt);
-        let now = m.body.pose();
+        Act {
+            rays,
+            out,
+            gene,
+            v,
+            omega,
+            turn,
+        }
+    }
+
+    /// Moves member `i`'s kinematic body by `act`, unless the move meets a wall or another
+    /// member (then it stays where it was, turned).
+    fn member_move(
+        &self,
+        body: &mut KinematicBody<'_>,
+        (i, at): (usize, &[[f32; 2]]),
+        act: &Act,
+    ) -> Advance {
+        let r = self.robot.radius;
+        let before = body.pose();
+        let mut adv = body.advance(act.v, act.omega, act.turn, self.robot.dt);
+        let now = body.pose();
         let touches = |c: &[f32; 2]| (c[0] - now.x).powi(2) + (c[1] - now.y).powi(2) < 4.0 * r * r;
-        let others = || {
-            at.iter()
-                .enumerate()
-                .filter(|&(j, _)| j != i)
-                .map(|(_, c)| c)
-        };
-        if !adv.collided && adv.moved > 0.0 && others().any(touches) {
-            m.body.reset(Pose {
+        let mut others = (at.iter().enumerate()).filter(|&(j, _)| j != i);
+        if !adv.collided && adv.moved > 0.0 && others.any(|(_, c)| touches(c)) {
+            body.reset(Pose {
                 theta: now.theta,
                 ..before
             });
             adv.collided = true;
             adv.moved = 0.0;
         }
-        m.state.pose = m.body.pose();
+        adv
+    }
+
+    /// Scores member `i`'s step after its move (`at`: every member's position, its own
+    /// updated): odometry, collisions, new ground, food, dispersion and the stop rules.
+    fn member_score(
+        &self,
+        m: &mut Member<'_>,
+        (i, at): (usize, &[[f32; 2]]),
+        act: Act,
+        adv: Advance,
+        step: usize,
+        eaten: &mut [bool],
+    ) -> StepRecord {
         m.state.odometry += adv.moved;
         let o = &mut m.outcome;
         o.odometry = m.state.odometry;
@@ -453,21 +587,22 @@ impl ContinuousTask {
         if let TaskKind::Dispersion(p) = &self.task
             && !adv.collided
         {
-            let at = m.state.pose;
-            let apart = others()
-                .all(|c| (c[0] - at.x).powi(2) + (c[1] - at.y).powi(2) >= p.distance * p.distance);
-            let clear = self.scene.distance(at.x, at.y) - r >= p.clearance;
+            let here = m.state.pose;
+            let mut others = (at.iter().enumerate()).filter(|&(j, _)| j != i);
+            let apart = others.all(|(_, c)| {
+                (c[0] - here.x).powi(2) + (c[1] - here.y).powi(2) >= p.distance * p.distance
+            });
+            let clear = self.scene.distance(here.x, here.y) - self.robot.radius >= p.clearance;
             if apart && clear {
                 o.fitness += 1.0;
             }
         }
-        at[i] = [m.state.pose.x, m.state.pose.y];
         let record = StepRecord {
             step,
             pose: m.state.pose,
-            readings: rays,
-            action: out,
-            gene,
+            readings: act.rays,
+            action: act.out,
+            gene: act.gene,
             fitness: o.fitness,
             battery: m.state.battery,
             collided: adv.collided,
@@ -482,6 +617,18 @@ impl ContinuousTask {
         }
         record
     }
+}
+
+/// What a member does in a step: its readings, command, the gene that chose it, and the
+/// velocities and turn its wheels carry out.
+#[derive(Clone, Copy, Debug)]
+struct Act {
+    rays: [f32; 8],
+    out: [u16; 2],
+    gene: usize,
+    v: f32,
+    omega: f32,
+    turn: f32,
 }
 
 #[cfg(test)]
