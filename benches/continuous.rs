@@ -183,7 +183,12 @@ fn bench_team(c: &mut Criterion) {
     let (task, avoider, _) = avoider_in("forage", forage, &set);
     let mut g = c.benchmark_group("continuous_team");
     for size in [1, 2, 4] {
-        let team = task.clone().with_team(Team { size }).unwrap();
+        let team = (task.clone())
+            .with_team(Team {
+                size,
+                ..Team::default()
+            })
+            .unwrap();
         let steps: usize = team
             .trials(
                 &avoider,
@@ -200,6 +205,33 @@ fn bench_team(c: &mut Criterion) {
             b.iter(|| black_box(team.fitness(&avoider)))
         });
     }
+    // on rapier2d's dynamic bodies: one robot (its clear steps off the pipeline) and a team
+    // of 4 in one physics world (every step through the pipeline)
+    let one = task.clone();
+    g.bench_function("forage_avoider_dynamic_alone_episode", |b| {
+        b.iter(|| {
+            let r = one.robot();
+            let body =
+                || gep_sim::continuous::DynamicBody::new(one.world(), r.radius, r.mass, r.dt);
+            black_box(
+                one.trials(&avoider, NoiseKey::default(), body, |_, _, _| {})
+                    .fitness,
+            )
+        })
+    });
+    let four = (task.clone())
+        .with_team(Team {
+            size: 4,
+            ..Team::default()
+        })
+        .unwrap();
+    g.bench_function("forage_avoider_dynamic_team_of_4_episode", |b| {
+        let members = vec![&avoider; 4];
+        b.iter(|| {
+            let t = four.dynamic_team_trials(&members, NoiseKey::default(), |_, _, _| {});
+            black_box(t.fitness)
+        })
+    });
     g.finish();
 }
 

@@ -465,9 +465,10 @@ impl Best {
     #[pyo3(signature = (world=None))]
     fn evaluate(&self, py: Python<'_>, world: Option<&str>) -> PyResult<f64> {
         let task = self.task(world)?;
-        let p = self.controller.phenotype();
+        let team = self.controller.team();
         let key = self.controller.noise_key();
-        Ok(py.detach(|| task.fitness_under(&p, key)))
+        let members: Vec<&gep_core::Phenotype> = team.iter().collect();
+        Ok(py.detach(|| task.members_fitness(&members, key)))
     }
 
     /// Its episode from the first start (in the training world, or `world`) as numpy arrays:
@@ -476,9 +477,10 @@ impl Best {
     #[pyo3(signature = (world=None))]
     fn replay<'py>(&self, py: Python<'py>, world: Option<&str>) -> PyResult<Bound<'py, PyDict>> {
         let task = self.task(world)?;
-        let p = self.controller.phenotype();
+        let team = self.controller.team();
         let key = self.controller.noise_key();
-        let r = py.detach(|| gep_cli::simulate::replay(&task, &p, key));
+        let members: Vec<&gep_core::Phenotype> = team.iter().collect();
+        let r = py.detach(|| gep_cli::simulate::replay_members(&task, &members, key));
         let n = r.frames.len();
         let time: Vec<f64> = r.frames.iter().map(|f| f.t).collect();
         let position: Vec<Vec<f64>> = r.frames.iter().map(|f| vec![f.x, f.y]).collect();

@@ -86,6 +86,21 @@ def test_a_continuous_replay_has_eight_readings(tmp_path):
     assert np.all((steps >= 0) & (steps <= 1.5))
 
 
+def test_a_coevolved_role_scores_and_replays_in_its_team(tmp_path):
+    # beyond the study: role r of co-evolved team-run k is run 4k + r, scored with its partners
+    run = gepbot.evolve(
+        str(ROOT / "configs" / "team-forage-coevolved.toml"),
+        out=tmp_path / "co.mcap",
+        runs=1,
+        generations=2,
+        overrides={"evolution.population": 10},
+    )
+    assert run.runs() == [0, 1, 2, 3]
+    best = run.best(run=2)
+    assert best.evaluate() == best.fitness
+    assert best.replay()["fitness"] == best.fitness
+
+
 def test_a_config_as_a_dict_and_overrides(tmp_path):
     tomllib = pytest.importorskip("tomllib")
     config = tomllib.loads(Path(SMOKE).read_text())

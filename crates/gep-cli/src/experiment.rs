@@ -123,6 +123,17 @@ impl Task {
         }
     }
 
+    /// Fitness of a team whose member i runs `members[i]` under the noise of `key` (one
+    /// member: every member runs it, as [`Task::fitness_under`]).
+    pub fn members_fitness(&self, members: &[&Phenotype], key: NoiseKey) -> f64 {
+        match (self, members) {
+            (Task::Continuous(t, physics), [_, _, ..]) => {
+                TeamTask(t.clone(), *physics).fitness(members, key)
+            }
+            _ => self.fitness_under(members[0], key),
+        }
+    }
+
     /// The same task under other noise (grid rooms have none).
     pub fn under(&self, noise: Noise) -> Result<Task, SimError> {
         match self {
