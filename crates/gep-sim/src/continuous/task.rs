@@ -739,11 +739,7 @@ impl ContinuousTask {
         mut noise: Option<NoiseDraw<'_>>,
         mut observe: Option<impl FnMut(&StepRecord)>,
     ) -> EpisodeOutcome {
-        // the study's robot in a noiseless world: no reading or wheel to change
-        let plain = noise.is_none()
-            && self.sampled.is_none()
-            && self.sensors.uniform
-            && self.robot.top_speed.is_none();
+        let plain = self.plain(&noise);
         let t = &*self.terminals;
         let mut readings = t.readings();
         let mut out = [0u16; 2];
@@ -901,6 +897,16 @@ impl ContinuousTask {
             o.fitness += p.never_left;
         }
         o
+    }
+
+    /// Whether an episode drawing `noise` is the study's robot in a noiseless world: no
+    /// reading or wheel to change.
+    #[inline(always)]
+    pub(super) fn plain(&self, noise: &Option<NoiseDraw<'_>>) -> bool {
+        noise.is_none()
+            && self.sampled.is_none()
+            && self.sensors.uniform
+            && self.robot.top_speed.is_none()
     }
 
     /// Turns the rays' distances (cast to the longest range) into the readings of sensors

@@ -12,7 +12,7 @@ use serde::{Deserialize, Serialize};
 use super::behaviour::{Diagram, diagram};
 use super::dynamic::DynamicTeam;
 use super::noise::{NoiseDraw, NoiseKey};
-use super::robot::{Advance, Body, KinematicBody, RobotState};
+use super::robot::{Advance, Body, KinematicBody, RobotState, wrap};
 use super::task::{
     ContinuousTask, EndReason, EpisodeOutcome, Sensing, StepRecord, TaskKind, Trials,
 };
@@ -455,6 +455,7 @@ impl ContinuousTask {
 
     /// The rays of member `i` on the kinematic body: the scene's, shortened where they meet
     /// another member's disc (`at` holds every member's position).
+    #[inline(always)]
     fn member_rays(
         &self,
         body: &mut KinematicBody<'_>,
@@ -469,12 +470,26 @@ impl ContinuousTask {
         let reach = self.sensors.reach + 2.0 * r;
         for (j, c) in at.iter().enumerate() {
             let (dx, dy) = (c[0] - pose.x, c[1] - pose.y);
-            if j == i || dx * dx + dy * dy > reach * reach {
+            let d2 = dx * dx + dy * dy;
+            if j == i || d2 > reach * reach {
                 continue;
             }
+            // a ray leaves the rim along a line through the centre: it can meet the disc only
+            // within asin(r / d) of the disc's direction (a margin keeps the test safe)
+            let d = d2.sqrt();
+            let window = (d > 2.02 * r).then(|| {
+                let towards = dy.atan2(dx);
+                (towards, (r / d).asin() + 1e-3)
+            });
             for (k, ray) in rays.iter_mut().enumerate() {
-                if sensing.used & (1 << k) == 0 {
+                if sensing.used & (1 << k) == 0 || d - 2.0 * r > *ray + 1e-4 {
                     continue;
+                }
+                if let Some((towards, half)) = window {
+                    let off = wrap(pose.theta + self.sensors.angles[k] - towards);
+                    if off.abs() > half {
+                        continue;
+                    }
                 }
                 let (s, co) = (pose.theta + self.sensors.angles[k]).sin_cos();
                 let origin = [pose.x + r * co, pose.y + r * s];
@@ -488,6 +503,7 @@ impl ContinuousTask {
 
     /// A member's readings from its `rays` and its decision: the command, the gene that
     /// chose it and the velocities its wheels carry out.
+    #[inline(always)]
     fn member_decide(
         &self,
         m: &mut Member<'_>,
@@ -496,7 +512,10 @@ impl ContinuousTask {
         mut decide: impl FnMut(&[f32], &mut [u16; 2]) -> usize,
     ) -> Act {
         let t = &*self.terminals;
-        self.read_sensors(m.state.pose, &mut rays, sensing.used, &mut m.noise);
+        let plain = self.plain(&m.noise);
+        if !plain {
+            self.read_sensors(m.state.pose, &mut rays, sensing.used, &mut m.noise);
+        }
         m.readings[..8].copy_from_slice(&rays);
         if sensing.near {
             m.readings[t.near] = rays.iter().copied().fold(f32::INFINITY, f32::min);
@@ -515,7 +534,11 @@ impl ContinuousTask {
             &out,
             &m.readings,
         );
-        let (v, omega, turn) = self.wheels(&m.state, turn, &mut m.noise);
+        let (v, omega, turn) = if plain {
+            (m.state.v, m.state.omega, turn)
+        } else {
+            self.wheels(&m.state, turn, &mut m.noise)
+        };
         Act {
             rays,
             out,
@@ -528,6 +551,7 @@ impl ContinuousTask {
 
     /// Moves member `i`'s kinematic body by `act`, unless the move meets a wall or another
     /// member (then it stays where it was, turned).
+    #[inline(always)]
     fn member_move(
         &self,
         body: &mut KinematicBody<'_>,
@@ -553,6 +577,7 @@ impl ContinuousTask {
 
     /// Scores member `i`'s step after its move (`at`: every member's position, its own
     /// updated): odometry, collisions, new ground, food, dispersion and the stop rules.
+    #[inline(always)]
     fn member_score(
         &self,
         m: &mut Member<'_>,
