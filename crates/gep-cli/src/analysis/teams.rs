@@ -29,6 +29,8 @@ pub struct TeamScore {
     pub food: usize,
     /// Whether it reached the success predicate.
     pub success: bool,
+    /// Whether it ate every food source of the world (first trial).
+    pub cleared: bool,
     /// A co-evolved team-run's team of each role's last best, scored together after the run.
     pub assembled: Option<f64>,
 }
@@ -59,6 +61,7 @@ pub fn team_scores(paths: &[PathBuf]) -> anyhow::Result<Vec<TeamScore>> {
             bail!("{}: teams are for continuous worlds", path.display());
         };
         let robots = task.team().size;
+        let sources = task.world().food.len();
         let candidates = match exp.roles() {
             1 => homogeneous(&file),
             roles => coevolved(&file, roles),
@@ -100,6 +103,7 @@ pub fn team_scores(paths: &[PathBuf]) -> anyhow::Result<Vec<TeamScore>> {
                     fitness: *fitness,
                     food: r.food,
                     success: *fitness >= success,
+                    cleared: sources > 0 && r.food == sources,
                     assembled: *assembled,
                 })
             })

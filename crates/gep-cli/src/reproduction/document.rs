@@ -579,6 +579,15 @@ Test noise: the noisy arm's, over {} trials (streams of no generation of evoluti
     Ok(())
 }
 
+/// The share of `scores` for which `of` holds.
+fn share(
+    scores: &[crate::analysis::teams::TeamScore],
+    of: fn(&crate::analysis::teams::TeamScore) -> bool,
+) -> String {
+    let n = scores.iter().filter(|t| of(t)).count();
+    num(n as f64 / scores.len().max(1) as f64, 2)
+}
+
 /// Teams (beyond the study): each team run set's best team of its last generation, per
 /// robot, and Mann-Whitney per robot between the experiment's team pairs.
 fn team_tables(out: &mut String, l: &Loaded, e: &StudyExperiment) -> anyhow::Result<()> {
@@ -594,7 +603,7 @@ fn team_tables(out: &mut String, l: &Loaded, e: &StudyExperiment) -> anyhow::Res
         out,
         "### Teams, per robot (beyond the study)
 
-Each run's best team of its last generation: a homogeneous run's best controller run by every member, a co-evolved team-run's best team (the role that scored highest, with the partners it was scored with). Success: the team reached the predicate (every member a point at every step). Food per robot: sources eaten by the team (first trial) over its robots. \"Assembled\": the team of each role's last best, scored together after the run.
+Each run's best team of its last generation: a homogeneous run's best controller run by every member, a co-evolved team-run's best team (the role that scored highest, with the partners it was scored with). Success: the team reached the predicate (every member a point at every step; with food shared, a team needs more sources than the world has to reach it). Cleared: the team ate every food source. Food per robot: sources eaten by the team (first trial) over its robots. \"Assembled\": the team of each role's last best, scored together after the run.
 "
     );
     let stat = |v: Vec<f64>| {
@@ -624,10 +633,8 @@ Each run's best team of its last generation: a homogeneous run's best controller
             team.size.to_string(),
             controllers,
             s.len().to_string(),
-            num(
-                s.iter().filter(|t| t.success).count() as f64 / s.len().max(1) as f64,
-                2,
-            ),
+            share(s, |t| t.success),
+            share(s, |t| t.cleared),
             stat(s.iter().map(TeamScore::fitness_per_robot).collect()),
             stat(food.clone()),
             quartiles((!food.is_empty()).then(|| Quartiles::of(&food)).as_ref()),
@@ -646,6 +653,7 @@ Each run's best team of its last generation: a homogeneous run's best controller
             "controllers",
             "runs",
             "success rate",
+            "cleared",
             "fitness per robot",
             "food per robot",
             "food per robot: median [Q1–Q3]",
