@@ -147,17 +147,7 @@ fn the_robot_presets_and_their_arenas_evolve_and_replay() {
 
 #[test]
 fn the_study_writes_the_reality_gap_section() {
-    let dir = scratch("reality-gap-study");
-    let o = gepbot(&[
-        "study",
-        dir.to_str().unwrap(),
-        "--scale",
-        "0.02",
-        "--only",
-        "reality-gap",
-    ]);
-    assert!(o.status.success(), "{}", text(&o.stderr));
-    let report = std::fs::read_to_string(dir.join("REPORT.md")).unwrap();
+    let report = quick_study("reality-gap-study", "reality-gap");
     assert!(
         report.contains("reality-gap: beyond the study"),
         "marked as beyond the study"

@@ -42,23 +42,9 @@ fn a_team_evolves_replays_to_its_fitness_and_gives_the_same_bytes_on_any_thread_
         ]);
         assert!(o.status.success(), "{}", text(&o.stderr));
         let messages = message_json(&scene);
-        let ids = |topic: &str| -> std::collections::BTreeSet<String> {
-            messages[topic]
-                .iter()
-                .flat_map(|j| {
-                    let v: serde_json::Value = serde_json::from_str(j).unwrap();
-                    v["entities"]
-                        .as_array()
-                        .unwrap()
-                        .iter()
-                        .map(|e| e["id"].as_str().unwrap().to_string())
-                        .collect::<Vec<_>>()
-                })
-                .collect()
-        };
-        let robots = ids("/replay/robot");
+        let robots = entity_ids(&messages, "/replay/robot");
         assert_eq!(robots.len(), 4, "{config}: {robots:?}");
-        assert_eq!(ids("/replay/path").len(), 4, "{config}");
+        assert_eq!(entity_ids(&messages, "/replay/path").len(), 4, "{config}");
     }
 }
 
@@ -371,18 +357,7 @@ fn bad_coevolution_input_gets_one_line_naming_the_key() {
 
 #[test]
 fn the_study_writes_the_team_section() {
-    let dir = scratch("team-study");
-    let o = gepbot(&[
-        "study",
-        dir.to_str().unwrap(),
-        "--scale",
-        "0.02",
-        "--only",
-        "teams",
-        "--quiet",
-    ]);
-    assert!(o.status.success(), "{}", text(&o.stderr));
-    let report = std::fs::read_to_string(dir.join("REPORT.md")).unwrap();
+    let report = quick_study("team-study", "teams");
     assert!(
         report.contains("teams: beyond the study"),
         "marked as beyond the study"

@@ -142,3 +142,20 @@ pub fn evolve_fixed_clock(config: &str, out: &Path, extra: &[&str]) -> PathBuf {
     assert!(o.status.success(), "{}", text(&o.stderr));
     out.to_path_buf()
 }
+
+/// `gepbot study --scale 0.02 --only EXPERIMENT` in the scratch folder `name` (which must
+/// succeed): its REPORT.md.
+pub fn quick_study(name: &str, experiment: &str) -> String {
+    let dir = scratch(name);
+    let o = gepbot(&[
+        "study",
+        dir.to_str().unwrap(),
+        "--scale",
+        "0.02",
+        "--only",
+        experiment,
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    std::fs::read_to_string(dir.join("REPORT.md")).unwrap()
+}

@@ -77,10 +77,12 @@ fn gib(bytes: f64) -> String {
     format!("{:.1} GiB", bytes / (1u64 << 30) as f64)
 }
 
-/// Control steps of one run: generations × population × starts × steps.
+/// Control steps of one run: generations × population × starts × steps (× roles, each of
+/// a co-evolved team's roles evaluating a population).
 pub fn work_per_run(exp: &Experiment) -> f64 {
     exp.engine.generations as f64
         * exp.engine.population as f64
+        * exp.roles() as f64
         * starts(&exp.task) as f64
         * steps(&exp.task) as f64
 }

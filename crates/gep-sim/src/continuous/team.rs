@@ -216,37 +216,40 @@ impl ContinuousTask {
         &self,
         programs: &[&Phenotype],
         key: NoiseKey,
-        mut observe: impl FnMut(usize, usize, &StepRecord),
+        observe: impl FnMut(usize, usize, &StepRecord),
     ) -> Trials {
-        let mut decide = |i: usize, r: &[f32], out: &mut [u16; 2]| self.decide(programs[i], r, out);
-        let genes = programs.iter().map(|p| p.genes()).max().unwrap_or(1);
-        let outcomes: Vec<Vec<EpisodeOutcome>> = (0..self.noise.trials)
-            .map(|t| {
-                let observe = |i: usize, r: &StepRecord| observe(t, i, r);
-                let team = (programs.len(), genes);
-                self.team_episode(team, key, t, Sensing::ALL, &mut decide, observe)
-            })
-            .collect();
-        let fitness = self.aggregate(outcomes.iter().map(|o| o.iter().map(|e| e.fitness).sum()));
-        Trials { outcomes, fitness }
+        self.member_trials(programs, key, false, observe)
     }
 
-    /// Every trial of the team whose member i runs `programs[i]` on rapier2d's dynamic
-    /// bodies, all in one physics world, under the noise of `key`, reporting each step with
-    /// its trial's and member's index; `outcomes[trial][member]`.
+    /// As [`ContinuousTask::team_trials`], on rapier2d's dynamic bodies, all in one physics
+    /// world.
     pub fn dynamic_team_trials(
         &self,
         programs: &[&Phenotype],
         key: NoiseKey,
+        observe: impl FnMut(usize, usize, &StepRecord),
+    ) -> Trials {
+        self.member_trials(programs, key, true, observe)
+    }
+
+    /// Every trial of the team, on dynamic bodies if `dynamic`.
+    fn member_trials(
+        &self,
+        programs: &[&Phenotype],
+        key: NoiseKey,
+        dynamic: bool,
         mut observe: impl FnMut(usize, usize, &StepRecord),
     ) -> Trials {
         let mut decide = |i: usize, r: &[f32], out: &mut [u16; 2]| self.decide(programs[i], r, out);
         let genes = programs.iter().map(|p| p.genes()).max().unwrap_or(1);
+        let team = (programs.len(), genes);
         let outcomes: Vec<Vec<EpisodeOutcome>> = (0..self.noise.trials)
             .map(|t| {
                 let observe = |i: usize, r: &StepRecord| observe(t, i, r);
-                let team = (programs.len(), genes);
-                self.dynamic_team_episode(team, key, t, &mut decide, observe)
+                match dynamic {
+                    true => self.dynamic_team_episode(team, key, t, &mut decide, observe),
+                    false => self.team_episode(team, key, t, Sensing::ALL, &mut decide, observe),
+                }
             })
             .collect();
         let fitness = self.aggregate(outcomes.iter().map(|o| o.iter().map(|e| e.fitness).sum()));
