@@ -258,6 +258,12 @@ fn a_coevolved_team_records_every_role_and_replays_each_in_its_team() {
         "{}",
         text(&o.stdout)
     );
+    // generalize tests populations one by one, which a co-evolved file's are not
+    let o = gepbot(&["generalize", file.to_str().unwrap(), "--world", "open12"]);
+    assert!(!o.status.success());
+    let e = text(&o.stderr);
+    assert!(e.contains("co-evolved") && e.contains("--team"), "{e}");
+    assert_eq!(e.trim().lines().count(), 1, "{e}");
     // report counts team-runs, not roles
     let o = gepbot(&["report", file.to_str().unwrap(), "--json"]);
     assert!(o.status.success(), "{}", text(&o.stderr));

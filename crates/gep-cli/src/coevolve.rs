@@ -232,7 +232,6 @@ impl<S: Sink> TeamRun<'_, S> {
             generation: generation as u64,
         };
         let replayed = replay_members(&self.exp.task, &members, key);
-        let gene_use = members_gene_use(&self.exp.task, &members, key);
         let interrupted = self.stop.requested();
         for (r, rec) in last.iter().enumerate() {
             let run = role_run(k, r, roles);
@@ -259,7 +258,7 @@ impl<S: Sink> TeamRun<'_, S> {
                 first_success: first.map(|f| f.0),
                 evaluations_to_success: first.map(|f| f.1),
                 tests: Vec::new(),
-                gene_use: gene_use.get(r).cloned().unwrap_or_default(),
+                gene_use: replayed.member_gene_use.get(r).cloned().unwrap_or_default(),
                 interrupted,
             };
             self.sink
@@ -311,32 +310,13 @@ impl<S: Sink> TeamRun<'_, S> {
             evaluations: last.iter().map(|r| r.evaluations).sum(),
             computed: last.iter().map(|r| r.computed).sum(),
             first_success: first.map(|f| f.0),
-            evaluations_to_success: first.map(|f| f.1),
+            // every role evaluated its population up to then
+            evaluations_to_success: first.map(|f| f.1 * roles as u64),
             tests,
             gene_use: replayed.gene_use,
             interrupted,
         })
     }
-}
-
-/// Steps each gene of each member drove in the team's episode (first trial), by member.
-fn members_gene_use(
-    task: &crate::experiment::Task,
-    members: &[&Phenotype],
-    key: NoiseKey,
-) -> Vec<Vec<usize>> {
-    let crate::experiment::Task::Continuous(t, _) = task else {
-        return Vec::new();
-    };
-    let mut used: Vec<Vec<usize>> = members.iter().map(|p| vec![0; p.genes()]).collect();
-    t.team_trials(members, key, |trial, i, s| {
-        if trial == 0 {
-            let u = &mut used[i];
-            let last = u.len() - 1;
-            u[s.gene.min(last)] += 1;
-        }
-    });
-    used
 }
 
 /// Team-run `k`'s records in `file` when it can go on from them: every role's last

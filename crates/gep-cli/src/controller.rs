@@ -157,11 +157,12 @@ impl Controller {
                     }
                 )
             })?;
-        if t.chromosomes.len() != exp.roles() {
+        if t.chromosomes.len() != exp.roles() || t.roles.len() != exp.roles() {
             anyhow::bail!(
-                "{}: team-run {team} records {} members for {} roles",
+                "{}: team-run {team} records {} members and {} roles for the config's {} roles",
                 path.display(),
                 t.chromosomes.len(),
+                t.roles.len(),
                 exp.roles()
             );
         }

@@ -62,6 +62,9 @@ pub struct Replay {
     /// A team's other members' frames, member 2 first (beyond the study).
     #[serde(skip)]
     pub members: Vec<Vec<Frame>>,
+    /// Steps each gene drove, by team member (first trial; one entry for a lone robot).
+    #[serde(skip)]
+    pub member_gene_use: Vec<Vec<usize>>,
     /// Grid worlds: the first start's cell and steps, for ASCII pictures.
     #[serde(skip)]
     pub grid_path: Option<(usize, Vec<GridStep>)>,
@@ -121,6 +124,7 @@ pub fn replay_members(task: &Task, programs: &[&Phenotype], key: NoiseKey) -> Re
                 fitness: outcomes.iter().map(|o| o.fitness).sum(),
                 steps: outcomes.iter().map(|o| o.steps).sum(),
                 collisions: outcomes.iter().map(|o| o.collisions).sum(),
+                member_gene_use: vec![gene_use.clone()],
                 gene_use,
                 food: 0,
                 per_start: outcomes.iter().map(|o| o.fitness).collect(),
@@ -197,6 +201,7 @@ pub fn replay_members(task: &Task, programs: &[&Phenotype], key: NoiseKey) -> Re
                     .collect(),
                 frames,
                 members: all,
+                member_gene_use: outcomes.iter().map(|o| o.gene_use.clone()).collect(),
                 grid_path: None,
             }
         }

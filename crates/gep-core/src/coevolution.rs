@@ -155,6 +155,9 @@ impl<T: TeamProblem> Coevolution<T> {
                 ),
             });
         }
+        for (c, g) in from.partners.iter().zip(&genomes) {
+            c.validate(g)?;
+        }
         Self::build(genomes, problem, config, seed, choice, Some(from))
     }
 
@@ -377,5 +380,41 @@ mod tests {
             let rest: Vec<Vec<String>> = std::iter::from_fn(|| resumed.step().map(karva)).collect();
             assert_eq!(rest, all[5..], "{choice:?}");
         }
+        // partners that do not fit the genomes (a damaged file) are refused, not expressed
+        let mut first = Coevolution::new(
+            vec![genome(), genome()],
+            Apart,
+            config.clone(),
+            5,
+            PartnerChoice::Best,
+        )
+        .unwrap();
+        first.step();
+        let a = Alphabet::builder()
+            .function("+", 2)
+            .terminal("x", TerminalKind::Input)
+            .build()
+            .unwrap();
+        let other = Genome::new(a, 2, 1, Linking::Independent).unwrap();
+        let short = Chromosome::random(
+            &other,
+            &mut <crate::rng::Prng as rand::SeedableRng>::seed_from_u64(1),
+        );
+        let from = Resume {
+            generation: 0,
+            populations: (0..2)
+                .map(|r| first.engine(r).population().to_vec())
+                .collect(),
+            partners: vec![short.clone(), short],
+        };
+        let refused = Coevolution::resumed(
+            vec![genome(), genome()],
+            Apart,
+            config,
+            5,
+            PartnerChoice::Best,
+            from,
+        );
+        assert!(refused.is_err());
     }
 }

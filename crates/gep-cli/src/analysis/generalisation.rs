@@ -142,6 +142,12 @@ pub fn generalise_under(
         .map_err(|e| anyhow!("{}: recorded config: {e}", first.display()))?;
     let exp = resolve(&config, Path::new("."))
         .map_err(|e| anyhow!("{}: recorded config: {e}", first.display()))?;
+    if exp.roles() > 1 {
+        anyhow::bail!(
+            "{}: a co-evolved team's populations are scored in teams, not one by one; test its teams with `gepbot replay --team K --world W`",
+            first.display()
+        );
+    }
     let test = exp
         .task
         .in_world(world)

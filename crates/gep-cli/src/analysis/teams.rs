@@ -47,9 +47,9 @@ impl TeamScore {
     }
 }
 
-/// A team to score again: its seed, members' chromosomes, fitness, generation, and the
-/// assembled team's fitness.
-type Candidate = (u64, Vec<Chromosome>, f64, usize, Option<f64>);
+/// A team to score again: the seed it is known by, the seed its noise was drawn from, its
+/// members' chromosomes, fitness, generation, and the assembled team's fitness.
+type Candidate = (u64, u64, Vec<Chromosome>, f64, usize, Option<f64>);
 
 /// The best team of every run of the run files `paths` (a run set's shards), by seed.
 pub fn team_scores(paths: &[PathBuf]) -> anyhow::Result<Vec<TeamScore>> {
@@ -66,7 +66,14 @@ pub fn team_scores(paths: &[PathBuf]) -> anyhow::Result<Vec<TeamScore>> {
             1 => homogeneous(&file),
             roles => coevolved(&file, roles),
         };
-        for (_, members, ..) in &candidates {
+        for (_, _, members, ..) in &candidates {
+            if members.len() != robots && members.len() != 1 {
+                bail!(
+                    "{}: a recorded team has {} members for a team of {robots}",
+                    path.display(),
+                    members.len()
+                );
+            }
             for c in members {
                 c.validate(&exp.genome).map_err(|e| {
                     anyhow!(
@@ -80,13 +87,13 @@ pub fn team_scores(paths: &[PathBuf]) -> anyhow::Result<Vec<TeamScore>> {
         let success = exp.task.success();
         let scored: Vec<anyhow::Result<TeamScore>> = candidates
             .par_iter()
-            .map(|(seed, members, fitness, generation, assembled)| {
+            .map(|(seed, noise_seed, members, fitness, generation, assembled)| {
                 let team: Vec<Phenotype> = (members.iter())
                     .map(|c| Phenotype::express(&exp.genome, &linkers, c))
                     .collect();
                 let refs: Vec<&Phenotype> = team.iter().collect();
                 let key = NoiseKey {
-                    seed: *seed,
+                    seed: *noise_seed,
                     generation: *generation as u64,
                 };
                 let r = replay_members(&exp.task, &refs, key);
@@ -122,6 +129,7 @@ fn homogeneous(file: &RunFile) -> Vec<Candidate> {
         .filter_map(|r| {
             let b = r.best.last()?;
             Some((
+                r.seed,
                 r.seed,
                 vec![b.chromosome.clone()],
                 b.fitness,
@@ -167,11 +175,21 @@ fn coevolved(file: &RunFile, roles: usize) -> Vec<Candidate> {
         };
         let role = team_of(run.run, roles).1;
         let mut members = partners.chromosomes.clone();
-        if role < members.len() {
-            members[role] = best.chromosome.clone();
+        if members.len() != roles {
+            // a damaged record: the team-run is left out rather than replayed wrong
+            continue;
         }
+        members[role] = best.chromosome.clone();
         let assembled = t.summary.as_ref().map(|s| s.fitness);
-        out.push((run.seed, members, best.fitness, generation, assembled));
+        let known_by = runs[0].seed;
+        out.push((
+            known_by,
+            run.seed,
+            members,
+            best.fitness,
+            generation,
+            assembled,
+        ));
     }
     out
 }

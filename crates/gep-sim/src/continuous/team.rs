@@ -1,7 +1,9 @@
 //! Teams of robots in one continuous world (beyond the study, its section 6.3.2): members at
 //! the world's first starts, in order, that sense each other (their rays meet the other
-//! bodies) and collide with each other (a move into another body is refused and counts as a
-//! collision), each acting in turn at every control step, member 0 first. The team's fitness
+//! bodies) and collide with each other. On the kinematic body a move into another body is
+//! refused and counts as a collision, and the members act in turn at every control step,
+//! member 0 first; on rapier2d's dynamic bodies every member senses and decides in member
+//! order, then one physics step moves them all and a contact is a collision. The team's fitness
 //! is the sum of its members' (food shared in foraging), and dispersion scores members that
 //! keep apart from each other and the walls.
 
@@ -10,6 +12,7 @@ use gep_core::coevolution::PartnerChoice;
 use serde::{Deserialize, Serialize};
 
 use super::behaviour::{Diagram, diagram};
+#[cfg(feature = "dynamic")]
 use super::dynamic::DynamicTeam;
 use super::noise::{NoiseDraw, NoiseKey};
 use super::robot::{Advance, Body, KinematicBody, RobotState, wrap};
@@ -223,6 +226,7 @@ impl ContinuousTask {
 
     /// As [`ContinuousTask::team_trials`], on rapier2d's dynamic bodies, all in one physics
     /// world.
+    #[cfg(feature = "dynamic")]
     pub fn dynamic_team_trials(
         &self,
         programs: &[&Phenotype],
@@ -246,10 +250,13 @@ impl ContinuousTask {
         let outcomes: Vec<Vec<EpisodeOutcome>> = (0..self.noise.trials)
             .map(|t| {
                 let observe = |i: usize, r: &StepRecord| observe(t, i, r);
-                match dynamic {
-                    true => self.dynamic_team_episode(team, key, t, &mut decide, observe),
-                    false => self.team_episode(team, key, t, Sensing::ALL, &mut decide, observe),
+                #[cfg(feature = "dynamic")]
+                if dynamic {
+                    return self.dynamic_team_episode(team, key, t, &mut decide, observe);
                 }
+                #[cfg(not(feature = "dynamic"))]
+                let _ = dynamic;
+                self.team_episode(team, key, t, Sensing::ALL, &mut decide, observe)
             })
             .collect();
         let fitness = self.aggregate(outcomes.iter().map(|o| o.iter().map(|e| e.fitness).sum()));
@@ -347,6 +354,7 @@ impl ContinuousTask {
     /// member senses (rays meet the other bodies' colliders) and decides in member order,
     /// then one physics step moves them all together; contacts, with a wall or another
     /// robot, are collisions.
+    #[cfg(feature = "dynamic")]
     pub(super) fn dynamic_team_episode(
         &self,
         (n, genes): (usize, usize),
