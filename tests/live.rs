@@ -27,19 +27,32 @@ fn free_port() -> u16 {
         .port()
 }
 
+/// A gepbot running in the background, killed when dropped: a test that fails leaves no
+/// process behind to load the machine under the tests after it.
+struct Running(Child);
+
+impl Drop for Running {
+    fn drop(&mut self) {
+        let _ = self.0.kill();
+        let _ = self.0.wait();
+    }
+}
+
 /// `gepbot ARGS` in the background.
-fn start(args: &[&str]) -> Child {
-    Command::new(env!("CARGO_BIN_EXE_gepbot"))
-        .args(args)
-        .current_dir(root())
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap()
+fn start(args: &[&str]) -> Running {
+    Running(
+        Command::new(env!("CARGO_BIN_EXE_gepbot"))
+            .args(args)
+            .current_dir(root())
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .unwrap(),
+    )
 }
 
 /// A client connected to `port` (retried while the server starts).
-fn connect(port: u16, child: &mut Child) -> Socket {
+fn connect(port: u16, child: &mut Running) -> Socket {
     let deadline = Instant::now() + Duration::from_secs(60);
     loop {
         let mut req = format!("ws://127.0.0.1:{port}/")
@@ -59,7 +72,7 @@ fn connect(port: u16, child: &mut Child) -> Socket {
                 return ws;
             }
             Err(_) if Instant::now() < deadline => {
-                assert!(child.try_wait().unwrap().is_none(), "gepbot ended early");
+                assert!(child.0.try_wait().unwrap().is_none(), "gepbot ended early");
                 std::thread::sleep(Duration::from_millis(50));
             }
             Err(e) => panic!("no server on port {port}: {e}"),
@@ -132,9 +145,9 @@ fn receive(
     (info, channels, got)
 }
 
-fn stop(mut child: Child) {
-    unsafe { libc::kill(child.id() as i32, libc::SIGTERM) };
-    let status = child.wait().unwrap();
+fn stop(mut child: Running) {
+    unsafe { libc::kill(child.0.id() as i32, libc::SIGTERM) };
+    let status = child.0.wait().unwrap();
     // a stop by signal closes the run file as an interrupted run does (exit code 130 or 143)
     assert!(status.code().is_some(), "{status:?}");
 }
@@ -153,6 +166,10 @@ fn a_live_evolution_streams_its_statistics_and_best_episode() {
         "2",
         "--generations",
         "1000000",
+        // one run at a time: a core left for the server and this client, so the best
+        // episode is not lost among thousands of generations a second
+        "--threads",
+        "1",
         "--out",
         out.to_str().unwrap(),
         "--live",
