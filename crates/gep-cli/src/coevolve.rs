@@ -275,12 +275,7 @@ impl<S: Sink> TeamRun<'_, S> {
         )?;
         let tests = (self.exp.tests.iter())
             .map(|task| {
-                let fitness = match task {
-                    crate::experiment::Task::Continuous(t, physics) => {
-                        TeamTask(t.clone(), *physics).fitness(&members, NoiseKey::default())
-                    }
-                    crate::experiment::Task::Grid(_) => f64::NAN,
-                };
+                let fitness = task.members_fitness(&members, NoiseKey::default());
                 (task.world_name(), fitness)
             })
             .collect::<Vec<_>>();

@@ -81,11 +81,11 @@ impl Controller {
             1 => (Vec::new(), None),
             _ => {
                 let (k, r) = crate::coevolve::team_of(run, roles);
-                let partners = file
+                let members = file
                     .teams
                     .iter()
                     .find(|t| t.team == k)
-                    .and_then(|t| t.partners_at(best.generation))
+                    .and_then(|t| t.scored_team(best.generation, r, &best.chromosome))
                     .ok_or_else(|| {
                         anyhow!(
                             "{}: run {run} is role {r} of team-run {k}, whose partners of generation {} are not in the file",
@@ -93,10 +93,6 @@ impl Controller {
                             best.generation
                         )
                     })?;
-                let mut members = partners.chromosomes.clone();
-                if let Some(m) = members.get_mut(r) {
-                    *m = best.chromosome.clone();
-                }
                 (members, Some(r))
             }
         };

@@ -6,6 +6,8 @@ use std::path::Path;
 
 use anyhow::anyhow;
 
+use gep_core::Chromosome;
+
 use crate::files::{MAX_RUN_FILE, read_bounded};
 use crate::records::{
     BestMessage, ConfigMessage, GenerationMessage, PartnersMessage, PopulationMessage,
@@ -78,6 +80,22 @@ impl TeamData {
     /// The partners of generation `g`.
     pub fn partners_at(&self, g: usize) -> Option<&PartnersMessage> {
         self.partners.iter().find(|p| p.generation == g)
+    }
+
+    /// The team `member` was scored in as role `role` at generation `g`: that generation's
+    /// partners with `member` in its role (`None` when the generation's partners are not in
+    /// the file).
+    pub fn scored_team(
+        &self,
+        g: usize,
+        role: usize,
+        member: &Chromosome,
+    ) -> Option<Vec<Chromosome>> {
+        let mut team = self.partners_at(g)?.chromosomes.clone();
+        if let Some(m) = team.get_mut(role) {
+            *m = member.clone();
+        }
+        Some(team)
     }
 
     /// Cuts the team-run at its first missing generation, as [`RunData`]'s runs are.

@@ -164,22 +164,20 @@ fn coevolved(file: &RunFile, roles: usize) -> Vec<Candidate> {
                     .map(|b| (r, b))
             })
             .collect();
-        let (Some(partners), Some((run, best))) = (
-            t.partners_at(generation),
-            bests
-                .iter()
-                .copied()
-                .reduce(|a, b| if b.1.fitness > a.1.fitness { b } else { a }),
-        ) else {
+        let Some((run, best)) =
+            (bests.iter().copied()).reduce(|a, b| if b.1.fitness > a.1.fitness { b } else { a })
+        else {
             continue;
         };
         let role = team_of(run.run, roles).1;
-        let mut members = partners.chromosomes.clone();
-        if members.len() != roles {
-            // a damaged record: the team-run is left out rather than replayed wrong
+        // a damaged record (partners missing or of another size): the team-run is left out
+        // rather than replayed wrong
+        let Some(members) = t
+            .scored_team(generation, role, &best.chromosome)
+            .filter(|m| m.len() == roles)
+        else {
             continue;
-        }
-        members[role] = best.chromosome.clone();
+        };
         let assembled = t.summary.as_ref().map(|s| s.fitness);
         let known_by = runs[0].seed;
         out.push((
