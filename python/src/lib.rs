@@ -58,7 +58,7 @@ fn dict_config(py: Python<'_>, config: &Bound<'_, PyDict>) -> PyResult<PathBuf> 
         "{}.toml",
         if name.is_empty() { "config" } else { &name }
     ));
-    std::fs::write(&path, text).map_err(|e| err(e.into()))?;
+    gep_runfile::files::write_new(&path, text.as_bytes(), &[], false).map_err(err)?;
     Ok(path)
 }
 
@@ -168,7 +168,7 @@ fn run_config(
         .map_or("run".into(), |s| s.to_string_lossy().into_owned());
     let out = out.unwrap_or_else(|| Path::new("runs").join(format!("{stem}.mcap")));
     let request = EvolveRequest {
-        config: path,
+        config: Some(path),
         runs,
         seed,
         // a process-wide pool can be set once; each call here runs in a pool of its own

@@ -47,9 +47,10 @@ pub enum Command {
 /// Flags of `gepbot evolve`.
 #[derive(Debug, Args)]
 pub struct EvolveArgs {
-    /// The experiment's TOML file (see configs/).
-    #[arg(long, short)]
-    pub config: PathBuf,
+    /// The experiment's TOML file (see configs/); with `--resume` alone, the config the file
+    /// records.
+    #[arg(long, short, required_unless_present = "resume")]
+    pub config: Option<PathBuf>,
     /// Number of runs (overrides `runs`).
     #[arg(long)]
     pub runs: Option<usize>,
@@ -74,7 +75,8 @@ pub struct EvolveArgs {
     /// Only the runs of shard i of n (`--shard 0/4`): runs k with k mod n = i.
     #[arg(long)]
     pub shard: Option<String>,
-    /// Continue the runs of this file (interrupted, or to more generations) into `--out`;
+    /// Continue the runs of this file (interrupted, or to more generations): alone, it
+    /// continues the recorded experiment into the file's target (`x.partial.mcap` → `x.mcap`);
     /// the result equals an uninterrupted run.
     #[arg(long)]
     pub resume: Option<PathBuf>,

@@ -19,7 +19,7 @@ use crate::signals::Outcome;
 use crate::signals::Stop;
 use crate::simulate::{replay, write_scene};
 use crate::slots::SlotUser;
-use gep_runfile::files::RunOutput;
+use gep_runfile::files::{self, RunOutput};
 use gep_runfile::topics::{RunTopic, run_prefix};
 use gep_runfile::{
     ConfigMessage, Forward, PopulationMessage, RunData, RunFile, RunWriter, Sink, SinkOp,
@@ -77,8 +77,8 @@ impl std::str::FromStr for Shard {
 /// flags, or a study's run set).
 #[derive(Clone, Debug, Default)]
 pub struct EvolveRequest {
-    /// The experiment's TOML file.
-    pub config: PathBuf,
+    /// The experiment's TOML file (none: the config recorded in the `resume` file).
+    pub config: Option<PathBuf>,
     /// Runs (overrides `runs`).
     pub runs: Option<usize>,
     /// Base seed (overrides `seed`).
@@ -156,24 +156,127 @@ fn apply_overrides(c: &mut Config, a: &EvolveRequest) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// The output the user asked for, or `runs/<config stem>.mcap`.
-fn target(a: &EvolveRequest) -> PathBuf {
-    a.out.clone().unwrap_or_else(|| {
-        let stem = a
-            .config
-            .file_stem()
-            .map_or("run".into(), |s| s.to_string_lossy().into_owned());
-        PathBuf::from("runs").join(format!("{stem}.mcap"))
+/// The output the user asked for; else the target of the partial file resumed
+/// (`x.partial.mcap` → `x.mcap`); else `runs/<config stem>.mcap`.
+fn target(a: &EvolveRequest) -> anyhow::Result<PathBuf> {
+    if let Some(out) = &a.out {
+        return Ok(out.clone());
+    }
+    if let Some(t) = a.resume.as_deref().and_then(files::target_of_partial) {
+        return Ok(t);
+    }
+    match (&a.config, &a.resume) {
+        (Some(c), _) => {
+            let stem = c
+                .file_stem()
+                .map_or("run".into(), |s| s.to_string_lossy().into_owned());
+            Ok(PathBuf::from("runs").join(format!("{stem}.mcap")))
+        }
+        (None, Some(r)) => bail!(
+            "--resume {}: not named as a partial file (NAME.partial.mcap), so its output is unknown; add --out FILE",
+            r.display()
+        ),
+        (None, None) => bail!("give --config FILE, or --resume FILE to continue a run file"),
+    }
+}
+
+/// The file the config is read from: `--config`, else the run file resumed (its recorded
+/// config).
+fn config_file(a: &EvolveRequest) -> anyhow::Result<&Path> {
+    a.config
+        .as_deref()
+        .or(a.resume.as_deref())
+        .context("give --config FILE, or --resume FILE to continue a run file")
+}
+
+/// The config of the request before its flags: `--config`'s file with `--set` applied, or
+/// the config recorded in the run file resumed (with `--set` applied).
+fn base_config(a: &EvolveRequest) -> anyhow::Result<Config> {
+    let (Some(resume), None) = (&a.resume, &a.config) else {
+        return Config::load_with(config_file(a)?, &a.sets);
+    };
+    let header = RunFile::read_config(resume)?;
+    let text = if a.sets.is_empty() {
+        header.config
+    } else {
+        crate::config::apply_sets(&header.config, &a.sets)
+            .map_err(|e| anyhow!("{}: {e}", resume.display()))?
+    };
+    Config::parse(&text).map_err(|e| {
+        anyhow!(
+            "--resume {}: the recorded config does not parse: {e}",
+            resume.display()
+        )
     })
+}
+
+/// The experiment's name: the config's `name`, else its file's stem, else (resumed from the
+/// file alone) the name the file records.
+fn experiment_name(a: &EvolveRequest, config: &Config) -> anyhow::Result<String> {
+    match (&a.config, &a.resume) {
+        (Some(c), _) => Ok(config.display_name(c)),
+        (None, Some(r)) => Ok(config
+            .name
+            .clone()
+            .map_or_else(|| RunFile::read_config(r).map(|h| h.name), Ok)?),
+        (None, None) => bail!("give --config FILE, or --resume FILE to continue a run file"),
+    }
+}
+
+/// The runs of this request: its shard's, or (resumed from the file alone) the runs the file
+/// records, which a later `--runs` may extend.
+fn planned_runs(
+    a: &EvolveRequest,
+    config: &Config,
+    exp: &Experiment,
+) -> anyhow::Result<Vec<usize>> {
+    let shard = match (a.shard, &a.config, &a.resume) {
+        (None, None, Some(r)) => recorded_shard(r, config, exp)?,
+        (s, _, _) => s.unwrap_or(Shard { index: 0, count: 1 }),
+    };
+    let Shard { index, count } = shard;
+    let runs: Vec<usize> = (0..config.runs).filter(|k| k % count == index).collect();
+    if runs.is_empty() {
+        bail!(
+            "--shard {index}/{count}: the experiment has {} run(s), so this shard has none; use at most {} shards",
+            config.runs,
+            config.runs
+        );
+    }
+    Ok(runs)
+}
+
+/// The shard whose runs the file `r` records (0/1 for a whole run set).
+fn recorded_shard(r: &Path, config: &Config, exp: &Experiment) -> anyhow::Result<Shard> {
+    let header = RunFile::read_config(r)?;
+    let roles = exp.roles().max(1);
+    let mut recorded: Vec<usize> = header.seeds.iter().map(|(k, _)| k / roles).collect();
+    recorded.dedup();
+    let old_runs = recorded.iter().max().map_or(0, |m| m + 1);
+    (1..=config.runs.max(old_runs))
+        .flat_map(|count| (0..count).map(move |index| Shard { index, count }))
+        .find(|s| {
+            let of: Vec<usize> = (0..old_runs.max(s.count))
+                .filter(|k| k % s.count == s.index && *k < old_runs)
+                .collect();
+            of == recorded
+        })
+        .with_context(|| {
+            format!(
+                "--resume {}: its runs are not a shard of the experiment; give --shard i/n",
+                r.display()
+            )
+        })
 }
 
 /// The config a run with these flags records (overrides applied, world files absolute) and
 /// the experiment it resolves to.
 pub fn planned(a: &EvolveRequest) -> anyhow::Result<(Config, Experiment)> {
-    let mut config = Config::load_with(&a.config, &a.sets)?;
+    let file = config_file(a)?;
+    let mut config = base_config(a)?;
     apply_overrides(&mut config, a)?;
-    let exp = resolve_file(&config, &a.config, &flags(a))?;
-    let base = a.config.parent().unwrap_or(Path::new("."));
+    let exp = resolve_file(&config, file, &flags(a))?;
+    let base = file.parent().unwrap_or(Path::new("."));
     // the recorded config must resolve from anywhere: world files become absolute paths
     if let Some(f) = &config.world.file {
         config.world.file =
@@ -279,24 +382,18 @@ pub fn evolve_observed(
 ) -> anyhow::Result<Outcome> {
     let (config, exp) = planned(&a)?;
     thread_pool(a.threads)?;
-    let Shard {
-        index: shard_i,
-        count: shard_n,
-    } = a.shard.unwrap_or(Shard { index: 0, count: 1 });
-    let runs: Vec<usize> = (0..config.runs)
-        .filter(|k| k % shard_n == shard_i)
-        .collect();
-    if runs.is_empty() {
-        bail!(
-            "--shard {shard_i}/{shard_n}: the experiment has {} run(s), so this shard has none; use at most {} shards",
-            config.runs,
-            config.runs
-        );
-    }
-    let name = config.display_name(&a.config);
-    let mut inputs: Vec<&Path> = vec![&a.config];
+    let runs = planned_runs(&a, &config, &exp)?;
+    let name = experiment_name(&a, &config)?;
+    let mut inputs: Vec<&Path> = a.config.iter().map(PathBuf::as_path).collect();
     inputs.extend(config.world.file.as_deref());
-    let out = RunOutput::plan(&target(&a), &inputs, a.resume.as_deref(), a.force)?;
+    let tables = sample_tables(&config);
+    inputs.extend(tables.iter().map(PathBuf::as_path));
+    let out = Arc::new(RunOutput::plan(
+        &target(&a)?,
+        &inputs,
+        a.resume.as_deref(),
+        a.force,
+    )?);
     let header = ConfigMessage {
         timestamp: Time::default(),
         config: config.to_toml(),
@@ -318,10 +415,16 @@ pub fn evolve_observed(
         !empty
     });
     let prior = resume
-        .map(|f| resumable(f, &config, &header.seeds))
+        .map(|f| resumable(f, &config, &header.seeds, &a))
         .transpose()?;
     let stop = Stop::install()?;
-    let mut writer = RunWriter::create(&out.temp, &header)?;
+    // a resumed file is seen under the partial name once it holds every record of the one it
+    // continues: until then a kill leaves that one as it was
+    let publish_after = match resume {
+        Some(f) => recorded_messages(f)?,
+        None => BTreeMap::new(),
+    };
+    let mut writer = RunWriter::create_run(out.clone(), &header, publish_after)?;
     let pb = output::Progress::new((runs.len() * exp.engine.generations) as u64, a.quiet);
     let started = Instant::now();
     let mut lines = Vec::new();
@@ -345,20 +448,18 @@ pub fn evolve_observed(
     } else {
         plan.one_by_one(&mut writer, &mut lines)
     };
-    done.map_err(|e| kept(e, writer.generations(), lines.len(), &a.config, &out))?;
+    done.map_err(|e| kept(e, writer.generations(), lines.len(), &a, &out))?;
     pb.finish();
     let generations = writer.generations();
     writer
         .finish(now(), stop.requested())
-        .map_err(|e| kept(e, generations, lines.len(), &a.config, &out))?;
+        .map_err(|e| kept(e, generations, lines.len(), &a, &out))?;
     if stop.requested() {
+        let (file, line) = continue_line(&a, &out);
         eprintln!(
-            "gepbot: {}: stopped; {} holds every finished generation; continue with: gepbot evolve --config {} --resume {} --out {}",
+            "gepbot: {}: stopped; {} holds every finished generation; continue with: {line}",
             stop.name(),
-            output::terminal_path(&out.temp),
-            output::shell_path(&a.config),
-            output::shell_path(&out.temp),
-            output::shell_path(&out.target)
+            output::terminal_path(&file),
         );
         return Ok(Outcome::Interrupted(stop.exit_code()));
     }
@@ -614,26 +715,99 @@ impl RunBatch<'_> {
     }
 }
 
+/// The file that holds the run's results after it stopped, and the one command that
+/// continues it: the partial file once this run's file is seen under it, else the file it
+/// resumed (which it had not caught up with yet).
+fn continue_line(a: &EvolveRequest, out: &RunOutput) -> (PathBuf, String) {
+    let file = match (&a.resume, out.published()) {
+        (Some(r), false) => r.clone(),
+        _ => out.partial.clone(),
+    };
+    let derived = files::target_of_partial(&file)
+        .is_some_and(|t| files::resolved_name(&t) == files::resolved_name(&out.target));
+    let mut line = format!("gepbot evolve --resume {}", output::shell_path(&file));
+    if !derived {
+        line.push_str(&format!(" --out {}", output::shell_path(&out.target)));
+    }
+    (file, line)
+}
+
 /// Adds to a failure what the partial file keeps and how to continue it.
 fn kept(
     e: anyhow::Error,
     generations: usize,
     runs: usize,
-    config: &Path,
+    a: &EvolveRequest,
     out: &RunOutput,
 ) -> anyhow::Error {
-    let p = output::shell_path(&out.temp);
+    let (file, line) = continue_line(a, out);
+    let (runs, generations) = if out.published() {
+        (runs, generations)
+    } else {
+        // what this run wrote was not seen yet: the file it resumed is as it was
+        let f = RunFile::read(&file).ok();
+        let finished = f
+            .as_ref()
+            .map_or(0, |f| f.runs.iter().filter(|r| r.summary.is_some()).count());
+        let gens = f
+            .as_ref()
+            .map_or(0, |f| f.runs.iter().map(|r| r.generations.len()).sum());
+        (finished, gens)
+    };
+    let p = output::shell_path(&file);
     e.context(format!(
-        "{} keeps {runs} finished run(s) and {generations} generation(s); `gepbot repair {p}` makes it a finished file, `gepbot evolve --config {} --resume {p} --out {}` continues it",
-        output::terminal_path(&out.temp),
-        output::shell_path(config),
-        output::shell_path(&out.target)
+        "{} keeps {runs} finished run(s) and {generations} generation(s); `gepbot repair {p}` makes it a finished file, `{line}` continues it",
+        output::terminal_path(&file),
     ))
 }
 
-/// The run file to resume from, checked against the config: the same experiment (only
-/// `evolution.generations` may grow) and the same seeds.
-fn resumable(path: &Path, config: &Config, seeds: &[(usize, u64)]) -> anyhow::Result<RunFile> {
+/// The value of the dotted `key` of `config` as TOML text (`nothing` where it is not set).
+fn key_text(config: &Config, key: &str) -> String {
+    let mut v = toml::Value::try_from(config).ok();
+    for part in key.split('.') {
+        v = v.and_then(|v| v.get(part).cloned());
+    }
+    v.map_or("nothing".into(), |v| {
+        output::terminal(&v.to_string()).into_owned()
+    })
+}
+
+/// The complete messages of the run file `path` under each topic root (each run's).
+fn recorded_messages(path: &Path) -> anyhow::Result<BTreeMap<String, usize>> {
+    let buf = gep_runfile::read_run_file(path)?;
+    let mut n = BTreeMap::new();
+    gep_runfile::each_message(&buf, |m| {
+        *n.entry(gep_runfile::topic_root(m.topic).to_string())
+            .or_default() += 1;
+        Ok(())
+    })
+    .map_err(|e| anyhow!("{}: {e}", path.display()))?;
+    Ok(n)
+}
+
+/// The sample tables a config's sensors read (inputs, as the config is).
+fn sample_tables(config: &Config) -> Vec<PathBuf> {
+    config
+        .noise
+        .as_ref()
+        .and_then(|n| n.table.as_ref())
+        .map(|t| {
+            std::iter::once(PathBuf::from(&t.wall))
+                .chain(t.cylinder.as_deref().map(PathBuf::from))
+                .collect()
+        })
+        .unwrap_or_default()
+}
+
+/// The run file to resume from, checked against the config: the same experiment, and the
+/// same seeds. Only `runs` and `evolution.generations` may grow, and only when their flag
+/// asks for it (`--runs`, `--generations`); any other difference is refused naming its key.
+fn resumable(
+    path: &Path,
+    config: &Config,
+    seeds: &[(usize, u64)],
+    a: &EvolveRequest,
+) -> anyhow::Result<RunFile> {
     let file = RunFile::read_verbatim(path)?;
     let mut old = Config::parse(&file.config.config).map_err(|e| {
         anyhow!(
@@ -641,12 +815,32 @@ fn resumable(path: &Path, config: &Config, seeds: &[(usize, u64)]) -> anyhow::Re
             path.display()
         )
     })?;
-    old.evolution.generations = config.evolution.generations;
-    old.runs = config.runs;
+    let grows = |given: bool, was: usize, now: usize| given && now >= was;
+    if grows(
+        a.generations.is_some(),
+        old.evolution.generations,
+        config.evolution.generations,
+    ) {
+        old.evolution.generations = config.evolution.generations;
+    }
+    if grows(a.runs.is_some(), old.runs, config.runs) {
+        old.runs = config.runs;
+    }
     if let Some(key) = old.first_difference(config) {
+        let (was, now) = (key_text(&old, &key), key_text(config, &key));
+        let source = match &a.config {
+            Some(c) => format!("{} gives {now}", output::terminal_path(c)),
+            None => format!("the flags give {now}"),
+        };
         bail!(
-            "--resume {}: the file holds another experiment: `{key}` differs (only runs and evolution.generations may)",
-            path.display()
+            "--resume {}: `{key}` differs: the file records {was}, {source}; leave out --config and the flags to continue the recorded experiment (`gepbot evolve --resume {}`){}",
+            path.display(),
+            output::shell_path(path),
+            match key.as_str() {
+                "runs" => ", or give --runs to add runs",
+                "evolution.generations" => ", or give --generations to go on longer",
+                _ => "",
+            }
         );
     }
     let want = config.evolution.generations;

@@ -19,6 +19,13 @@ fn main() -> ExitCode {
     unsafe {
         libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
+    // a file-size limit (`ulimit -f`) makes a write fail with an error naming its file,
+    // instead of killing the process with its temporary and lock files left behind
+    #[cfg(unix)]
+    // SAFETY: setting the action of SIGXFSZ before any thread starts.
+    unsafe {
+        libc::signal(libc::SIGXFSZ, libc::SIG_IGN);
+    }
     let cli = cli::Cli::parse();
     let result = match cli.command {
         cli::Command::Evolve(a) => commands::evolve::run(a),

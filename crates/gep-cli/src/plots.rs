@@ -6,6 +6,8 @@ use std::path::{Path, PathBuf};
 use std::sync::Once;
 
 use anyhow::{Context, anyhow};
+use gep_runfile::files;
+use image::ImageEncoder;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
@@ -34,7 +36,10 @@ fn fail<E: std::fmt::Display>(e: E) -> anyhow::Error {
     anyhow!("drawing a chart: {e}")
 }
 
-/// Draws `chart` as `<stem>.svg` and `<stem>.png` in `dir`; returns the SVG's path.
+/// Draws `chart` as `<stem>.svg` and `<stem>.png` in `dir` (a folder checked to be new or
+/// `--force`d: a chart there is replaced, a link there replaced, never followed); returns the
+/// SVG's path. Each chart is drawn in memory and written whole ([`files::write_new`]), so none
+/// is ever left truncated under its name.
 fn save(dir: &Path, stem: &str, chart: &impl Chart) -> anyhow::Result<PathBuf> {
     static FONT_ONCE: Once = Once::new();
     FONT_ONCE.call_once(|| {
@@ -42,14 +47,24 @@ fn save(dir: &Path, stem: &str, chart: &impl Chart) -> anyhow::Result<PathBuf> {
     });
     let svg = dir.join(format!("{stem}.svg"));
     let png = dir.join(format!("{stem}.png"));
+    let mut text = String::new();
     {
-        let root = SVGBackend::new(&svg, SIZE).into_drawing_area();
+        let root = SVGBackend::with_string(&mut text, SIZE).into_drawing_area();
         chart.draw(&root)?;
         root.present().map_err(fail)?;
     }
-    let root = BitMapBackend::new(&png, SIZE).into_drawing_area();
-    chart.draw(&root)?;
-    root.present().map_err(fail)?;
+    let mut rgb = vec![0u8; (SIZE.0 * SIZE.1 * 3) as usize];
+    {
+        let root = BitMapBackend::with_buffer(&mut rgb, SIZE).into_drawing_area();
+        chart.draw(&root)?;
+        root.present().map_err(fail)?;
+    }
+    let mut encoded = Vec::new();
+    image::codecs::png::PngEncoder::new(&mut encoded)
+        .write_image(&rgb, SIZE.0, SIZE.1, image::ColorType::Rgb8)
+        .map_err(|e| anyhow!("{}: cannot encode the chart: {e}", png.display()))?;
+    files::write_new(&svg, text.as_bytes(), &[], true)?;
+    files::write_new(&png, &encoded, &[], true)?;
     Ok(svg)
 }
 

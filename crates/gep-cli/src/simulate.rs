@@ -372,9 +372,7 @@ pub fn write_replay_file(
     r: &Replay,
     force: bool,
 ) -> anyhow::Result<()> {
-    let claimed = files::Claimed::new(out, &[], force)?;
-    let mut w = RunWriter::create(&claimed.temp, header)?;
+    let mut w = RunWriter::create_new(files::NewFile::create(out, force)?, header)?;
     write_scene(&mut w, REPLAY_PREFIX, task, r, usize::MAX, 0.0)?;
-    w.finish(0, false)?;
-    claimed.complete()
+    w.finish(0, false)
 }

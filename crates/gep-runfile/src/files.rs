@@ -163,24 +163,53 @@ pub fn read_text(path: &Path, limit: u64, what: &str) -> anyhow::Result<String> 
     })
 }
 
-/// Refuses `path` if it is one of `inputs`, if something is there and `force` is off, or if
-/// what is there is not a regular file (a folder, a device, a pipe), even with `force`.
+/// Where the name `path` lands once written: its folder resolved as [`resolved`] does, its
+/// last component left as it is (a link there is a name to replace, never followed).
+pub fn resolved_name(path: &Path) -> PathBuf {
+    let Some(name) = path.file_name() else {
+        return resolved(path);
+    };
+    let parent = path.parent().filter(|p| !p.as_os_str().is_empty());
+    resolved(parent.unwrap_or(Path::new("."))).join(name)
+}
+
+/// Whether writing the name `out` would replace the file `input` (as read, links followed):
+/// the same name, or the same file under another name (a hard link).
+pub fn replaces(out: &Path, input: &Path) -> bool {
+    let name = resolved_name(out);
+    if name == resolved_name(input) || name == resolved(input) {
+        return true;
+    }
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::MetadataExt;
+        if let (Ok(o), Ok(i)) = (std::fs::symlink_metadata(&name), std::fs::metadata(input)) {
+            return o.is_file() && o.dev() == i.dev() && o.ino() == i.ino();
+        }
+    }
+    false
+}
+
+/// Refuses `path` if writing it would replace one of `inputs`, if something is at its name
+/// and `force` is off, or if what is there is neither a file nor a link (a folder, a device, a
+/// pipe), even with `force`. A link at the name is judged as a name: `--force` replaces the
+/// link, never what it points to.
 pub fn check_new(path: &Path, inputs: &[&Path], force: bool) -> anyhow::Result<()> {
-    if let Some(i) = inputs.iter().find(|i| same_file(path, i)) {
+    if let Some(i) = inputs.iter().find(|i| replaces(path, i)) {
         bail!(
             "{}: this output is also an input ({}); write the output elsewhere",
             path.display(),
             i.display()
         );
     }
-    let there = resolved(path);
-    let Ok(meta) = std::fs::symlink_metadata(&there) else {
+    let Ok(meta) = std::fs::symlink_metadata(resolved_name(path)) else {
         return Ok(());
     };
-    if !meta.is_file() {
+    if !meta.is_file() && !meta.is_symlink() {
         bail!(
-            "{}: not a regular file (a folder, a device or a pipe is there); give the path of a file to write",
-            path.display()
+            "{}: {} is there, not a regular file; give the path of a file to write",
+            path.display(),
+            kind_of(&meta)
         );
     }
     if !force {
@@ -188,6 +217,22 @@ pub fn check_new(path: &Path, inputs: &[&Path], force: bool) -> anyhow::Result<(
             "{}: the file exists; choose another output, or add --force to replace it",
             path.display()
         );
+    }
+    Ok(())
+}
+
+/// Refuses two outputs of one command on one file (`(flag, path)` pairs), before any work.
+pub fn check_distinct(outputs: &[(&str, &Path)]) -> anyhow::Result<()> {
+    for (i, (fa, a)) in outputs.iter().enumerate() {
+        if let Some((fb, _)) = outputs[i + 1..]
+            .iter()
+            .find(|(_, b)| resolved_name(a) == resolved_name(b) || replaces(a, b))
+        {
+            bail!(
+                "{}: given as two outputs ({fa} and {fb}); give each output a file of its own",
+                a.display()
+            );
+        }
     }
     Ok(())
 }
@@ -213,65 +258,174 @@ pub fn create_parent(path: &Path) -> anyhow::Result<()> {
     }
 }
 
-/// Writes `bytes` to `path` through a temporary file beside it (see [`check_new`]).
+/// Writes `bytes` as the file `path` the one way every output is written ([`NewFile`]),
+/// after [`check_new`].
 pub fn write_new(path: &Path, bytes: &[u8], inputs: &[&Path], force: bool) -> anyhow::Result<()> {
+    use std::io::Write;
     check_new(path, inputs, force)?;
-    create_parent(path)?;
-    let temp = sibling(path, &format!(".tmp-{}", std::process::id()));
-    std::fs::write(&temp, bytes).with_context(|| format!("{}: cannot write", temp.display()))?;
-    rename_into_place(&temp, path)
+    let mut file = NewFile::create(path, force)?;
+    file.file()
+        .write_all(bytes)
+        .map_err(|e| file.failed("cannot write", e))?;
+    file.commit()
 }
 
-/// An output claimed by this process and the hidden file it is written as meanwhile (unique
-/// to the process, so that no other file, a partial run file included, is touched).
+/// The one way a file is written: a new hidden file created in its target's folder (created
+/// new, so never through a link), written, synced and renamed into place by
+/// [`NewFile::commit`]. Without `replace`, the rename refuses to replace anything; a failure
+/// or a drop before the commit removes the hidden file; the target's name is locked
+/// ([`OutputLock`]) all the while.
 #[derive(Debug)]
-pub struct Claimed {
-    /// The file asked for.
-    pub target: PathBuf,
-    /// The file written meanwhile.
-    pub temp: PathBuf,
+pub struct NewFile {
+    temp: tempfile::NamedTempFile,
+    target: PathBuf,
+    replace: bool,
     _lock: OutputLock,
 }
 
-impl Claimed {
-    /// Refuses `target` as [`check_new`] does, then claims it.
-    pub fn new(target: &Path, inputs: &[&Path], force: bool) -> anyhow::Result<Self> {
-        check_new(target, inputs, force)?;
+impl NewFile {
+    /// Starts writing `target` (its folder created): locks its name, creates the hidden file.
+    pub fn create(target: &Path, replace: bool) -> anyhow::Result<Self> {
         let lock = OutputLock::acquire(target)?;
-        Ok(Claimed {
+        let temp = hidden_temp(target)?;
+        Ok(NewFile {
+            temp,
             target: target.to_path_buf(),
-            temp: sibling(target, &format!(".tmp-{}", std::process::id())),
+            replace,
             _lock: lock,
         })
     }
 
-    /// Renames the finished temporary file into place.
-    pub fn complete(self) -> anyhow::Result<()> {
-        rename_into_place(&self.temp, &self.target)
+    /// The file to write.
+    pub fn file(&mut self) -> &mut std::fs::File {
+        self.temp.as_file_mut()
+    }
+
+    /// The file asked for.
+    pub fn target(&self) -> &Path {
+        &self.target
+    }
+
+    /// An error of writing it, naming the target (the hidden file is removed when dropped).
+    pub fn failed(&self, what: &str, e: impl Into<anyhow::Error>) -> anyhow::Error {
+        io_error(&self.target, what, e)
+    }
+
+    /// Syncs the written file and renames it into place.
+    pub fn commit(self) -> anyhow::Result<()> {
+        let NewFile {
+            temp,
+            target,
+            replace,
+            _lock,
+        } = self;
+        temp.as_file()
+            .sync_all()
+            .map_err(|e| io_error(&target, "cannot write", e))?;
+        let name = resolved_name(&target);
+        let placed = if replace {
+            temp.persist(&name)
+        } else {
+            temp.persist_noclobber(&name)
+        };
+        placed.map_err(|e| placed_error(&target, e.error))?;
+        sync_folder(&name);
+        Ok(())
     }
 }
 
-/// Renames a finished `temp` file to `path`.
-pub fn rename_into_place(temp: &Path, path: &Path) -> anyhow::Result<()> {
-    std::fs::rename(temp, path).with_context(|| {
-        format!(
-            "{}: cannot rename {} into place",
-            path.display(),
-            temp.display()
+/// The error of a rename into place.
+fn placed_error(target: &Path, e: std::io::Error) -> anyhow::Error {
+    if e.kind() == std::io::ErrorKind::AlreadyExists {
+        anyhow::anyhow!(
+            "{}: the file appeared while it was written; choose another output, or add --force to replace it",
+            target.display()
         )
-    })
+    } else {
+        io_error(target, "cannot rename the finished file into place", e)
+    }
+}
+
+/// A one-line error about `path`: what failed, and why in the system's words.
+pub(crate) fn io_error(path: &Path, what: &str, e: impl Into<anyhow::Error>) -> anyhow::Error {
+    let e: anyhow::Error = e.into();
+    let full = e
+        .downcast_ref::<std::io::Error>()
+        .is_some_and(|e| e.raw_os_error() == Some(28) || e.raw_os_error() == Some(27));
+    let fix = if full {
+        "; free space (or raise the file-size limit) or write elsewhere"
+    } else {
+        ""
+    };
+    anyhow::anyhow!("{}: {what}: {e}{fix}", path.display())
+}
+
+/// A new hidden file beside `target`'s name, in its resolved folder (created if missing):
+/// `.NAME.XXXXXX.tmp`, created new with the permissions a plain file gets.
+fn hidden_temp(target: &Path) -> anyhow::Result<tempfile::NamedTempFile> {
+    create_parent(target)?;
+    let name = resolved_name(target);
+    let dir = name.parent().unwrap_or(Path::new("."));
+    let prefix = format!(".{}.", file_name(&name));
+    let mut b = tempfile::Builder::new();
+    b.prefix(&prefix).suffix(".tmp");
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        b.permissions(std::fs::Permissions::from_mode(0o666));
+    }
+    b.tempfile_in(dir)
+        .map_err(|e| io_error(target, "cannot create a file in its folder", e))
+}
+
+/// Syncs the folder holding `path`, so that a rename into it survives a crash.
+fn sync_folder(path: &Path) {
+    if let Some(dir) = path.parent()
+        && let Ok(d) = std::fs::File::open(dir)
+    {
+        let _ = d.sync_all();
+    }
+}
+
+/// The last component of `path`, as text.
+fn file_name(path: &Path) -> String {
+    path.file_name()
+        .map_or("out".into(), |n| n.to_string_lossy().into_owned())
+}
+
+/// Removes the hidden files a killed writer of `name` left (its lock is held by this process,
+/// so no live writer owns them): `.NAME.XXXXXX.tmp`, and `.NAME.tmp-PID` of older versions.
+fn remove_orphans(name: &Path) {
+    let (Some(dir), stem) = (name.parent(), format!(".{}.", file_name(name))) else {
+        return;
+    };
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return;
+    };
+    for e in entries.flatten() {
+        let n = e.file_name().to_string_lossy().into_owned();
+        let Some(rest) = n.strip_prefix(&stem) else {
+            continue;
+        };
+        let fresh = rest
+            .strip_suffix(".tmp")
+            .is_some_and(|r| r.len() == 6 && r.chars().all(|c| c.is_ascii_alphanumeric()));
+        let old = rest
+            .strip_prefix("tmp-")
+            .is_some_and(|r| !r.is_empty() && r.chars().all(|c| c.is_ascii_digit()));
+        if (fresh || old) && e.file_type().is_ok_and(|t| t.is_file()) {
+            let _ = std::fs::remove_file(e.path());
+        }
+    }
 }
 
 /// `dir/name` + `suffix`, as a hidden file.
 fn sibling(path: &Path, suffix: &str) -> PathBuf {
-    let name = path
-        .file_name()
-        .map_or("out".into(), |n| n.to_string_lossy());
-    path.with_file_name(format!(".{name}{suffix}"))
+    path.with_file_name(format!(".{}{suffix}", file_name(path)))
 }
 
 /// The name a run file has while it is written, and keeps if the run does not complete:
-/// `runs/x.mcap` → `runs/x.partial.mcap`.
+/// `runs/x.mcap` → `runs/x.partial.mcap`. A target has one partial file.
 pub fn partial_path(target: &Path) -> PathBuf {
     partial_numbered(target, 0)
 }
@@ -291,59 +445,154 @@ fn partial_numbered(target: &Path, n: usize) -> PathBuf {
     }
 }
 
-/// Whether `path` is named like a partial run file of `target`.
-fn is_partial_of(path: &Path, target: &Path) -> bool {
-    (0..100).any(|n| same_file(path, &partial_numbered(target, n)))
+/// The target whose partial file `partial` is named as (`x.partial.mcap` → `x.mcap`; also
+/// `x.partial-N.mcap`, as versions before one partial file per target named a resumed one).
+pub fn target_of_partial(partial: &Path) -> Option<PathBuf> {
+    let name = partial.file_name()?.to_string_lossy().into_owned();
+    let (stem, ext) = match name.rsplit_once('.') {
+        Some((s, e)) if !s.is_empty() => (s.to_string(), Some(e.to_string())),
+        _ => (name.clone(), None),
+    };
+    let try_one = |stem: &str, ext: Option<&str>| -> Option<String> {
+        let (base, tag) = stem.rsplit_once('.')?;
+        let numbered = tag
+            .strip_prefix("partial-")
+            .is_some_and(|n| !n.is_empty() && n.chars().all(|c| c.is_ascii_digit()));
+        (!base.is_empty() && (tag == "partial" || numbered)).then(|| match ext {
+            Some(e) => format!("{base}.{e}"),
+            None => base.to_string(),
+        })
+    };
+    try_one(&stem, ext.as_deref())
+        .or_else(|| try_one(&name, None))
+        .map(|t| partial.with_file_name(t))
 }
 
-/// An exclusive claim on an output for as long as it is held: a second gepbot process that
-/// would write the same file is refused instead of corrupting it. The claim is an OS lock on
-/// a hidden file beside the output (`.x.mcap.lock`), released when the process ends however it
-/// ends, and removed when the claim is dropped.
-#[derive(Debug)]
+/// Whether `path` is named like a partial run file of `target`.
+fn is_partial_of(path: &Path, target: &Path) -> bool {
+    target_of_partial(path).is_some_and(|t| resolved_name(&t) == resolved_name(target))
+}
+
+/// An exclusive claim on an output's name for as long as it is held: a second gepbot process
+/// that would write the same name, with or without `--force`, is refused instead of replacing
+/// what this one writes. The claim is an OS lock on an empty hidden file beside the name
+/// (`.x.mcap.lock`, opened without following a link), released when the process ends however
+/// it ends, and removed when the claim is dropped. Within one process a name is claimed once
+/// and shared.
+#[derive(Clone, Debug)]
 pub struct OutputLock {
+    _held: std::sync::Arc<HeldLock>,
+}
+
+#[derive(Debug)]
+struct HeldLock {
     file: std::fs::File,
     path: PathBuf,
 }
 
+/// The names this process holds, by lock file.
+static HELD: std::sync::Mutex<Vec<(PathBuf, std::sync::Weak<HeldLock>)>> =
+    std::sync::Mutex::new(Vec::new());
+
 impl OutputLock {
-    /// Claims `target` (creating the folder it goes into), or says that another process holds it.
+    /// Claims the name `target` (creating the folder it goes into), or says that another
+    /// process holds it; then removes what killed writers of it left.
     pub fn acquire(target: &Path) -> anyhow::Result<Self> {
         create_parent(target)?;
-        let path = sibling(&resolved(target), ".lock");
-        let file = std::fs::File::options()
-            .create(true)
-            .truncate(false)
-            .write(true)
-            .open(&path)
-            .with_context(|| format!("{}: cannot create the lock file", path.display()))?;
-        let held = || {
-            anyhow::anyhow!(
-                "{}: another gepbot process is writing it (it holds {}); wait for it to end, or write elsewhere",
-                target.display(),
-                path.display()
-            )
-        };
-        match file.try_lock() {
-            Ok(()) => {}
-            Err(std::fs::TryLockError::WouldBlock) => return Err(held()),
-            Err(std::fs::TryLockError::Error(e)) => {
-                return Err(e).with_context(|| format!("{}: cannot lock", path.display()));
-            }
+        let name = resolved_name(target);
+        let path = sibling(&name, ".lock");
+        let mut held = HELD.lock().unwrap_or_else(|e| e.into_inner());
+        held.retain(|(_, w)| w.strong_count() > 0);
+        if let Some(l) = held
+            .iter()
+            .find(|(p, _)| *p == path)
+            .and_then(|(_, w)| w.upgrade())
+        {
+            return Ok(OutputLock { _held: l });
         }
-        // the lock file may have been removed by the process that held it just before:
-        // then this lock guards nothing, and the output belongs to whoever made a new one
-        if !same_open_file(&file, &path) {
-            return Err(held());
-        }
-        Ok(OutputLock { file, path })
+        let file = open_lock(target, &path)?;
+        let lock = std::sync::Arc::new(HeldLock { file, path });
+        held.push((lock.path.clone(), std::sync::Arc::downgrade(&lock)));
+        drop(held);
+        remove_orphans(&name);
+        Ok(OutputLock { _held: lock })
     }
 }
 
-impl Drop for OutputLock {
+/// Opens and locks the lock file `path` of `target`: never through a link, and only an empty
+/// file of one name (what a gepbot lock is), so no other file is ever locked or removed.
+fn open_lock(target: &Path, path: &Path) -> anyhow::Result<std::fs::File> {
+    let mut options = std::fs::File::options();
+    options.create(true).truncate(false).write(true);
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::OpenOptionsExt;
+        options.custom_flags(libc_o_nofollow());
+    }
+    let file = options.open(path).map_err(|e| {
+        if std::fs::symlink_metadata(path).is_ok_and(|m| m.is_symlink()) {
+            anyhow::anyhow!(
+                "{}: a link is where gepbot keeps its lock of {}; remove the link",
+                path.display(),
+                target.display()
+            )
+        } else {
+            io_error(path, "cannot create the lock file", e)
+        }
+    })?;
+    let meta = file
+        .metadata()
+        .map_err(|e| io_error(path, "cannot read the lock file", e))?;
+    if !meta.is_file() || meta.len() > 0 || nlink(&meta) > 1 {
+        bail!(
+            "{}: not a gepbot lock file (it holds data or has other names); remove it to write {}",
+            path.display(),
+            target.display()
+        );
+    }
+    let held = || {
+        anyhow::anyhow!(
+            "{}: another gepbot process is writing it (it holds {}); wait for it to end, or write elsewhere",
+            target.display(),
+            path.display()
+        )
+    };
+    match file.try_lock() {
+        Ok(()) => {}
+        Err(std::fs::TryLockError::WouldBlock) => return Err(held()),
+        Err(std::fs::TryLockError::Error(e)) => return Err(io_error(path, "cannot lock", e)),
+    }
+    // the lock file may have been removed by the process that held it just before:
+    // then this lock guards nothing, and the output belongs to whoever made a new one
+    if !same_open_file(&file, path) {
+        return Err(held());
+    }
+    Ok(file)
+}
+
+/// `O_NOFOLLOW`: open fails on a link.
+#[cfg(unix)]
+fn libc_o_nofollow() -> i32 {
+    rustix::fs::OFlags::NOFOLLOW.bits() as i32
+}
+
+#[cfg(unix)]
+fn nlink(meta: &std::fs::Metadata) -> u64 {
+    use std::os::unix::fs::MetadataExt;
+    meta.nlink()
+}
+
+#[cfg(not(unix))]
+fn nlink(_: &std::fs::Metadata) -> u64 {
+    1
+}
+
+impl Drop for HeldLock {
     fn drop(&mut self) {
         // removed while still held, so no other process can take a lock on a removed file
-        let _ = std::fs::remove_file(&self.path);
+        if same_open_file(&self.file, &self.path) {
+            let _ = std::fs::remove_file(&self.path);
+        }
         let _ = self.file.unlock();
     }
 }
@@ -352,7 +601,7 @@ impl Drop for OutputLock {
 #[cfg(unix)]
 fn same_open_file(file: &std::fs::File, path: &Path) -> bool {
     use std::os::unix::fs::MetadataExt;
-    match (file.metadata(), std::fs::metadata(path)) {
+    match (file.metadata(), std::fs::symlink_metadata(path)) {
         (Ok(a), Ok(b)) => a.dev() == b.dev() && a.ino() == b.ino(),
         _ => false,
     }
@@ -363,23 +612,65 @@ fn same_open_file(_: &std::fs::File, path: &Path) -> bool {
     path.exists()
 }
 
-/// Where a run file is written and what becomes of it: written as `temp`, renamed to
-/// `target` once complete, claimed by this process all the while.
-#[derive(Clone, Debug)]
+/// Renames `from` to `to`, refusing to replace anything at `to` unless `replace`.
+fn rename(from: &Path, to: &Path, replace: bool) -> std::io::Result<()> {
+    if replace {
+        return std::fs::rename(from, to);
+    }
+    #[cfg(target_os = "linux")]
+    {
+        use rustix::fs::{CWD, RenameFlags, renameat_with};
+        match renameat_with(CWD, from, CWD, to, RenameFlags::NOREPLACE) {
+            Ok(()) => return Ok(()),
+            Err(rustix::io::Errno::INVAL | rustix::io::Errno::NOSYS) => {}
+            Err(e) => return Err(e.into()),
+        }
+    }
+    std::fs::hard_link(from, to)?;
+    std::fs::remove_file(from)
+}
+
+/// Where a run file is written and what becomes of it. It is written as a new hidden file;
+/// once it holds every record of the file it continues (at once for a fresh run) it is renamed
+/// to the target's one partial file, `x.partial.mcap`, which a killed run leaves readable and
+/// resumable; once complete, that is renamed to the target. Both names are claimed by this
+/// process all the while.
+#[derive(Debug)]
 pub struct RunOutput {
     /// The file the user asked for.
     pub target: PathBuf,
-    /// The file written meanwhile; it stays if the run does not complete.
-    pub temp: PathBuf,
-    /// A partial file of the same target that this run resumes and makes redundant.
+    /// The target's partial file.
+    pub partial: PathBuf,
+    /// A partial file of the same target under an older name that this run resumes and
+    /// makes redundant.
     pub supersedes: Option<PathBuf>,
-    /// This process's claim on the target (and so on its partial files).
-    pub lock: std::sync::Arc<OutputLock>,
+    force: bool,
+    /// Whether the partial file is what this run resumes.
+    continued: bool,
+    /// Whether the partial name may be replaced (`--force`, or it is what this run resumes,
+    /// or it holds nothing).
+    replace_partial: bool,
+    place: std::sync::Mutex<Place>,
+    _locks: [OutputLock; 2],
+}
+
+/// Where a run file's bytes are seen.
+#[derive(Debug)]
+enum Place {
+    /// Not created yet.
+    Nowhere,
+    /// Under a hidden name, removed unless published.
+    Hidden(tempfile::TempPath, std::fs::File),
+    /// Under the partial name.
+    Partial(std::fs::File),
+    /// Under the target's name.
+    Done,
 }
 
 impl RunOutput {
-    /// Plans the output of `evolve`: claims the target, then refuses an existing target or
-    /// partial file (unless `force`) and any output equal to an input.
+    /// Plans the output of `evolve`: claims the target and its partial name, then refuses an
+    /// existing target or partial file (unless `force`, or the partial file is what `resume`
+    /// continues) and any output that would replace an input.
     pub fn plan(
         target: &Path,
         inputs: &[&Path],
@@ -389,52 +680,138 @@ impl RunOutput {
         let mut all: Vec<&Path> = inputs.to_vec();
         all.extend(resume);
         check_new(target, &all, force)?;
-        let lock = std::sync::Arc::new(OutputLock::acquire(target)?);
-        let temp = (0..100)
-            .map(|n| partial_numbered(target, n))
-            .find(|p| !all.iter().any(|i| same_file(p, i)))
-            .context("too many partial files beside the output")?;
-        if std::fs::symlink_metadata(resolved(&temp)).is_ok() && !force {
-            let regular = std::fs::symlink_metadata(&temp).is_ok_and(|m| m.is_file());
-            if regular && crate::holds_nothing(&temp) {
-                // killed (or out of space) before its first record: nothing to keep, and
-                // nothing a resume could continue
-                std::fs::remove_file(&temp).with_context(|| {
-                    format!("{}: cannot remove the empty partial file", temp.display())
-                })?;
-            } else {
-                bail!(
-                    "{}: a partial file of an earlier run of {} exists; continue it with --resume {}, or add --force to discard it",
-                    temp.display(),
-                    target.display(),
-                    crate::shell::path(&temp)
-                );
-            }
+        let partial = partial_path(target);
+        let locks = [OutputLock::acquire(target)?, OutputLock::acquire(&partial)?];
+        if let Some(i) = inputs.iter().find(|i| replaces(&partial, i)) {
+            bail!(
+                "{}: the partial file of {} is also an input ({}); write the output elsewhere",
+                partial.display(),
+                target.display(),
+                i.display()
+            );
+        }
+        let continued = resume.is_some_and(|r| replaces(&partial, r));
+        let there = std::fs::symlink_metadata(resolved_name(&partial)).ok();
+        if let Some(meta) = &there
+            && !meta.is_file()
+            && !meta.is_symlink()
+        {
+            bail!(
+                "{}: {} is where the partial file of {} goes; remove it or write elsewhere",
+                partial.display(),
+                kind_of(meta),
+                target.display()
+            );
+        }
+        let empty = there.as_ref().is_some_and(|m| m.is_file()) && crate::holds_nothing(&partial);
+        if there.is_some() && !force && !continued && !empty {
+            bail!(
+                "{}: a partial file of an earlier run of {} exists; continue it with `gepbot evolve --resume {}`, or add --force to discard it",
+                partial.display(),
+                target.display(),
+                crate::shell::path(&partial)
+            );
         }
         let supersedes = resume
-            .filter(|r| is_partial_of(r, target))
+            .filter(|r| !continued && is_partial_of(r, target))
             .map(Path::to_path_buf);
-        create_parent(target)?;
         Ok(RunOutput {
             target: target.to_path_buf(),
-            temp,
+            partial,
             supersedes,
-            lock,
+            force,
+            continued,
+            replace_partial: force || continued || empty,
+            place: std::sync::Mutex::new(Place::Nowhere),
+            _locks: locks,
         })
     }
 
-    /// Renames the finished file into place and removes the partial file it continued.
+    /// Creates the hidden file the run is written to; returns it to write.
+    pub fn begin(&self) -> anyhow::Result<std::fs::File> {
+        let (file, path) = hidden_temp(&self.partial)?.into_parts();
+        let writer = file
+            .try_clone()
+            .map_err(|e| io_error(&self.partial, "cannot open", e))?;
+        *self.place() = Place::Hidden(path, file);
+        Ok(writer)
+    }
+
+    fn place(&self) -> std::sync::MutexGuard<'_, Place> {
+        self.place.lock().unwrap_or_else(|e| e.into_inner())
+    }
+
+    /// Whether the file is seen under the partial name (or the target's) yet.
+    pub fn published(&self) -> bool {
+        matches!(*self.place(), Place::Partial(_) | Place::Done)
+    }
+
+    /// Renames the hidden file to the partial name (what was written reaches the disk first).
+    pub fn publish(&self) -> anyhow::Result<()> {
+        let mut place = self.place();
+        let Place::Hidden(..) = &*place else {
+            return Ok(());
+        };
+        let Place::Hidden(path, file) = std::mem::replace(&mut *place, Place::Nowhere) else {
+            unreachable!("matched above")
+        };
+        file.sync_data()
+            .map_err(|e| io_error(&self.partial, "cannot write", e))?;
+        let name = resolved_name(&self.partial);
+        let placed = if self.replace_partial {
+            path.persist(&name)
+        } else {
+            path.persist_noclobber(&name)
+        };
+        placed.map_err(|e| placed_error(&self.partial, e.error))?;
+        *place = Place::Partial(file);
+        Ok(())
+    }
+
+    /// Renames the finished file into place (through the partial name or straight from the
+    /// hidden one) and removes the older partial file it continued.
     pub fn complete(&self) -> anyhow::Result<()> {
-        std::fs::rename(&self.temp, &self.target).with_context(|| {
-            format!(
-                "{}: cannot rename the finished {} into place (it is kept)",
-                self.target.display(),
-                self.temp.display()
-            )
-        })?;
+        let mut place = self.place();
+        match std::mem::replace(&mut *place, Place::Done) {
+            Place::Hidden(path, file) => {
+                file.sync_all()
+                    .map_err(|e| io_error(&self.target, "cannot write", e))?;
+                let name = resolved_name(&self.target);
+                let placed = if self.force {
+                    path.persist(&name)
+                } else {
+                    path.persist_noclobber(&name)
+                };
+                placed.map_err(|e| placed_error(&self.target, e.error))?;
+                // the partial file it continued is all in the finished one
+                if self.continued {
+                    let _ = std::fs::remove_file(resolved_name(&self.partial));
+                }
+            }
+            Place::Partial(file) => {
+                file.sync_all()
+                    .map_err(|e| io_error(&self.partial, "cannot write", e))?;
+                let from = resolved_name(&self.partial);
+                if !same_open_file(&file, &from) {
+                    bail!(
+                        "{}: replaced by another program while this run wrote it; its results are lost, run again",
+                        self.partial.display()
+                    );
+                }
+                rename(&from, &resolved_name(&self.target), self.force).map_err(|e| {
+                    placed_error(&self.target, e)
+                        .context(format!("{} is kept", self.partial.display()))
+                })?;
+            }
+            other => {
+                *place = other;
+                return Ok(());
+            }
+        }
+        sync_folder(&resolved_name(&self.target));
         if let Some(old) = &self.supersedes {
             // its every record is in the finished file
-            let _ = std::fs::remove_file(old);
+            let _ = std::fs::remove_file(resolved_name(old));
         }
         Ok(())
     }

@@ -56,7 +56,7 @@ pub use records::{
     PopulationMessage, Record, SummaryMessage, TeamMessage, Time,
 };
 pub use scan::{Damage, Message, Scan, each_message};
-pub use writer::{Forward, RunWriter, Sink, SinkOp};
+pub use writer::{Forward, RunWriter, Sink, SinkOp, topic_root};
 
 #[cfg(test)]
 mod tests;

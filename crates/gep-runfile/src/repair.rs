@@ -46,11 +46,11 @@ pub fn repaired_path(file: &Path) -> PathBuf {
 /// Repairs `input` into `out` (refused if it exists, unless `force`), written beside it and
 /// renamed into place once complete.
 pub fn repair(input: &Path, out: &Path, force: bool) -> anyhow::Result<Repaired> {
-    let claimed = files::Claimed::new(out, &[input], force)?;
+    files::check_new(out, &[input], force)?;
+    let new = files::NewFile::create(out, force)?;
     let buf = crate::reader::read_run_file(input)?;
     let file = RunFile::from_bytes(&buf).map_err(|e| anyhow!("{}: {e}", input.display()))?;
-    let (messages, scan) = copy(&buf, &claimed.temp, &file)?;
-    claimed.complete()?;
+    let (messages, scan) = copy(&buf, new, &file)?;
     Ok(Repaired {
         messages,
         truncated: scan.truncated,
@@ -62,8 +62,12 @@ pub fn repair(input: &Path, out: &Path, force: bool) -> anyhow::Result<Repaired>
 }
 
 /// Copies every complete message but the config message (which `RunWriter` writes first).
-fn copy(buf: &[u8], temp: &Path, file: &RunFile) -> anyhow::Result<(usize, crate::scan::Scan)> {
-    let mut w = RunWriter::create(temp, &file.config)?;
+fn copy(
+    buf: &[u8],
+    new: files::NewFile,
+    file: &RunFile,
+) -> anyhow::Result<(usize, crate::scan::Scan)> {
+    let mut w = RunWriter::create_new(new, &file.config)?;
     let mut n = 1;
     let scan = each_message(buf, |m| {
         if m.topic == CONFIG {

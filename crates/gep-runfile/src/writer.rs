@@ -7,9 +7,12 @@ use std::fs::File;
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 
+use std::sync::Arc;
+
 use anyhow::Context;
 use gep_core::GenerationRecord;
 
+use crate::files;
 use crate::records::{BestMessage, ConfigMessage, GenerationMessage, Record};
 use crate::topics::{self, RunTopic, schema_text};
 
@@ -109,29 +112,85 @@ pub struct RunWriter {
     channels: HashMap<String, u16>,
     sequence: u32,
     generations: usize,
+    /// Messages written under each topic root.
+    written: BTreeMap<String, usize>,
+    /// Where the file goes once written: a new file renamed into place by `finish`, or a run
+    /// output published under its partial name once it holds this many messages.
+    place: Placing,
+}
+
+/// What becomes of a run file's bytes as they are written.
+enum Placing {
+    /// Renamed into place by `finish` ([`RunWriter::create`]).
+    New(Box<files::NewFile>),
+    /// Published under the run output's partial name once it holds as many messages under
+    /// each topic root as these (see [`topic_root`]).
+    Run(Arc<files::RunOutput>, BTreeMap<String, usize>),
+    /// Written to a file the caller places.
+    Caller,
 }
 
 impl RunWriter {
-    /// Creates the file and writes the config message, metadata and attachment.
-    ///
-    /// A file whose header could not be written whole (a full disk, a file-size limit) holds
-    /// nothing to keep or resume, and is removed so that it does not block the next run.
+    /// Starts the new file `path` (refused if something is there; never written through a
+    /// link): written as a hidden file beside it and renamed into place by
+    /// [`RunWriter::finish`]. Writes the config message, metadata and attachment.
     pub fn create(path: &Path, config: &ConfigMessage) -> anyhow::Result<Self> {
-        crate::files::create_parent(path)?;
-        let file = File::create(path)
-            .with_context(|| format!("{}: cannot create the run file", path.display()))?;
-        Self::start(file, path, config).map_err(|e| {
-            let removed = crate::holds_nothing(path) && std::fs::remove_file(path).is_ok();
-            let kept = if removed {
-                "removed: it held nothing"
-            } else {
-                "what reached it is kept"
-            };
-            e.context(format!(
-                "{}: cannot write the run file's header ({kept}); free space or write elsewhere, then run again",
-                path.display()
-            ))
-        })
+        Self::create_new(files::NewFile::create(path, false)?, config)
+    }
+
+    /// Starts a run file in `new` (see [`files::NewFile`]), renamed into place by
+    /// [`RunWriter::finish`].
+    pub fn create_new(mut new: files::NewFile, config: &ConfigMessage) -> anyhow::Result<Self> {
+        let target = new.target().to_path_buf();
+        let file = new
+            .file()
+            .try_clone()
+            .map_err(|e| new.failed("cannot open", e))?;
+        let mut w = Self::start(file, &target, config)
+            .map_err(|e| e.context(header_failed(&target, "removed: it held nothing")))?;
+        w.place = Placing::New(Box::new(new));
+        Ok(w)
+    }
+
+    /// Starts the run file of `out` ([`files::RunOutput`]): written as its hidden file,
+    /// renamed to its partial name once it holds as many messages under each topic root (a
+    /// run's, a team-run's) as `publish_after` counts, i.e. every result of the file it
+    /// resumes (at once for a fresh run: an empty count).
+    pub fn create_run(
+        out: Arc<files::RunOutput>,
+        config: &ConfigMessage,
+        publish_after: BTreeMap<String, usize>,
+    ) -> anyhow::Result<Self> {
+        let file = out.begin()?;
+        let mut w = Self::start(file, &out.partial, config)
+            .map_err(|e| e.context(header_failed(&out.partial, "removed: it held nothing")))?;
+        w.place = Placing::Run(out, publish_after);
+        w.publish_when_due()?;
+        Ok(w)
+    }
+
+    /// Starts a run file in `file`, which the caller places; `name` names it in errors.
+    pub fn create_in(file: File, name: &Path, config: &ConfigMessage) -> anyhow::Result<Self> {
+        Self::start(file, name, config)
+            .map_err(|e| e.context(header_failed(name, "what reached it is kept")))
+    }
+
+    /// Messages written so far, the config message included.
+    pub fn messages(&self) -> usize {
+        self.sequence as usize
+    }
+
+    /// Publishes a run output under its partial name once it holds the messages it must.
+    fn publish_when_due(&mut self) -> anyhow::Result<()> {
+        if let Placing::Run(out, after) = &self.place
+            && !out.published()
+            && after
+                .iter()
+                .all(|(root, n)| self.written.get(root).copied().unwrap_or(0) >= *n)
+        {
+            out.publish()?;
+        }
+        Ok(())
     }
 
     /// Writes the config message, metadata and attachment into a new `file` at `path`.
@@ -151,6 +210,8 @@ impl RunWriter {
             channels: HashMap::new(),
             sequence: 0,
             generations: 0,
+            written: BTreeMap::new(),
+            place: Placing::Caller,
         };
         let mut meta = BTreeMap::new();
         meta.insert("version".to_string(), config.version.clone());
@@ -209,6 +270,10 @@ impl RunWriter {
             }
         };
         self.sequence += 1;
+        *self
+            .written
+            .entry(topic_root(topic).to_string())
+            .or_default() += 1;
         self.out
             .write_to_known_channel(
                 &mcap::records::MessageHeader {
@@ -226,7 +291,8 @@ impl RunWriter {
     fn write_flush(&mut self) -> anyhow::Result<()> {
         self.out
             .flush()
-            .with_context(|| format!("{}: cannot write", self.path.display()))
+            .map_err(|e| files::io_error(&self.path, "cannot write", e))?;
+        self.publish_when_due()
     }
 
     /// Generations written and flushed to disk so far.
@@ -242,17 +308,43 @@ impl RunWriter {
         self.finish_with(meta)
     }
 
-    /// Writes `meta` as the end metadata and the summary section, closing the file.
+    /// Writes `meta` as the end metadata and the summary section, closing the file; a file of
+    /// [`RunWriter::create`] is then renamed into place, a run output's published (its caller
+    /// completes it).
     pub fn finish_with(mut self, meta: BTreeMap<String, String>) -> anyhow::Result<()> {
         let path = self.path.clone();
+        let place = std::mem::replace(&mut self.place, Placing::Caller);
+        let mut out = self.out;
         let close = || -> anyhow::Result<()> {
-            self.out.write_metadata(&mcap::records::Metadata {
+            out.write_metadata(&mcap::records::Metadata {
                 name: "gepbot_end".into(),
                 metadata: meta,
             })?;
-            self.out.finish()?;
+            out.finish()?;
+            out.into_inner().into_inner().map_err(|e| e.into_error())?;
             Ok(())
         };
-        close().with_context(|| format!("{}: cannot finish the file", path.display()))
+        close().map_err(|e| files::io_error(&path, "cannot finish the file", e))?;
+        match place {
+            Placing::New(new) => new.commit(),
+            Placing::Run(..) | Placing::Caller => Ok(()),
+        }
     }
+}
+
+/// The first segment of a topic (`/run3/evolution` → `/run3`): a run's, a team-run's, or
+/// the config's messages.
+pub fn topic_root(topic: &str) -> &str {
+    let end = topic[1.min(topic.len())..]
+        .find('/')
+        .map_or(topic.len(), |i| i + 1);
+    &topic[..end]
+}
+
+/// The context of a header that could not be written.
+fn header_failed(path: &Path, kept: &str) -> String {
+    format!(
+        "{}: cannot write the run file's header ({kept}); free space or write elsewhere, then run again",
+        path.display()
+    )
 }

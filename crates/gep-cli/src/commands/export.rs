@@ -15,7 +15,12 @@ pub fn run(a: ExportArgs) -> anyhow::Result<()> {
     if let (Some(k), Some(dir)) = (a.team, &a.out) {
         return team(&a, k, dir);
     }
-    for out in a.out.iter().chain(&a.vectors) {
+    let outputs: Vec<(&str, &Path)> = [("--out", &a.out), ("--vectors", &a.vectors)]
+        .into_iter()
+        .filter_map(|(flag, p)| p.as_deref().map(|p| (flag, p)))
+        .collect();
+    files::check_distinct(&outputs)?;
+    for (_, out) in &outputs {
         files::check_new(out, &[&a.file], a.force)?;
     }
     let c = Controller::recorded(&a.file, a.run, a.generation)?;

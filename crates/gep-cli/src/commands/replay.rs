@@ -22,7 +22,12 @@ pub fn run(a: ReplayArgs) -> anyhow::Result<()> {
         .chain(&a.config)
         .map(PathBuf::as_path)
         .collect();
-    for out in a.svg.iter().chain(&a.mcap) {
+    let outputs: Vec<(&str, &Path)> = [("--svg", &a.svg), ("--mcap", &a.mcap)]
+        .into_iter()
+        .filter_map(|(flag, p)| p.as_deref().map(|p| (flag, p)))
+        .collect();
+    files::check_distinct(&outputs)?;
+    for (_, out) in &outputs {
         files::check_new(out, &inputs, a.force)?;
     }
     if !(a.speed.is_finite() && a.speed > 0.0) {

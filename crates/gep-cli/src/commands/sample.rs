@@ -9,7 +9,7 @@ use crate::sampling::sample;
 pub fn run(a: SampleArgs) -> anyhow::Result<()> {
     // the config and its overrides resolved as `evolve` resolves them
     let request = EvolveRequest {
-        config: a.config.clone(),
+        config: Some(a.config.clone()),
         head: a.head,
         world: a.world.clone(),
         sets: a.sets.clone(),

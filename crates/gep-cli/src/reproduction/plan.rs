@@ -41,7 +41,7 @@ impl RunSet {
     /// The evolution that makes this run set's file into `out`.
     pub fn evolve_request(&self, configs: &Path, out: PathBuf) -> EvolveRequest {
         EvolveRequest {
-            config: configs.join(format!("{}.toml", self.config)),
+            config: Some(configs.join(format!("{}.toml", self.config))),
             runs: Some(self.runs),
             seed: None,
             threads: None,
