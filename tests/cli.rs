@@ -754,7 +754,11 @@ fn a_resumed_run_equals_an_uninterrupted_one() {
         dir.join("x.mcap").to_str().unwrap(),
     ]);
     assert_eq!(o.status.code(), Some(2));
-    assert!(text(&o.stderr).contains("another experiment"));
+    assert!(
+        text(&o.stderr).contains("`algorithm.head` differs: the file records"),
+        "{}",
+        text(&o.stderr)
+    );
 }
 
 fn sample(extra: &[&str]) -> serde_json::Value {

@@ -785,17 +785,17 @@ fn resume_report_and_replay_say_what_differs() {
 
 /// The fault table: each row is asserted by the tests above.
 const FAULTS: [&str; 14] = [
-    "| SIGINT (Ctrl-C) | during a generation | every finished generation; the generation in flight of each run being computed (one run per thread) is finished, then those runs' population, replay and summary; no run starts after it | `SIGINT: stopped; X.partial.mcap holds every finished generation; continue with: gepbot evolve ... --resume X.partial.mcap --out X.mcap`, exit 130 | yes |",
+    "| SIGINT (Ctrl-C) | during a generation | every finished generation; the generation in flight of each run being computed (one run per thread) is finished, then those runs' population, replay and summary; no run starts after it | `SIGINT: stopped; X.partial.mcap holds every finished generation; continue with: gepbot evolve --resume X.partial.mcap` (the recorded experiment, every override included: no other flag), exit 130 | yes |",
     "| SIGTERM (`scancel`, a Slurm time limit) | during a generation | as SIGINT | as SIGINT, exit 143 | yes |",
     "| a second SIGINT or SIGTERM | while closing | every flushed generation (no footer) | exit 130 / 143 at once; `gepbot repair` finishes the file | yes |",
     "| kill -9, power loss | any moment | every flushed generation (one chunk per generation, each written whole) of the runs before the one in flight and of that run; runs computed beside it on other threads are lost (they wait in memory for the runs before them) and are run again by the resume |  `report` prints `PARTIAL: ... run k ends early, after n generation(s)`; `gepbot repair` writes a finished, indexed file | yes, from the partial or the repaired file |",
-    "| full disk, file-size limit | a write | every generation flushed before | one line: `X.partial.mcap keeps r finished run(s) and n generation(s); gepbot repair ... continues it: ... cannot write: ...`, exit 2 | yes |",
-    "| full disk, file-size limit, before the header is written whole | start | nothing to keep: the partial file, which holds no record, is removed (one a kill left there is replaced without `--force`, and resuming it starts every run from its seed) | one line: `X.partial.mcap: cannot write the run file's header (removed: it held nothing); free space or write elsewhere, then run again: ...`, exit 2 | yes, as a fresh start |",
+    "| full disk, file-size limit | a write | every generation flushed before | one line: `X.partial.mcap keeps r finished run(s) and n generation(s); gepbot repair ... makes it a finished file, gepbot evolve --resume X.partial.mcap continues it: ... cannot write: ...`, exit 2; no hidden file left (SIGXFSZ is ignored, so a file-size limit is an error, not a kill) | yes |",
+    "| full disk, file-size limit, before the header is written whole | start | nothing to keep: the run was still a hidden file, which is removed (a partial file a kill left with no record in it is replaced without `--force`, and resuming it starts every run from its seed) | one line: `X.partial.mcap: cannot write the run file's header (removed: it held nothing); free space or write elsewhere, then run again: ...`, exit 2 | yes, as a fresh start |",
     "| the same `--out` again | start | the existing file, untouched | `the file exists; choose another output, or add --force to replace it`, exit 2 | – |",
     "| `--force` over a file, then killed | any moment | the old file, until the new one is complete (written as `X.partial.mcap`, renamed at the end) | the partial file stays beside it | yes |",
-    "| an output named through a folder that does not exist yet (`nx/../X`) or a symbolic link, by any writer | start | the file the path lands on, untouched | `the file exists; choose another output, or add --force to replace it` (or `this output is also an input`), exit 2 | – |",
+    "| an output named through a folder that does not exist yet (`nx/../X`), or a symbolic or hard link at the output, by any writer | start | the file the path lands on, untouched; with `--force` the link is replaced by the output, what it points to untouched (`tests/faults.rs`) | `the file exists; choose another output, or add --force to replace it` (or `this output is also an input`), exit 2 | – |",
     "| an output that is a folder, a device or a pipe | start, before any work | what is there, untouched (even with `--force`) | `not a regular file (a folder, a device or a pipe is there); give the path of a file to write`, exit 2 | – |",
-    "| a second process writing the same output (or a second `study` in one folder) | start | the first process's run, whole | `another gepbot process is writing it (it holds .X.mcap.lock); wait for it to end, or write elsewhere`, exit 2 | – |",
+    "| a second process writing the same output or its partial name, with or without `--force` (or a second `study` in one folder) | start | the first process's run, whole | `another gepbot process is writing it (it holds .X.mcap.lock); wait for it to end, or write elsewhere`, exit 2 | – |",
     "| a damaged run file (a flipped bit, zeroed bytes, a bad CRC) | read | every chunk whose CRC checks out, before and after the damage | `report`: `PARTIAL: X: damaged: N bytes at byte B skipped (what); its records are left out`; `replay` and `export` print the same line; `repair` keeps what checks out and prints `dropped: N bytes at byte B skipped (what)` | from the repaired file |",
     "| a path with a control character (a line break, an escape) or a direction mark in `study --slurm` (the study folder, `--configs`, the binary) | start, before any folder is made | nothing is written | `PATH: a control character (a line break, an escape) in the path, which a Slurm script cannot hold; rename it or choose another folder`, the path escaped (`\\n`), exit 2; every path in the scripts and every printed command to copy (`submit with: sbatch ...`, `--resume ...`, `gepbot repair ...`) shell-quoted | – |",
     "| control characters or direction marks in a run file's or a config's text (a name, a world, an expression) | print | the text, as it is, in the files (JSON output escapes it as JSON) | `report` (text, Markdown), `replay`, `check`, `generalize`, `export`, `repair`, `sample`, `evolve`'s lines and every error print it escaped: `\\n`, `\\x1b`, `\\u{202e}` | – |",
@@ -825,4 +825,200 @@ fn check_table(name: &str, rows: &[String]) {
         table,
         "docs/RELIABILITY.md table {name} is stale: run `GEPBOT_BLESS=1 cargo test --test reliability`"
     );
+}
+
+/// The command printed after a stop, run as printed (no other flag), finishes the recorded
+/// experiment: its runs, generations and population as overridden, not the config's.
+#[test]
+fn the_printed_continue_command_finishes_the_recorded_experiment() {
+    let dir = scratch("continue-line");
+    let out = dir.join("q.mcap");
+    let whole = dir.join("whole.mcap");
+    assert!(evolve(&whole, &LONG).status.success());
+    let mut child = Command::new(env!("CARGO_BIN_EXE_gepbot"))
+        .args([
+            "evolve",
+            "--config",
+            "configs/smoke.toml",
+            "--quiet",
+            "--out",
+        ])
+        .arg(&out)
+        .args(LONG)
+        .current_dir(root())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    while std::fs::metadata(partial(&out)).map_or(0, |m| m.len()) < EARLY {
+        std::thread::sleep(Duration::from_millis(1));
+    }
+    let _ = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status();
+    let stderr = {
+        use std::io::Read;
+        let mut s = String::new();
+        child.stderr.take().unwrap().read_to_string(&mut s).unwrap();
+        s
+    };
+    assert_eq!(child.wait().unwrap().code(), Some(130), "{stderr}");
+    let line = stderr
+        .lines()
+        .find_map(|l| l.split_once("continue with: ").map(|(_, c)| c.to_string()))
+        .unwrap_or_else(|| panic!("no continue line in {stderr}"));
+    let words: Vec<String> = line
+        .split_whitespace()
+        .map(|w| w.trim_matches('\'').to_string())
+        .collect();
+    assert_eq!(words[..3], ["gepbot", "evolve", "--resume"], "{line}");
+    assert_eq!(words.len(), 4, "nothing but the file: {line}");
+    let o = gepbot(&words[1..].iter().map(String::as_str).collect::<Vec<_>>());
+    assert!(o.status.success(), "{line}: {}", text(&o.stderr));
+    assert_eq!(results(&out), results(&whole), "{line}");
+    // a flag that contradicts the record is refused naming its key
+    let killed = dir.join("k.mcap");
+    assert_eq!(kill_at(&killed, "-KILL", EARLY, &[]), None);
+    let p = partial(&killed);
+    let o = gepbot(&[
+        "evolve",
+        "--resume",
+        p.to_str().unwrap(),
+        "--set",
+        "evolution.rates.inversion=0.2",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        text(&o.stderr).contains("`evolution.rates.inversion` differs"),
+        "{}",
+        text(&o.stderr)
+    );
+    let o = gepbot(&[
+        "evolve",
+        "--config",
+        "configs/smoke.toml",
+        "--resume",
+        p.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "the config's own generations");
+    assert!(
+        text(&o.stderr).contains("`evolution.generations` differs: the file records 300"),
+        "{}",
+        text(&o.stderr)
+    );
+}
+
+/// A run killed, then its resume killed (twice, at moments after it started): the one partial
+/// file still resumes, into the uninterrupted run's results.
+#[test]
+fn kills_in_a_row_leave_one_partial_file_that_resumes() {
+    let dir = scratch("kills-in-a-row");
+    let out = dir.join("q.mcap");
+    let whole = dir.join("whole.mcap");
+    assert!(evolve(&whole, &LONG).status.success());
+    assert_eq!(kill_at(&out, "-KILL", EARLY, &[]), None);
+    let p = partial(&out);
+    for ms in [300, 900] {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_gepbot"))
+            .args(["evolve", "--quiet", "--resume"])
+            .arg(&p)
+            .current_dir(root())
+            .stderr(Stdio::null())
+            .spawn()
+            .unwrap();
+        std::thread::sleep(Duration::from_millis(ms));
+        let _ = child.kill();
+        let _ = child.wait();
+        let names: Vec<String> = std::fs::read_dir(&dir)
+            .unwrap()
+            .flatten()
+            .map(|e| e.file_name().to_string_lossy().into_owned())
+            .filter(|n| n.contains("partial") && !n.starts_with('.'))
+            .collect();
+        assert!(names.len() <= 1, "one partial file per target: {names:?}");
+    }
+    if p.exists() {
+        let o = gepbot(&["evolve", "--quiet", "--resume", p.to_str().unwrap()]);
+        assert!(o.status.success(), "{}", text(&o.stderr));
+    }
+    assert_eq!(results(&out), results(&whole));
+    let left: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .flatten()
+        .filter(|e| e.file_name().to_string_lossy().starts_with('.'))
+        .collect();
+    assert!(left.is_empty(), "hidden files left: {left:?}");
+}
+
+/// Two outputs of one command on one file are refused before any work, under any spelling.
+#[test]
+fn two_outputs_of_one_command_on_one_file_are_refused() {
+    let dir = scratch("two-outputs");
+    let run = evolve_smoke(&dir, "r", &[]);
+    let a = dir.join("a.c");
+    let o = gepbot(&[
+        "export",
+        run.to_str().unwrap(),
+        "--lang",
+        "c",
+        "--out",
+        a.to_str().unwrap(),
+        "--vectors",
+        a.to_str().unwrap(),
+        "--force",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        text(&o.stderr).contains("given as two outputs (--out and --vectors)"),
+        "{}",
+        text(&o.stderr)
+    );
+    assert!(!a.exists());
+    let x = dir.join("x");
+    let nx = dir.join("nx/../x");
+    let o = gepbot(&[
+        "replay",
+        run.to_str().unwrap(),
+        "--svg",
+        x.to_str().unwrap(),
+        "--mcap",
+        nx.to_str().unwrap(),
+        "--force",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        text(&o.stderr).contains("given as two outputs (--svg and --mcap)"),
+        "{}",
+        text(&o.stderr)
+    );
+    assert!(!x.exists() && !dir.join("nx").exists());
+}
+
+/// With `--force`, the file resumed survives a link to it planted at the partial name: the
+/// link is replaced, the file it points to keeps every byte.
+#[test]
+fn the_file_resumed_survives_a_link_at_the_partial_name() {
+    let dir = scratch("resume-link");
+    let killed = dir.join("k.mcap");
+    assert_eq!(kill_at(&killed, "-KILL", EARLY, &[]), None);
+    let input = dir.join("input.mcap");
+    std::fs::rename(partial(&killed), &input).unwrap();
+    let before = std::fs::read(&input).unwrap();
+    let out = dir.join("x.mcap");
+    for hard in [false, true] {
+        let _ = std::fs::remove_file(&out);
+        let p = partial(&out);
+        let _ = std::fs::remove_file(&p);
+        if hard {
+            std::fs::hard_link(&input, &p).unwrap();
+        } else {
+            std::os::unix::fs::symlink(&input, &p).unwrap();
+        }
+        let o = evolve(
+            &out,
+            &[&LONG[..], &["--resume", input.to_str().unwrap(), "--force"]].concat(),
+        );
+        assert!(o.status.success(), "{}", text(&o.stderr));
+        assert_eq!(std::fs::read(&input).unwrap(), before, "hard link: {hard}");
+        assert_eq!(read_run(&out).run(1).unwrap().generations.len(), 300);
+    }
 }

@@ -160,6 +160,41 @@ fn a_killed_study_continues_where_it_stopped_and_reports_the_same() {
     assert_eq!(outputs(&dir), uninterrupted());
 }
 
+/// Ten kill -9 in a row at seeded moments, each of the study started again on what the one
+/// before left (partial files of run sets, hidden files of resumed ones, locks): every start
+/// goes on, and the last, left to finish, writes the uninterrupted study's files.
+#[test]
+fn a_study_killed_ten_times_in_a_row_finishes_the_same() {
+    let dir = scratch("study-ten-kills");
+    let mut x: u64 = 2026;
+    for kill in 0..10 {
+        x = x
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        let ms = 150 + (x >> 33) % 1200;
+        let mut child = Command::new(env!("CARGO_BIN_EXE_gepbot"))
+            .args(["study", dir.to_str().unwrap(), "--threads", "2", "--quiet"])
+            .args(TINY)
+            .current_dir(root())
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        std::thread::sleep(Duration::from_millis(ms));
+        let _ = child.kill();
+        let o = child.wait_with_output().unwrap();
+        // a start that ended before its kill ended well: with the report, or refused nothing
+        assert!(
+            o.status.code().is_none() || o.status.success(),
+            "start {kill} (killed after {ms} ms): {}",
+            text(&o.stderr)
+        );
+    }
+    let o = study(&dir, &["--quiet"]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    assert_eq!(outputs(&dir), uninterrupted());
+}
+
 /// SIGINT stops the run sets running side by side: each keeps its partial file, the study
 /// exits 130, and the same command finishes it with the uninterrupted study's files.
 #[test]

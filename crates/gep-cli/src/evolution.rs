@@ -815,15 +815,11 @@ fn resumable(
             path.display()
         )
     })?;
-    let grows = |given: bool, was: usize, now: usize| given && now >= was;
-    if grows(
-        a.generations.is_some(),
-        old.evolution.generations,
-        config.evolution.generations,
-    ) {
+    // what their flags ask for (a run holding more generations is refused below)
+    if a.generations.is_some() {
         old.evolution.generations = config.evolution.generations;
     }
-    if grows(a.runs.is_some(), old.runs, config.runs) {
+    if a.runs.is_some() {
         old.runs = config.runs;
     }
     if let Some(key) = old.first_difference(config) {

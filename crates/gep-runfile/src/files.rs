@@ -237,8 +237,20 @@ pub fn check_distinct(outputs: &[(&str, &Path)]) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Refuses a folder of outputs that already holds files, unless `force`.
-pub fn check_folder(dir: &Path, force: bool) -> anyhow::Result<()> {
+/// Refuses a folder of outputs that holds one of `inputs` (its charts or tables could take an
+/// input's name), or that already holds files, unless `force`.
+pub fn check_folder(dir: &Path, inputs: &[&Path], force: bool) -> anyhow::Result<()> {
+    let folder = resolved(dir);
+    if let Some(i) = inputs
+        .iter()
+        .find(|i| resolved_name(i).parent() == Some(folder.as_path()))
+    {
+        bail!(
+            "{}: the folder of outputs holds an input ({}); choose another folder",
+            dir.display(),
+            i.display()
+        );
+    }
     let used = std::fs::read_dir(dir).is_ok_and(|mut d| d.next().is_some());
     if used && !force {
         bail!(

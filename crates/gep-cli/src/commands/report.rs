@@ -37,6 +37,15 @@ fn displayed(paths: &[PathBuf]) -> Vec<String> {
 }
 
 /// Success against head size: one experiment per file.
+/// The run files a report reads (its charts and tables never replace one).
+fn inputs(args: &ReportArgs) -> Vec<&std::path::Path> {
+    args.files
+        .iter()
+        .chain(args.compare.iter())
+        .map(|p| p.as_path())
+        .collect()
+}
+
 fn sweep(args: &ReportArgs) -> anyhow::Result<()> {
     let mut exps: Vec<ExperimentRuns> = args
         .files
@@ -49,7 +58,7 @@ fn sweep(args: &ReportArgs) -> anyhow::Result<()> {
         plots: None,
     };
     if let Some(dir) = &args.plots {
-        gep_runfile::files::check_folder(dir, args.force)?;
+        gep_runfile::files::check_folder(dir, &inputs(args), args.force)?;
         let points: Vec<(f64, f64)> = report
             .by_head
             .iter()
@@ -118,11 +127,12 @@ pub fn run(args: ReportArgs) -> anyhow::Result<()> {
     };
     let mut pictures = Vec::new();
     if let Some(dir) = &args.plots {
-        gep_runfile::files::check_folder(dir, args.force)?;
+        gep_runfile::files::check_folder(dir, &inputs(&args), args.force)?;
         pictures = plots::write_all(dir, &exps, report.comparison.as_ref())?;
         report.plots = Some(displayed(&pictures));
     }
     if let Some(dir) = &args.csv {
+        gep_runfile::files::check_folder(dir, &inputs(&args), true)?;
         let written = crate::tables::write(dir, &exps, args.force)?;
         report.csv = Some(displayed(&written));
     }
