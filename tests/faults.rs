@@ -136,7 +136,7 @@ fn fixture(name: &str) -> PathBuf {
     fx
 }
 
-fn run(fx: &Path, args: &[String], extra: &[&str], limit_kib: Option<u64>) -> Output {
+fn run(args: &[String], extra: &[&str], limit_kib: Option<u64>) -> Output {
     let mut line = format!("exec {}", shell(env!("CARGO_BIN_EXE_gepbot")));
     for a in args.iter().map(String::as_str).chain(extra.iter().copied()) {
         line.push(' ');
@@ -247,7 +247,7 @@ fn clean_output(fx: &Path, w: &Writer) -> BTreeMap<String, Vec<u8>> {
     let out = fx.join("out").join(if w.folder { "d" } else { "o.mcap" });
     let _ = std::fs::remove_dir_all(fx.join("out"));
     std::fs::create_dir_all(fx.join("out")).unwrap();
-    let o = run(fx, &(w.args)(fx, &out), &[], None);
+    let o = run(&(w.args)(fx, &out), &[], None);
     assert!(o.status.success(), "{}: {}", w.name, text(&o.stderr));
     output_of(&out, w.folder)
 }
@@ -351,7 +351,7 @@ fn planted(
     }
     let before = snapshot(fx, &[out.clone()]);
     let victim_before = std::fs::read(&victim).unwrap();
-    let o = run(fx, &(w.args)(fx, &out), w.force(), None);
+    let o = run(&(w.args)(fx, &out), w.force(), None);
     let what = format!("{} with a {kind} link at the {at}", w.name);
     assert!(
         !fx.join("gone").exists(),
@@ -405,7 +405,7 @@ fn limited(fx: &Path, w: &Writer, clean: &BTreeMap<String, Vec<u8>>) -> String {
     let _ = std::fs::remove_dir_all(fx.join("out"));
     std::fs::create_dir_all(fx.join("out")).unwrap();
     let before = snapshot(fx, &[out.clone()]);
-    let o = run(fx, &(w.args)(fx, &out), &[], Some(0));
+    let o = run(&(w.args)(fx, &out), &[], Some(0));
     let what = format!("{} under ulimit -f 0", w.name);
     let now = snapshot(fx, &[out.clone()]);
     assert!(
@@ -481,7 +481,6 @@ fn second_writer(fx: &Path, w: &Writer) -> Option<String> {
     let mut first = long_evolution(fx);
     for name in ["o.mcap", "o.partial.mcap"] {
         let o = run(
-            fx,
             &(w.args)(fx, &fx.join("out").join(name)),
             &["--force"],
             None,
@@ -561,13 +560,12 @@ fn killed(fx: &Path, w: &Writer, clean: &BTreeMap<String, Vec<u8>>, seed: u64) -
         let again = if w.name.starts_with("evolve") && partial.exists() {
             let p = partial.display().to_string();
             run(
-                fx,
                 &["evolve".into(), "--resume".into(), p, "-q".into()],
                 &[],
                 None,
             )
         } else {
-            run(fx, &(w.args)(fx, &out), w.force(), None)
+            run(&(w.args)(fx, &out), w.force(), None)
         };
         assert!(
             again.status.success(),
