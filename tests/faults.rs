@@ -39,7 +39,7 @@ fn words(fx: &Path, line: &str, out: &Path) -> Vec<String> {
         .collect()
 }
 
-const WRITERS: [Writer; 10] = [
+const WRITERS: [Writer; 11] = [
     Writer {
         name: "evolve (run file, partial file)",
         args: |fx, o| {
@@ -99,6 +99,18 @@ const WRITERS: [Writer; 10] = [
         args: |fx, o| words(fx, "report FX/in/run.mcap --csv OUT", o),
         folder: true,
         force: true,
+    },
+    Writer {
+        name: "study (REPORT.md, runs/, plots/, csv/)",
+        args: |_, o| {
+            words(
+                Path::new(""),
+                "study OUT --scale 0.02 --only wall-grid -q",
+                o,
+            )
+        },
+        folder: true,
+        force: false,
     },
     Writer {
         name: "study --slurm (sbatch scripts)",
@@ -208,15 +220,24 @@ fn snapshot(dir: &Path, skip: &[PathBuf]) -> BTreeMap<PathBuf, u64> {
     out
 }
 
-/// Hidden temporary or lock files left in `dir`.
+/// Hidden temporary or lock files left in `dir` and the folders under it.
 fn leftovers(dir: &Path) -> Vec<String> {
-    let Ok(d) = std::fs::read_dir(dir) else {
-        return vec![];
-    };
-    d.flatten()
-        .map(|e| e.file_name().to_string_lossy().into_owned())
-        .filter(|n| n.starts_with('.') && (n.ends_with(".tmp") || n.ends_with(".lock")))
-        .collect()
+    let mut left = Vec::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        let Ok(entries) = std::fs::read_dir(&d) else {
+            continue;
+        };
+        for e in entries.flatten() {
+            let n = e.file_name().to_string_lossy().into_owned();
+            if e.file_type().is_ok_and(|t| t.is_dir()) {
+                stack.push(e.path());
+            } else if n.starts_with('.') && (n.ends_with(".tmp") || n.ends_with(".lock")) {
+                left.push(e.path().display().to_string());
+            }
+        }
+    }
+    left
 }
 
 /// The error lines of a failed command.
