@@ -370,7 +370,7 @@ fn planted(
     for n in &names {
         plant(n);
     }
-    let before = snapshot(fx, &[out.clone()]);
+    let before = snapshot(fx, std::slice::from_ref(&out));
     let victim_before = std::fs::read(&victim).unwrap();
     let o = run(&(w.args)(fx, &out), w.force(), None);
     let what = format!("{} with a {kind} link at the {at}", w.name);
@@ -383,7 +383,7 @@ fn planted(
         victim_before,
         "{what}: the victim changed"
     );
-    let now = snapshot(fx, &[out.clone()]);
+    let now = snapshot(fx, std::slice::from_ref(&out));
     assert!(
         now == before,
         "{what}: a file outside the output changed: {:?}",
@@ -425,10 +425,10 @@ fn limited(fx: &Path, w: &Writer, clean: &BTreeMap<String, Vec<u8>>) -> String {
     let out = fx.join("out").join(if w.folder { "d" } else { "o.mcap" });
     let _ = std::fs::remove_dir_all(fx.join("out"));
     std::fs::create_dir_all(fx.join("out")).unwrap();
-    let before = snapshot(fx, &[out.clone()]);
+    let before = snapshot(fx, std::slice::from_ref(&out));
     let o = run(&(w.args)(fx, &out), &[], Some(0));
     let what = format!("{} under ulimit -f 0", w.name);
-    let now = snapshot(fx, &[out.clone()]);
+    let now = snapshot(fx, std::slice::from_ref(&out));
     assert!(
         now == before,
         "{what}: a file outside the output changed: {:?}",
@@ -544,7 +544,7 @@ fn killed(fx: &Path, w: &Writer, clean: &BTreeMap<String, Vec<u8>>, seed: u64) -
         let out = fx.join("out").join(if w.folder { "d" } else { "o.mcap" });
         let _ = std::fs::remove_dir_all(fx.join("out"));
         std::fs::create_dir_all(fx.join("out")).unwrap();
-        let before = snapshot(fx, &[out.clone()]);
+        let before = snapshot(fx, std::slice::from_ref(&out));
         let mut child = Command::new(env!("CARGO_BIN_EXE_gepbot"))
             .args((w.args)(fx, &out))
             .current_dir(root())
@@ -557,7 +557,7 @@ fn killed(fx: &Path, w: &Writer, clean: &BTreeMap<String, Vec<u8>>, seed: u64) -
         let _ = child.kill();
         let _ = child.wait();
         let what = format!("{} killed after {ms} ms (kill {i})", w.name);
-        let now = snapshot(fx, &[out.clone()]);
+        let now = snapshot(fx, std::slice::from_ref(&out));
         assert!(
             now == before,
             "{what}: a file outside the output changed: {:?}",

@@ -946,18 +946,35 @@ mod tests {
         let target = dir.join("sub/x.mcap");
         let first = RunOutput::plan(&target, &[], None, false).unwrap();
         let lock_file = dir.join("sub/.x.mcap.lock");
-        assert!(lock_file.exists());
-        // a second writer, even with --force and through another spelling of the path
-        let e = RunOutput::plan(&dir.join("sub/../sub/x.mcap"), &[], None, true).unwrap_err();
-        assert!(e.to_string().contains("another gepbot process"), "{e}");
+        let partial_lock = dir.join("sub/.x.partial.mcap.lock");
+        assert!(lock_file.exists() && partial_lock.exists());
         drop(first);
         assert!(!lock_file.exists(), "the claim is removed with it");
+        // another process's claim (an OS lock on the lock file, as another gepbot takes it)
+        // refuses a second writer, even with --force and through another spelling of the path,
+        // and so does its claim of the partial name
+        for held in [&lock_file, &partial_lock] {
+            let other = std::fs::File::create(held).unwrap();
+            other.try_lock().unwrap();
+            let e = RunOutput::plan(&dir.join("sub/../sub/x.mcap"), &[], None, true).unwrap_err();
+            assert!(e.to_string().contains("another gepbot process"), "{e}");
+            drop(other);
+            std::fs::remove_file(held).unwrap();
+        }
+        // within one process, a name is claimed once and shared
+        let a = OutputLock::acquire(&target).unwrap();
+        let b = OutputLock::acquire(&target).unwrap();
+        drop(a);
+        assert!(lock_file.exists(), "still held by the second");
+        drop(b);
+        assert!(!lock_file.exists());
         assert!(RunOutput::plan(&target, &[], None, false).is_ok());
         std::fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]
     fn a_partial_file_that_holds_nothing_does_not_block_a_fresh_start() {
+        use std::io::Write;
         let dir = std::env::temp_dir().join(format!("gepbot-empty-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&dir);
         std::fs::create_dir_all(&dir).unwrap();
@@ -966,8 +983,13 @@ mod tests {
         for nothing in [&b""[..], &mcap::MAGIC[..3], mcap::MAGIC] {
             std::fs::write(&partial, nothing).unwrap();
             let plan = RunOutput::plan(&target, &[], None, false).unwrap();
-            assert_eq!(plan.temp, partial);
-            assert!(!partial.exists(), "removed");
+            assert_eq!(plan.partial, partial);
+            // replaced once the new run is seen under the partial name
+            let mut f = plan.begin().unwrap();
+            f.write_all(b"new").unwrap();
+            plan.publish().unwrap();
+            assert_eq!(std::fs::read(&partial).unwrap(), b"new");
+            std::fs::remove_file(&partial).unwrap();
         }
         // one that holds something, or is not a file of its own, still blocks it
         std::fs::write(&partial, b"results").unwrap();
@@ -985,23 +1007,101 @@ mod tests {
     }
 
     #[test]
-    fn a_resumed_partial_file_is_not_overwritten_while_read() {
+    fn a_resumed_partial_file_is_replaced_only_once_the_new_one_is_seen() {
+        use std::io::Write;
         let dir = std::env::temp_dir().join(format!("gepbot-files-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
         std::fs::create_dir_all(&dir).unwrap();
         let target = dir.join("x.mcap");
         let partial = partial_path(&target);
         std::fs::write(&partial, b"old").unwrap();
         assert!(RunOutput::plan(&target, &[], None, false).is_err());
         let plan = RunOutput::plan(&target, &[], Some(&partial), false).unwrap();
-        assert_ne!(plan.temp, partial);
-        assert_eq!(plan.supersedes.as_deref(), Some(partial.as_path()));
-        std::fs::write(&plan.temp, b"new").unwrap();
+        assert_eq!(
+            plan.supersedes, None,
+            "the partial file is continued in place"
+        );
+        let mut f = plan.begin().unwrap();
+        f.write_all(b"new").unwrap();
+        // until published, the old partial file is what a kill leaves
+        assert_eq!(std::fs::read(&partial).unwrap(), b"old");
+        assert!(!plan.published());
+        plan.publish().unwrap();
+        assert_eq!(std::fs::read(&partial).unwrap(), b"new");
         plan.complete().unwrap();
         assert_eq!(std::fs::read(&target).unwrap(), b"new");
         assert!(!partial.exists());
+        drop(plan);
+        let left: Vec<_> = std::fs::read_dir(&dir).unwrap().flatten().collect();
+        assert_eq!(left.len(), 1, "only the target: {left:?}");
         assert!(check_new(&target, &[], false).is_err());
         assert!(check_new(&target, &[], true).is_ok());
         assert!(check_new(&target, &[&target], true).is_err());
         std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    #[cfg(unix)]
+    fn a_new_file_replaces_a_link_never_what_it_points_to() {
+        use std::io::Write;
+        let dir = std::env::temp_dir().join(format!("gepbot-newfile-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        let victim = dir.join("victim");
+        std::fs::write(&victim, b"kept").unwrap();
+        let out = dir.join("out.svg");
+        std::os::unix::fs::symlink(&victim, &out).unwrap();
+        // without force the rename refuses to replace the link
+        let mut f = NewFile::create(&out, false).unwrap();
+        f.file().write_all(b"chart").unwrap();
+        let e = f.commit().unwrap_err().to_string();
+        assert!(e.contains("appeared while it was written"), "{e}");
+        // with force the link is replaced
+        write_new(&out, b"chart", &[], true).unwrap();
+        assert_eq!(std::fs::read(&victim).unwrap(), b"kept");
+        assert!(std::fs::symlink_metadata(&out).unwrap().is_file());
+        // a hard link at the name: replaced, its other name keeps its bytes
+        std::fs::remove_file(&out).unwrap();
+        std::fs::hard_link(&victim, &out).unwrap();
+        write_new(&out, b"chart", &[], true).unwrap();
+        assert_eq!(std::fs::read(&victim).unwrap(), b"kept");
+        // a hard link to an input is the input
+        std::fs::remove_file(&out).unwrap();
+        std::fs::hard_link(&victim, &out).unwrap();
+        let e = check_new(&out, &[&victim], true).unwrap_err().to_string();
+        assert!(e.contains("also an input"), "{e}");
+        // a link at the lock name is refused, and nothing is created where it points
+        let other = dir.join("other.txt");
+        std::os::unix::fs::symlink(dir.join("gone/x"), dir.join(".other.txt.lock")).unwrap();
+        let e = write_new(&other, b"x", &[], false).unwrap_err().to_string();
+        assert!(e.contains("a link is where gepbot keeps its lock"), "{e}");
+        assert!(!dir.join("gone").exists() && !other.exists());
+        // no hidden file is left by any of it
+        let hidden: Vec<_> = std::fs::read_dir(&dir)
+            .unwrap()
+            .flatten()
+            .map(|e| e.file_name().to_string_lossy().into_owned())
+            .filter(|n| n.ends_with(".tmp"))
+            .collect();
+        assert!(hidden.is_empty(), "{hidden:?}");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn the_target_of_a_partial_file_is_its_name_without_partial() {
+        assert_eq!(
+            target_of_partial(Path::new("runs/x.partial.mcap")),
+            Some(PathBuf::from("runs/x.mcap"))
+        );
+        assert_eq!(
+            target_of_partial(Path::new("x.partial-3.mcap")),
+            Some(PathBuf::from("x.mcap"))
+        );
+        assert_eq!(
+            target_of_partial(Path::new("x.partial")),
+            Some(PathBuf::from("x"))
+        );
+        assert_eq!(target_of_partial(Path::new("x.mcap")), None);
+        assert_eq!(target_of_partial(Path::new(".partial.mcap")), None);
     }
 }

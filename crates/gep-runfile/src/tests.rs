@@ -108,7 +108,10 @@ fn summary(run: usize) -> SummaryMessage {
 /// Writes run 0 whole and run 1 up to generation 1 without its end; returns the file's
 /// length after each flushed chunk.
 fn write(path: &std::path::Path) -> Vec<u64> {
-    let mut w = RunWriter::create(path, &config()).unwrap();
+    // written in place (as a run's partial file is), so that its length after each chunk shows
+    let _ = std::fs::remove_file(path);
+    let file = std::fs::File::create(path).unwrap();
+    let mut w = RunWriter::create_in(file, path, &config()).unwrap();
     let mut ends = vec![std::fs::metadata(path).unwrap().len()];
     for run in 0..2 {
         let last = if run == 0 { 3 } else { 2 };
