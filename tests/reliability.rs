@@ -251,8 +251,9 @@ fn a_second_writer_of_one_output_is_refused() {
 }
 
 /// A bit flipped in a finished file: report, replay and repair name the damaged chunk and its
-/// offset, repair keeps every chunk that checks out (those after it too) and says what it
-/// dropped, and its file reads clean.
+/// offset, repair keeps every chunk that checks out and that the reader uses (those after
+/// it too, but not the end of a run the damage cut) and says what it dropped and cut, and its
+/// file reads clean.
 #[test]
 fn damage_is_reported_never_laundered() {
     let dir = scratch("damage");
@@ -296,13 +297,20 @@ fn damage_is_reported_never_laundered() {
             "{topic}: a record changed"
         );
     }
-    // the last run's end, after the damage, is kept
+    // the damaged chunk held the last run's final population: that run is cut after its
+    // generations (all kept), its summary (intact, after the damage) no longer claimed
     let last = whole
         .keys()
         .filter(|t| t.ends_with("/summary"))
         .max()
         .unwrap();
-    assert_eq!(kept.get(last), whole.get(last));
+    assert!(
+        !kept.contains_key(last),
+        "a cut run's summary is not claimed"
+    );
+    let generations = last.replace("/summary", "/evolution");
+    assert_eq!(kept.get(&generations), whole.get(&generations));
+    assert!(text(&o.stdout).contains("1 of 2 run(s) finished; run 1 cut at generation 8"));
 }
 
 #[test]
@@ -784,7 +792,7 @@ fn resume_report_and_replay_say_what_differs() {
 }
 
 /// The fault table: each row is asserted by the tests above.
-const FAULTS: [&str; 14] = [
+const FAULTS: [&str; 15] = [
     "| SIGINT (Ctrl-C) | during a generation | every finished generation; the generation in flight of each run being computed (one run per thread) is finished, then those runs' population, replay and summary; no run starts after it | `SIGINT: stopped; X.partial.mcap holds every finished generation; continue with: gepbot evolve ... --resume X.partial.mcap --out X.mcap`, exit 130 | yes |",
     "| SIGTERM (`scancel`, a Slurm time limit) | during a generation | as SIGINT | as SIGINT, exit 143 | yes |",
     "| a second SIGINT or SIGTERM | while closing | every flushed generation (no footer) | exit 130 / 143 at once; `gepbot repair` finishes the file | yes |",
@@ -796,7 +804,8 @@ const FAULTS: [&str; 14] = [
     "| an output named through a folder that does not exist yet (`nx/../X`) or a symbolic link, by any writer | start | the file the path lands on, untouched | `the file exists; choose another output, or add --force to replace it` (or `this output is also an input`), exit 2 | – |",
     "| an output that is a folder, a device or a pipe | start, before any work | what is there, untouched (even with `--force`) | `not a regular file (a folder, a device or a pipe is there); give the path of a file to write`, exit 2 | – |",
     "| a second process writing the same output (or a second `study` in one folder) | start | the first process's run, whole | `another gepbot process is writing it (it holds .X.mcap.lock); wait for it to end, or write elsewhere`, exit 2 | – |",
-    "| a damaged run file (a flipped bit, zeroed bytes, a bad CRC) | read | every chunk whose CRC checks out, before and after the damage | `report`: `PARTIAL: X: damaged: N bytes at byte B skipped (what); its records are left out`; `replay` and `export` print the same line; `repair` keeps what checks out and prints `dropped: N bytes at byte B skipped (what)` | from the repaired file |",
+    "| a damaged run file (a flipped bit, zeroed bytes, a bad CRC) | read | every chunk whose CRC checks out, before and after the damage; a run the damage breaks (a generation missing, or an end that does not close its last generation) is cut there, by every reader and in the repaired file (its later generations and its end left out); a damaged first chunk leaves the config in the file's metadata and attachment | `report`: `PARTIAL: X: damaged: N bytes at byte B skipped (what); its records are left out` and `PARTIAL: X: run k ends early, after n generation(s) (cut at generation n by a damaged chunk at byte B)`; `generalize`, `replay` and `export` print the same lines; `repair` keeps what the reader uses and prints `r of R run(s) finished; run k cut at generation n by a damaged chunk at byte B` and `dropped: N bytes at byte B skipped (what)`, and the repaired file records both (`report` of it: `... (cut at generation n by a damaged chunk at byte B of the file it was repaired from)`) | from the repaired file |",
+    "| bytes after the end of a finished file (a bad copy, an append) | read | the whole file; the bytes after its footer are counted, never read | `report`, `replay`, `export`, `generalize` and `repair`: `X: N bytes after the end of the finished file (ignored)`; not taken for a killed run | – |",
     "| a path with a control character (a line break, an escape) or a direction mark in `study --slurm` (the study folder, `--configs`, the binary) | start, before any folder is made | nothing is written | `PATH: a control character (a line break, an escape) in the path, which a Slurm script cannot hold; rename it or choose another folder`, the path escaped (`\\n`), exit 2; every path in the scripts and every printed command to copy (`submit with: sbatch ...`, `--resume ...`, `gepbot repair ...`) shell-quoted | – |",
     "| control characters or direction marks in a run file's or a config's text (a name, a world, an expression) | print | the text, as it is, in the files (JSON output escapes it as JSON) | `report` (text, Markdown), `replay`, `check`, `generalize`, `export`, `repair`, `sample`, `evolve`'s lines and every error print it escaped: `\\n`, `\\x1b`, `\\u{202e}` | – |",
 ];

@@ -28,6 +28,11 @@ pub struct Controller {
     pub truncated: bool,
     /// What of its run file was damaged and skipped.
     pub damaged: Vec<gep_runfile::Damage>,
+    /// Why its run is incomplete (it ends early, or damage cut it), and what its run file
+    /// holds that is not read, one line each (the run file's path first).
+    pub partial: Vec<String>,
+    /// Bytes after the end of its finished run file, ignored.
+    pub trailing: u64,
     /// A co-evolved team's members, member i playing role i (empty otherwise: every member
     /// runs `best`).
     pub members: Vec<Chromosome>,
@@ -120,6 +125,10 @@ impl Controller {
             header: file.config.clone(),
             truncated: file.truncated,
             damaged: file.damaged.clone(),
+            partial: crate::analysis::runs::run_note(path, data)
+                .into_iter()
+                .collect(),
+            trailing: file.trailing,
             members,
             role,
         })
@@ -190,6 +199,8 @@ impl Controller {
             header: file.config.clone(),
             truncated: file.truncated,
             damaged: file.damaged.clone(),
+            partial: Vec::new(),
+            trailing: file.trailing,
             members: t.chromosomes.clone(),
             role: None,
             exp,
@@ -230,22 +241,27 @@ impl Controller {
             header,
             truncated: false,
             damaged: Vec::new(),
+            partial: Vec::new(),
+            trailing: 0,
             members: Vec::new(),
             role: None,
         })
     }
 
-    /// One line per damaged part of its run file, for the terminal.
+    /// One line per damaged part of its run file, then one for bytes after its end, then
+    /// why its run is incomplete, for the terminal.
     pub fn damage_notes(&self) -> Vec<String> {
-        self.damaged
-            .iter()
-            .map(|d| {
-                format!(
-                    "gepbot: {}: damaged: {d}",
-                    crate::output::terminal_path(&self.source)
-                )
-            })
-            .collect()
+        let path = crate::output::terminal_path(&self.source);
+        let damaged = (self.damaged.iter()).map(|d| format!("gepbot: {path}: damaged: {d}"));
+        let trailing = (self.trailing > 0).then(|| {
+            format!(
+                "gepbot: {path}: {} bytes after the end of the finished file (ignored)",
+                self.trailing
+            )
+        });
+        let partial = (self.partial.iter())
+            .map(|p| format!("gepbot: partial: {}", crate::output::terminal(p)));
+        damaged.chain(trailing).chain(partial).collect()
     }
 
     /// The expressed chromosome.

@@ -9,8 +9,10 @@
 //!   process leaves every finished generation readable; [`files::RunOutput`] writes it beside
 //!   its name and renames it into place when complete.
 //! - [`RunFile`]: reads a file back, a killed or damaged one included (every chunk's CRC is
-//!   checked; a damaged chunk is skipped and reported, the intact ones after it kept);
-//!   [`repair`] makes such a file a finished one.
+//!   checked; a damaged chunk is skipped and reported, the intact ones after it kept, a run
+//!   it breaks cut there ([`Cut`]); bytes after a finished file's end counted and ignored);
+//!   [`repair`] makes such a file a finished one holding what the reader uses, and records
+//!   what it dropped and cut ([`RepairRecord`]).
 //! - [`shell`]: paths quoted for bash in the commands printed for the user to copy and in
 //!   scripts, and the characters that may not reach a terminal raw.
 //!
@@ -50,12 +52,13 @@ pub mod shell;
 pub mod topics;
 mod writer;
 
-pub use reader::{OwnedMessage, RunData, RunFile, TeamData, holds_nothing, read_run_file};
+pub use reader::{Cut, OwnedMessage, RunData, RunFile, TeamData, holds_nothing, read_run_file};
 pub use records::{
     BestMessage, ConfigMessage, EffectMessage, GenerationMessage, PartnersMessage,
     PopulationMessage, Record, SummaryMessage, TeamMessage, Time,
 };
-pub use scan::{Damage, Message, Scan, each_message};
+pub use repair::RepairRecord;
+pub use scan::{Damage, Item, Message, Scan, each_item, each_message};
 pub use writer::{Forward, RunWriter, Sink, SinkOp};
 
 #[cfg(test)]

@@ -1,19 +1,23 @@
 //! The reader of run files: the typed records of a finished, killed or damaged file (a run
-//! with a missing generation cut there), kept whole, without chromosomes, or verbatim.
+//! with a missing generation, or whose end does not close its last generation, cut there),
+//! kept whole, without chromosomes, or verbatim. A file whose config message was damaged
+//! gets its config from the metadata and attachment the writer puts before it.
 
 use std::collections::BTreeMap;
 use std::path::Path;
 
 use anyhow::anyhow;
+use serde::{Deserialize, Serialize};
 
 use gep_core::Chromosome;
 
 use crate::files::{MAX_RUN_FILE, read_bounded};
 use crate::records::{
     BestMessage, ConfigMessage, GenerationMessage, PartnersMessage, PopulationMessage,
-    PopulationSizes, SummaryMessage, TeamMessage,
+    PopulationSizes, SummaryMessage, TeamMessage, Time,
 };
-use crate::scan::{Damage, Message, each_message};
+use crate::repair::RepairRecord;
+use crate::scan::{Damage, Item, Message, each_item, each_message};
 use crate::topics::{CONFIG as CONFIG_TOPIC, RunTopic, TeamTopic};
 
 /// The bytes of the run file `path`: a regular file of at most [`MAX_RUN_FILE`] bytes (a
@@ -40,25 +44,122 @@ pub struct RunData {
     /// Its generation and best messages byte for byte, with their generation (only when read
     /// with [`RunFile::read_verbatim`]: what a resumed run copies).
     pub verbatim: Vec<(usize, OwnedMessage)>,
+    /// Where damage cut it (in this file, or in the file this one was repaired from): it
+    /// holds generations `0..cut.generation` and no end (last population, summary, replay).
+    pub cut: Option<Cut>,
+}
+
+/// Where a run was cut by damage: the generations before it are kept, the rest of the run
+/// (its later generations, last population, summary and replay) is not.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Cut {
+    /// The first generation not kept: the run holds generations `0..generation`.
+    pub generation: usize,
+    /// Where the damaged chunk that cut it starts (bytes from the start of the file), when
+    /// one lies after what is kept.
+    pub damage: Option<u64>,
+    /// Whether the cut was made when this file was repaired (the offset is then one of the
+    /// file it was repaired from).
+    #[serde(skip)]
+    pub repaired: bool,
+}
+
+impl std::fmt::Display for Cut {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let g = self.generation;
+        match (self.damage, self.repaired) {
+            (Some(o), false) => write!(f, "cut at generation {g} by a damaged chunk at byte {o}"),
+            (Some(o), true) => write!(
+                f,
+                "cut at generation {g} by a damaged chunk at byte {o} of the file it was repaired from"
+            ),
+            (None, false) => write!(
+                f,
+                "cut at generation {g} (what follows does not fit the run)"
+            ),
+            (None, true) => write!(
+                f,
+                "cut at generation {g} in the file it was repaired from (what followed did not fit the run)"
+            ),
+        }
+    }
+}
+
+/// Where the messages of one run stand in the file, to tell which damage cut it.
+#[derive(Default)]
+struct Offsets {
+    /// Each generation and best message's generation and offset.
+    generations: Vec<(usize, u64)>,
+    /// The offsets of its last population and summary.
+    end: Vec<u64>,
+    /// The offset of its first message.
+    first: Option<u64>,
+}
+
+impl Offsets {
+    /// Notes a message at `offset`: of `generation`, or of the run's end.
+    fn note(&mut self, generation: Option<usize>, offset: u64) {
+        self.first.get_or_insert(offset);
+        match generation {
+            Some(g) => self.generations.push((g, offset)),
+            None => self.end.push(offset),
+        }
+    }
+
+    /// The damaged part that cut the run at generation `at`: the first after what is kept,
+    /// preferably before the first message dropped; before the run's first message when
+    /// nothing is kept.
+    fn damage(&self, at: usize, damaged: &[Damage]) -> Option<u64> {
+        let kept = (self.generations.iter())
+            .filter(|(g, _)| *g < at)
+            .map(|(_, o)| *o)
+            .max();
+        let Some(kept) = kept else {
+            let first = self.first?;
+            return damaged
+                .iter()
+                .rev()
+                .find(|d| d.offset < first)
+                .map(|d| d.offset);
+        };
+        let dropped = (self.generations.iter())
+            .filter(|(g, _)| *g >= at)
+            .map(|(_, o)| *o)
+            .chain(self.end.iter().copied())
+            .filter(|&o| o > kept)
+            .min();
+        let after = |d: &&Damage| d.offset > kept;
+        (damaged.iter().filter(after))
+            .find(|d| dropped.is_none_or(|o| d.offset < o))
+            .or_else(|| damaged.iter().find(after))
+            .map(|d| d.offset)
+    }
 }
 
 impl RunData {
-    /// Cuts the run at its first missing generation (a damaged chunk): the generations after
-    /// the gap, its last population and its summary no longer describe one run. Whether it
-    /// was cut.
-    fn cut_at_gap(&mut self) -> bool {
+    /// Cuts the run where what it holds stops describing one run: at its first missing
+    /// generation (a damaged chunk), or after its last generation when its last population
+    /// and summary do not both close that generation (a chunk of its last generation or of
+    /// its end was damaged). The generation it was cut at.
+    fn cut_where_broken(&mut self) -> Option<usize> {
         let gap = |gens: &mut dyn Iterator<Item = usize>| gens.enumerate().find(|(i, g)| i != g);
         let a = gap(&mut self.generations.iter().map(|g| g.generation)).map(|(i, _)| i);
         let b = gap(&mut self.best.iter().map(|b| b.generation)).map(|(i, _)| i);
-        let Some(at) = a.into_iter().chain(b).min() else {
-            return false;
-        };
+        let reached = self.generations.len();
+        let at = a.into_iter().chain(b).min().or_else(|| {
+            let closed = match (&self.population, &self.summary) {
+                (None, None) => return None,
+                (Some(p), Some(s)) => s.generations == reached && p.generation + 1 == reached,
+                _ => false,
+            };
+            (!closed).then_some(reached)
+        })?;
         self.generations.retain(|g| g.generation < at);
         self.best.retain(|b| b.generation < at);
         self.verbatim.retain(|(g, _)| *g < at);
         self.population = None;
         self.summary = None;
-        true
+        Some(at)
     }
 }
 
@@ -98,14 +199,23 @@ impl TeamData {
         Some(team)
     }
 
-    /// Cuts the team-run at its first missing generation, as [`RunData`]'s runs are.
-    fn cut_at_gap(&mut self) {
+    /// Cuts the team-run at its first missing generation, as [`RunData`]'s runs are; the
+    /// team it ended with is dropped unless it closes the last generation kept and every
+    /// role's run is whole.
+    fn cut_where_broken(&mut self, runs: &BTreeMap<usize, RunData>) {
         let at = (self.partners.iter().enumerate())
             .find(|(i, p)| *i != p.generation)
             .map(|(i, _)| i);
         if let Some(at) = at {
             self.partners.retain(|p| p.generation < at);
             self.verbatim.retain(|(g, _)| *g < at);
+            self.summary = None;
+        }
+        let whole = |t: &TeamMessage| {
+            t.generation + 1 == self.partners.len()
+                && (t.roles.iter()).all(|r| runs.get(r).is_some_and(|r| r.summary.is_some()))
+        };
+        if self.summary.as_ref().is_some_and(|t| !whole(t)) {
             self.summary = None;
         }
     }
@@ -124,6 +234,11 @@ pub struct RunFile {
     pub truncated: bool,
     /// The damaged chunks and unreadable bytes skipped (their records are missing).
     pub damaged: Vec<Damage>,
+    /// Bytes after the end of the finished file, ignored.
+    pub trailing: u64,
+    /// What the repair that wrote this file dropped and cut, if it was written by
+    /// `gepbot repair`.
+    pub repaired: Option<RepairRecord>,
 }
 
 impl RunFile {
@@ -166,10 +281,16 @@ impl RunFile {
         impl std::error::Error for Found {}
         let buf = read_run_file(path)?;
         let mut config: Option<ConfigMessage> = None;
-        let read = each_message(&buf, |m| {
-            if m.topic != CONFIG_TOPIC {
-                return Ok(());
-            }
+        let mut header = Header::default();
+        let read = each_item(&buf, |item| {
+            let m = match item {
+                Item::Message(m) if m.topic == CONFIG_TOPIC => m,
+                Item::Message(_) => return Ok(()),
+                other => {
+                    header.note(other);
+                    return Ok(());
+                }
+            };
             config =
                 Some(serde_json::from_slice(m.data).map_err(|e| {
                     anyhow!("message on {CONFIG_TOPIC} is not valid gepbot JSON: {e}")
@@ -178,9 +299,8 @@ impl RunFile {
         });
         match read {
             Err(e) if !e.is::<Found>() => Err(anyhow!("{}: {e}", path.display())),
-            _ => config.ok_or_else(|| {
-                anyhow!("{}: an MCAP file but not a gepbot run file (no {CONFIG_TOPIC} message); give a file written by `gepbot evolve`", path.display())
-            }),
+            _ => (config.or_else(|| header.config()))
+                .ok_or_else(|| anyhow!("{}: {}", path.display(), not_a_run_file())),
         }
     }
 
@@ -197,9 +317,18 @@ impl RunFile {
             verbatim,
         } = parts;
         let mut config: Option<ConfigMessage> = None;
+        let mut header = Header::default();
         let mut runs: BTreeMap<usize, RunData> = BTreeMap::new();
+        let mut offsets: BTreeMap<usize, Offsets> = BTreeMap::new();
         let mut teams: BTreeMap<usize, TeamData> = BTreeMap::new();
-        let scan = each_message(buf, |m| {
+        let scan = each_item(buf, |item| {
+            let m = match item {
+                Item::Message(m) => m,
+                other => {
+                    header.note(other);
+                    return Ok(());
+                }
+            };
             let topic = m.topic;
             let data = m.data;
             let bad =
@@ -234,10 +363,12 @@ impl RunFile {
                 run,
                 ..RunData::default()
             });
+            let at = offsets.entry(run).or_default();
             match kind {
                 RunTopic::Evolution => {
                     let g: GenerationMessage = serde_json::from_slice(data).map_err(bad)?;
                     entry.seed = g.seed;
+                    at.note(Some(g.generation), m.offset);
                     if verbatim {
                         entry.verbatim.push((g.generation, OwnedMessage::of(m)));
                     }
@@ -245,33 +376,68 @@ impl RunFile {
                 }
                 RunTopic::Best if chromosomes => {
                     let b: BestMessage = serde_json::from_slice(data).map_err(bad)?;
+                    at.note(Some(b.generation), m.offset);
                     if verbatim {
                         entry.verbatim.push((b.generation, OwnedMessage::of(m)));
                     }
                     entry.best.push(b);
                 }
                 RunTopic::Population if chromosomes => {
+                    at.note(None, m.offset);
                     entry.population = Some(serde_json::from_slice(data).map_err(bad)?)
                 }
                 RunTopic::Population => {
+                    at.note(None, m.offset);
                     let p: PopulationSizes = serde_json::from_slice(data).map_err(bad)?;
                     entry.population = Some(p.into());
                 }
                 RunTopic::Summary => {
+                    at.note(None, m.offset);
                     entry.summary = Some(serde_json::from_slice(data).map_err(bad)?)
                 }
                 RunTopic::Best => {}
             }
             Ok(())
         })?;
-        let config = config.ok_or_else(|| {
-            anyhow!("an MCAP file but not a gepbot run file (no {CONFIG_TOPIC} message); give a file written by `gepbot evolve`")
-        })?;
-        for r in runs.values_mut() {
-            r.cut_at_gap();
+        let repaired = header.end.as_ref().and_then(RepairRecord::from_metadata);
+        let config =
+            (config.or_else(|| header.config())).ok_or_else(|| anyhow!(not_a_run_file()))?;
+        for (k, r) in runs.iter_mut() {
+            let Some(at) = r.cut_where_broken() else {
+                continue;
+            };
+            let offsets = offsets.get(k);
+            r.cut = Some(Cut {
+                generation: at,
+                damage: offsets.and_then(|o| o.damage(at, &scan.damaged)),
+                repaired: false,
+            });
+        }
+        // a run without an end, with damage after the last of it: its end was in that damage
+        for (k, r) in runs.iter_mut() {
+            let unended = r.cut.is_none() && r.population.is_none() && r.summary.is_none();
+            let at = r.generations.len();
+            let damage = offsets.get(k).and_then(|o| o.damage(at, &scan.damaged));
+            if unended && at > 0 && damage.is_some() {
+                r.cut = Some(Cut {
+                    generation: at,
+                    damage,
+                    repaired: false,
+                });
+            }
+        }
+        for (k, cut) in repaired.iter().flat_map(|r| &r.cut) {
+            let r = runs.entry(*k).or_insert_with(|| RunData {
+                run: *k,
+                ..RunData::default()
+            });
+            r.cut.get_or_insert_with(|| Cut {
+                repaired: true,
+                ..cut.clone()
+            });
         }
         for t in teams.values_mut() {
-            t.cut_at_gap();
+            t.cut_where_broken(&runs);
         }
         Ok(RunFile {
             config,
@@ -279,6 +445,8 @@ impl RunFile {
             teams: teams.into_values().collect(),
             truncated: scan.truncated,
             damaged: scan.damaged,
+            trailing: scan.trailing,
+            repaired,
         })
     }
 
@@ -291,6 +459,71 @@ impl RunFile {
             } else {
                 anyhow!("--run {k}: the file holds runs {}", have.join(", "))
             }
+        })
+    }
+}
+
+/// Why bytes that are MCAP are not read as a run file.
+fn not_a_run_file() -> String {
+    format!(
+        "an MCAP file but not a gepbot run file (no {CONFIG_TOPIC} message, nor the config in its metadata and attachment); give a file written by `gepbot evolve`"
+    )
+}
+
+/// The records the writer puts before the config message (`RunWriter::create`): the
+/// metadata `gepbot` (config, name, version, seeds, start) and the attachment `config.toml`;
+/// and the end metadata `gepbot_end`.
+#[derive(Default)]
+struct Header {
+    /// The keys of the metadata `gepbot`.
+    start: Option<BTreeMap<String, String>>,
+    /// The text of the attachment `config.toml` (its CRC checked).
+    config: Option<String>,
+    /// The keys of the metadata `gepbot_end`.
+    end: Option<BTreeMap<String, String>>,
+}
+
+impl Header {
+    /// Keeps `item` if it is one of the header's records.
+    fn note(&mut self, item: &Item) {
+        match item {
+            Item::Metadata { name, metadata } if *name == "gepbot" => {
+                self.start.get_or_insert_with(|| (*metadata).clone());
+            }
+            Item::Metadata { name, metadata } if *name == "gepbot_end" => {
+                self.end = Some((*metadata).clone());
+            }
+            Item::Attachment { name, data } if *name == "config.toml" => {
+                if let Ok(text) = std::str::from_utf8(data) {
+                    self.config.get_or_insert_with(|| text.to_string());
+                }
+            }
+            _ => {}
+        }
+    }
+
+    /// The config message the header records (the attachment's config, else the
+    /// metadata's), if every key of it is there.
+    fn config(&self) -> Option<ConfigMessage> {
+        let meta = self.start.as_ref()?;
+        let config = self
+            .config
+            .clone()
+            .or_else(|| meta.get("config").cloned())?;
+        let seeds = meta.get("seeds")?;
+        let seeds = (seeds.split(',').filter(|s| !s.is_empty()))
+            .map(|pair| {
+                let (r, s) = pair.split_once(':')?;
+                Some((r.parse().ok()?, s.parse().ok()?))
+            })
+            .collect::<Option<Vec<(usize, u64)>>>()?;
+        Some(ConfigMessage {
+            timestamp: Time::default(),
+            config,
+            name: meta.get("name")?.clone(),
+            version: meta.get("version")?.clone(),
+            seeds,
+            started_unix: meta.get("started_unix")?.parse().ok()?,
         })
     }
 }

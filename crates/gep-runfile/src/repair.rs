@@ -1,16 +1,19 @@
-//! Repair: every complete message of a run file (typically the partial file of a killed run,
-//! which has no footer) rewritten as a finished MCAP file with its summary, chunk indexes and
-//! statistics, so that every MCAP reader opens it.
+//! Repair: what the reader uses of a run file (typically the partial file of a killed run,
+//! which has no footer, or a damaged one) rewritten as a finished MCAP file with its summary,
+//! chunk indexes and statistics, so that every MCAP reader opens it. A run the reader cuts
+//! at damage is cut there in the repaired file too (its later generations and its end left
+//! out), and the file records what was dropped and cut ([`RepairRecord`]).
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use anyhow::anyhow;
+use serde::Deserialize;
 
 use crate::files;
-use crate::reader::RunFile;
-use crate::scan::{Damage, each_message};
-use crate::topics::CONFIG;
+use crate::reader::{Cut, RunFile};
+use crate::scan::{Damage, Message, each_message};
+use crate::topics::{CONFIG, RunTopic, TeamTopic};
 use crate::writer::{RunWriter, Sink};
 
 /// What a repair kept.
@@ -24,10 +27,71 @@ pub struct Repaired {
     pub dropped: Vec<Damage>,
     /// Messages left out because their channel was declared in a damaged chunk.
     pub orphans: usize,
-    /// Runs that reached their summary.
+    /// Runs that reached their summary (a run cut at damage did not).
     pub finished: usize,
     /// Runs the file was started with.
     pub runs: usize,
+    /// The runs cut at damage, by run index: each holds only the generations before its cut.
+    pub cut: Vec<(usize, Cut)>,
+    /// Bytes after the end of the finished input, ignored.
+    pub trailing: u64,
+}
+
+/// What a repaired file records of its repair (the end metadata `gepbot_end`), read back as
+/// [`RunFile::repaired`].
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct RepairRecord {
+    /// Whether the input ended early (a killed run).
+    pub ended_early: bool,
+    /// The damaged chunks and unreadable bytes of the input left out (offsets in the input).
+    pub dropped: Vec<Damage>,
+    /// The runs cut at damage, by run index (offsets in the input).
+    pub cut: Vec<(usize, Cut)>,
+    /// Bytes after the end of the finished input, ignored.
+    pub trailing: u64,
+}
+
+impl RepairRecord {
+    /// The end metadata of a repaired file: `repaired`, `ended_early`, `dropped` (for people),
+    /// `damage` and `cut` (JSON), `trailing` (when there were such bytes).
+    pub fn to_metadata(&self) -> anyhow::Result<BTreeMap<String, String>> {
+        let mut meta = BTreeMap::new();
+        meta.insert("repaired".to_string(), "true".to_string());
+        meta.insert("ended_early".to_string(), self.ended_early.to_string());
+        if !self.dropped.is_empty() {
+            let dropped: Vec<String> = self.dropped.iter().map(ToString::to_string).collect();
+            meta.insert("dropped".to_string(), dropped.join("; "));
+            meta.insert("damage".to_string(), serde_json::to_string(&self.dropped)?);
+        }
+        if !self.cut.is_empty() {
+            meta.insert("cut".to_string(), serde_json::to_string(&self.cut)?);
+        }
+        if self.trailing > 0 {
+            meta.insert("trailing".to_string(), self.trailing.to_string());
+        }
+        Ok(meta)
+    }
+
+    /// The record of the end metadata `meta`, if it is a repaired file's (a key that does not
+    /// parse reads as empty: the runs it cut still have no end).
+    pub fn from_metadata(meta: &BTreeMap<String, String>) -> Option<Self> {
+        if meta.get("repaired").map(String::as_str) != Some("true") {
+            return None;
+        }
+        fn json<T: for<'a> Deserialize<'a> + Default>(v: Option<&String>) -> T {
+            v.and_then(|v| serde_json::from_str(v).ok())
+                .unwrap_or_default()
+        }
+        Some(RepairRecord {
+            ended_early: meta.get("ended_early").map(String::as_str) == Some("true"),
+            dropped: json(meta.get("damage")),
+            cut: json(meta.get("cut")),
+            trailing: meta
+                .get("trailing")
+                .and_then(|t| t.parse().ok())
+                .unwrap_or(0),
+        })
+    }
 }
 
 /// `x.partial.mcap` → `x.repaired.mcap`; `x.mcap` → `x.repaired.mcap`.
@@ -58,29 +122,92 @@ pub fn repair(input: &Path, out: &Path, force: bool) -> anyhow::Result<Repaired>
         orphans: scan.orphans,
         finished: file.runs.iter().filter(|r| r.summary.is_some()).count(),
         runs: file.config.seeds.len(),
+        cut: cuts(&file),
+        trailing: scan.trailing,
     })
 }
 
-/// Copies every complete message but the config message (which `RunWriter` writes first).
+/// The runs of `file` cut at damage (in it, or in the file it was repaired from).
+fn cuts(file: &RunFile) -> Vec<(usize, Cut)> {
+    (file.runs.iter())
+        .filter_map(|r| Some((r.run, r.cut.clone()?)))
+        .collect()
+}
+
+/// The generation of a generation, best or partners message.
+#[derive(Deserialize)]
+struct Generation {
+    generation: usize,
+}
+
+/// Whether `m` is a message the reader uses of `file`: every message of a run that is not
+/// cut; of a cut run, its generations before the cut (not its end or replay); of a
+/// co-evolved team-run, the partners the reader keeps, and its end only if the reader
+/// keeps the team it ended with.
+fn kept(file: &RunFile, m: &Message) -> bool {
+    let generation = || {
+        serde_json::from_slice::<Generation>(m.data)
+            .ok()
+            .map(|g| g.generation)
+    };
+    if let Some((k, kind)) = RunTopic::parse(m.topic) {
+        let Some(r) = file.runs.iter().find(|r| r.run == k) else {
+            return false;
+        };
+        return match (&r.cut, kind) {
+            (None, _) => true,
+            (Some(c), RunTopic::Evolution | RunTopic::Best) => {
+                generation().is_some_and(|g| g < c.generation)
+            }
+            (Some(_), _) => false,
+        };
+    }
+    if let Some((k, kind)) = TeamTopic::parse(m.topic) {
+        let Some(t) = file.teams.iter().find(|t| t.team == k) else {
+            return false;
+        };
+        return match kind {
+            TeamTopic::Partners => generation().is_some_and(|g| g < t.partners.len()),
+            TeamTopic::Summary => t.summary.is_some(),
+        };
+    }
+    // a replay's scene, under `/run<k>/` or `/team<k>/`: kept with the run's (team's) end
+    let owner = |prefix: &str| -> Option<usize> {
+        let rest = m.topic.strip_prefix(prefix)?;
+        rest.split_once('/')?.0.parse().ok()
+    };
+    if let Some(k) = owner("/run") {
+        return file.runs.iter().any(|r| r.run == k && r.cut.is_none());
+    }
+    if let Some(k) = owner("/team") {
+        return file
+            .teams
+            .iter()
+            .any(|t| t.team == k && t.summary.is_some());
+    }
+    true
+}
+
+/// Copies every complete message the reader uses but the config message (which `RunWriter`
+/// writes first), then records what was dropped and cut.
 fn copy(buf: &[u8], temp: &Path, file: &RunFile) -> anyhow::Result<(usize, crate::scan::Scan)> {
     let mut w = RunWriter::create(temp, &file.config)?;
     let mut n = 1;
     let scan = each_message(buf, |m| {
-        if m.topic == CONFIG {
+        if m.topic == CONFIG || !kept(file, m) {
             return Ok(());
         }
         w.raw(m.topic, m.schema, m.log_time, m.data.to_vec())?;
         n += 1;
         Ok(())
     })?;
-    let mut meta = BTreeMap::new();
-    meta.insert("repaired".to_string(), "true".to_string());
-    meta.insert("ended_early".to_string(), scan.truncated.to_string());
-    if !scan.damaged.is_empty() {
-        let dropped: Vec<String> = scan.damaged.iter().map(ToString::to_string).collect();
-        meta.insert("dropped".to_string(), dropped.join("; "));
-    }
-    w.finish_with(meta)?;
+    let record = RepairRecord {
+        ended_early: scan.truncated,
+        dropped: scan.damaged.clone(),
+        cut: cuts(file),
+        trailing: scan.trailing,
+    };
+    w.finish_with(record.to_metadata()?)?;
     Ok((n, scan))
 }
 

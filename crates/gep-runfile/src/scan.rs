@@ -1,9 +1,11 @@
 //! Every complete message of an MCAP file, record by record: each chunk's CRC checked, a
 //! damaged chunk (or unreadable bytes) skipped and reported with its offset, the intact chunks
 //! after it kept, and a file that ends early (a killed run) told apart from one damaged
-//! inside. No allocation exceeds the file's size or a bounded chunk.
+//! inside. A finished file's end is found by its footer, so bytes appended after it are
+//! counted and ignored, never read as records. No allocation exceeds the file's size or a
+//! bounded chunk.
 
-use std::collections::HashMap;
+use std::collections::{BTreeMap, HashMap};
 
 use anyhow::bail;
 use mcap::records::{ChunkHeader, Record};
@@ -18,10 +20,33 @@ pub struct Message<'a> {
     pub log_time: u64,
     /// The payload.
     pub data: &'a [u8],
+    /// Where the record holding it (its chunk) starts, in bytes from the start of the file.
+    pub offset: u64,
+}
+
+/// One thing a file holds that a reader may want: a message, a metadata record or an
+/// attachment (the last two stand outside the chunks).
+pub enum Item<'a> {
+    /// A message.
+    Message(Message<'a>),
+    /// A metadata record: its name and its keys.
+    Metadata {
+        /// The record's name.
+        name: &'a str,
+        /// Its keys and values.
+        metadata: &'a BTreeMap<String, String>,
+    },
+    /// An attachment (its CRC checked): its name and bytes.
+    Attachment {
+        /// The attachment's name.
+        name: &'a str,
+        /// Its bytes.
+        data: &'a [u8],
+    },
 }
 
 /// Bytes of a file that did not check out and were skipped.
-#[derive(Clone, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct Damage {
     /// Where they start (bytes from the start of the file).
     pub offset: u64,
@@ -51,6 +76,8 @@ pub struct Scan {
     pub damaged: Vec<Damage>,
     /// Messages skipped because their channel was declared in a damaged chunk.
     pub orphans: usize,
+    /// Bytes after the end of a finished file (after its footer and closing magic), ignored.
+    pub trailing: u64,
 }
 
 thread_local! {
@@ -106,12 +133,13 @@ struct Channels {
 }
 
 impl Channels {
-    /// Handles one record; a message goes to `f`. `Ok(false)`: a message on a channel never
-    /// declared.
+    /// Handles one record of the record at `offset`; a message, a metadata record or an
+    /// attachment goes to `f`. `Ok(false)`: a message on a channel never declared.
     fn record(
         &mut self,
         r: Record,
-        f: &mut impl FnMut(&Message) -> anyhow::Result<()>,
+        offset: usize,
+        f: &mut impl FnMut(&Item) -> anyhow::Result<()>,
     ) -> anyhow::Result<bool> {
         match r {
             Record::Schema { header, .. } => {
@@ -125,13 +153,22 @@ impl Channels {
                     return Ok(false);
                 };
                 let schema = self.schemas.get(schema_id).map_or("", String::as_str);
-                f(&Message {
+                f(&Item::Message(Message {
                     topic,
                     schema,
                     log_time: header.log_time,
                     data: &data,
-                })?;
+                    offset: offset as u64,
+                }))?;
             }
+            Record::Metadata(m) => f(&Item::Metadata {
+                name: &m.name,
+                metadata: &m.metadata,
+            })?,
+            Record::Attachment { header, data, .. } => f(&Item::Attachment {
+                name: &header.name,
+                data: &data,
+            })?,
             _ => {}
         }
         Ok(true)
@@ -178,18 +215,20 @@ fn next_good_chunk(buf: &[u8], pos: usize) -> Option<usize> {
         })
 }
 
-/// Calls `f` on every message of one chunk's records; how many had no declared channel.
+/// Calls `f` on every message of the records of the chunk at `offset`; how many had no
+/// declared channel.
 fn chunk_messages(
     records: &[u8],
+    offset: usize,
     channels: &mut Channels,
-    f: &mut impl FnMut(&Message) -> anyhow::Result<()>,
+    f: &mut impl FnMut(&Item) -> anyhow::Result<()>,
 ) -> anyhow::Result<(usize, bool)> {
     let mut orphans = 0;
     for r in mcap::read::LinearReader::sans_magic(records) {
         let Ok(r) = r else {
             return Ok((orphans, false));
         };
-        if !channels.record(r, f)? {
+        if !channels.record(r, offset, f)? {
             orphans += 1;
         }
     }
@@ -201,6 +240,18 @@ fn chunk_messages(
 pub fn each_message(
     buf: &[u8],
     mut f: impl FnMut(&Message) -> anyhow::Result<()>,
+) -> anyhow::Result<Scan> {
+    each_item(buf, |item| match item {
+        Item::Message(m) => f(m),
+        _ => Ok(()),
+    })
+}
+
+/// Calls `f` on every complete message, metadata record and attachment of an MCAP file in
+/// file order, as [`each_message`] does for messages.
+pub fn each_item(
+    buf: &[u8],
+    mut f: impl FnMut(&Item) -> anyhow::Result<()>,
 ) -> anyhow::Result<Scan> {
     if buf.len() < 8 || &buf[..8] != mcap::MAGIC {
         bail!(
@@ -232,7 +283,7 @@ pub fn each_message(
         match record {
             Record::Chunk { header, data } => match chunk_records(&header, &data) {
                 Ok(records) => {
-                    let (orphans, whole) = chunk_messages(&records, &mut channels, &mut f)?;
+                    let (orphans, whole) = chunk_messages(&records, pos, &mut channels, &mut f)?;
                     scan.orphans += orphans;
                     if !whole {
                         scan.damaged
@@ -241,21 +292,34 @@ pub fn each_message(
                 }
                 Err(e) => scan.damaged.push(damage(pos, end, &e.to_string())),
             },
-            Record::DataEnd(end) => {
+            Record::DataEnd(data_end) => {
                 // every byte before it: a damaged record outside the chunks shows here
                 let crc = crc32fast::hash(&buf[..pos]);
-                if end.data_section_crc != 0
-                    && crc != end.data_section_crc
+                if data_end.data_section_crc != 0
+                    && crc != data_end.data_section_crc
                     && scan.damaged.is_empty()
                 {
                     let what = "the data section's CRC does not match, though every chunk's does";
                     scan.damaged.push(damage(0, pos, what));
                 }
-                scan.damaged.extend(summary_damage(buf));
-                break;
+                // the footer found after the summary section, or else at the file's end
+                let (footer, finished) = match footer_after(buf, end) {
+                    Some(footer) => (Some(footer), true),
+                    None => (
+                        buf.len().checked_sub(8 + FOOTER),
+                        buf.ends_with(mcap::MAGIC),
+                    ),
+                };
+                if finished && let Some(footer) = footer {
+                    scan.trailing = (buf.len() - (footer + FOOTER + 8)) as u64;
+                }
+                scan.damaged
+                    .extend(footer.and_then(|f| summary_damage(buf, f)));
+                scan.truncated = !finished;
+                return Ok(scan);
             }
             r => {
-                if !channels.record(r, &mut f)? {
+                if !channels.record(r, pos, &mut f)? {
                     scan.orphans += 1;
                 }
             }
@@ -266,14 +330,36 @@ pub fn each_message(
     Ok(scan)
 }
 
-/// The summary section (the file's index, after the data) when its CRC does not match.
-fn summary_damage(buf: &[u8]) -> Option<Damage> {
-    // the footer: opcode, length, summary start, summary offset start, summary CRC, magic
-    let footer = buf.len().checked_sub(8 + 29)?;
-    let f = buf.get(footer..buf.len() - 8)?;
+/// The length of a footer record: opcode, length, summary start, summary offset start,
+/// summary CRC.
+const FOOTER: usize = 1 + 8 + 8 + 8 + 4;
+
+/// The opcode of the footer record.
+const FOOTER_OP: u8 = 0x02;
+
+/// Where the footer starts when the records from `pos` (the summary section, after the data
+/// end record) lead to one followed by the closing magic: only their opcodes and lengths are
+/// read, so bytes after the file's end are never parsed (nor allocated for).
+fn footer_after(buf: &[u8], mut pos: usize) -> Option<usize> {
+    loop {
+        let head = buf.get(pos..pos + 9)?;
+        let len = usize::try_from(u64::from_le_bytes(head[1..9].try_into().ok()?)).ok()?;
+        let end = (pos + 9).checked_add(len).filter(|&e| e <= buf.len())?;
+        if head[0] == FOOTER_OP {
+            return (end == pos + FOOTER && buf.get(end..end + 8) == Some(mcap::MAGIC))
+                .then_some(pos);
+        }
+        pos = end;
+    }
+}
+
+/// The summary section (the file's index, after the data) when its CRC does not match, the
+/// footer at `footer`.
+fn summary_damage(buf: &[u8], footer: usize) -> Option<Damage> {
+    let f = buf.get(footer..footer + FOOTER)?;
     let start = u64::from_le_bytes(f[9..17].try_into().ok()?);
     let crc = u32::from_le_bytes(f[25..29].try_into().ok()?);
-    if f[0] != 0x02 || crc == 0 {
+    if f[0] != FOOTER_OP || crc == 0 {
         return None;
     }
     let from = usize::try_from(start)
@@ -281,7 +367,8 @@ fn summary_damage(buf: &[u8]) -> Option<Damage> {
         .filter(|&s| s > 0 && s <= footer)
         .unwrap_or(footer);
     let got = crc32fast::hash(&buf[from..footer + 25]);
-    (got != crc).then(|| damage(from, buf.len(), "the summary section's CRC does not match"))
+    let to = footer + FOOTER + 8;
+    (got != crc).then(|| damage(from, to, "the summary section's CRC does not match"))
 }
 
 fn damage(from: usize, to: usize, what: &str) -> Damage {

@@ -366,3 +366,260 @@ fn no_bit_flip_changes_a_record_unnoticed() {
         "most flips are reported ({reported})"
     );
 }
+
+/// Bytes allocated by this thread (every test runs on a thread of its own).
+mod counting {
+    use std::alloc::{GlobalAlloc, Layout, System};
+    use std::cell::Cell;
+
+    thread_local! {
+        static ALLOCATED: Cell<u64> = const { Cell::new(0) };
+    }
+
+    /// The system allocator, counting the bytes each thread asks for.
+    pub struct Counting;
+
+    fn count(bytes: usize) {
+        let _ = ALLOCATED.try_with(|a| a.set(a.get() + bytes as u64));
+    }
+
+    // SAFETY: every call is the system allocator's, with the same arguments
+    unsafe impl GlobalAlloc for Counting {
+        unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+            count(layout.size());
+            unsafe { System.alloc(layout) }
+        }
+        unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
+            count(layout.size());
+            unsafe { System.alloc_zeroed(layout) }
+        }
+        unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+            unsafe { System.dealloc(ptr, layout) }
+        }
+        unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+            count(new_size);
+            unsafe { System.realloc(ptr, layout, new_size) }
+        }
+    }
+
+    #[global_allocator]
+    static COUNTING: Counting = Counting;
+
+    /// Bytes `f` allocated on this thread.
+    pub fn allocated_by<T>(f: impl FnOnce() -> T) -> (T, u64) {
+        let before = ALLOCATED.with(Cell::get);
+        let out = f();
+        (out, ALLOCATED.with(Cell::get) - before)
+    }
+}
+
+/// Where the chunk holding the first message on `topic` (with `generation`, if given) starts.
+fn chunk_of(buf: &[u8], topic: &str, generation: Option<usize>) -> usize {
+    let mut at = None;
+    each_message(buf, |m| {
+        let g = serde_json::from_slice::<serde_json::Value>(m.data)?["generation"].as_u64();
+        if at.is_none() && m.topic == topic && generation.is_none_or(|want| g == Some(want as u64))
+        {
+            at = Some(m.offset as usize);
+        }
+        Ok(())
+    })
+    .unwrap();
+    at.unwrap_or_else(|| panic!("no chunk holds {topic} {generation:?}"))
+}
+
+/// `buf` with one bit flipped in the middle of the chunk at `chunk` (in its compressed
+/// records).
+fn flipped(buf: &[u8], chunk: usize) -> Vec<u8> {
+    let len = u64::from_le_bytes(buf[chunk + 1..chunk + 9].try_into().unwrap()) as usize;
+    let mut out = buf.to_vec();
+    out[chunk + 9 + len * 3 / 4] ^= 1 << 4;
+    out
+}
+
+/// Repairs `buf` (written to `name`) into `name`.repaired.mcap; the report and the repaired
+/// file read back.
+fn repaired(name: &str, buf: &[u8]) -> (crate::repair::Repaired, RunFile, Vec<Raw>) {
+    let path = scratch(name);
+    std::fs::write(&path, buf).unwrap();
+    let out = crate::repair::repaired_path(&path);
+    let _ = std::fs::remove_file(&out);
+    let r = crate::repair::repair(&path, &out, false).unwrap();
+    let fixed = std::fs::read(&out).unwrap();
+    let (kept, scan) = messages(&fixed).unwrap();
+    assert!(scan.damaged.is_empty() && !scan.truncated && scan.trailing == 0);
+    (r, RunFile::from_bytes(&fixed).unwrap(), kept)
+}
+
+#[test]
+fn a_run_whose_last_generation_is_damaged_is_cut_and_repaired_cut() {
+    let path = scratch("last-generation.mcap");
+    write(&path);
+    let clean = std::fs::read(&path).unwrap();
+    let at = chunk_of(&clean, "/run0/evolution", Some(2));
+    let buf = flipped(&clean, at);
+    // the run's end is intact, but it does not close the generations kept: not claimed
+    let f = RunFile::from_bytes(&buf).unwrap();
+    let r0 = f.run(0).unwrap();
+    assert_eq!(r0.generations.len(), 2);
+    assert!(r0.summary.is_none() && r0.population.is_none());
+    let cut = crate::Cut {
+        generation: 2,
+        damage: Some(at as u64),
+        repaired: false,
+    };
+    assert_eq!(r0.cut, Some(cut.clone()));
+    assert_eq!(
+        cut.to_string(),
+        format!("cut at generation 2 by a damaged chunk at byte {at}")
+    );
+    assert!(f.run(1).unwrap().cut.is_none(), "run 1 is only unfinished");
+    // the repaired file holds what the reader uses, and says what was dropped and cut
+    let (r, fixed, kept) = repaired("last-generation.partial.mcap", &buf);
+    assert_eq!((r.finished, r.runs), (0, 2));
+    assert_eq!(r.cut, vec![(0, cut.clone())]);
+    let fr0 = fixed.run(0).unwrap();
+    assert_eq!(fr0.generations, r0.generations);
+    assert!(fr0.summary.is_none() && fr0.population.is_none());
+    let repaired_cut = crate::Cut {
+        repaired: true,
+        ..cut.clone()
+    };
+    assert_eq!(fr0.cut, Some(repaired_cut.clone()));
+    assert!(
+        repaired_cut
+            .to_string()
+            .ends_with("of the file it was repaired from")
+    );
+    let record = fixed.repaired.clone().expect("a repaired file says so");
+    assert_eq!(record.dropped, f.damaged);
+    assert_eq!(record.cut, vec![(0, cut)]);
+    assert!(!record.ended_early);
+    for gone in [
+        "/run0/population",
+        "/run0/summary",
+        "/run0/arena",
+        "/run0/robot",
+    ] {
+        assert!(kept.iter().all(|(t, _)| t != gone), "{gone} was kept");
+    }
+    // run 1, not cut, is copied whole
+    assert_eq!(
+        fixed.run(1).unwrap().generations,
+        f.run(1).unwrap().generations
+    );
+}
+
+#[test]
+fn a_run_whose_end_is_damaged_is_cut_where_its_generations_end() {
+    let path = scratch("end.mcap");
+    write(&path);
+    let clean = std::fs::read(&path).unwrap();
+    let at = chunk_of(&clean, "/run0/summary", None);
+    let f = RunFile::from_bytes(&flipped(&clean, at)).unwrap();
+    let r0 = f.run(0).unwrap();
+    assert_eq!(r0.generations.len(), 3, "every generation is kept");
+    assert_eq!(
+        r0.cut,
+        Some(crate::Cut {
+            generation: 3,
+            damage: Some(at as u64),
+            repaired: false
+        })
+    );
+    // a killed run without damage after it is not cut
+    assert!(f.run(1).unwrap().cut.is_none());
+    let (r, fixed, _) = repaired("end.partial.mcap", &flipped(&clean, at));
+    assert_eq!(r.cut.len(), 1);
+    assert!(
+        fixed
+            .run(0)
+            .unwrap()
+            .cut
+            .as_ref()
+            .is_some_and(|c| c.repaired)
+    );
+}
+
+#[test]
+fn a_damaged_config_chunk_leaves_the_config_in_the_header() {
+    let path = scratch("header.mcap");
+    write(&path);
+    let clean = std::fs::read(&path).unwrap();
+    let at = chunk_of(&clean, crate::topics::CONFIG, None);
+    let buf = flipped(&clean, at);
+    let (got, _) = messages(&buf).unwrap();
+    assert!(got.iter().all(|(t, _)| t != crate::topics::CONFIG));
+    let f = RunFile::from_bytes(&buf).unwrap();
+    assert_eq!(f.config, config(), "from the metadata and the attachment");
+    assert_eq!(f.damaged.len(), 1);
+    assert_eq!(f.damaged[0].offset, at as u64);
+    let whole = RunFile::from_bytes(&clean).unwrap();
+    assert_eq!(f.runs.len(), 2);
+    for (a, b) in f.runs.iter().zip(&whole.runs) {
+        assert_eq!((&a.generations, &a.summary), (&b.generations, &b.summary));
+    }
+    let damaged = scratch("header-damaged.mcap");
+    std::fs::write(&damaged, &buf).unwrap();
+    assert_eq!(RunFile::read_config(&damaged).unwrap(), config());
+    // repair keeps the config and every chunk after the damaged one
+    let (r, fixed, kept) = repaired("header.partial.mcap", &buf);
+    assert_eq!((r.finished, r.runs), (1, 2));
+    assert_eq!(fixed.config, config());
+    let (want, _) = messages(&clean).unwrap();
+    assert_eq!(kept, want, "the repaired file holds every message again");
+}
+
+#[test]
+fn bytes_after_a_finished_file_are_counted_never_read() {
+    let path = scratch("trailing.mcap");
+    write(&path);
+    let clean = std::fs::read(&path).unwrap();
+    let ((), alone) = counting::allocated_by(|| {
+        RunFile::from_bytes(&clean).unwrap();
+    });
+    // xorshift bytes: every opcode, and lengths that land inside the file
+    let mut x = 0x9e37_79b9_7f4a_7c15u64;
+    let junk: Vec<u8> = (0..50 << 20)
+        .map(|_| {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            x as u8
+        })
+        .collect();
+    for tail in [vec![0u8; 50 << 20], junk, b"trailing text\n".to_vec()] {
+        let mut buf = clean.clone();
+        buf.extend_from_slice(&tail);
+        let (f, with_tail) = counting::allocated_by(|| RunFile::from_bytes(&buf).unwrap());
+        assert!(
+            !f.truncated,
+            "a finished file with bytes after it was not killed"
+        );
+        assert!(f.damaged.is_empty(), "{:?}", f.damaged);
+        assert_eq!(f.trailing, tail.len() as u64);
+        assert_eq!(f.runs.len(), 2);
+        // nothing is allocated for the bytes after the end
+        assert!(
+            with_tail <= alone + 4096,
+            "{with_tail} bytes allocated with {} bytes after the end, {alone} without",
+            tail.len()
+        );
+        let (got, scan) = messages(&buf).unwrap();
+        assert_eq!(scan.trailing, tail.len() as u64);
+        assert_eq!(got, messages(&clean).unwrap().0);
+    }
+    let mut buf = clean.clone();
+    buf.extend_from_slice(&[0; 4096]);
+    let (r, fixed, _) = repaired("trailing.partial.mcap", &buf);
+    assert!(!r.truncated && r.trailing == 4096);
+    assert_eq!(fixed.repaired.unwrap().trailing, 4096);
+    // a killed file with bytes after it is still a killed file
+    let ends = {
+        let p = scratch("trailing-killed.mcap");
+        write(&p)
+    };
+    let mut killed = clean[..ends[3] as usize + 5].to_vec();
+    killed.extend_from_slice(&[0; 4096]);
+    assert!(RunFile::from_bytes(&killed).unwrap().truncated);
+}

@@ -85,6 +85,13 @@ pub struct Generalisation {
     pub successful_by_length: BTreeMap<usize, Scores>,
     /// The runs whose final population was tested.
     pub runs: usize,
+    /// Why the runs are not all complete (damage, runs that end early or were cut, runs
+    /// missing): their final populations are not tested.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub incomplete: Vec<String>,
+    /// What else the files hold that is not read (bytes after a finished file's end).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub notes: Vec<String>,
 }
 
 /// Every controller of the final populations of `files` (one experiment) tested in `world`:
@@ -132,8 +139,11 @@ pub fn generalise_under(
     let first = files.first().ok_or_else(|| anyhow!("no run file given"))?;
     let mut runs = Vec::new();
     let mut recorded = String::new();
+    let (mut incomplete, mut notes) = (Vec::new(), Vec::new());
     for f in files {
         let file = RunFile::read(f)?;
+        incomplete.extend(crate::analysis::runs::partial_runs(f, &file, None));
+        notes.extend(crate::analysis::runs::file_notes(f, &file));
         recorded = file.config.config;
         runs.extend(file.runs);
     }
@@ -231,5 +241,7 @@ pub fn generalise_under(
             .map(|(len, (tr, te))| (*len, Scores::of(tr, te, threshold)))
             .collect(),
         runs: runs.iter().filter(|r| r.population.is_some()).count(),
+        incomplete,
+        notes,
     })
 }

@@ -30,8 +30,11 @@ pub struct ExperimentRuns {
     pub task: &'static str,
     /// Genes per chromosome.
     pub genes: usize,
-    /// Why the runs are not all complete: runs that end early, runs missing.
+    /// Why the runs are not all complete: damage, runs that end early (killed, or cut at
+    /// damage), runs missing.
     pub incomplete: Vec<String>,
+    /// What else the files hold that is not read (bytes after a finished file's end).
+    pub notes: Vec<String>,
 }
 
 /// Reads and merges the files of one experiment (a duplicate seed or a different config is
@@ -54,9 +57,11 @@ pub fn load_parts(
     let mut runs: Vec<RunData> = Vec::new();
     let mut seeds: BTreeMap<u64, PathBuf> = BTreeMap::new();
     let mut incomplete = Vec::new();
+    let mut notes = Vec::new();
     for f in files {
         let file = RunFile::read_parts(f, chromosomes)?;
         incomplete.extend(partial_runs(f, &file, generations));
+        notes.extend(file_notes(f, &file));
         match &config_text {
             None => config_text = Some(file.config.config.clone()),
             Some(c) if *c != file.config.config => bail!(
@@ -111,6 +116,7 @@ pub fn load_parts(
         task: exp.task.task_name(),
         genes: exp.genome.genes(),
         incomplete,
+        notes,
     })
 }
 
@@ -226,12 +232,14 @@ fn team_run(k: usize, roles: &[RunData]) -> RunData {
         population,
         summary,
         verbatim: Vec::new(),
+        cut: (roles.iter().filter_map(|r| r.cut.clone())).min_by_key(|c| c.generation),
     }
 }
 
 /// What of a file's runs is incomplete: damaged chunks (with their offsets), runs that end
-/// early (no summary, or stopped by a signal) and runs of its seeds that are missing.
-fn partial_runs(f: &Path, file: &RunFile, generations: Option<usize>) -> Vec<String> {
+/// early (no summary, or stopped by a signal; cut at damage, with where) and runs of its seeds
+/// that are missing (or cut before their first generation).
+pub fn partial_runs(f: &Path, file: &RunFile, generations: Option<usize>) -> Vec<String> {
     let mut notes: Vec<String> = file
         .damaged
         .iter()
@@ -239,15 +247,10 @@ fn partial_runs(f: &Path, file: &RunFile, generations: Option<usize>) -> Vec<Str
         .collect();
     for r in &file.runs {
         let reached = r.generations.last().map_or(0, |g| g.generation + 1);
-        let cut = generations.is_some_and(|n| reached >= n);
-        let stopped = r.summary.as_ref().is_none_or(|s| s.interrupted);
-        if stopped && !cut {
-            notes.push(format!(
-                "{}: run {} ends early, after {reached} generation(s)",
-                f.display(),
-                r.run
-            ));
+        if generations.is_some_and(|n| reached >= n) {
+            continue;
         }
+        notes.extend(run_note(f, r));
     }
     let missing: Vec<String> = file
         .config
@@ -257,7 +260,7 @@ fn partial_runs(f: &Path, file: &RunFile, generations: Option<usize>) -> Vec<Str
             !file
                 .runs
                 .iter()
-                .any(|r| r.run == *k && !r.generations.is_empty())
+                .any(|r| r.run == *k && (!r.generations.is_empty() || r.cut.is_some()))
         })
         .map(|(k, _)| k.to_string())
         .collect();
@@ -269,4 +272,40 @@ fn partial_runs(f: &Path, file: &RunFile, generations: Option<usize>) -> Vec<Str
         ));
     }
     notes
+}
+
+/// Why run `r` of the file `f` is incomplete, if it is: it ends early (killed, stopped by a
+/// signal, or cut at damage, then saying where), or it was cut before its first generation.
+pub fn run_note(f: &Path, r: &RunData) -> Option<String> {
+    let reached = r.generations.last().map_or(0, |g| g.generation + 1);
+    let cut = r.cut.as_ref().map_or(String::new(), |c| format!(" ({c})"));
+    if r.generations.is_empty() {
+        return r
+            .cut
+            .is_some()
+            .then(|| format!("{}: run {} has no generation{cut}", f.display(), r.run));
+    }
+    let stopped = r.summary.as_ref().is_none_or(|s| s.interrupted);
+    stopped.then(|| {
+        format!(
+            "{}: run {} ends early, after {reached} generation(s){cut}",
+            f.display(),
+            r.run
+        )
+    })
+}
+
+/// What a file holds that no reading uses, one line each: bytes after the end of a finished
+/// file.
+pub fn file_notes(f: &Path, file: &RunFile) -> Vec<String> {
+    (file.trailing > 0)
+        .then(|| {
+            format!(
+                "{}: {} bytes after the end of the finished file (ignored)",
+                f.display(),
+                file.trailing
+            )
+        })
+        .into_iter()
+        .collect()
 }

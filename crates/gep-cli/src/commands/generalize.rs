@@ -23,6 +23,12 @@ pub fn run(a: GeneralizeArgs) -> anyhow::Result<()> {
     };
     let files = std::slice::from_ref(&a.file);
     let report = generalise_under(files, &a.world, a.threshold, &conditions)?;
+    for note in &report.notes {
+        eprintln!("gepbot: {}", terminal(note));
+    }
+    for note in &report.incomplete {
+        eprintln!("gepbot: partial: {}", terminal(note));
+    }
     let threshold = report.threshold;
     if a.json {
         println!("{}", crate::output::sorted_json(&report)?);
@@ -50,6 +56,10 @@ pub fn run(a: GeneralizeArgs) -> anyhow::Result<()> {
             "  successful, phenotype length {len}: {} unique; test mean {:.2} ± {:.2}; share ≥ threshold {:.3}",
             s.count, s.test_mean, s.test_sd, s.share_at_threshold
         );
+    }
+    // the populations of incomplete runs are not in the numbers above
+    for note in &report.incomplete {
+        println!("PARTIAL: {}", terminal(note));
     }
     Ok(())
 }

@@ -10,8 +10,11 @@ pub fn run(a: RepairArgs) -> anyhow::Result<()> {
         .clone()
         .unwrap_or_else(|| gep_runfile::repair::repaired_path(&a.file));
     let r = gep_runfile::repair::repair(&a.file, &out, a.force)?;
+    let cut: String = (r.cut.iter())
+        .map(|(k, c)| format!("; run {k} {c}"))
+        .collect();
     println!(
-        "{} → {}: {} messages kept{}, {} of {} run(s) finished",
+        "{} → {}: {} messages kept{}, {} of {} run(s) finished{cut}",
         terminal_path(&a.file),
         terminal_path(&out),
         r.messages,
@@ -23,6 +26,13 @@ pub fn run(a: RepairArgs) -> anyhow::Result<()> {
         r.finished,
         r.runs
     );
+    if r.trailing > 0 {
+        println!(
+            "{}: {} bytes after the end of the finished file (ignored)",
+            terminal_path(&a.file),
+            r.trailing
+        );
+    }
     for d in &r.dropped {
         println!("dropped: {d}");
     }

@@ -115,6 +115,9 @@ pub fn run(a: ReplayArgs) -> anyhow::Result<()> {
         if r.trials.len() > 1 {
             j["trials"] = serde_json::json!(r.trials);
         }
+        if !c.partial.is_empty() {
+            j["partial"] = serde_json::json!(c.partial);
+        }
         if !c.members.is_empty() {
             let g = &c.exp.genome;
             let karva: Vec<String> = c.members.iter().map(|m| m.to_karva(g)).collect();
@@ -129,6 +132,9 @@ pub fn run(a: ReplayArgs) -> anyhow::Result<()> {
         return stream(&a, &task, &r);
     }
     let shown = terminal(&world);
+    for p in &c.partial {
+        println!("PARTIAL: {}", terminal(p));
+    }
     match (c.recorded, a.team) {
         (Some(_), Some(k)) => println!(
             "the team co-evolved team-run {k} ended with, generation {} in {shown}",

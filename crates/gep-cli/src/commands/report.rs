@@ -43,6 +43,12 @@ fn sweep(args: &ReportArgs) -> anyhow::Result<()> {
         .iter()
         .map(|f| analysis::load(std::slice::from_ref(f), args.generations))
         .collect::<Result<_, _>>()?;
+    for note in exps
+        .iter()
+        .flat_map(|e| e.notes.iter().chain(&e.incomplete))
+    {
+        eprintln!("gepbot: {}", terminal(note));
+    }
     exps.sort_by_key(|e| e.head);
     let mut report = Sweep {
         by_head: exps.iter().map(HeadRow::of).collect(),
@@ -107,6 +113,9 @@ pub fn run(args: ReportArgs) -> anyhow::Result<()> {
         );
     }
     let exps: Vec<&ExperimentRuns> = std::iter::once(&a).chain(b.as_ref()).collect();
+    for note in exps.iter().flat_map(|e| &e.notes) {
+        eprintln!("gepbot: {}", terminal(note));
+    }
     for note in exps.iter().flat_map(|e| &e.incomplete) {
         eprintln!("gepbot: partial: {}", terminal(note));
     }
