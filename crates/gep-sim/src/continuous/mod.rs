@@ -31,7 +31,7 @@ pub use noise::{Aggregate, Noise, NoiseDraw, NoiseKey};
 pub use robot::{
     Advance, Body, KinematicBody, RobotParams, RobotState, SENSOR_ANGLES, SENSOR_NAMES, wrap,
 };
-pub use scoring::{Cap, Coordinates, MeasuredFrom, WallPoints};
+pub use scoring::{Cap, Coordinates, MAX_LATTICE_CELLS, MeasuredFrom, WallPoints, lattice_cells};
 pub use semantics::{DualPrimitives, TerminalSet, Terminals, constant_name};
 pub use sensors::{
     PRESETS, Preset, SampledSensors, SampledTable, SensorKind, SensorSpec, Sensors, TableSpec,
@@ -40,7 +40,7 @@ pub use stagnation::{Stagnation, StagnationRule};
 pub use svg::render_svg;
 pub use task::{
     AvoidanceParams, ContinuousTask, DispersionParams, EndReason, EpisodeOutcome, ForagingParams,
-    StepRecord, TaskKind, Trials, WallParams, noise_key,
+    StepRecord, TaskKind, Trials, WallParams, lattice_side, noise_key,
 };
 pub use team::{Team, TeamControl};
 pub use world::{Pose, Shape, WALL_THICKNESS, World};

@@ -123,7 +123,7 @@ impl Noise {
             return bad(
                 "noise.trials",
                 format!(
-                    "{} trials without noise are {} equal trials; set a noise amount (e.g. sensor_gaussian = 0.05) or trials = 1",
+                    "{} trials without noise are {} equal trials (noise.sensor_gaussian, noise.sensor_relative, noise.sensor_uniform, noise.wheel_gaussian and noise.wheel_relative are all 0); set a noise amount (e.g. sensor_gaussian = 0.05) or trials = 1",
                     self.trials, self.trials
                 ),
             );

@@ -43,12 +43,29 @@ pub struct RobotParams {
     pub top_speed: Option<f32>,
     /// The 8 sensors (`[[robot.sensors]]` angle, range, kind), counter-clockwise from the
     /// heading. Default the study's: every 45° from the heading, all of `range`.
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(
+        skip_serializing_if = "Option::is_none",
+        deserialize_with = "eight_sensors"
+    )]
     pub sensors: Option<[SensorSpec; 8]>,
     /// The real robot whose body and sensors the other keys start from (`e-puck`,
     /// `khepera`); keys given beside it override its values.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub preset: Option<Preset>,
+}
+
+/// `robot.sensors` as given: exactly 8 sensors, or an error saying so (serde's array reads
+/// the first 8 of a longer list and drops the rest without a word).
+fn eight_sensors<'de, D: serde::Deserializer<'de>>(
+    d: D,
+) -> Result<Option<[SensorSpec; 8]>, D::Error> {
+    let given = Vec::<SensorSpec>::deserialize(d)?;
+    let n = given.len();
+    given.try_into().map(Some).map_err(|_: Vec<SensorSpec>| {
+        serde::de::Error::custom(format!(
+            "{n} sensors given; a robot has exactly 8 (F, FL, L, BL, B, BR, R, FR, counter-clockwise from the heading): give 8 [[robot.sensors]]"
+        ))
+    })
 }
 
 impl Default for RobotParams {

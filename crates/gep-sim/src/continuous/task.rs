@@ -12,7 +12,10 @@ use super::cycle::{Cycle, CycleWatch};
 use super::geometry::Geometry;
 use super::noise::{Aggregate, Noise, NoiseDraw, NoiseKey};
 use super::robot::{Body, KinematicBody, RobotParams, RobotState};
-use super::scoring::{Cap, Coordinates, MeasuredFrom, Scorer, ScoringMask, WallPoints};
+use super::scoring::{
+    Cap, Coordinates, MAX_LATTICE_CELLS, MeasuredFrom, Scorer, ScoringMask, WallPoints,
+    lattice_cells,
+};
 use super::semantics::{DualPrimitives, Terminals};
 use super::sensors::{SampledSensors, Sensors};
 use super::stagnation::{Stagnation, StagnationWatch};
@@ -206,6 +209,19 @@ impl TaskKind {
             return bad(
                 "steps",
                 "must be at least 1 (the study's 1000, 3000 in foraging)".into(),
+            );
+        }
+        let cell = match self {
+            TaskKind::ObstacleAvoidance(p) => p.cell,
+            TaskKind::Foraging(p) => p.cell,
+            _ => None,
+        };
+        if let Some(c) = cell
+            && !(c.is_finite() && c > 0.0)
+        {
+            return bad(
+                "cell",
+                format!("{c} must be a positive side in m (the study's default: half a step)"),
             );
         }
         match self {
@@ -415,6 +431,9 @@ impl ContinuousTask {
                     ),
                 });
             }
+        }
+        if let Some((key, side)) = lattice_side(&task, &world, &robot, mode) {
+            check_lattice(key, side, &world, 1)?;
         }
         let wall_mask = match &task {
             TaskKind::WallFollowing(p) => Some(Arc::new(wall_mask(&world, &scene, &robot, p))),
@@ -1049,6 +1068,59 @@ impl ContinuousTask {
     }
 }
 
+/// The key and side (m) of the lattice an episode of `task` marks its visited coordinates on
+/// (a wall room's scoring mask too), for `robot` driven in `mode`; `None` for exact
+/// coordinates, which need none. The key is the one that sets the side: `task.cell` (given
+/// or, by default, half a step at the mode's top speed), `task.resolution`, or the room's
+/// `cell_size`.
+pub fn lattice_side(
+    task: &TaskKind,
+    world: &World,
+    robot: &RobotParams,
+    mode: ControlMode,
+) -> Option<(&'static str, f32)> {
+    let (coordinates, cell) = match task {
+        TaskKind::WallFollowing(p) => {
+            return Some(match p.points {
+                WallPoints::Coordinates => ("task.resolution", p.resolution),
+                WallPoints::Cells => ("world.cell_size", world.cell_size.unwrap_or(1.0)),
+            });
+        }
+        TaskKind::ObstacleAvoidance(p) => (p.coordinates, p.cell),
+        TaskKind::Foraging(p) => (p.coordinates, p.cell),
+        TaskKind::Dispersion(_) => return None,
+    };
+    (coordinates == Coordinates::Cells).then(|| {
+        (
+            "task.cell",
+            cell.unwrap_or(0.5 * mode.top_speed(robot) * robot.dt),
+        )
+    })
+}
+
+/// Refuses a lattice of `side` over `world` whose cells, one lattice per member of a team of
+/// `members`, exceed [`MAX_LATTICE_CELLS`] (a side of 0 or 10^-9 m asked for exabytes).
+pub(super) fn check_lattice(
+    key: &'static str,
+    side: f32,
+    world: &World,
+    members: usize,
+) -> Result<(), SimError> {
+    let cells = lattice_cells(world.width, world.height, side) * members as f64;
+    if cells > MAX_LATTICE_CELLS {
+        return Err(SimError::Setting {
+            key,
+            reason: format!(
+                "cells of {side} m over the {} × {} m world make {cells:.1e} cells to mark{}, more than 2^26 (64 MiB); give a larger side",
+                world.width,
+                world.height,
+                if members > 1 { " for the team" } else { "" }
+            ),
+        });
+    }
+    Ok(())
+}
+
 /// The cells that score in a wall room under the reading of `p` (checked by
 /// [`TaskKind::check`]).
 fn wall_mask(world: &World, scene: &Geometry, robot: &RobotParams, p: &WallParams) -> ScoringMask {
@@ -1167,5 +1239,68 @@ mod tests {
                 );
             }
         }
+    }
+
+    /// A cell side of 0, below 0 or of 10^-9 m, a floor beyond 1000 m and a wall cell outside
+    /// the floor are refused, before any lattice is allocated (0 indexed out of bounds and
+    /// 10^-9 m asked for exabytes).
+    #[test]
+    fn sides_and_floors_that_no_lattice_can_hold_are_refused() {
+        let set = TerminalSet {
+            energy: true,
+            constants: vec![],
+        };
+        let (terminals, _) = genome(&Algorithm::Unigenic, 4, 1, &set).unwrap();
+        let new = |world: World, task: TaskKind| {
+            ContinuousTask::new(
+                world,
+                RobotParams::default(),
+                ControlMode::actions(2.0),
+                task,
+                terminals.clone(),
+            )
+            .err()
+            .map(|e| e.to_string())
+        };
+        let forage = builtin("forage").unwrap();
+        for cell in [Some(0.0), Some(-1.0), Some(1e-9), Some(f32::NAN)] {
+            let task = TaskKind::Foraging(ForagingParams {
+                cell,
+                coordinates: Coordinates::Cells,
+                ..Default::default()
+            });
+            let e = new(forage.clone(), task).unwrap();
+            assert!(e.starts_with("task.cell: "), "{e}");
+        }
+        let fine = TaskKind::Foraging(ForagingParams {
+            cell: Some(0.01),
+            coordinates: Coordinates::Cells,
+            ..Default::default()
+        });
+        assert_eq!(new(forage.clone(), fine.clone()), None);
+        let wide = World {
+            width: 2000.0,
+            ..forage.clone()
+        };
+        assert!(
+            new(wide, fine)
+                .unwrap()
+                .contains("larger than 1000 m a side")
+        );
+        let wall = builtin("wall2").unwrap();
+        let task = TaskKind::WallFollowing(WallParams {
+            resolution: 1e-9,
+            ..Default::default()
+        });
+        let e = new(wall.clone(), task).unwrap();
+        assert!(e.starts_with("task.resolution: "), "{e}");
+        let mut outside = wall;
+        outside.wall_cells.push([500, 0]);
+        let task = TaskKind::WallFollowing(WallParams::default());
+        assert!(
+            new(outside, task)
+                .unwrap()
+                .contains("wall cell [500, 0] lies outside")
+        );
     }
 }

@@ -178,7 +178,10 @@ impl ContinuousTask {
             });
         }
         if team.control == TeamControl::Homogeneous && team.partners != PartnerChoice::Best {
-            return bad("partners chooses the partners of co-evolved roles: set control = \"coevolved\" or drop partners".into());
+            return Err(SimError::Setting {
+                key: "team.partners",
+                reason: "chooses the partners of co-evolved roles, and this team is homogeneous (every member runs one controller): set control = \"coevolved\" or drop partners".into(),
+            });
         }
         if team.size > 1 && matches!(self.task, TaskKind::WallFollowing(_)) {
             return bad("wall following scores one robot from each start in turn; a team needs obstacle-avoidance, foraging or dispersion".into());
@@ -197,6 +200,11 @@ impl ContinuousTask {
                     ));
                 }
             }
+        }
+        if let Some((key, side)) =
+            super::task::lattice_side(&self.task, &self.world, &self.robot, self.mode)
+        {
+            super::task::check_lattice(key, side, &self.world, team.size)?;
         }
         self.team = team;
         Ok(self)

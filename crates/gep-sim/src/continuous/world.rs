@@ -98,6 +98,10 @@ fn default_food_radius() -> f32 {
     0.2
 }
 
+/// The longest side (m) a world's floor may have: its scene is indexed in 1 m cells, and
+/// 1000 m a side are 10^6 of them (the study's worlds are 10 to 20 m).
+pub const MAX_SIDE: f32 = 1000.0;
+
 /// Thickness (m) of the boundary walls, laid outside the floor.
 pub const WALL_THICKNESS: f32 = 0.5;
 
@@ -115,6 +119,31 @@ impl World {
                 "floor {} × {} m is too small for a robot of radius {radius} m",
                 self.width, self.height
             ));
+        }
+        if self.width > MAX_SIDE || self.height > MAX_SIDE {
+            return err(format!(
+                "floor {} × {} m is larger than {MAX_SIDE} m a side (the scene is indexed in 1 m cells); give width and height in (2 × radius, {MAX_SIDE}] (the study's worlds are 10 to 20 m)",
+                self.width, self.height
+            ));
+        }
+        if let Some(side) = self.cell_size {
+            let cells = super::scoring::lattice_cells(self.width, self.height, side);
+            if !(side > 0.0 && cells <= super::scoring::MAX_LATTICE_CELLS) {
+                return err(format!(
+                    "cell_size {side} must be a positive side in m that lays at most 2^26 cells over the floor (the study's 1.0)"
+                ));
+            }
+            let (nx, ny) = ((self.width / side).ceil(), (self.height / side).ceil());
+            if let Some(c) = self
+                .wall_cells
+                .iter()
+                .find(|c| f32::from(c[0]) >= nx || f32::from(c[1]) >= ny)
+            {
+                return err(format!(
+                    "wall cell [{}, {}] lies outside the floor of {nx} × {ny} cells of {side} m; give column and row from 0 within it",
+                    c[0], c[1]
+                ));
+            }
         }
         for (i, s) in self.obstacles.iter().enumerate() {
             let ok = match *s {
