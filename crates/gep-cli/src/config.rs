@@ -5,7 +5,9 @@ use std::path::{Path, PathBuf};
 
 use gep_core::EngineConfig;
 use gep_runfile::files;
-use gep_sim::continuous::{ControlMode, Noise, RobotParams, TaskKind, Team, TerminalSet};
+use gep_sim::continuous::{
+    ControlMode, Noise, RobotParams, TaskKind, Team, TeamControl, TerminalSet,
+};
 use gep_sim::grid::GridParams;
 use serde::{Deserialize, Serialize};
 
@@ -281,6 +283,14 @@ impl Config {
         let doc: toml::Table = toml::from_str(text).map_err(|e| toml_error(text, &e))?;
         let doc = toml::Value::Table(doc);
         check_numbers(&doc, "")?;
+        if let Some(toml::Value::Array(sensors)) = doc.get("robot").and_then(|r| r.get("sensors"))
+            && sensors.len() != 8
+        {
+            return Err(format!(
+                "key `robot.sensors`: {} sensors given; a robot has exactly 8 (F, FL, L, BL, B, BR, R, FR, counter-clockwise from the heading): give 8 [[robot.sensors]]",
+                sensors.len()
+            ));
+        }
         let mut config: Config = toml::from_str(text).map_err(|e| toml_error(text, &e))?;
         if let (Some(robot), Some(toml::Value::Table(given))) =
             (&mut config.robot, doc.get("robot"))
@@ -290,6 +300,18 @@ impl Config {
         // a whole number given for a float key, or a float beyond f32 in an f32 key
         if let Ok(v) = toml::Value::try_from(&config) {
             check_numbers(&v, "")?;
+        }
+        // `best`, the default, is recorded as no key: only the text tells it was given
+        let partners = doc
+            .get("team")
+            .and_then(|t| t.get("partners"))
+            .and_then(toml::Value::as_str);
+        if let (Some(p), Some(team)) = (partners, &config.team)
+            && team.control != TeamControl::Coevolved
+        {
+            return Err(format!(
+                "key `team.partners`: \"{p}\" chooses the partners of co-evolved roles, and this team is homogeneous (every member runs one controller): set team.control = \"coevolved\" or drop partners"
+            ));
         }
         Ok(config)
     }
@@ -527,7 +549,12 @@ fn inner_key(text: &str, key: &str, msg: &str) -> Option<String> {
             toml::Value::Boolean(b) => format!("boolean `{b}`"),
             toml::Value::Datetime(_) => return,
         };
-        if shown == quoted {
+        // serde writes a float as Rust's Display does (`0.000000001`), the config as given
+        let same_float = match (v, quoted.strip_prefix("floating point `")) {
+            (toml::Value::Float(f), Some(q)) => q.trim_end_matches('`').parse::<f64>() == Ok(*f),
+            _ => false,
+        };
+        if shown == quoted || same_float {
             found.push(path.to_string());
         }
     }
@@ -646,6 +673,31 @@ mod tests {
         // the recorded config reads back as the same robot
         let again = Config::parse(&c.to_toml()).unwrap();
         assert_eq!(again.robot, Some(r));
+    }
+
+    /// `robot.sensors` is exactly 8 sensors, in a config and for gep-sim's robot alike: serde's
+    /// array would read the first 8 of 9 and drop the rest.
+    #[test]
+    fn a_robot_has_exactly_eight_sensors() {
+        for n in [7, 8, 9, 1000] {
+            let robot = toml::from_str::<RobotParams>(&"[[sensors]]\nangle = 0.0\n".repeat(n));
+            let config = Config::parse(&format!(
+                "{OA}{}",
+                "[[robot.sensors]]\nangle = 0.0\n".repeat(n)
+            ));
+            if n == 8 {
+                assert!(robot.is_ok() && config.is_ok());
+                continue;
+            }
+            let says = format!("{n} sensors given; a robot has exactly 8");
+            let e = robot.unwrap_err().to_string();
+            assert!(e.contains(&says), "{e}");
+            let e = config.unwrap_err();
+            assert!(
+                e.starts_with(&format!("key `robot.sensors`: {says}")),
+                "{e}"
+            );
+        }
     }
 
     #[test]

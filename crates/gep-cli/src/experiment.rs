@@ -284,29 +284,8 @@ fn algorithm(c: &Config) -> Result<(Algorithm, usize), ConfigError> {
         AlgorithmKind::Regulated => 3,
         _ => 2,
     };
+    // head and genes are in their ranges (limits::RANGES)
     let genes = a.genes.unwrap_or(default_genes);
-    if genes == 0 {
-        return Err(bad("algorithm.genes", "must be at least 1"));
-    }
-    if a.head == 0 || a.head > limits::MAX_HEAD {
-        return Err(bad(
-            "algorithm.head",
-            format!(
-                "{} must be between 1 and {} (the study uses 4 to 16)",
-                a.head,
-                limits::MAX_HEAD
-            ),
-        ));
-    }
-    if genes > limits::MAX_GENES {
-        return Err(bad(
-            "algorithm.genes",
-            format!(
-                "{genes} must be at most {} (the study uses 1 to 4)",
-                limits::MAX_GENES
-            ),
-        ));
-    }
     let alg = match a.kind {
         AlgorithmKind::Unigenic | AlgorithmKind::Gp => {
             if genes != 1 {
@@ -436,9 +415,7 @@ pub fn resolve_file(
 
 /// Resolves a config (its relative paths taken from `base`) into an experiment.
 pub fn resolve(c: &Config, base: &Path) -> Result<Experiment, ConfigError> {
-    if c.runs == 0 {
-        return Err(bad("runs", "must be at least 1"));
-    }
+    limits::check_ranges(c)?;
     let (alg, genes) = algorithm(c)?;
     let head = c.algorithm.head;
     let (genome, task) = match load_world(c, base)? {
@@ -512,6 +489,8 @@ pub fn resolve(c: &Config, base: &Path) -> Result<Experiment, ConfigError> {
                 ));
             }
             check_constants(&set.constants)?;
+            let team = c.team.clone().unwrap_or_default();
+            limits::check_lattice(&world, &robot, mode, &task_kind, team.size)?;
             let (terminals, genome) = continuous::genome(&alg, head, genes, &set)
                 .map_err(|e| sim_error("algorithm", e))?;
             let task = ContinuousTask::new(world, robot, mode, task_kind, terminals)
@@ -521,7 +500,6 @@ pub fn resolve(c: &Config, base: &Path) -> Result<Experiment, ConfigError> {
             let task = task
                 .with_noise(noise, sampled)
                 .map_err(|e| sim_error("noise", e))?;
-            let team = c.team.clone().unwrap_or_default();
             let task = task.with_team(team).map_err(|e| sim_error("team", e))?;
             (genome, Task::Continuous(task, c.physics))
         }
@@ -620,36 +598,14 @@ fn default_task(world: &World) -> TaskKind {
     }
 }
 
+/// The robot against the control mode (each value is in its range, `limits::RANGES`).
 fn check_robot(r: &RobotParams, mode: ControlMode) -> Result<(), ConfigError> {
-    let positive = [
-        ("robot.radius", r.radius),
-        ("robot.wheel_base", r.wheel_base),
-        ("robot.range", r.range),
-        ("robot.dt", r.dt),
-        ("robot.mass", r.mass),
-    ];
-    for (key, v) in positive
-        .into_iter()
-        .chain(r.top_speed.map(|t| ("robot.top_speed", t)))
-    {
-        if !(v.is_finite() && v > 0.0) {
-            return Err(bad(key, format!("{v} must be a positive number")));
-        }
-    }
     if let (ControlMode::Actions { speed, .. }, Some(top)) = (mode, r.top_speed)
         && speed > top
     {
         return Err(bad(
             "control.speed",
             format!("{speed} m/s is beyond the robot's top speed of {top} m/s; give at most {top}"),
-        ));
-    }
-    if let ControlMode::Actions { speed, .. } = mode
-        && !(speed.is_finite() && speed > 0.0)
-    {
-        return Err(bad(
-            "control.speed",
-            format!("{speed} must be a positive speed in m/s"),
         ));
     }
     Ok(())

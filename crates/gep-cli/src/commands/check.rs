@@ -1,20 +1,19 @@
-//! `gepbot check`: parses and resolves config files without running them.
-
-use std::path::Path;
-
-use anyhow::anyhow;
+//! `gepbot check`: parses and resolves config files without running them, through the very
+//! function `evolve` validates its config with ([`planned`]), so that a config `evolve`
+//! refuses, `check` refuses with the same line.
 
 use crate::cli::CheckArgs;
-use crate::config::Config;
-use crate::experiment::resolve;
+use crate::evolution::{EvolveRequest, planned};
 use crate::output::{terminal, terminal_path};
 
 /// Runs the command: one line per valid file; the first invalid one is the error.
 pub fn run(a: CheckArgs) -> anyhow::Result<()> {
     for path in &a.configs {
-        let c = Config::load_with(path, &a.sets)?;
-        let base = path.parent().unwrap_or(Path::new("."));
-        let exp = resolve(&c, base).map_err(|e| anyhow!("{}: {e}", path.display()))?;
+        let (c, exp) = planned(&EvolveRequest {
+            config: path.clone(),
+            sets: a.sets.clone(),
+            ..EvolveRequest::default()
+        })?;
         println!(
             "ok {}: {} in {}, {} × head {}, population {} × {}, {}, success at {}",
             terminal_path(path),
