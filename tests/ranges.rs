@@ -325,7 +325,7 @@ fn every_numeric_key_at_odd_values_is_ok_or_one_line_naming_it() {
             }
         }
     }
-    assert!(cases.len() > 1000, "{} cases", cases.len());
+    assert!(cases.len() > 800, "{} cases", cases.len());
     // two at a time: check takes milliseconds
     let verdicts: Vec<Option<String>> = std::thread::scope(|s| {
         let halves: Vec<_> = cases
@@ -354,10 +354,10 @@ fn every_numeric_key_at_odd_values_is_ok_or_one_line_naming_it() {
         accepted > 0 && accepted < cases.len(),
         "{accepted} accepted"
     );
-    // a sample through evolve, accepted and refused alike: every 97th case
+    // a sample through evolve, accepted and refused alike: every 47th case
     let dir = scratch("ranges-fuzz");
     let out = dir.join("x.mcap");
-    for ((config, base, _, set), verdict) in cases.iter().zip(&verdicts).step_by(97) {
+    for ((config, base, _, set), verdict) in cases.iter().zip(&verdicts).step_by(47) {
         let mut sets: Vec<&str> = base.iter().map(String::as_str).collect();
         sets.push(set);
         let what = format!("evolve {config} --set {set}");

@@ -62,7 +62,7 @@ pub enum Cap {
 pub const MAX_LATTICE_CELLS: f64 = (1u64 << 26) as f64;
 
 /// The cells of a lattice of `side` (m) over a floor of `width` × `height` m, as
-/// [`Lattice::new`] lays them out (infinite for a side that is not a positive number).
+/// the lattice of an episode lays them out (infinite for a side that is not a positive number).
 pub fn lattice_cells(width: f32, height: f32, side: f32) -> f64 {
     if !(side > 0.0 && side.is_finite()) {
         return f64::INFINITY;
