@@ -2,7 +2,7 @@
 //! and gives the same report as an uninterrupted one; the Slurm job array's tasks (run here
 //! without Slurm) give the same report byte for byte; a file of another config is refused.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::sync::OnceLock;
 use std::time::Duration;
@@ -157,6 +157,41 @@ fn a_killed_study_continues_where_it_stopped_and_reports_the_same() {
         err.contains(&format!("{} of 14 run set(s) to run", 14 - kept)),
         "{err}"
     );
+    assert_eq!(outputs(&dir), uninterrupted());
+}
+
+/// A rerun of a study whose charts were hard-linked to its run files (as `cp -al` snapshots
+/// leave them) replaces the charts' names, never the run files' bytes.
+#[test]
+fn a_rerun_never_writes_through_a_hard_link_in_plots() {
+    let dir = scratch("study-hard-links");
+    assert!(study(&dir, &["--quiet"]).status.success());
+    let runs: Vec<PathBuf> = std::fs::read_dir(dir.join("runs"))
+        .unwrap()
+        .flatten()
+        .map(|e| e.path())
+        .filter(|p| p.extension().is_some_and(|e| e == "mcap"))
+        .collect();
+    let mut charts = Vec::new();
+    let mut stack = vec![dir.join("plots")];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).unwrap().flatten() {
+            if e.path().is_dir() {
+                stack.push(e.path());
+            } else {
+                charts.push(e.path());
+            }
+        }
+    }
+    let before: Vec<Vec<u8>> = runs.iter().map(|r| std::fs::read(r).unwrap()).collect();
+    for (chart, run) in charts.iter().zip(runs.iter().cycle()) {
+        std::fs::remove_file(chart).unwrap();
+        std::fs::hard_link(run, chart).unwrap();
+    }
+    assert!(study(&dir, &["--quiet"]).status.success());
+    for (r, b) in runs.iter().zip(&before) {
+        assert_eq!(&std::fs::read(r).unwrap(), b, "{} changed", r.display());
+    }
     assert_eq!(outputs(&dir), uninterrupted());
 }
 
