@@ -25,15 +25,48 @@ fn script_word(word: &str, what: &str) -> anyhow::Result<String> {
     Ok(shell::word(word))
 }
 
-/// A path as a word of a script (`script_word`); a path that is not UTF-8 text is refused.
-pub fn script_path(path: &Path) -> anyhow::Result<String> {
-    let Some(text) = path.to_str() else {
-        bail!(
+/// The text of a path for a script; a path that is not UTF-8 text is refused.
+fn path_text(path: &Path) -> anyhow::Result<&str> {
+    path.to_str().ok_or_else(|| {
+        anyhow::anyhow!(
             "{}: the path is not UTF-8 text, which a Slurm script cannot hold; rename it or choose another folder",
             terminal_path(path)
-        );
-    };
+        )
+    })
+}
+
+/// A path as a word of a script (`script_word`); a path that is not UTF-8 text is refused.
+pub fn script_path(path: &Path) -> anyhow::Result<String> {
+    let text = path_text(path)?;
     script_word(text, text)
+}
+
+/// A folder as the start of an `#SBATCH --output` file name pattern, to which the caller
+/// appends `/NAME-%A_%a.log`. Slurm reads such a line twice: sbatch splits it into words
+/// (double or single quotes group, a backslash escapes the next character even inside quotes,
+/// an unquoted `#` starts a comment), then expands the file name pattern (`%j`, `%A`, `%a`, ...;
+/// `%%` is a `%`). So every `%` of the folder is doubled and the folder is put in double quotes
+/// when it holds a space, a quote or a `#`. A backslash anywhere in a pattern turns all its
+/// `%` expansion off (the tasks' `%A_%a` with it), so a folder with one is refused, as is one
+/// that `script_path` refuses.
+fn sbatch_folder(dir: &Path) -> anyhow::Result<String> {
+    let text = path_text(dir)?;
+    script_word(text, text)?;
+    if text.contains('\\') {
+        bail!(
+            "{}: a backslash in the path, which turns off the %A and %a of Slurm's log file names (#SBATCH --output); rename it or choose another folder",
+            terminal(text)
+        );
+    }
+    let pattern = text.replace('%', "%%");
+    if pattern
+        .chars()
+        .any(|c| c.is_whitespace() || "'\"#".contains(c))
+    {
+        Ok(format!("\"{}\"", pattern.replace('"', "\\\"")))
+    } else {
+        Ok(pattern)
+    }
 }
 
 /// Flags as words of a script.
@@ -84,6 +117,7 @@ pub fn array_script(
     tasks: &[(PathBuf, String, Vec<String>)],
 ) -> anyhow::Result<String> {
     let d = script_path(&c.dir)?;
+    let logs = sbatch_folder(&c.dir)?;
     let mut s = String::new();
     let _ = writeln!(
         s,
@@ -96,7 +130,7 @@ pub fn array_script(
 #SBATCH --job-name=gepbot-study
 #SBATCH --array=0-{}
 #SBATCH --cpus-per-task={}
-#SBATCH --output={d}/slurm/task-%A_%a.log
+#SBATCH --output={logs}/slurm/task-%A_%a.log
 set -euo pipefail
 B={}
 D={d}
@@ -148,10 +182,11 @@ pub fn report_script(c: &Cluster) -> anyhow::Result<String> {
         "#!/usr/bin/env bash
 # The study's report over the shards of study.sbatch (submitted by its task 0).
 #SBATCH --job-name=gepbot-study-report
-#SBATCH --output={d}/slurm/report-%j.log
+#SBATCH --output={}/slurm/report-%j.log
 set -euo pipefail
 exec {} {}
 ",
+        sbatch_folder(&c.dir)?,
         script_path(&c.exe)?,
         flags.join(" ")
     ))
@@ -183,6 +218,106 @@ pub fn absolute(path: &Path) -> anyhow::Result<PathBuf> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The first word of `line` as sbatch's `#SBATCH` parser reads it: quotes group, a
+    /// backslash escapes the next character (inside quotes too), an unquoted `#` ends it.
+    fn sbatch_word(line: &str) -> String {
+        let (mut out, mut quote, mut escaped) = (String::new(), None, false);
+        for c in line.trim_start().chars() {
+            match (escaped, quote, c) {
+                (true, _, c) => {
+                    out.push(c);
+                    escaped = false;
+                }
+                (_, _, '\\') => escaped = true,
+                (_, Some(q), c) if c == q => quote = None,
+                (_, Some(_), c) => out.push(c),
+                (_, None, '"' | '\'') => quote = Some(c),
+                (_, None, c) if c.is_whitespace() || c == '#' => break,
+                (_, None, c) => out.push(c),
+            }
+        }
+        out
+    }
+
+    /// A Slurm file name pattern expanded for job 77, array job 70, task 3.
+    fn expand(pattern: &str) -> String {
+        let mut out = String::new();
+        let mut chars = pattern.chars();
+        while let Some(c) = chars.next() {
+            if c != '%' {
+                out.push(c);
+                continue;
+            }
+            match chars.next() {
+                None | Some('%') => out.push('%'),
+                Some('j') => out.push_str("77"),
+                Some('A') => out.push_str("70"),
+                Some('a') => out.push('3'),
+                Some(other) => panic!("no test for %{other}"),
+            }
+        }
+        out
+    }
+
+    /// The log file an `#SBATCH --output=` line of `script` names, as Slurm reads it.
+    fn log_of(script: &str) -> String {
+        let line = script
+            .lines()
+            .find_map(|l| l.strip_prefix("#SBATCH --output="))
+            .unwrap_or_else(|| panic!("no --output line in {script}"));
+        expand(&sbatch_word(line))
+    }
+
+    fn cluster(dir: &str) -> Cluster {
+        Cluster {
+            exe: "/opt/gepbot".into(),
+            dir: dir.into(),
+            configs: "/opt/configs".into(),
+            plan_flags: vec![],
+            cpus: 1,
+            shards: 1,
+        }
+    }
+
+    #[test]
+    fn a_percent_in_the_folder_is_not_a_slurm_pattern() {
+        for dir in ["/s/100%j", "/s/%A %a", "/s/my study's #2 \"x\"", "/s/plain"] {
+            let c = cluster(dir);
+            let array = array_script(&c, &[]).unwrap();
+            assert_eq!(
+                log_of(&array),
+                format!("{dir}/slurm/task-70_3.log"),
+                "{array}"
+            );
+            let report = report_script(&c).unwrap();
+            assert_eq!(
+                log_of(&report),
+                format!("{dir}/slurm/report-77.log"),
+                "{report}"
+            );
+            // the shell lines keep the folder as it is
+            assert!(
+                array.contains(&format!("\nD={}\n", shell::word(dir))),
+                "{array}"
+            );
+        }
+        let array = array_script(&cluster("/s/100%j"), &[]).unwrap();
+        assert!(
+            array.contains("#SBATCH --output=/s/100%%j/slurm/task-%A_%a.log\n"),
+            "{array}"
+        );
+        assert!(array.contains("\nD=/s/100%j\n"), "{array}");
+    }
+
+    #[test]
+    fn a_backslash_in_the_folder_is_refused_for_the_slurm_logs() {
+        let e = array_script(&cluster("/s/a\\b"), &[])
+            .unwrap_err()
+            .to_string();
+        assert!(e.starts_with("/s/a\\b: a backslash"), "{e}");
+        assert!(e.contains("#SBATCH --output"), "{e}");
+    }
 
     #[test]
     fn a_path_a_script_cannot_hold_is_refused_naming_it() {
