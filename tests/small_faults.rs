@@ -2,8 +2,23 @@
 //! folder, a flood of live connections, bidi controls in `--json`, a missing config section,
 //! internal type names in config errors, and a sample table that moved after the run.
 
+use std::io::BufRead;
+use std::process::{Child, Command, Stdio};
+use std::sync::mpsc;
+use std::time::{Duration, Instant};
+
 mod common;
 use common::*;
+
+/// A gepbot running in the background, killed when dropped (a failed test leaves no process).
+struct Running(Child);
+
+impl Drop for Running {
+    fn drop(&mut self) {
+        let _ = self.0.kill();
+        let _ = self.0.wait();
+    }
+}
 
 /// A `%` in the study folder reaches `#SBATCH --output` as `%%`, so Slurm's `%j`/`%A`
 /// patterns do not rewrite the folder the logs go to; the shell lines keep it as it is.
@@ -37,5 +52,108 @@ fn a_percent_in_a_slurm_folder_is_escaped_in_the_sbatch_lines() {
             "\n#SBATCH --output=\"{pattern}\"/slurm/report-%j.log\n"
         )),
         "{report}"
+    );
+}
+
+/// The connections and disconnections a line of `--live` reports: one for "a Foxglove client
+/// connected" / "disconnected", K for "… and K more ...".
+fn reported(line: &str) -> (usize, usize) {
+    if line.contains("a Foxglove client connected") {
+        return (1, 0);
+    }
+    if line.contains("a Foxglove client disconnected") {
+        return (0, 1);
+    }
+    let w: Vec<&str> = line.split([' ', ',']).filter(|w| !w.is_empty()).collect();
+    // "K more Foxglove connections", "K disconnections", "K more disconnections"
+    let number = |i: usize| w[..i].iter().rev().find_map(|x| x.parse::<usize>().ok());
+    let (mut c, mut d) = (0, 0);
+    for (i, x) in w.iter().enumerate() {
+        if x.starts_with("connection") {
+            c = number(i).unwrap_or(0);
+        } else if x.starts_with("disconnection") {
+            d = number(i).unwrap_or(0);
+        }
+    }
+    (c, d)
+}
+
+/// Three hundred WebSocket connections opened and closed against `replay --live` give at most
+/// one line about connections per 10 s (the first at once, then "… and K more connections in
+/// the last 10 s"), not one line each, and the lines still count every one.
+#[test]
+fn a_flood_of_live_connections_is_rate_limited() {
+    let dir = scratch("live-flood");
+    let file = evolve_smoke(&dir, "smoke", &[]);
+    let port = std::net::TcpListener::bind("127.0.0.1:0")
+        .unwrap()
+        .local_addr()
+        .unwrap()
+        .port();
+    let addr = format!("127.0.0.1:{port}");
+    let mut child = Running(
+        Command::new(env!("CARGO_BIN_EXE_gepbot"))
+            .args(["replay", file.to_str().unwrap(), "--live", &addr])
+            .current_dir(root())
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap(),
+    );
+    let (tx, lines) = mpsc::channel();
+    let stderr = child.0.stderr.take().unwrap();
+    std::thread::spawn(move || {
+        for line in std::io::BufReader::new(stderr).lines() {
+            let Ok(line) = line else { break };
+            if tx.send((Instant::now(), line)).is_err() {
+                break;
+            }
+        }
+    });
+    let url = format!("ws://127.0.0.1:{port}/");
+    let connect = || {
+        use tungstenite::client::IntoClientRequest;
+        let mut req = url.as_str().into_client_request().unwrap();
+        req.headers_mut().insert(
+            "sec-websocket-protocol",
+            tungstenite::http::HeaderValue::from_static("foxglove.sdk.v1"),
+        );
+        tungstenite::connect(req)
+    };
+    let deadline = Instant::now() + Duration::from_secs(60);
+    while connect().is_err() {
+        assert!(Instant::now() < deadline, "no server on {addr}");
+        assert!(child.0.try_wait().unwrap().is_none(), "gepbot ended early");
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    let flood = Instant::now();
+    for _ in 1..300 {
+        let (ws, _) = connect().unwrap();
+        drop(ws);
+    }
+    // every connection is counted within two spells of the flood's end
+    let (mut seen, mut shown) = ((0, 0), Vec::new());
+    let deadline = Instant::now() + Duration::from_secs(60);
+    while seen != (300, 300) {
+        let left = deadline.saturating_duration_since(Instant::now());
+        let Ok((at, line)) = lines.recv_timeout(left) else {
+            panic!("only {seen:?} of (300, 300) reported: {shown:#?}");
+        };
+        let (c, d) = reported(&line);
+        if c + d > 0 {
+            seen = (seen.0 + c, seen.1 + d);
+            shown.push((at.saturating_duration_since(flood), line));
+        }
+    }
+    let spells = flood.elapsed().as_secs() / 10 + 2;
+    assert!(
+        shown.len() as u64 <= spells,
+        "{} lines about connections in {:?}: {shown:#?}",
+        shown.len(),
+        flood.elapsed()
+    );
+    assert!(
+        shown.iter().skip(1).all(|(_, l)| l.contains(" more ")),
+        "{shown:#?}"
     );
 }

@@ -43,24 +43,140 @@ pub struct Live {
     player: Mutex<Option<std::thread::JoinHandle<()>>>,
     started: Instant,
     port: u16,
+    clients: Arc<Clients>,
 }
 
-/// Says when a Foxglove app connects and leaves.
+/// How often at most a line about connections is printed: any local process can open
+/// connections by the thousand, and each line would reach the terminal or the Slurm log.
+const NOTICE_EVERY: Duration = Duration::from_secs(10);
+
+/// A client connecting or leaving.
+#[derive(Clone, Copy)]
+enum Event {
+    Connected,
+    Disconnected,
+}
+
+/// The lines about connections, at most one per [`NOTICE_EVERY`]: the first event after a
+/// quiet spell is shown at once; the events after it within the spell are counted and shown
+/// as one line when it ends ("… and K more connections in the last 10 s"), which starts the
+/// next spell.
+#[derive(Default)]
+struct Notices {
+    /// When the last line was shown; `None` when no line was shown for a whole spell.
+    shown: Option<Instant>,
+    /// Connections not shown since.
+    connected: usize,
+    /// Disconnections not shown since.
+    disconnected: usize,
+}
+
+impl Notices {
+    /// The line to show for `event` at `now`, if any.
+    fn event(&mut self, event: Event, now: Instant) -> Option<String> {
+        if let Some(line) = self.flush(now, false) {
+            // a spell just ended: its count is this spell's line, the event is counted in it
+            self.count(event);
+            return Some(line);
+        }
+        if self.shown.is_some() {
+            self.count(event);
+            return None;
+        }
+        self.shown = Some(now);
+        Some(
+            match event {
+                Event::Connected => "live: a Foxglove client connected",
+                Event::Disconnected => "live: a Foxglove client disconnected; evolution goes on",
+            }
+            .to_string(),
+        )
+    }
+
+    /// Counts `event` in the spell.
+    fn count(&mut self, event: Event) {
+        match event {
+            Event::Connected => self.connected += 1,
+            Event::Disconnected => self.disconnected += 1,
+        }
+    }
+
+    /// The line of the counted events once the spell has ended at `now` (or always, with
+    /// `end`: the server stops), if any.
+    fn flush(&mut self, now: Instant, end: bool) -> Option<String> {
+        let since = self.shown?;
+        let spell = now.saturating_duration_since(since);
+        if spell < NOTICE_EVERY && !end {
+            return None;
+        }
+        let (c, d) = (self.connected, self.disconnected);
+        self.connected = 0;
+        self.disconnected = 0;
+        if c + d == 0 {
+            self.shown = None;
+            return None;
+        }
+        self.shown = Some(now);
+        let plural = |n: usize| if n == 1 { "" } else { "s" };
+        let what = match (c, d) {
+            (0, d) => format!("{d} more disconnection{}", plural(d)),
+            (c, 0) => format!("{c} more Foxglove connection{}", plural(c)),
+            (c, d) => format!(
+                "{c} more Foxglove connection{}, {d} disconnection{}",
+                plural(c),
+                plural(d)
+            ),
+        };
+        Some(format!(
+            "live: … and {what} in the last {} s",
+            spell.as_secs_f64().ceil().max(1.0)
+        ))
+    }
+}
+
+/// Says when a Foxglove app connects and leaves, at most one line per [`NOTICE_EVERY`]
+/// ([`Notices`]).
 struct Clients {
     quiet: bool,
+    notices: Mutex<Notices>,
+}
+
+impl Clients {
+    /// Prints `line` unless quiet.
+    fn say(&self, line: Option<String>) {
+        if let Some(line) = line.filter(|_| !self.quiet) {
+            eprintln!("{line}");
+        }
+    }
+
+    /// Shows `event` if it is the first of a spell.
+    fn event(&self, event: Event) {
+        let line = self
+            .notices
+            .lock()
+            .ok()
+            .and_then(|mut n| n.event(event, Instant::now()));
+        self.say(line);
+    }
+
+    /// Shows the count of a spell that has ended (or, with `end`, of the last one).
+    fn flush(&self, end: bool) {
+        let line = self
+            .notices
+            .lock()
+            .ok()
+            .and_then(|mut n| n.flush(Instant::now(), end));
+        self.say(line);
+    }
 }
 
 impl ServerListener for Clients {
     fn on_client_connect(&self) {
-        if !self.quiet {
-            eprintln!("live: a Foxglove client connected");
-        }
+        self.event(Event::Connected);
     }
 
     fn on_client_disconnect(&self) {
-        if !self.quiet {
-            eprintln!("live: a Foxglove client disconnected; evolution goes on");
-        }
+        self.event(Event::Disconnected);
     }
 }
 
@@ -85,11 +201,15 @@ impl Live {
     pub fn start(addr: &str, name: &str, quiet: bool) -> anyhow::Result<Arc<Live>> {
         let (host, port) = parse_addr(addr)?;
         let context = Context::new();
+        let clients = Arc::new(Clients {
+            quiet,
+            notices: Mutex::new(Notices::default()),
+        });
         let server = context
             .websocket_server()
             .name(name)
             .bind(&host, port)
-            .listener(Arc::new(Clients { quiet }))
+            .listener(clients.clone())
             .start_blocking()
             .map_err(|e| {
                 anyhow!("--live {addr}: cannot listen there ({e}); give another address, e.g. --live {host}:0 for any free port")
@@ -104,6 +224,7 @@ impl Live {
             player: Mutex::new(None),
             started: Instant::now(),
             port,
+            clients,
         });
         let player = {
             let live = Arc::downgrade(&live);
@@ -113,6 +234,7 @@ impl Live {
                         break;
                     }
                     l.play_due();
+                    l.clients.flush(false);
                     drop(l);
                     std::thread::sleep(Duration::from_millis(20));
                 }
@@ -246,6 +368,7 @@ impl Drop for Live {
         if let Some(s) = self.server.get_mut().ok().and_then(Option::take) {
             s.stop().wait_blocking();
         }
+        self.clients.flush(true);
     }
 }
 
@@ -300,6 +423,45 @@ impl<S: Sink> Sink for LiveTee<'_, S> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_flood_of_connections_is_one_line_per_spell() {
+        let t0 = Instant::now();
+        let at = |ms: u64| t0 + Duration::from_millis(ms);
+        let mut n = Notices::default();
+        assert_eq!(
+            n.event(Event::Connected, at(0)).as_deref(),
+            Some("live: a Foxglove client connected")
+        );
+        for k in 1..=500 {
+            assert_eq!(n.event(Event::Connected, at(k)), None);
+            assert_eq!(n.event(Event::Disconnected, at(k)), None);
+        }
+        assert_eq!(n.flush(at(9_999), false), None);
+        assert_eq!(
+            n.flush(at(10_000), false).as_deref(),
+            Some("live: … and 500 more Foxglove connections, 500 disconnections in the last 10 s")
+        );
+        // the line starts a spell: what follows within it is counted, shown when it ends
+        assert_eq!(n.event(Event::Disconnected, at(12_000)), None);
+        assert_eq!(n.flush(at(15_000), false), None);
+        assert_eq!(
+            n.event(Event::Connected, at(20_000)).as_deref(),
+            Some("live: … and 1 more disconnection in the last 10 s")
+        );
+        // the stop shows what is left of the last spell
+        assert_eq!(
+            n.flush(at(21_500), true).as_deref(),
+            Some("live: … and 1 more Foxglove connection in the last 2 s")
+        );
+        // a spell with nothing counted ends quietly, and the next event is shown at once
+        assert_eq!(n.flush(at(40_000), false), None);
+        assert_eq!(
+            n.event(Event::Disconnected, at(40_001)).as_deref(),
+            Some("live: a Foxglove client disconnected; evolution goes on")
+        );
+        assert_eq!(n.flush(at(60_000), true), None);
+    }
 
     #[test]
     fn addresses_are_host_and_port() {
