@@ -157,3 +157,46 @@ fn a_flood_of_live_connections_is_rate_limited() {
         "{shown:#?}"
     );
 }
+
+/// Every `--json` output escapes the direction marks and control characters serde_json leaves
+/// raw (`\u202e`), so that a crafted config name or file name cannot reorder what a terminal
+/// shows; the JSON still holds the text itself.
+#[test]
+fn json_outputs_escape_direction_marks() {
+    let dir = scratch("json-bidi");
+    let smoke = std::fs::read_to_string(root().join("configs/smoke.toml")).unwrap();
+    let named = smoke.replacen(
+        "name = \"smoke\"",
+        "name = \"smoke\\u202Eevil\\u2066\\u0085\"",
+        1,
+    );
+    assert_ne!(named, smoke);
+    let config = dir.join("c\u{202e}x.toml");
+    std::fs::write(&config, named).unwrap();
+    let file = dir.join("r\u{202e}x.mcap");
+    let o = evolve_raw(config.to_str().unwrap(), &file, &[]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let f = file.to_str().unwrap();
+    let c = config.to_str().unwrap();
+    for args in [
+        vec!["replay", f, "--json"],
+        vec!["report", f, "--json"],
+        vec!["generalize", f, "--world", "room5", "--json"],
+        vec!["sample", "--config", c, "--count", "50", "--json"],
+    ] {
+        let o = gepbot(&args);
+        assert!(o.status.success(), "{args:?}: {}", text(&o.stderr));
+        let out = text(&o.stdout);
+        let raw: Vec<char> = out
+            .chars()
+            .filter(|&c| c != '\n' && gep_runfile::shell::needs_escape(c))
+            .collect();
+        assert!(raw.is_empty(), "{args:?}: raw {raw:?} in {out}");
+        assert!(out.contains("\\u202e"), "{args:?}: {out}");
+        let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+        assert!(
+            v.to_string().contains('\u{202e}'),
+            "{args:?}: the text is kept"
+        );
+    }
+}

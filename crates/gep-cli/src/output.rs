@@ -188,16 +188,64 @@ pub fn count(n: usize, thing: &str) -> String {
     }
 }
 
-/// Pretty JSON with its object keys in sorted order: the order the `--json` outputs of
-/// `report`, `generalize` and `worlds` have always had, whatever the field order of the
-/// struct they serialize.
+/// Pretty JSON as every `--json` output prints it: serde_json's text with every character
+/// that [`needs_escape`] and serde_json leaves raw (DEL, the C1 controls, line and paragraph
+/// separators, direction marks such as U+202E) written as a `\uXXXX` escape, so that no text
+/// from a run file or a config reorders or hides what a terminal shows. The value is the
+/// same JSON: such characters stand only inside strings, where the escape means the character.
+pub fn json(v: &impl serde::Serialize) -> anyhow::Result<String> {
+    Ok(escape_json(serde_json::to_string_pretty(v)?))
+}
+
+/// Pretty JSON ([`json`]) with its object keys in sorted order: the order the `--json`
+/// outputs of `report`, `generalize` and `worlds` have always had, whatever the field order
+/// of the struct they serialize.
 pub fn sorted_json(v: &impl serde::Serialize) -> anyhow::Result<String> {
-    Ok(serde_json::to_string_pretty(&serde_json::to_value(v)?)?)
+    json(&serde_json::to_value(v)?)
+}
+
+/// Whether `c` stands raw in serde_json's text but is to be escaped: serde_json escapes every
+/// character below U+0020 inside strings, so a raw line break is the pretty layout's own.
+fn json_escape(c: char) -> bool {
+    c != '\n' && needs_escape(c)
+}
+
+/// JSON text with every raw character that [`json_escape`] as `\uXXXX` (all of them are in
+/// the Basic Multilingual Plane, so one escape each).
+fn escape_json(text: String) -> String {
+    if !text.chars().any(json_escape) {
+        return text;
+    }
+    let mut out = String::with_capacity(text.len() + 16);
+    for c in text.chars() {
+        if json_escape(c) {
+            out.push_str(&format!("\\u{:04x}", c as u32));
+        } else {
+            out.push(c);
+        }
+    }
+    out
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn json_escapes_what_serde_json_leaves_raw() {
+        let evil = "a\u{202e}b\u{2066}\u{7f}\u{85}\u{2028}\u{feff}\n\u{1b}é → µ";
+        let v = serde_json::json!({ "name": evil, evil: [evil] });
+        for text in [json(&v).unwrap(), sorted_json(&v).unwrap()] {
+            assert!(!text.chars().any(json_escape), "{text:?}");
+            assert!(
+                text.contains(r#""a\u202eb\u2066\u007f\u0085\u2028\ufeff\n\u001bé → µ""#),
+                "{text}"
+            );
+            let back: serde_json::Value = serde_json::from_str(&text).unwrap();
+            assert_eq!(back, v);
+        }
+        assert_eq!(json(&"plain").unwrap(), r#""plain""#);
+    }
 
     #[test]
     fn plain_text_is_printed_as_it_is() {

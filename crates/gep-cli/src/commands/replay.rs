@@ -125,7 +125,7 @@ pub fn run(a: ReplayArgs) -> anyhow::Result<()> {
             j["members_karva"] = serde_json::json!(karva);
             j["members_expression"] = serde_json::json!(expressions);
         }
-        println!("{}", serde_json::to_string_pretty(&j)?);
+        println!("{}", crate::output::json(&j)?);
         return stream(&a, &task, &r);
     }
     let shown = terminal(&world);

@@ -23,7 +23,7 @@ pub fn run(a: SampleArgs) -> anyhow::Result<()> {
         a.seed.unwrap_or(c.seed),
     )?;
     if a.json {
-        println!("{}", serde_json::to_string_pretty(&s)?);
+        println!("{}", crate::output::json(&s)?);
     } else {
         println!(
             "{}: {} random chromosomes (init {}) in {}: {} reach the predicate {} ({:.4}%); a population of {} holds one with probability {:.3}; {} score above 0; mean {:.1}, best {}",
