@@ -200,3 +200,42 @@ fn json_outputs_escape_direction_marks() {
         );
     }
 }
+
+/// `check CONFIG` of `config` written to `dir/name`: its one line of error (exit 2).
+fn config_error(dir: &std::path::Path, name: &str, config: &str) -> String {
+    let path = dir.join(name);
+    std::fs::write(&path, config).unwrap();
+    let o = gepbot(&["check", path.to_str().unwrap()]);
+    assert_eq!(
+        o.status.code(),
+        Some(2),
+        "{name}: {}{}",
+        text(&o.stdout),
+        text(&o.stderr)
+    );
+    let e = text(&o.stderr);
+    assert_eq!(e.trim_end().lines().count(), 1, "{e}");
+    assert!(e.contains(name), "the error names the file: {e}");
+    e
+}
+
+/// A config without one of the sections every config has is told which section is missing,
+/// not blamed on the file's first key.
+#[test]
+fn a_missing_section_is_named() {
+    let dir = scratch("missing-section");
+    let e = config_error(
+        &dir,
+        "no-world.toml",
+        "name = \"x\"\nruns = 2\n[algorithm]\nkind = \"unigenic\"\nhead = 8\n",
+    );
+    assert!(e.contains("section `[world]` is missing"), "{e}");
+    assert!(!e.contains("key `name`"), "{e}");
+    let e = config_error(
+        &dir,
+        "no-algorithm.toml",
+        "[world]\nname = \"room2\"\n[evolution]\npopulation = 10\n",
+    );
+    assert!(e.contains("section `[algorithm]` is missing"), "{e}");
+    assert!(!e.contains("key `world`"), "{e}");
+}

@@ -416,13 +416,28 @@ fn dotted(prefix: &str, key: &str) -> String {
 }
 
 /// A TOML error as one line: the key whose value is at fault where the error points at one
-/// (`key `runs`: invalid value: integer `-5`, expected a whole number, 0 or more`), else the
-/// line (a syntax error).
+/// (`key `runs`: invalid value: integer `-5`, expected a whole number, 0 or more`), a
+/// missing section or key of the file's top level by its name, else the line (a syntax
+/// error).
 pub fn toml_error(text: &str, e: &toml::de::Error) -> String {
     let msg = plain_types(&e.message().replace('\n', " "));
     let Some(span) = e.span() else {
         return msg;
     };
+    // serde points a missing field of the top level at the file's start, where the first
+    // key stands: the field is what is missing, not that key
+    if span.is_empty()
+        && span.start == 0
+        && let Some(field) = missing_field(e.message())
+    {
+        return if TOP_SECTIONS.contains(&field) {
+            format!(
+                "section `[{field}]` is missing; add it (configs/reference.toml shows every section)"
+            )
+        } else {
+            format!("key `{field}` is missing at the top of the file; add it")
+        };
+    }
     if let Some(key) = key_at(text, &span) {
         let key = inner_key(text, &key, e.message()).unwrap_or(key);
         return format!("key `{key}`: {msg}");
@@ -430,6 +445,14 @@ pub fn toml_error(text: &str, e: &toml::de::Error) -> String {
     let before = text.get(..span.start).unwrap_or(text);
     let line = before.matches('\n').count() + 1;
     format!("line {line}: {msg}")
+}
+
+/// The sections a config must have (the fields of [`Config`] without a default).
+const TOP_SECTIONS: [&str; 2] = ["world", "algorithm"];
+
+/// The field of serde's "missing field `NAME`".
+fn missing_field(msg: &str) -> Option<&str> {
+    msg.strip_prefix("missing field `")?.split('`').next()
 }
 
 /// serde's names of Rust types in an error, in the user's words.
