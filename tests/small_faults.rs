@@ -239,3 +239,68 @@ fn a_missing_section_is_named() {
     assert!(e.contains("section `[algorithm]` is missing"), "{e}");
     assert!(!e.contains("key `world`"), "{e}");
 }
+
+/// A bad `task.stagnation` and a bad `noise.table` are told what the key accepts, naming the
+/// key, without the Rust types behind them ("untagged enum StagnationText", "struct
+/// TableSpec").
+#[test]
+fn config_errors_say_what_a_key_accepts() {
+    let dir = scratch("type-words");
+    let base = "[world]\nname = \"test2\"\n[algorithm]\nkind = \"unigenic\"\nhead = 8\n";
+    for (i, bad) in [
+        "5",
+        "{ seconds = 5 }",
+        "{ seconds = \"x\", distance = 0.01, penalty = -50.0 }",
+    ]
+    .iter()
+    .enumerate()
+    {
+        let e = config_error(
+            &dir,
+            &format!("stagnation-{i}.toml"),
+            &format!("{base}[task]\nkind = \"obstacle-avoidance\"\nstagnation = {bad}\n"),
+        );
+        assert!(e.contains("key `task.stagnation`: "), "{bad}: {e}");
+        assert!(
+            e.contains("give \"none\" or a table of three numbers, { seconds = 5.0, distance = 0.01, penalty = -50.0 }"),
+            "{bad}: {e}"
+        );
+        assert!(
+            !e.contains("StagnationText") && !e.contains("enum"),
+            "{bad}: {e}"
+        );
+    }
+    for (i, bad) in ["5", "\"samples/example-wall.sample\""].iter().enumerate() {
+        let e = config_error(
+            &dir,
+            &format!("table-{i}.toml"),
+            &format!("{base}[noise]\ntable = {bad}\n"),
+        );
+        assert!(e.contains("key `noise.table`: "), "{bad}: {e}");
+        assert!(
+            e.contains(
+                "expected a table such as { wall = \"samples/example-wall.sample\", unit = 0.001 }"
+            ),
+            "{bad}: {e}"
+        );
+        assert!(
+            !e.contains("TableSpec") && !e.contains("struct"),
+            "{bad}: {e}"
+        );
+    }
+    // the other types behind the sections are tables, or tables with a `kind`
+    let e = config_error(&dir, "robot.toml", &format!("robot = 5\n{base}"));
+    assert!(
+        e.contains("key `robot`: invalid type: integer `5`, expected a table"),
+        "{e}"
+    );
+    assert!(!e.contains("RobotParams"), "{e}");
+    let e = config_error(&dir, "task.toml", &format!("task = \"x\"\n{base}"));
+    assert!(e.contains("expected a table with a `kind` key"), "{e}");
+    assert!(!e.contains("TaskKind"), "{e}");
+    let e = config_error(&dir, "kind.toml", &format!("{base}[task]\nkind = 5\n"));
+    assert!(
+        e.contains("key `task.kind`: invalid type: integer `5`, expected a name in quotes"),
+        "{e}"
+    );
+}

@@ -455,9 +455,27 @@ fn missing_field(msg: &str) -> Option<&str> {
     msg.strip_prefix("missing field `")?.split('`').next()
 }
 
+/// serde's words for a type of ours in an error, the key whose value it is, and what that
+/// key accepts, in the user's words.
+const OUR_TYPES: [(&str, &str, &str); 2] = [
+    (
+        "data did not match any variant of untagged enum StagnationText",
+        "stagnation",
+        "not \"none\" nor a rule; give \"none\" or a table of three numbers, { seconds = 5.0, distance = 0.01, penalty = -50.0 }",
+    ),
+    (
+        "expected struct TableSpec",
+        "table",
+        "expected a table such as { wall = \"samples/example-wall.sample\", unit = 0.001 } (its keys: wall, cylinder, unit, clockwise)",
+    ),
+];
+
 /// serde's names of Rust types in an error, in the user's words.
 fn plain_types(msg: &str) -> String {
     let mut out = msg.to_string();
+    for (rust, _, words) in OUR_TYPES {
+        out = out.replace(rust, words);
+    }
     for (rust, words) in [
         ("usize", "a whole number, 0 or more"),
         ("u64", "a whole number, 0 or more"),
@@ -468,8 +486,46 @@ fn plain_types(msg: &str) -> String {
         ("i32", "a whole number"),
         ("f64", "a number"),
         ("f32", "a number"),
+        ("variant identifier", "a name in quotes"),
+        ("a sequence", "an array"),
     ] {
         out = out.replace(&format!("expected {rust}"), &format!("expected {words}"));
+    }
+    // an enum of names, some of which hold a value (`selection = { tournament = 7 }`)
+    let one_of = "expected a name in quotes or a table of one key";
+    out = out
+        .replace(
+            "invalid value: map, expected map with a single key",
+            &format!("invalid value: a table, {one_of}"),
+        )
+        .replace("expected string or map", one_of)
+        .replace("wanted string or table", one_of)
+        .replace("invalid type: map,", "invalid type: a table,")
+        .replace("invalid type: sequence,", "invalid type: an array,");
+    if let Some(n) = out
+        .strip_prefix("wanted exactly 1 element, found ")
+        .and_then(|r| r.strip_suffix(" elements"))
+    {
+        out = format!("a table of {n} keys, {one_of}");
+    }
+    // the rest of our types: a struct is a table; a tagged enum a table with its `kind`
+    for (rust, words) in [
+        (
+            "expected internally tagged enum ",
+            "expected a table with a `kind` key",
+        ),
+        ("expected struct ", "expected a table"),
+        (
+            "data did not match any variant of untagged enum ",
+            "not a value this key accepts",
+        ),
+    ] {
+        while let Some(at) = out.find(rust) {
+            let name_end = out[at + rust.len()..]
+                .find(|c: char| !c.is_ascii_alphanumeric())
+                .map_or(out.len(), |n| at + rust.len() + n);
+            out.replace_range(at..name_end, words);
+        }
     }
     out
 }
@@ -518,13 +574,38 @@ fn key_at(text: &str, span: &std::ops::Range<usize>) -> Option<String> {
 
 /// For an error that points at a whole table (a tagged section such as `[task]`, whose
 /// fields serde reads in one piece), the one value under `key` that the error quotes
-/// (`invalid type: string "x", expected ...`), with its key.
+/// (`invalid type: string "x", expected ...`), with its key; for an error of one of
+/// [`OUR_TYPES`], or one whose text starts with the name of a key under `key`
+/// (`stagnation "x": write ...`), that key.
 fn inner_key(text: &str, key: &str, msg: &str) -> Option<String> {
-    let quoted = ["invalid type: ", "invalid value: "]
+    let named = OUR_TYPES
         .iter()
-        .find_map(|p| msg.strip_prefix(p))?
-        .split(", expected")
-        .next()?;
+        .find(|(rust, ..)| msg.contains(rust))
+        .map(|(_, field, _)| *field)
+        .or_else(|| msg.split(' ').next());
+    if let Some(field) = named {
+        let doc: toml::Table = toml::from_str(text).ok()?;
+        let mut v = &toml::Value::Table(doc);
+        for part in key.split('.') {
+            v = v.get(part)?;
+        }
+        if v.as_table().is_some_and(|t| t.contains_key(field)) {
+            return Some(dotted(key, field));
+        }
+    }
+    // `unknown variant `x`, expected ...` quotes the string "x"
+    let variant = msg
+        .strip_prefix("unknown variant `")
+        .and_then(|m| m.split_once("`, expected"))
+        .map(|(name, _)| format!("string {name:?}"));
+    let quoted = match &variant {
+        Some(v) => v.as_str(),
+        None => ["invalid type: ", "invalid value: "]
+            .iter()
+            .find_map(|p| msg.strip_prefix(p))?
+            .split(", expected")
+            .next()?,
+    };
     let doc: toml::Table = toml::from_str(text).ok()?;
     let mut v = &toml::Value::Table(doc);
     for part in key.split('.') {
