@@ -304,3 +304,111 @@ fn config_errors_say_what_a_key_accepts() {
         "{e}"
     );
 }
+
+/// khepera-sampled.toml and its sample table copied into `dir` (so that the table can move);
+/// the config's path and the table's.
+fn sampled_config(dir: &std::path::Path) -> (std::path::PathBuf, std::path::PathBuf) {
+    let samples = dir.join("samples");
+    std::fs::create_dir_all(&samples).unwrap();
+    let config = dir.join("khepera-sampled.toml");
+    std::fs::copy(root().join("configs/khepera-sampled.toml"), &config).unwrap();
+    let table = samples.join("example-wall.sample");
+    std::fs::copy(root().join("configs/samples/example-wall.sample"), &table).unwrap();
+    (config, std::fs::canonicalize(table).unwrap())
+}
+
+/// The sample table is recorded in the run file (an attachment named after it) and replay,
+/// report, generalize and export read that copy: they work once the table has moved, and
+/// give what the run saw when the file at its path has changed since.
+#[test]
+fn the_sample_table_travels_with_the_run_file() {
+    let dir = scratch("table-recorded");
+    let (config, table) = sampled_config(&dir.join("cfg"));
+    let bytes = std::fs::read(&table).unwrap();
+    let file = dir.join("k.mcap");
+    let o = evolve_raw(
+        config.to_str().unwrap(),
+        &file,
+        &["--runs", "2", "--generations", "3"],
+    );
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let run = read_run(&file);
+    let name = table.to_str().unwrap();
+    let recorded = run
+        .attachment(name)
+        .unwrap_or_else(|| panic!("{:?}", run.attachments));
+    assert_eq!(recorded.data, bytes);
+    assert_eq!(run.attachments.len(), 1);
+    assert!(run.config.config.contains(name), "the config names it so");
+    let f = file.to_str().unwrap();
+    let commands: [&[&str]; 4] = [
+        &["replay", f, "--json"],
+        &["report", f, "--json"],
+        &["generalize", f, "--world", "arena1m", "--json"],
+        &["export", f, "--lang", "c"],
+    ];
+    let outputs = |when: &str| -> Vec<String> {
+        commands
+            .iter()
+            .map(|args| {
+                let o = gepbot(args);
+                assert!(o.status.success(), "{when}: {args:?}: {}", text(&o.stderr));
+                text(&o.stdout)
+            })
+            .collect()
+    };
+    let before = outputs("the table in place");
+    // the table changed at its path: the recorded one is what the runs read
+    std::fs::write(&table, b"not a sample table\n").unwrap();
+    assert_eq!(outputs("the table changed"), before);
+    // the table moved away
+    std::fs::remove_dir_all(dir.join("cfg")).unwrap();
+    assert_eq!(outputs("the table gone"), before);
+    let replay: serde_json::Value = serde_json::from_str(&before[0]).unwrap();
+    assert_eq!(replay["checked"], true, "{replay}");
+}
+
+/// A config without a sample table writes no attachment beside the config (its run file stays
+/// what it was).
+#[test]
+fn a_config_without_a_table_attaches_nothing() {
+    let dir = scratch("table-none");
+    let file = evolve_smoke(&dir, "smoke.mcap", &[]);
+    assert!(read_run(&file).attachments.is_empty());
+}
+
+/// The sample table is an input of evolve and replay: neither overwrites it, `--force` or not.
+#[test]
+fn the_sample_table_is_never_an_output() {
+    let dir = scratch("table-input");
+    let (config, table) = sampled_config(&dir);
+    let bytes = std::fs::read(&table).unwrap();
+    let c = config.to_str().unwrap();
+    let t = table.to_str().unwrap();
+    let o = evolve_raw(c, &table, &["--runs", "1", "--generations", "1", "--force"]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o.stderr));
+    assert!(
+        text(&o.stderr).contains("this output is also an input"),
+        "{}",
+        text(&o.stderr)
+    );
+    let file = dir.join("k.mcap");
+    let o = evolve_raw(c, &file, &["--runs", "1", "--generations", "1"]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let through = dir.join("samples/../samples/example-wall.sample");
+    let f = file.to_str().unwrap();
+    for args in [
+        vec!["replay", f, "--svg", t, "--force"],
+        vec!["replay", f, "--mcap", through.to_str().unwrap(), "--force"],
+    ] {
+        let o = gepbot(&args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", text(&o.stderr));
+        let e = text(&o.stderr);
+        assert!(e.contains("this output is also an input"), "{args:?}: {e}");
+    }
+    assert_eq!(
+        std::fs::read(&table).unwrap(),
+        bytes,
+        "the table is untouched"
+    );
+}

@@ -8,7 +8,9 @@ use gep_core::{Chromosome, LinkerPrograms, Phenotype};
 use gep_runfile::{BestMessage, ConfigMessage, RunFile, Time};
 
 use crate::config::Config;
-use crate::experiment::{Experiment, resolve, resolve_file};
+use crate::experiment::{
+    Experiment, RecordedTables, SAMPLE_TABLE_MEDIA_TYPE, resolve_file, resolve_recorded,
+};
 
 /// A controller and the experiment it belongs to.
 pub struct Controller {
@@ -43,8 +45,17 @@ pub fn recorded_experiment(path: &Path, file: &RunFile) -> anyhow::Result<Experi
             path.display()
         )
     })?;
-    resolve(&config, Path::new("."))
+    resolve_recorded(&config, Path::new("."), &recorded_tables(file))
         .map_err(|e| anyhow!("{}: recorded config: {e}", path.display()))
+}
+
+/// The sample tables `file` records beside its config, by the path the config gives: what
+/// its runs read, used wherever the files are now (or whether they still exist).
+pub fn recorded_tables(file: &RunFile) -> RecordedTables {
+    (file.attachments.iter())
+        .filter(|a| a.media_type == SAMPLE_TABLE_MEDIA_TYPE)
+        .filter_map(|a| Some((a.name.clone(), String::from_utf8(a.data.clone()).ok()?)))
+        .collect()
 }
 
 impl Controller {

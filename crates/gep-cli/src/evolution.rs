@@ -13,7 +13,7 @@ use gep_core::{Engine, GenerationRecord, SharedBehaviours, rng::derive_seed};
 use gep_sim::continuous::NoiseKey;
 
 use crate::config::Config;
-use crate::experiment::{Experiment, Task, resolve_file};
+use crate::experiment::{Experiment, SAMPLE_TABLE_MEDIA_TYPE, Task, resolve_file};
 use crate::output;
 use crate::signals::Outcome;
 use crate::signals::Stop;
@@ -172,7 +172,7 @@ fn target(a: &EvolveRequest) -> PathBuf {
 pub fn planned(a: &EvolveRequest) -> anyhow::Result<(Config, Experiment)> {
     let mut config = Config::load_with(&a.config, &a.sets)?;
     apply_overrides(&mut config, a)?;
-    let exp = resolve_file(&config, &a.config, &flags(a))?;
+    let mut exp = resolve_file(&config, &a.config, &flags(a))?;
     let base = a.config.parent().unwrap_or(Path::new("."));
     // the recorded config must resolve from anywhere: world files become absolute paths
     if let Some(f) = &config.world.file {
@@ -182,6 +182,10 @@ pub fn planned(a: &EvolveRequest) -> anyhow::Result<(Config, Experiment)> {
     if let Some(t) = config.noise.as_mut().and_then(|n| n.table.as_mut()) {
         t.wall = absolute(base, &t.wall);
         t.cylinder = t.cylinder.as_deref().map(|f| absolute(base, f));
+    }
+    // ... and so do the names the tables are recorded under
+    for t in &mut exp.sample_tables {
+        t.given = absolute(base, &t.given);
     }
     Ok((config, exp))
 }
@@ -296,6 +300,7 @@ pub fn evolve_observed(
     let name = config.display_name(&a.config);
     let mut inputs: Vec<&Path> = vec![&a.config];
     inputs.extend(config.world.file.as_deref());
+    inputs.extend(exp.sample_tables.iter().map(|t| t.path.as_path()));
     let out = RunOutput::plan(&target(&a), &inputs, a.resume.as_deref(), a.force)?;
     let header = ConfigMessage {
         timestamp: Time::default(),
@@ -322,6 +327,10 @@ pub fn evolve_observed(
         .transpose()?;
     let stop = Stop::install()?;
     let mut writer = RunWriter::create(&out.temp, &header)?;
+    // the sample tables beside the config: the run file alone replays the runs
+    for t in &exp.sample_tables {
+        writer.attach_file(&t.given, SAMPLE_TABLE_MEDIA_TYPE, t.text.as_bytes())?;
+    }
     let pb = output::Progress::new((runs.len() * exp.engine.generations) as u64, a.quiet);
     let started = Instant::now();
     let mut lines = Vec::new();

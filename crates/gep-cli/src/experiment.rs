@@ -1,7 +1,8 @@
 //! Resolving a config into what runs: the genome, the problem in its world, the test worlds
 //! and the engine parameters. All GEP and world logic stays in gep-core and gep-sim.
 
-use std::path::Path;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use gep_core::coevolution::{PartnerChoice, TeamProblem};
@@ -209,7 +210,28 @@ pub struct Experiment {
     pub tests: Vec<Task>,
     /// Engine parameters (success set to the task's predicate unless given).
     pub engine: EngineConfig,
+    /// The sample tables the sensors read (`noise.table`), each once: what a run file
+    /// records beside its config.
+    pub sample_tables: Vec<SampleTableText>,
 }
+
+/// A sample table as an experiment read it.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct SampleTableText {
+    /// The path the config gives (`noise.table.wall`, `noise.table.cylinder`): the name of
+    /// its attachment in a run file.
+    pub given: String,
+    /// The file it names (the config's folder joined with `given`).
+    pub path: PathBuf,
+    /// Its text: the file's, or the run file's recorded copy.
+    pub text: String,
+}
+
+/// The media type of a sample table attached to a run file.
+pub const SAMPLE_TABLE_MEDIA_TYPE: &str = "text/x-gepbot-sample-table";
+
+/// Sample tables recorded in a run file, by the path the recorded config gives.
+pub type RecordedTables = BTreeMap<String, String>;
 
 impl Experiment {
     /// The team problem of a co-evolved team (none for other experiments).
@@ -357,10 +379,15 @@ fn sim_error(key: &str, e: SimError) -> ConfigError {
     }
 }
 
-/// The sample files of `noise.table`, read relative to `base`.
-fn load_tables(noise: &Noise, base: &Path) -> Result<Option<SampledSensors>, ConfigError> {
+/// The sample files of `noise.table`, read relative to `base`, or their copies in
+/// `recorded` (a run file's: what the run read, wherever the files are now); the tables read.
+fn load_tables(
+    noise: &Noise,
+    base: &Path,
+    recorded: &RecordedTables,
+) -> Result<(Option<SampledSensors>, Vec<SampleTableText>), ConfigError> {
     let Some(spec) = &noise.table else {
-        return Ok(None);
+        return Ok((None, Vec::new()));
     };
     if !(spec.unit.is_finite() && spec.unit > 0.0) {
         return Err(bad(
@@ -371,19 +398,35 @@ fn load_tables(noise: &Noise, base: &Path) -> Result<Option<SampledSensors>, Con
             ),
         ));
     }
-    let read = |key: &str, f: &str| {
+    let mut texts: Vec<SampleTableText> = Vec::new();
+    let mut read = |key: &str, f: &str| {
         let path = base.join(f);
-        let text =
-            gep_runfile::files::read_text(&path, gep_runfile::files::MAX_TEXT_FILE, "sample file")
-                .map_err(|e| bad(key, format!("{e:#}")))?;
-        SampledTable::parse(&text).map_err(|e| bad(key, format!("{}: {e}", path.display())))
+        let text = match recorded.get(f) {
+            Some(text) => text.clone(),
+            None => gep_runfile::files::read_text(
+                &path,
+                gep_runfile::files::MAX_TEXT_FILE,
+                "sample file",
+            )
+            .map_err(|e| bad(key, format!("{e:#}")))?,
+        };
+        let table =
+            SampledTable::parse(&text).map_err(|e| bad(key, format!("{}: {e}", path.display())))?;
+        if !texts.iter().any(|t| t.given == f) {
+            texts.push(SampleTableText {
+                given: f.to_string(),
+                path,
+                text,
+            });
+        }
+        Ok(table)
     };
     let wall = read("noise.table.wall", &spec.wall)?;
     let cylinder = match &spec.cylinder {
         Some(f) => Some(read("noise.table.cylinder", f)?),
         None => None,
     };
-    Ok(Some(SampledSensors::new(wall, cylinder, spec)))
+    Ok((Some(SampledSensors::new(wall, cylinder, spec)), texts))
 }
 
 fn load_world(c: &Config, base: &Path) -> Result<WorldChoice, ConfigError> {
@@ -436,6 +479,17 @@ pub fn resolve_file(
 
 /// Resolves a config (its relative paths taken from `base`) into an experiment.
 pub fn resolve(c: &Config, base: &Path) -> Result<Experiment, ConfigError> {
+    resolve_recorded(c, base, &RecordedTables::new())
+}
+
+/// [`resolve`], the sample tables in `recorded` read from there instead of their files (a
+/// run file's config, with the tables the run read).
+pub fn resolve_recorded(
+    c: &Config,
+    base: &Path,
+    recorded: &RecordedTables,
+) -> Result<Experiment, ConfigError> {
+    let mut sample_tables = Vec::new();
     if c.runs == 0 {
         return Err(bad("runs", "must be at least 1"));
     }
@@ -517,7 +571,8 @@ pub fn resolve(c: &Config, base: &Path) -> Result<Experiment, ConfigError> {
             let task = ContinuousTask::new(world, robot, mode, task_kind, terminals)
                 .map_err(|e| sim_error("world", e))?;
             let noise = c.noise();
-            let sampled = load_tables(&noise, base)?;
+            let (sampled, tables) = load_tables(&noise, base, recorded)?;
+            sample_tables = tables;
             let task = task
                 .with_noise(noise, sampled)
                 .map_err(|e| sim_error("noise", e))?;
@@ -557,6 +612,7 @@ pub fn resolve(c: &Config, base: &Path) -> Result<Experiment, ConfigError> {
         task,
         tests,
         engine,
+        sample_tables,
     };
     limits::check(c, &exp)?;
     Ok(exp)

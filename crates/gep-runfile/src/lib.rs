@@ -50,7 +50,9 @@ pub mod shell;
 pub mod topics;
 mod writer;
 
-pub use reader::{OwnedMessage, RunData, RunFile, TeamData, holds_nothing, read_run_file};
+pub use reader::{
+    Attached, OwnedMessage, RunData, RunFile, TeamData, holds_nothing, read_run_file,
+};
 pub use records::{
     BestMessage, ConfigMessage, EffectMessage, GenerationMessage, PartnersMessage,
     PopulationMessage, Record, SummaryMessage, TeamMessage, Time,

@@ -124,6 +124,67 @@ pub struct RunFile {
     pub truncated: bool,
     /// The damaged chunks and unreadable bytes skipped (their records are missing).
     pub damaged: Vec<Damage>,
+    /// The files attached beside the config ([`crate::RunWriter::attach_file`]: the sample
+    /// tables the run read), in file order; none in most files. The `config.toml`
+    /// attachment, which is the config message's text, is not among them.
+    pub attachments: Vec<Attached>,
+}
+
+/// A file attached to a run file.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Attached {
+    /// Its name (a sample table's: the path the recorded config gives).
+    pub name: String,
+    /// Its media type.
+    pub media_type: String,
+    /// Its bytes.
+    pub data: Vec<u8>,
+}
+
+impl RunFile {
+    /// The attachment named `name`, if the file holds it.
+    pub fn attachment(&self, name: &str) -> Option<&Attached> {
+        self.attachments.iter().find(|a| a.name == name)
+    }
+}
+
+/// The attachments of run-file bytes but `config.toml`, read from the records outside the
+/// chunks (which are skipped, not decompressed). The reading stops at the first bytes that
+/// are not a whole record (damage, or the end of a killed file); an attachment whose CRC
+/// does not check out is left out.
+fn attachments(buf: &[u8]) -> Vec<Attached> {
+    const ATTACHMENT: u8 = 0x09;
+    const DATA_END: u8 = 0x0f;
+    let mut out = Vec::new();
+    let mut pos = mcap::MAGIC.len();
+    while let Some(head) = buf.get(pos..pos + 9) {
+        let len = u64::from_le_bytes(head[1..9].try_into().unwrap_or([0xff; 8]));
+        let Some(end) = usize::try_from(len)
+            .ok()
+            .and_then(|l| (pos + 9).checked_add(l))
+            .filter(|&e| e <= buf.len())
+        else {
+            break;
+        };
+        match head[0] {
+            DATA_END => break,
+            ATTACHMENT => {
+                if let Ok(mcap::records::Record::Attachment { header, data, .. }) =
+                    mcap::parse_record(ATTACHMENT, &buf[pos + 9..end])
+                    && header.name != "config.toml"
+                {
+                    out.push(Attached {
+                        name: header.name,
+                        media_type: header.media_type,
+                        data: data.into_owned(),
+                    });
+                }
+            }
+            _ => {}
+        }
+        pos = end;
+    }
+    out
 }
 
 impl RunFile {
@@ -279,6 +340,7 @@ impl RunFile {
             teams: teams.into_values().collect(),
             truncated: scan.truncated,
             damaged: scan.damaged,
+            attachments: attachments(buf),
         })
     }
 
@@ -354,5 +416,86 @@ impl OwnedMessage {
             log_time: m.log_time,
             data: m.data.to_vec(),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::records::Time;
+    use crate::{RunWriter, Sink};
+
+    fn header() -> ConfigMessage {
+        ConfigMessage {
+            timestamp: Time::default(),
+            config: "runs = 1\n".into(),
+            name: "attached".into(),
+            version: "0".into(),
+            seeds: vec![(0, 11)],
+            started_unix: 1_700_000_000,
+        }
+    }
+
+    /// A run file with `table` attached after the header and two chunks of messages; the
+    /// length of the file after the attachment.
+    fn write(path: &Path, table: &[u8], finish: bool) -> u64 {
+        let mut w = RunWriter::create(path, &header()).unwrap();
+        w.attach_file("/t/wall.sample", "text/x-sample", table)
+            .unwrap();
+        let after = std::fs::metadata(path).unwrap().len();
+        for g in 0..2 {
+            w.raw("/run0/other", "x", g, b"{}".to_vec()).unwrap();
+            w.flush().unwrap();
+        }
+        if finish {
+            w.finish(0, false).unwrap();
+        } else {
+            // a kill: the writer never closes the file
+            std::mem::forget(w);
+        }
+        after
+    }
+
+    #[test]
+    fn an_attached_file_reads_back_from_a_finished_killed_or_repaired_file() {
+        let dir = std::env::temp_dir().join(format!("gep-runfile-attach-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let table = b"1 2 3\n4 5 6\n".as_slice();
+        let want = vec![Attached {
+            name: "/t/wall.sample".into(),
+            media_type: "text/x-sample".into(),
+            data: table.to_vec(),
+        }];
+        let whole = dir.join("whole.mcap");
+        write(&whole, table, true);
+        let f = RunFile::read(&whole).unwrap();
+        assert_eq!(f.attachments, want);
+        assert_eq!(f.attachment("/t/wall.sample").unwrap().data, table);
+        assert!(f.attachment("config.toml").is_none());
+        // the official reader sees it in the summary too
+        let buf = std::fs::read(&whole).unwrap();
+        let summary = mcap::Summary::read(&buf).unwrap().unwrap();
+        let names: Vec<&str> = (summary.attachment_indexes.iter())
+            .map(|a| a.name.as_str())
+            .collect();
+        assert_eq!(names, ["config.toml", "/t/wall.sample"]);
+        // a killed file (no summary, its end cut) keeps it
+        let killed = dir.join("killed.mcap");
+        let after = write(&killed, table, false);
+        let f = RunFile::read(&killed).unwrap();
+        assert!(f.truncated);
+        assert_eq!(f.attachments, want);
+        let cut = std::fs::read(&killed).unwrap()[..after as usize + 5].to_vec();
+        assert_eq!(RunFile::from_bytes(&cut).unwrap().attachments, want);
+        // a repair carries it over
+        let repaired = dir.join("repaired.mcap");
+        crate::repair::repair(&killed, &repaired, false).unwrap();
+        assert_eq!(RunFile::read(&repaired).unwrap().attachments, want);
+        // a flipped bit in its bytes fails its CRC: it is left out
+        let mut bad = buf.clone();
+        let at = (bad.windows(table.len())).position(|w| w == table).unwrap();
+        bad[at] ^= 1;
+        assert!(RunFile::from_bytes(&bad).unwrap().attachments.is_empty());
+        let _ = std::fs::remove_dir_all(&dir);
     }
 }

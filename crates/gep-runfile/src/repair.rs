@@ -64,6 +64,9 @@ pub fn repair(input: &Path, out: &Path, force: bool) -> anyhow::Result<Repaired>
 /// Copies every complete message but the config message (which `RunWriter` writes first).
 fn copy(buf: &[u8], temp: &Path, file: &RunFile) -> anyhow::Result<(usize, crate::scan::Scan)> {
     let mut w = RunWriter::create(temp, &file.config)?;
+    for a in &file.attachments {
+        w.attach_file(&a.name, &a.media_type, &a.data)?;
+    }
     let mut n = 1;
     let scan = each_message(buf, |m| {
         if m.topic == CONFIG {

@@ -179,6 +179,33 @@ impl RunWriter {
         Ok(w)
     }
 
+    /// Attaches the file `name` (its bytes, of type `media_type`) beside the config: a file
+    /// the run read, such as a sample table, so that the run file is enough to replay it.
+    /// Written as an MCAP attachment of its own between chunks, at log time 0 (a file's bytes
+    /// do not depend on when it was written); read back in [`crate::RunFile::attachments`].
+    pub fn attach_file(
+        &mut self,
+        name: &str,
+        media_type: &str,
+        bytes: &[u8],
+    ) -> anyhow::Result<()> {
+        self.out
+            .attach(&mcap::Attachment {
+                log_time: 0,
+                create_time: 0,
+                name: name.into(),
+                media_type: media_type.into(),
+                data: Cow::Borrowed(bytes),
+            })
+            .and_then(|()| self.out.flush())
+            .with_context(|| {
+                format!(
+                    "{}: cannot write the attachment {name}",
+                    self.path.display()
+                )
+            })
+    }
+
     fn schema(&mut self, name: &str) -> anyhow::Result<u16> {
         if let Some(&id) = self.schemas.get(name) {
             return Ok(id);

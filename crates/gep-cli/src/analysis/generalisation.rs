@@ -15,7 +15,8 @@ use serde::Serialize;
 use gep_sim::continuous::{Noise, NoiseKey};
 
 use crate::config::{Config, Physics};
-use crate::experiment::{Task, resolve};
+use crate::controller::recorded_tables;
+use crate::experiment::{RecordedTables, Task, resolve_recorded};
 
 /// Training against test fitness of a group of controllers.
 #[derive(Clone, Debug, Serialize)]
@@ -132,15 +133,17 @@ pub fn generalise_under(
     let first = files.first().ok_or_else(|| anyhow!("no run file given"))?;
     let mut runs = Vec::new();
     let mut recorded = String::new();
+    let mut tables = RecordedTables::new();
     for f in files {
         let file = RunFile::read(f)?;
+        tables.extend(recorded_tables(&file));
         recorded = file.config.config;
         runs.extend(file.runs);
     }
     runs.sort_by_key(|r| r.run);
     let config = Config::parse(&recorded)
         .map_err(|e| anyhow!("{}: recorded config: {e}", first.display()))?;
-    let exp = resolve(&config, Path::new("."))
+    let exp = resolve_recorded(&config, Path::new("."), &tables)
         .map_err(|e| anyhow!("{}: recorded config: {e}", first.display()))?;
     if exp.roles() > 1 {
         anyhow::bail!(

@@ -10,7 +10,8 @@ use gep_runfile::{
 };
 
 use crate::config::Config;
-use crate::experiment::resolve;
+use crate::controller::recorded_tables;
+use crate::experiment::{RecordedTables, resolve_recorded};
 
 /// The runs of one experiment, merged from its files.
 pub struct ExperimentRuns {
@@ -54,9 +55,21 @@ pub fn load_parts(
     let mut runs: Vec<RunData> = Vec::new();
     let mut seeds: BTreeMap<u64, PathBuf> = BTreeMap::new();
     let mut incomplete = Vec::new();
+    let mut tables = RecordedTables::new();
     for f in files {
         let file = RunFile::read_parts(f, chromosomes)?;
         incomplete.extend(partial_runs(f, &file, generations));
+        for (name, text) in recorded_tables(&file) {
+            if tables.get(&name).is_some_and(|t| *t != text) {
+                bail!(
+                    "{}: a different experiment than {} (the sample table {} it recorded differs); pass it with --compare",
+                    f.display(),
+                    first.display(),
+                    crate::output::terminal(&name)
+                );
+            }
+            tables.insert(name, text);
+        }
         match &config_text {
             None => config_text = Some(file.config.config.clone()),
             Some(c) if *c != file.config.config => bail!(
@@ -91,7 +104,7 @@ pub fn load_parts(
     let text = config_text.unwrap_or_default();
     let config =
         Config::parse(&text).map_err(|e| anyhow!("{}: recorded config: {e}", first.display()))?;
-    let exp = resolve(&config, Path::new("."))
+    let exp = resolve_recorded(&config, Path::new("."), &tables)
         .map_err(|e| anyhow!("{}: recorded config: {e}", first.display()))?;
     if runs.is_empty() {
         bail!("{}: no finished generation in the file(s)", first.display());

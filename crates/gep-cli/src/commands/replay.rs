@@ -16,7 +16,7 @@ use gep_runfile::files;
 
 /// Runs the command.
 pub fn run(a: ReplayArgs) -> anyhow::Result<()> {
-    let inputs: Vec<&Path> = a
+    let mut inputs: Vec<&Path> = a
         .file
         .iter()
         .chain(&a.config)
@@ -39,6 +39,12 @@ pub fn run(a: ReplayArgs) -> anyhow::Result<()> {
         },
         _ => bail!("give a run file, or --chromosome with --config"),
     };
+    // the sample tables are inputs too (read from the config's folder, or the paths a run
+    // file recorded them under)
+    inputs.extend(c.exp.sample_tables.iter().map(|t| t.path.as_path()));
+    for out in a.svg.iter().chain(&a.mcap) {
+        files::check_new(out, &inputs, a.force)?;
+    }
     for note in c.damage_notes() {
         eprintln!("{note}");
     }
