@@ -13,7 +13,7 @@ use gep_core::{Engine, GenerationRecord, SharedBehaviours, rng::derive_seed};
 use gep_sim::continuous::NoiseKey;
 
 use crate::config::Config;
-use crate::experiment::{Experiment, Task, resolve_file};
+use crate::experiment::{Experiment, SAMPLE_TABLE_MEDIA_TYPE, Task, resolve_file};
 use crate::output;
 use crate::signals::Outcome;
 use crate::signals::Stop;
@@ -275,7 +275,7 @@ pub fn planned(a: &EvolveRequest) -> anyhow::Result<(Config, Experiment)> {
     let file = config_file(a)?;
     let mut config = base_config(a)?;
     apply_overrides(&mut config, a)?;
-    let exp = resolve_file(&config, file, &flags(a))?;
+    let mut exp = resolve_file(&config, file, &flags(a))?;
     let base = file.parent().unwrap_or(Path::new("."));
     // the recorded config must resolve from anywhere: world files become absolute paths
     if let Some(f) = &config.world.file {
@@ -285,6 +285,10 @@ pub fn planned(a: &EvolveRequest) -> anyhow::Result<(Config, Experiment)> {
     if let Some(t) = config.noise.as_mut().and_then(|n| n.table.as_mut()) {
         t.wall = absolute(base, &t.wall);
         t.cylinder = t.cylinder.as_deref().map(|f| absolute(base, f));
+    }
+    // ... and so do the names the tables are recorded under
+    for t in &mut exp.sample_tables {
+        t.given = absolute(base, &t.given);
     }
     Ok((config, exp))
 }
@@ -386,8 +390,7 @@ pub fn evolve_observed(
     let name = experiment_name(&a, &config)?;
     let mut inputs: Vec<&Path> = a.config.iter().map(PathBuf::as_path).collect();
     inputs.extend(config.world.file.as_deref());
-    let tables = sample_tables(&config);
-    inputs.extend(tables.iter().map(PathBuf::as_path));
+    inputs.extend(exp.sample_tables.iter().map(|t| t.path.as_path()));
     let out = Arc::new(RunOutput::plan(
         &target(&a)?,
         &inputs,
@@ -425,6 +428,10 @@ pub fn evolve_observed(
         None => BTreeMap::new(),
     };
     let mut writer = RunWriter::create_run(out.clone(), &header, publish_after)?;
+    // the sample tables beside the config: the run file alone replays the runs
+    for t in &exp.sample_tables {
+        writer.attach_file(&t.given, SAMPLE_TABLE_MEDIA_TYPE, t.text.as_bytes())?;
+    }
     let pb = output::Progress::new((runs.len() * exp.engine.generations) as u64, a.quiet);
     let started = Instant::now();
     let mut lines = Vec::new();
@@ -785,19 +792,6 @@ fn recorded_messages(path: &Path) -> anyhow::Result<BTreeMap<String, usize>> {
     Ok(n)
 }
 
-/// The sample tables a config's sensors read (inputs, as the config is).
-fn sample_tables(config: &Config) -> Vec<PathBuf> {
-    config
-        .noise
-        .as_ref()
-        .and_then(|n| n.table.as_ref())
-        .map(|t| {
-            std::iter::once(PathBuf::from(&t.wall))
-                .chain(t.cylinder.as_deref().map(PathBuf::from))
-                .collect()
-        })
-        .unwrap_or_default()
-}
 
 /// The run file to resume from, checked against the config: the same experiment, and the
 /// same seeds. Only `runs` and `evolution.generations` may grow, and only when their flag

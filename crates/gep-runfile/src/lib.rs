@@ -52,7 +52,9 @@ pub mod shell;
 pub mod topics;
 mod writer;
 
-pub use reader::{Cut, OwnedMessage, RunData, RunFile, TeamData, holds_nothing, read_run_file};
+pub use reader::{
+    Attached, Cut, OwnedMessage, RunData, RunFile, TeamData, holds_nothing, read_run_file,
+};
 pub use records::{
     BestMessage, ConfigMessage, EffectMessage, GenerationMessage, PartnersMessage,
     PopulationMessage, Record, SummaryMessage, TeamMessage, Time,

@@ -196,6 +196,9 @@ fn copy(
     file: &RunFile,
 ) -> anyhow::Result<(usize, crate::scan::Scan)> {
     let mut w = RunWriter::create_new(new, &file.config)?;
+    for a in &file.attachments {
+        w.attach_file(&a.name, &a.media_type, &a.data)?;
+    }
     let mut n = 1;
     let scan = each_message(buf, |m| {
         if m.topic == CONFIG || !kept(file, m) {

@@ -16,7 +16,7 @@ use gep_runfile::files;
 
 /// Runs the command.
 pub fn run(a: ReplayArgs) -> anyhow::Result<()> {
-    let inputs: Vec<&Path> = a
+    let mut inputs: Vec<&Path> = a
         .file
         .iter()
         .chain(&a.config)
@@ -44,6 +44,12 @@ pub fn run(a: ReplayArgs) -> anyhow::Result<()> {
         },
         _ => bail!("give a run file, or --chromosome with --config"),
     };
+    // the sample tables are inputs too (read from the config's folder, or the paths a run
+    // file recorded them under)
+    inputs.extend(c.exp.sample_tables.iter().map(|t| t.path.as_path()));
+    for out in a.svg.iter().chain(&a.mcap) {
+        files::check_new(out, &inputs, a.force)?;
+    }
     for note in c.damage_notes() {
         eprintln!("{note}");
     }
@@ -133,7 +139,7 @@ pub fn run(a: ReplayArgs) -> anyhow::Result<()> {
             j["members_karva"] = serde_json::json!(karva);
             j["members_expression"] = serde_json::json!(expressions);
         }
-        println!("{}", serde_json::to_string_pretty(&j)?);
+        println!("{}", crate::output::json(&j)?);
         return stream(&a, &task, &r);
     }
     let shown = terminal(&world);
