@@ -1031,3 +1031,133 @@ fn the_file_resumed_survives_a_link_at_the_partial_name() {
         assert_eq!(read_run(&out).run(1).unwrap().generations.len(), 300);
     }
 }
+
+/// What a review found after the one way to write landed, each a test: replay's world file is
+/// an input; a report folder holding an input through a link is refused; a resume may not
+/// drop recorded runs; a pipe at a lock name is refused at once; a folder is not a file name.
+#[test]
+fn inputs_reached_any_way_are_never_outputs_and_a_resume_drops_no_run() {
+    let dir = scratch("review-37");
+    std::fs::write(
+        dir.join("room.toml"),
+        "name = \"tiny\"\ngrid = \"\"\"\n#######\n#S....#\n#.....#\n#....S#\n#######\n\"\"\"\n",
+    )
+    .unwrap();
+    let grid = "[world]\nfile = \"room.toml\"\n[algorithm]\nkind = \"unigenic\"\nhead = 4\n[evolution]\npopulation = 10\ngenerations = 3\n";
+    std::fs::write(dir.join("grid.toml"), grid).unwrap();
+    let run = dir.join("g.mcap");
+    let o = gepbot(&[
+        "evolve",
+        "--config",
+        dir.join("grid.toml").to_str().unwrap(),
+        "--quiet",
+        "--out",
+        run.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let room = dir.join("room.toml");
+    let before = std::fs::read(&room).unwrap();
+    for flag in ["--svg", "--mcap"] {
+        let o = gepbot(&[
+            "replay",
+            run.to_str().unwrap(),
+            flag,
+            room.to_str().unwrap(),
+            "--force",
+        ]);
+        assert_eq!(o.status.code(), Some(2), "{flag}: {}", text(&o.stderr));
+        assert!(
+            text(&o.stderr).contains("also an input"),
+            "{}",
+            text(&o.stderr)
+        );
+        assert_eq!(std::fs::read(&room).unwrap(), before);
+    }
+    // an input whose link points into the folder of charts or tables
+    for (flag, name) in [("--plots", "best.svg"), ("--csv", "runs.csv")] {
+        let out = dir.join(flag.trim_start_matches('-'));
+        std::fs::create_dir_all(&out).unwrap();
+        std::fs::copy(&run, out.join(name)).unwrap();
+        let link = dir.join(format!("link-{name}.mcap"));
+        std::os::unix::fs::symlink(out.join(name), &link).unwrap();
+        let o = gepbot(&[
+            "report",
+            link.to_str().unwrap(),
+            flag,
+            out.to_str().unwrap(),
+            "--force",
+        ]);
+        assert_eq!(o.status.code(), Some(2), "{flag}: {}", text(&o.stderr));
+        assert!(
+            text(&o.stderr).contains("holds an input"),
+            "{}",
+            text(&o.stderr)
+        );
+        assert_eq!(
+            std::fs::read(out.join(name)).unwrap(),
+            std::fs::read(&run).unwrap()
+        );
+    }
+    // a resume that would leave out a recorded run
+    let killed = dir.join("k.mcap");
+    assert_eq!(
+        kill_at(&killed, "-KILL", EARLY, &["--runs", "3", "--threads", "1"]),
+        None
+    );
+    let p = partial(&killed);
+    for (extra, says) in [
+        (&["--runs", "1"][..], "--runs 1 leaves out"),
+        (&["--shard", "1/2"][..], "--shard 1/2 leaves out"),
+    ] {
+        let args = [
+            &["evolve", "--quiet", "--resume", p.to_str().unwrap()][..],
+            extra,
+        ]
+        .concat();
+        let o = gepbot(&args);
+        assert_eq!(o.status.code(), Some(2), "{extra:?}: {}", text(&o.stderr));
+        assert!(text(&o.stderr).contains(says), "{}", text(&o.stderr));
+        assert!(p.exists() && !killed.exists());
+    }
+    // a pipe at the lock name: refused at once, not waited on
+    let fifo = dir.join(".f.mcap.lock");
+    assert!(
+        Command::new("mkfifo")
+            .arg(&fifo)
+            .status()
+            .unwrap()
+            .success()
+    );
+    let o = gepbot_within(
+        &[
+            "evolve",
+            "--config",
+            "configs/smoke.toml",
+            "--quiet",
+            "--out",
+            dir.join("f.mcap").to_str().unwrap(),
+        ],
+        30,
+    );
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        text(&o.stderr).contains("not a gepbot lock file"),
+        "{}",
+        text(&o.stderr)
+    );
+    // a path that names a folder
+    let o = gepbot(&[
+        "evolve",
+        "--config",
+        "configs/smoke.toml",
+        "--quiet",
+        "--out",
+        &format!("{}/sub/", dir.display()),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        text(&o.stderr).contains("names a folder"),
+        "{}",
+        text(&o.stderr)
+    );
+}

@@ -420,6 +420,9 @@ pub fn evolve_observed(
     let prior = resume
         .map(|f| resumable(f, &config, &header.seeds, &a))
         .transpose()?;
+    if let (Some(f), Some(p)) = (resume, &prior) {
+        check_recorded_runs(f, p, &runs, &a, exp.roles())?;
+    }
     let stop = Stop::install()?;
     // a resumed file is seen under the partial name once it holds every record of the one it
     // continues: until then a kill leaves that one as it was
@@ -736,6 +739,10 @@ fn continue_line(a: &EvolveRequest, out: &RunOutput) -> (PathBuf, String) {
     if !derived {
         line.push_str(&format!(" --out {}", output::shell_path(&out.target)));
     }
+    if a.force {
+        // the target it replaces is still there
+        line.push_str(" --force");
+    }
     (file, line)
 }
 
@@ -768,6 +775,34 @@ fn kept(
     ))
 }
 
+/// Refuses a resume whose runs leave out a run the file records (fewer `--runs`, another
+/// `--shard`): its results would be dropped.
+fn check_recorded_runs(
+    path: &Path,
+    prior: &RunFile,
+    runs: &[usize],
+    a: &EvolveRequest,
+    roles: usize,
+) -> anyhow::Result<()> {
+    let roles = roles.max(1);
+    let Some(k) = (prior.config.seeds.iter())
+        .map(|(r, _)| r / roles)
+        .find(|k| !runs.contains(k))
+    else {
+        return Ok(());
+    };
+    let why = match (a.shard, a.runs) {
+        (Some(s), _) => format!("--shard {}/{}", s.index, s.count),
+        (None, Some(n)) => format!("--runs {n}"),
+        (None, None) => "the config's runs".to_string(),
+    };
+    bail!(
+        "--resume {}: the file records run {k}, which {why} leaves out; leave out --runs and --shard to continue the recorded runs (`gepbot evolve --resume {}`)",
+        path.display(),
+        output::shell_path(path)
+    )
+}
+
 /// The value of the dotted `key` of `config` as TOML text (`nothing` where it is not set).
 fn key_text(config: &Config, key: &str) -> String {
     let mut v = toml::Value::try_from(config).ok();
@@ -791,7 +826,6 @@ fn recorded_messages(path: &Path) -> anyhow::Result<BTreeMap<String, usize>> {
     .map_err(|e| anyhow!("{}: {e}", path.display()))?;
     Ok(n)
 }
-
 
 /// The run file to resume from, checked against the config: the same experiment, and the
 /// same seeds. Only `runs` and `evolution.generations` may grow, and only when their flag

@@ -195,6 +195,12 @@ pub fn replaces(out: &Path, input: &Path) -> bool {
 /// pipe), even with `force`. A link at the name is judged as a name: `--force` replaces the
 /// link, never what it points to.
 pub fn check_new(path: &Path, inputs: &[&Path], force: bool) -> anyhow::Result<()> {
+    if path.as_os_str().to_string_lossy().ends_with('/') || path.file_name().is_none() {
+        bail!(
+            "{}: names a folder; give the path of a file to write",
+            path.display()
+        );
+    }
     if let Some(i) = inputs.iter().find(|i| replaces(path, i)) {
         bail!(
             "{}: this output is also an input ({}); write the output elsewhere",
@@ -241,9 +247,10 @@ pub fn check_distinct(outputs: &[(&str, &Path)]) -> anyhow::Result<()> {
 /// input's name), or that already holds files, unless `force`.
 pub fn check_folder(dir: &Path, inputs: &[&Path], force: bool) -> anyhow::Result<()> {
     let folder = resolved(dir);
+    let inside = |p: PathBuf| p.parent() == Some(folder.as_path());
     if let Some(i) = inputs
         .iter()
-        .find(|i| resolved_name(i).parent() == Some(folder.as_path()))
+        .find(|i| inside(resolved_name(i)) || inside(resolved(i)))
     {
         bail!(
             "{}: the folder of outputs holds an input ({}); choose another folder",
@@ -539,13 +546,22 @@ fn open_lock(target: &Path, path: &Path) -> anyhow::Result<std::fs::File> {
     #[cfg(unix)]
     {
         use std::os::unix::fs::OpenOptionsExt;
-        options.custom_flags(libc_o_nofollow());
+        // a pipe planted at the name must not block the open (it is refused below)
+        options.custom_flags(libc_o_nofollow() | rustix::fs::OFlags::NONBLOCK.bits() as i32);
     }
     let file = options.open(path).map_err(|e| {
-        if std::fs::symlink_metadata(path).is_ok_and(|m| m.is_symlink()) {
+        let there = std::fs::symlink_metadata(path);
+        if there.as_ref().is_ok_and(|m| m.is_symlink()) {
             anyhow::anyhow!(
                 "{}: a link is where gepbot keeps its lock of {}; remove the link",
                 path.display(),
+                target.display()
+            )
+        } else if there.as_ref().is_ok_and(|m| !m.is_file()) {
+            anyhow::anyhow!(
+                "{}: not a gepbot lock file ({} is there); remove it to write {}",
+                path.display(),
+                there.as_ref().map_or("something", kind_of),
                 target.display()
             )
         } else {
@@ -751,6 +767,11 @@ impl RunOutput {
 
     fn place(&self) -> std::sync::MutexGuard<'_, Place> {
         self.place.lock().unwrap_or_else(|e| e.into_inner())
+    }
+
+    /// Whether this run continues the partial file (it is what `--resume` gave).
+    pub fn continues(&self) -> bool {
+        self.continued
     }
 
     /// Whether the file is seen under the partial name (or the target's) yet.

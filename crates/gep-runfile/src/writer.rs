@@ -163,7 +163,14 @@ impl RunWriter {
     ) -> anyhow::Result<Self> {
         let file = out.begin()?;
         let mut w = Self::start(file, &out.partial, config)
-            .map_err(|e| e.context(header_failed(&out.partial, "removed: it held nothing")))?;
+            .map_err(|e| {
+                let kept = if out.continues() {
+                    "this run's file is removed: it held nothing; the partial file it resumes is as it was"
+                } else {
+                    "removed: it held nothing"
+                };
+                e.context(header_failed(&out.partial, kept))
+            })?;
         w.place = Placing::Run(out, publish_after);
         w.publish_when_due()?;
         Ok(w)

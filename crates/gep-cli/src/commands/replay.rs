@@ -47,6 +47,8 @@ pub fn run(a: ReplayArgs) -> anyhow::Result<()> {
     // the sample tables are inputs too (read from the config's folder, or the paths a run
     // file recorded them under)
     inputs.extend(c.exp.sample_tables.iter().map(|t| t.path.as_path()));
+    let world = world_file(&c, a.config.as_deref());
+    inputs.extend(world.as_deref());
     for out in a.svg.iter().chain(&a.mcap) {
         files::check_new(out, &inputs, a.force)?;
     }
@@ -223,4 +225,13 @@ fn stream(a: &ReplayArgs, task: &Task, r: &crate::simulate::Replay) -> anyhow::R
     }
     eprintln!("live: stopped");
     Ok(())
+}
+
+/// The world file the controller's experiment reads, if it reads one (an input too): the
+/// recorded path (absolute), or the given config's, from the config's folder.
+fn world_file(c: &Controller, config: Option<&Path>) -> Option<PathBuf> {
+    let recorded = crate::config::Config::parse(&c.header.config).ok()?;
+    let file = recorded.world.file?;
+    let base = config.and_then(Path::parent).unwrap_or(Path::new("."));
+    Some(base.join(file))
 }
