@@ -672,7 +672,10 @@ mod tests {
     /// A run file with `table` attached after the header and two chunks of messages; the
     /// length of the file after the attachment.
     fn write(path: &Path, table: &[u8], finish: bool) -> u64 {
-        let mut w = RunWriter::create(path, &header()).unwrap();
+        // written in place (as a run's partial file is), so that its length shows as it grows
+        let _ = std::fs::remove_file(path);
+        let file = std::fs::File::create(path).unwrap();
+        let mut w = RunWriter::create_in(file, path, &header()).unwrap();
         w.attach_file("/t/wall.sample", "text/x-sample", table)
             .unwrap();
         let after = std::fs::metadata(path).unwrap().len();
