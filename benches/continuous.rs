@@ -190,12 +190,7 @@ fn bench_team(c: &mut Criterion) {
             })
             .unwrap();
         let steps: usize = team
-            .trials(
-                &avoider,
-                NoiseKey::default(),
-                || team.kinematic_body(),
-                |_, _, _| {},
-            )
+            .trials(&avoider, NoiseKey::default(), |_, _, _| {})
             .outcomes[0]
             .iter()
             .map(|o| o.steps)
@@ -207,14 +202,11 @@ fn bench_team(c: &mut Criterion) {
     }
     // on rapier2d's dynamic bodies: one robot (its clear steps off the pipeline) and a team
     // of 4 in one physics world (every step through the pipeline)
-    let one = task.clone();
+    let one = task.clone().with_physics(Physics::Dynamic).unwrap();
     g.bench_function("forage_avoider_dynamic_alone_episode", |b| {
         b.iter(|| {
-            let r = one.robot();
-            let body =
-                || gep_sim::continuous::DynamicBody::new(one.world(), r.radius, r.mass, r.dt);
             black_box(
-                one.trials(&avoider, NoiseKey::default(), body, |_, _, _| {})
+                one.trials(&avoider, NoiseKey::default(), |_, _, _| {})
                     .fitness,
             )
         })
@@ -224,11 +216,13 @@ fn bench_team(c: &mut Criterion) {
             size: 4,
             ..Team::default()
         })
+        .unwrap()
+        .with_physics(Physics::Dynamic)
         .unwrap();
     g.bench_function("forage_avoider_dynamic_team_of_4_episode", |b| {
         let members = vec![&avoider; 4];
         b.iter(|| {
-            let t = four.dynamic_team_trials(&members, NoiseKey::default(), |_, _, _| {});
+            let t = four.team_trials(&members, NoiseKey::default(), |_, _, _| {});
             black_box(t.fitness)
         })
     });

@@ -116,16 +116,8 @@ fn one_u64() -> u64 {
     1
 }
 
-/// Which body carries the robot in continuous worlds.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Physics {
-    /// Hand-stepped kinematic robot with parry2d queries (fast; the study's model).
-    #[default]
-    Kinematic,
-    /// A rapier2d rigid body with contacts resolved by the physics pipeline.
-    Dynamic,
-}
+/// Which body carries the robot in continuous worlds (gep-sim's, chosen in the task).
+pub use gep_sim::continuous::Physics;
 
 /// The worlds of an experiment.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

@@ -14,7 +14,7 @@ use gep_sim::continuous::{
 use gep_sim::grid::{self, Room, WallFollowing};
 use gep_sim::{Algorithm, SimError};
 
-use crate::config::{AlgorithmKind, Config, ConfigError, Physics, bad};
+use crate::config::{AlgorithmKind, Config, ConfigError, bad};
 use crate::limits;
 
 /// The problem of an experiment: a grid room or a continuous world.
@@ -23,29 +23,28 @@ pub enum Task {
     /// Wall following in a grid room.
     Grid(WallFollowing),
     /// A continuous world task.
-    Continuous(ContinuousTask, Physics),
+    Continuous(ContinuousTask),
 }
 
 impl Problem for Task {
     fn evaluate(&self, p: &Phenotype, ctx: &mut gep_core::EvalContext) -> f64 {
         match self {
             Task::Grid(t) => t.evaluate(p, ctx),
-            Task::Continuous(t, Physics::Kinematic) => t.evaluate(p, ctx),
-            Task::Continuous(t, Physics::Dynamic) => dynamic_fitness(t, p, noise_key(ctx)),
+            Task::Continuous(t) => t.evaluate(p, ctx),
         }
     }
 
     fn varies_by_generation(&self) -> bool {
         match self {
             Task::Grid(_) => false,
-            Task::Continuous(t, _) => t.varies_by_generation(),
+            Task::Continuous(t) => t.varies_by_generation(),
         }
     }
 
     fn behaviour_key(&self, p: &Phenotype) -> Option<Vec<u64>> {
         match self {
             Task::Grid(t) => t.behaviour_key(p),
-            Task::Continuous(t, _) => t.behaviour_key(p),
+            Task::Continuous(t) => t.behaviour_key(p),
         }
     }
 
@@ -57,26 +56,9 @@ impl Problem for Task {
     ) -> f64 {
         match self {
             Task::Grid(t) => t.evaluate_behaviour(p, behaviour, ctx),
-            Task::Continuous(t, Physics::Kinematic) => t.evaluate_behaviour(p, behaviour, ctx),
-            Task::Continuous(_, Physics::Dynamic) => self.evaluate(p, ctx),
+            Task::Continuous(t) => t.evaluate_behaviour(p, behaviour, ctx),
         }
     }
-}
-
-/// Fitness on rapier2d bodies (the dynamic mode), under the noise of `key` (a team: every
-/// member running `p`, in one physics world).
-pub fn dynamic_fitness(t: &ContinuousTask, p: &Phenotype, key: NoiseKey) -> f64 {
-    if t.is_team() {
-        let team = vec![p; t.team().size];
-        return t.dynamic_team_trials(&team, key, |_, _, _| {}).fitness;
-    }
-    t.trials(p, key, || dynamic_body(t), |_, _, _| {}).fitness
-}
-
-/// A rapier2d body of the task's robot in its world.
-pub fn dynamic_body(t: &ContinuousTask) -> continuous::DynamicBody {
-    let r = t.robot();
-    continuous::DynamicBody::new(t.world(), r.radius, r.mass, r.dt).with_sensors(t.sensors().angles)
 }
 
 impl Task {
@@ -84,7 +66,7 @@ impl Task {
     pub fn success(&self) -> f64 {
         match self {
             Task::Grid(t) => t.success_fitness(),
-            Task::Continuous(t, _) => t.max_fitness(),
+            Task::Continuous(t) => t.max_fitness(),
         }
     }
 
@@ -92,7 +74,7 @@ impl Task {
     pub fn task_name(&self) -> &'static str {
         match self {
             Task::Grid(_) => "grid wall following",
-            Task::Continuous(t, _) => match t.task() {
+            Task::Continuous(t) => match t.task() {
                 TaskKind::ObstacleAvoidance(_) => "obstacle avoidance",
                 TaskKind::WallFollowing(_) => "continuous wall following",
                 TaskKind::Foraging(_) => "foraging",
@@ -105,7 +87,7 @@ impl Task {
     pub fn world_name(&self) -> String {
         match self {
             Task::Grid(t) => t.room().name().to_string(),
-            Task::Continuous(t, _) => t.world().name.clone(),
+            Task::Continuous(t) => t.world().name.clone(),
         }
     }
 
@@ -118,8 +100,7 @@ impl Task {
     pub fn fitness_under(&self, p: &Phenotype, key: NoiseKey) -> f64 {
         match self {
             Task::Grid(t) => t.fitness(p),
-            Task::Continuous(t, Physics::Kinematic) => t.fitness_under(p, key),
-            Task::Continuous(t, Physics::Dynamic) => dynamic_fitness(t, p, key),
+            Task::Continuous(t) => t.fitness_under(p, key),
         }
     }
 
@@ -127,9 +108,7 @@ impl Task {
     /// member: every member runs it, as [`Task::fitness_under`]).
     pub fn members_fitness(&self, members: &[&Phenotype], key: NoiseKey) -> f64 {
         match (self, members) {
-            (Task::Continuous(t, physics), [_, _, ..]) => {
-                TeamTask(t.clone(), *physics).fitness(members, key)
-            }
+            (Task::Continuous(t), [_, _, ..]) => t.team_fitness_under(members, key),
             _ => self.fitness_under(members[0], key),
         }
     }
@@ -142,7 +121,7 @@ impl Task {
                 reason: "grid rooms have no noise; drop it".into(),
             }),
             Task::Grid(_) => Ok(self.clone()),
-            Task::Continuous(t, ph) => Ok(Task::Continuous(t.under(noise)?, *ph)),
+            Task::Continuous(t) => Ok(Task::Continuous(t.under(noise)?)),
         }
     }
 
@@ -150,7 +129,7 @@ impl Task {
     pub fn noise(&self) -> Noise {
         match self {
             Task::Grid(_) => Noise::default(),
-            Task::Continuous(t, _) => t.noise().clone(),
+            Task::Continuous(t) => t.noise().clone(),
         }
     }
 
@@ -178,12 +157,12 @@ impl Task {
                 })?,
                 t.params().clone(),
             ))),
-            Task::Continuous(t, ph) => {
+            Task::Continuous(t) => {
                 let world = continuous::builtin(name).map_err(|_| SimError::UnknownWorld {
                     name: name.to_string(),
                     known: all_worlds(),
                 })?;
-                Ok(Task::Continuous(t.in_world(world)?, *ph))
+                Ok(Task::Continuous(t.in_world(world)?))
             }
         }
     }
@@ -215,8 +194,8 @@ impl Experiment {
     /// The team problem of a co-evolved team (none for other experiments).
     pub fn coevolved(&self) -> Option<TeamTask> {
         match &self.task {
-            Task::Continuous(t, physics) if t.team().control == TeamControl::Coevolved => {
-                Some(TeamTask(t.clone(), *physics))
+            Task::Continuous(t) if t.team().control == TeamControl::Coevolved => {
+                Some(TeamTask(t.clone()))
             }
             _ => None,
         }
@@ -229,9 +208,9 @@ impl Experiment {
 }
 
 /// A co-evolved team's problem: the task scored for a team of one controller per role
-/// (member i plays role i), on the kinematic body or rapier2d's dynamic bodies.
+/// (member i plays role i), on the task's physics.
 #[derive(Clone)]
-pub struct TeamTask(pub ContinuousTask, pub Physics);
+pub struct TeamTask(pub ContinuousTask);
 
 impl TeamTask {
     /// The roles: one per member.
@@ -248,10 +227,7 @@ impl TeamTask {
 impl TeamTask {
     /// The fitness of the team whose member i runs `team[i]`, under the noise of `key`.
     pub fn fitness(&self, team: &[&Phenotype], key: NoiseKey) -> f64 {
-        match self.1 {
-            Physics::Kinematic => self.0.team_fitness_under(team, key),
-            Physics::Dynamic => self.0.dynamic_team_trials(team, key, |_, _, _| {}).fitness,
-        }
+        self.0.team_fitness_under(team, key)
     }
 }
 
@@ -501,7 +477,10 @@ pub fn resolve(c: &Config, base: &Path) -> Result<Experiment, ConfigError> {
                 .with_noise(noise, sampled)
                 .map_err(|e| sim_error("noise", e))?;
             let task = task.with_team(team).map_err(|e| sim_error("team", e))?;
-            (genome, Task::Continuous(task, c.physics))
+            let task = task
+                .with_physics(c.physics)
+                .map_err(|e| sim_error("physics", e))?;
+            (genome, Task::Continuous(task))
         }
     };
     let tests = c

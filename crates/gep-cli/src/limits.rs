@@ -629,7 +629,7 @@ fn steps_key(t: &Task) -> &'static str {
 fn steps(t: &Task) -> usize {
     match t {
         Task::Grid(w) => w.params().steps,
-        Task::Continuous(c, _) => c.task().steps(),
+        Task::Continuous(c) => c.task().steps(),
     }
 }
 
@@ -637,7 +637,7 @@ fn starts(t: &Task) -> usize {
     match t {
         Task::Grid(w) => w.room().starts().len(),
         // a team's members and a noisy evaluation's trials each run the steps again
-        Task::Continuous(c, _) => c.starts().len() * c.team().size * c.noise().trials,
+        Task::Continuous(c) => c.starts().len() * c.team().size * c.noise().trials,
     }
 }
 
@@ -677,7 +677,7 @@ pub fn cost_per_run(exp: &Experiment) -> f64 {
     let per_step = match &exp.task {
         Task::Grid(_) if gp => 7.4,
         Task::Grid(_) => 1.2,
-        Task::Continuous(c, physics) => {
+        Task::Continuous(c) => {
             let kinematic = match c.task() {
                 TaskKind::ObstacleAvoidance(_) if gp => 60.0,
                 TaskKind::ObstacleAvoidance(_) => 5.0,
@@ -685,10 +685,7 @@ pub fn cost_per_run(exp: &Experiment) -> f64 {
                 TaskKind::Foraging(_) => 23.0,
                 TaskKind::Dispersion(_) => 23.0,
             };
-            match physics {
-                crate::config::Physics::Kinematic => kinematic,
-                crate::config::Physics::Dynamic => 10.0 * kinematic,
-            }
+            kinematic * c.physics().step_cost()
         }
     };
     work_per_run(exp) * per_step
@@ -750,7 +747,7 @@ pub fn check(c: &Config, exp: &Experiment) -> Result<(), ConfigError> {
     }
     // exact coordinates: every position of an episode is remembered, by each member, on each
     // core at once
-    if let Task::Continuous(t, _) = &exp.task {
+    if let Task::Continuous(t) = &exp.task {
         let exact = match t.task() {
             TaskKind::ObstacleAvoidance(p) => p.coordinates == Coordinates::Exact,
             TaskKind::Foraging(p) => p.coordinates == Coordinates::Exact,

@@ -6,8 +6,7 @@ use gep_sim::continuous::{self, NoiseKey};
 use gep_sim::grid::GridStep;
 use serde::Serialize;
 
-use crate::config::Physics;
-use crate::experiment::{Task, dynamic_body};
+use crate::experiment::Task;
 use gep_runfile::scene;
 use gep_runfile::topics::{REPLAY_PREFIX, SceneTopic};
 use gep_runfile::{ConfigMessage, RunWriter, Sink, Time, files};
@@ -134,7 +133,7 @@ pub fn replay_members(task: &Task, programs: &[&Phenotype], key: NoiseKey) -> Re
                 grid_path: Some((start.cell, first)),
             }
         }
-        Task::Continuous(t, physics) => {
+        Task::Continuous(t) => {
             let team = if t.is_team() { t.team().size } else { 1 };
             let mut all: Vec<Vec<Frame>> = vec![Vec::new(); team];
             let dt = t.robot().dt as f64;
@@ -158,12 +157,7 @@ pub fn replay_members(task: &Task, programs: &[&Phenotype], key: NoiseKey) -> Re
             } else {
                 &homogeneous[..]
             };
-            let trials = match physics {
-                Physics::Dynamic if t.is_team() => t.dynamic_team_trials(members, key, &mut record),
-                _ if t.is_team() => t.team_trials(members, key, &mut record),
-                Physics::Kinematic => t.trials(p, key, || t.kinematic_body(), &mut record),
-                Physics::Dynamic => t.trials(p, key, || dynamic_body(t), &mut record),
-            };
+            let trials = t.team_trials(members, key, &mut record);
             let outcomes = &trials.outcomes[0];
             for (frames, start) in all.iter_mut().zip(&t.world().starts) {
                 frames.insert(
@@ -226,7 +220,7 @@ fn arena(task: &Task) -> Arena {
                 .collect();
             (boxes, vec![], vec![])
         }
-        Task::Continuous(t, _) => {
+        Task::Continuous(t) => {
             let w = t.world();
             let mut boxes = Vec::new();
             let mut discs = Vec::new();
@@ -278,7 +272,7 @@ pub fn write_scene(
     )?;
     let (radius, rim, angles) = match task {
         Task::Grid(_) => (0.35, 0.35, continuous::SENSOR_ANGLES),
-        Task::Continuous(t, _) => (
+        Task::Continuous(t) => (
             t.robot().radius as f64,
             t.robot().radius as f64,
             t.sensors().angles,
@@ -338,7 +332,7 @@ pub fn picture(task: &Task, r: &Replay) -> String {
                 .collect();
             gep_sim::grid::render_room_svg(t.room(), &cells)
         }
-        Task::Continuous(t, _) => {
+        Task::Continuous(t) => {
             let path: Vec<_> = r
                 .frames
                 .iter()

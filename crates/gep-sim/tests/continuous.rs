@@ -539,3 +539,84 @@ fn the_svg_shows_the_world_and_the_path() {
         "every start pose marked"
     );
 }
+
+/// Obstacle avoidance with the study's stagnation rule in the forage world.
+fn stagnating_avoidance(t: Terminals) -> ContinuousTask {
+    ContinuousTask::new(
+        builtin("forage").unwrap(),
+        RobotParams::default(),
+        ControlMode::actions(2.0),
+        TaskKind::ObstacleAvoidance(AvoidanceParams {
+            stagnation: Stagnation::Rule(StagnationRule::study()),
+            ..AvoidanceParams::default()
+        }),
+        t,
+    )
+    .unwrap()
+}
+
+/// Each member of an obstacle-avoidance team owns its stagnation watch, as a lone robot does
+/// (the team loop ignored `task.stagnation`): a controller that turns on the spot ends
+/// stagnant, each member with the lone robot's steps and fitness.
+#[test]
+fn an_obstacle_avoidance_team_member_ends_stagnant_like_a_lone_robot() {
+    let set = TerminalSet::default();
+    let (t, _, spin) = controller(&Algorithm::Unigenic, 10, &set, &["L"]);
+    let lone = stagnating_avoidance(t);
+    let alone = lone.run(&spin, |_, _| {});
+    assert_eq!(alone[0].end, EndReason::Stagnation);
+    assert!(alone[0].steps < 1000, "{}", alone[0].steps);
+    assert_eq!(alone[0].fitness, -100.0, "stagnation and never left");
+    let team = lone
+        .clone()
+        .with_team(Team {
+            size: 2,
+            ..Team::default()
+        })
+        .unwrap();
+    let members = team.run(&spin, |_, _| {});
+    assert_eq!(members.len(), 2);
+    for m in &members {
+        assert_eq!(m.end, EndReason::Stagnation);
+        assert_eq!((m.steps, m.fitness), (alone[0].steps, alone[0].fitness));
+    }
+    assert_eq!(team.fitness(&spin), 2.0 * alone[0].fitness);
+}
+
+/// The physics is chosen once, in the task: a lone robot's trials on dynamic bodies are
+/// its episode on rapier2d's body, and a team's run in one physics world, not kinematically
+/// (`trials()` ran teams on the kinematic body whatever body it was given).
+#[cfg(feature = "dynamic")]
+#[test]
+fn the_tasks_physics_picks_the_body_of_a_lone_robot_and_of_a_team() {
+    let set = TerminalSet::default();
+    let (t, _, p) = controller(&Algorithm::Unigenic, 20, &set, &[AVOIDER]);
+    let kinematic = avoidance("forage", 2.0, t);
+    let dynamic = kinematic.clone().with_physics(Physics::Dynamic).unwrap();
+    assert_eq!(dynamic.physics(), Physics::Dynamic);
+    let world = builtin("forage").unwrap();
+    let r = kinematic.robot();
+    let mut body =
+        DynamicBody::new(&world, r.radius, r.mass, r.dt).with_sensors(kinematic.sensors().angles);
+    let episode = kinematic.episode(&p, &mut body, world.starts[0], |_| {});
+    assert_eq!(dynamic.run(&p, |_, _| {}), vec![episode.clone()]);
+    assert_eq!(dynamic.fitness(&p), episode.fitness);
+    assert_ne!(
+        kinematic.run(&p, |_, _| {})[0],
+        episode,
+        "the bodies differ"
+    );
+    let pair = Team {
+        size: 2,
+        ..Team::default()
+    };
+    let kinematic = kinematic.with_team(pair.clone()).unwrap();
+    let dynamic = dynamic.with_team(pair).unwrap();
+    let (k, d) = (kinematic.run(&p, |_, _| {}), dynamic.run(&p, |_, _| {}));
+    assert_eq!((k.len(), d.len()), (2, 2));
+    assert_ne!(k, d, "a dynamic team moves on rapier2d");
+    assert_eq!(
+        dynamic.fitness(&p),
+        d.iter().map(|o| o.fitness).sum::<f64>()
+    );
+}

@@ -121,7 +121,7 @@ impl Conditions {
         }
         if self.dynamic {
             match task {
-                Task::Continuous(t, _) => task = Task::Continuous(t, Physics::Dynamic),
+                Task::Continuous(t) => task = Task::Continuous(t.with_physics(Physics::Dynamic)?),
                 Task::Grid(_) => bail!("--dynamic: grid rooms have no physics; drop --dynamic"),
             }
         }

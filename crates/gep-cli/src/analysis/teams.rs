@@ -57,7 +57,7 @@ pub fn team_scores(paths: &[PathBuf]) -> anyhow::Result<Vec<TeamScore>> {
     for path in paths {
         let file = RunFile::read(path)?;
         let exp = crate::controller::recorded_experiment(path, &file)?;
-        let Task::Continuous(task, _) = &exp.task else {
+        let Task::Continuous(task) = &exp.task else {
             bail!("{}: teams are for continuous worlds", path.display());
         };
         let robots = task.team().size;

@@ -36,16 +36,22 @@ pub fn transfers(paths: &[PathBuf], noise: &Noise) -> anyhow::Result<Vec<Transfe
     for path in paths {
         let file = RunFile::read(path)?;
         let exp = crate::controller::recorded_experiment(path, &file)?;
-        let Task::Continuous(task, _) = &exp.task else {
+        let Task::Continuous(task) = &exp.task else {
             bail!(
                 "{}: the reality gap is for continuous worlds",
                 path.display()
             );
         };
-        let clean = Task::Continuous(task.under(Noise::default())?, Physics::Kinematic);
+        let clean = Task::Continuous(
+            task.under(Noise::default())?
+                .with_physics(Physics::Kinematic)?,
+        );
         let tested = noise.with_trials(noise.test_trials);
-        let noisy = Task::Continuous(task.under(tested.clone())?, Physics::Kinematic);
-        let dynamic = Task::Continuous(task.under(tested)?, Physics::Dynamic);
+        let noisy = Task::Continuous(
+            task.under(tested.clone())?
+                .with_physics(Physics::Kinematic)?,
+        );
+        let dynamic = Task::Continuous(task.under(tested)?.with_physics(Physics::Dynamic)?);
         let linkers = LinkerPrograms::new(&exp.genome);
         let bests: Vec<_> = file
             .runs

@@ -207,7 +207,7 @@ pub fn export(
     let e = lang.emitter();
     let code = match task {
         Task::Grid(t) => grid(e, t, p, main),
-        Task::Continuous(t, _) => continuous(e, t, p, main)?,
+        Task::Continuous(t) => continuous(e, t, p, main)?,
     };
     Ok(header(e, why) + &code)
 }

@@ -19,7 +19,7 @@ pub fn vectors(task: &Task, p: &Phenotype, count: usize) -> String {
                 let _ = writeln!(out, "{m};{a}");
             }
         }
-        Task::Continuous(t, _) => {
+        Task::Continuous(t) => {
             let mut rng = Prng::seed_from_u64(1);
             for _ in 0..count {
                 let (sensors, battery) = draw(&mut rng, t.robot().range);

@@ -63,7 +63,7 @@ pub fn run(a: ReplayArgs) -> anyhow::Result<()> {
     };
     if a.dynamic {
         match task {
-            Task::Continuous(t, _) => task = Task::Continuous(t, Physics::Dynamic),
+            Task::Continuous(t) => task = Task::Continuous(t.with_physics(Physics::Dynamic)?),
             Task::Grid(_) => bail!("--dynamic: grid rooms have no physics; drop --dynamic"),
         }
     }
@@ -73,7 +73,8 @@ pub fn run(a: ReplayArgs) -> anyhow::Result<()> {
             .under(noise)
             .map_err(|e| anyhow!("--noise {spec}: {e}"))?;
     }
-    let recorded_dynamic = matches!(&exp.task, Task::Continuous(_, Physics::Dynamic));
+    let recorded_dynamic =
+        matches!(&exp.task, Task::Continuous(t) if t.physics() == Physics::Dynamic);
     let checked = c.recorded.is_some()
         && a.world.is_none()
         && a.noise.is_none()

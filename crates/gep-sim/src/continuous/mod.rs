@@ -16,6 +16,7 @@ mod scoring;
 mod semantics;
 mod sensors;
 mod stagnation;
+mod stepper;
 mod svg;
 mod task;
 mod team;
@@ -37,6 +38,7 @@ pub use sensors::{
     PRESETS, Preset, SampledSensors, SampledTable, SensorKind, SensorSpec, Sensors, TableSpec,
 };
 pub use stagnation::{Stagnation, StagnationRule};
+pub use stepper::Physics;
 pub use svg::render_svg;
 pub use task::{
     AvoidanceParams, ContinuousTask, DispersionParams, EndReason, EpisodeOutcome, ForagingParams,

@@ -8,7 +8,6 @@ use serde::{Deserialize, Serialize};
 
 use super::behaviour::{Diagram, behaviour_key, diagram};
 use super::control::ControlMode;
-use super::cycle::{Cycle, CycleWatch};
 use super::geometry::Geometry;
 use super::noise::{Aggregate, Noise, NoiseDraw, NoiseKey};
 use super::robot::{Body, KinematicBody, RobotParams, RobotState};
@@ -18,7 +17,8 @@ use super::scoring::{
 };
 use super::semantics::{DualPrimitives, Terminals};
 use super::sensors::{SampledSensors, Sensors};
-use super::stagnation::{Stagnation, StagnationWatch};
+use super::stagnation::Stagnation;
+use super::stepper::Physics;
 use super::team::Team;
 use super::world::{Pose, World};
 use crate::error::SimError;
@@ -372,6 +372,7 @@ pub struct ContinuousTask {
     pub(super) noise: Arc<Noise>,
     sampled: Option<Arc<SampledSensors>>,
     pub(super) team: Team,
+    pub(super) physics: Physics,
 }
 
 /// What every trial of an evaluation earned: `outcomes[trial][start]`, and the fitness they
@@ -451,6 +452,7 @@ impl ContinuousTask {
             noise: Arc::new(Noise::default()),
             sampled: None,
             team: Team::default(),
+            physics: Physics::Kinematic,
         })
     }
 
@@ -523,6 +525,7 @@ impl ContinuousTask {
         )?;
         t.noise = self.noise.clone();
         t.sampled = self.sampled.clone();
+        t.physics = self.physics;
         t.with_team(self.team.clone())
     }
 
@@ -559,15 +562,15 @@ impl ContinuousTask {
         explicit.unwrap_or(0.5 * self.mode.top_speed(&self.robot) * self.robot.dt)
     }
 
-    /// Runs every start on the kinematic body, reporting each step with its start's index
-    /// (the first trial's, under the noise of `NoiseKey::default()`).
+    /// Runs every start (a team: the team) on the task's physics, reporting each step with
+    /// its start's (member's) index (the first trial's, under the noise of
+    /// `NoiseKey::default()`).
     pub fn run(
         &self,
         phenotype: &Phenotype,
         mut observe: impl FnMut(usize, &StepRecord),
     ) -> Vec<EpisodeOutcome> {
-        let body = || self.kinematic_body();
-        let mut trials = self.trials(phenotype, NoiseKey::default(), body, |t, i, r| {
+        let mut trials = self.trials(phenotype, NoiseKey::default(), |t, i, r| {
             if t == 0 {
                 observe(i, r)
             }
@@ -580,45 +583,22 @@ impl ContinuousTask {
         KinematicBody::with_sensors(&self.scene, self.robot.radius, self.sensors.angles)
     }
 
-    /// Every trial of every start on bodies made by `body` (one per start), under the noise
-    /// of `key`, reporting each step with its trial's and start's index.
-    pub fn trials<B: Body>(
-        &self,
-        phenotype: &Phenotype,
-        key: NoiseKey,
-        mut body: impl FnMut() -> B,
-        mut observe: impl FnMut(usize, usize, &StepRecord),
-    ) -> Trials {
-        if self.is_team() {
-            let programs = vec![phenotype; self.team.size];
-            return self.team_trials(&programs, key, observe);
+    /// The same task on `physics` (the one place the body is chosen).
+    pub fn with_physics(mut self, physics: Physics) -> Result<Self, SimError> {
+        #[cfg(not(feature = "dynamic"))]
+        if physics == Physics::Dynamic {
+            return Err(SimError::Setting {
+                key: "physics",
+                reason: "\"dynamic\" needs gep-sim's feature `dynamic` (rapier2d): build with it or give physics = \"kinematic\"".into(),
+            });
         }
-        let outcomes: Vec<Vec<EpisodeOutcome>> = (0..self.noise.trials)
-            .map(|t| {
-                self.starts()
-                    .iter()
-                    .enumerate()
-                    .map(|(i, &s)| {
-                        let noise = self.draw(key, i, t);
-                        let decide = |readings: &[f32], out: &mut [u16; 2]| {
-                            self.decide(phenotype, readings, out)
-                        };
-                        let observe = |r: &StepRecord| observe(t, i, r);
-                        self.episode_sensing(
-                            phenotype,
-                            &mut body(),
-                            s,
-                            Sensing::ALL,
-                            decide,
-                            noise,
-                            Some(observe),
-                        )
-                    })
-                    .collect()
-            })
-            .collect();
-        let fitness = self.aggregate(outcomes.iter().map(|o| o.iter().map(|e| e.fitness).sum()));
-        Trials { outcomes, fitness }
+        self.physics = physics;
+        Ok(self)
+    }
+
+    /// The body that carries the robots.
+    pub fn physics(&self) -> Physics {
+        self.physics
     }
 
     /// The noise of trial `trial` from start `start`, when there is noise.
@@ -657,37 +637,41 @@ impl ContinuousTask {
             Some(d) => self.diagram_sensing(d),
             None => self.sensing(phenotype),
         };
-        let mut decide = |readings: &[f32], out: &mut [u16; 2]| match &diagram {
+        let decide = |readings: &[f32], out: &mut [u16; 2]| match &diagram {
             Some(d) => {
                 d.decide(readings, out);
                 0
             }
             None => self.decide(phenotype, readings, out),
         };
-        if self.is_team() {
-            // a homogeneous team: every member runs the program
-            let mut decide = |_: usize, r: &[f32], out: &mut [u16; 2]| decide(r, out);
-            let team = (self.team.size, phenotype.genes());
-            return self.team_fitness_with(team, key, sensing, &mut decide);
+        let programs = vec![phenotype; if self.is_team() { self.team.size } else { 1 }];
+        self.fitness_with(&programs, key, sensing, &mut |_, r, out| decide(r, out))
+    }
+
+    /// The fitness of the team (a lone robot: of every start) whose member i runs
+    /// `programs[i]` (a homogeneous team: all the same), member i deciding by
+    /// `decide(i, readings, out)`, casting the rays of `sensing`; on dynamic bodies every
+    /// step of every ray, as an observed episode.
+    pub(super) fn fitness_with(
+        &self,
+        programs: &[&Phenotype],
+        key: NoiseKey,
+        sensing: Sensing,
+        decide: &mut impl FnMut(usize, &[f32], &mut [u16; 2]) -> usize,
+    ) -> f64 {
+        if self.physics == Physics::Dynamic {
+            return self.team_trials(programs, key, |_, _, _| {}).fitness;
         }
-        let mut body = self.kinematic_body();
         let trials = (0..self.noise.trials).map(|t| {
-            self.starts()
-                .iter()
-                .enumerate()
-                .map(|(i, &s)| {
-                    self.episode_sensing(
-                        phenotype,
-                        &mut body,
-                        s,
-                        sensing,
-                        &mut decide,
-                        self.draw(key, i, t),
-                        None::<fn(&StepRecord)>,
-                    )
-                    .fitness
-                })
-                .sum()
+            let o = self.trial(
+                programs,
+                key,
+                t,
+                sensing,
+                &mut *decide,
+                None::<fn(usize, &StepRecord)>,
+            );
+            o.iter().map(|e| e.fitness).sum()
         });
         self.aggregate(trials)
     }
@@ -729,193 +713,25 @@ impl ContinuousTask {
         Sensing { used, near }
     }
 
-    /// One episode from `start` on any body (kinematic or dynamic).
+    /// One episode from `start` on any body (kinematic or dynamic), observed.
     pub fn episode<B: Body>(
         &self,
         phenotype: &Phenotype,
         body: &mut B,
         start: Pose,
-        observe: impl FnMut(&StepRecord),
+        mut observe: impl FnMut(&StepRecord),
     ) -> EpisodeOutcome {
-        let decide = |readings: &[f32], out: &mut [u16; 2]| self.decide(phenotype, readings, out);
-        let all = Sensing::ALL;
-        self.episode_sensing(phenotype, body, start, all, decide, None, Some(observe))
-    }
-
-    /// One episode that casts only the rays of `sensing` (the others read as 0) and acts on
-    /// what `decide` returns (the result(s) in `out`, and the gene that gave them). An
-    /// episode nobody observes ends, with the fitness it would have ended with, as soon as
-    /// its state repeats in a way that earns and loses nothing more.
-    #[allow(clippy::too_many_arguments)]
-    #[inline(always)]
-    fn episode_sensing<B: Body>(
-        &self,
-        phenotype: &Phenotype,
-        body: &mut B,
-        start: Pose,
-        sensing: Sensing,
-        mut decide: impl FnMut(&[f32], &mut [u16; 2]) -> usize,
-        mut noise: Option<NoiseDraw<'_>>,
-        mut observe: Option<impl FnMut(&StepRecord)>,
-    ) -> EpisodeOutcome {
-        let plain = self.plain(&noise);
-        let t = &*self.terminals;
-        let mut readings = t.readings();
-        let mut out = [0u16; 2];
-        let (steps, collision_penalty) = (self.task.steps(), self.task.collision());
-        let mut scorer = self.scorer();
-        let mut stagnation = match &self.task {
-            TaskKind::ObstacleAvoidance(p) => p
-                .stagnation
-                .rule()
-                .map(|r| (StagnationWatch::new(&r, self.robot.dt), r.penalty)),
-            _ => None,
-        };
-        let mut eaten = vec![false; self.world.food.len()];
-        body.reset(start);
-        let mut state = RobotState {
-            pose: start,
-            battery: match &self.task {
-                TaskKind::Foraging(p) => p.battery,
-                _ => 1.0,
-            },
-            ..RobotState::default()
-        };
-        let mut o = EpisodeOutcome {
-            fitness: 0.0,
-            steps: 0,
-            collisions: 0,
-            food: 0,
-            end: EndReason::Steps,
-            gene_use: vec![0; phenotype.genes()],
-            odometry: 0.0,
-        };
-        let start_key = scorer.key(start);
-        let start_points = scorer.visit(start_key);
-        if matches!(self.task, TaskKind::WallFollowing(_)) {
-            o.fitness += start_points;
-        }
-        let mut left_start = false;
-        let mut still = 0usize;
-        let mut cycles = match &self.task {
-            // a noisy episode never repeats its state
-            TaskKind::WallFollowing(p) if observe.is_none() && noise.is_none() => {
-                Some((CycleWatch::default(), p))
-            }
-            _ => None,
-        };
-        for step in 0..steps {
-            if let Some((watch, p)) = &mut cycles
-                && let Some(cycle) = watch.check(&state)
-            {
-                match cycle {
-                    // the rest revisits what the cycle visited: no point, no collision, and
-                    // never long enough still to stagnate
-                    Cycle::Moving { longest_still } if longest_still < p.stagnation_steps => break,
-                    Cycle::Moving { .. } => cycles = None,
-                    Cycle::Still => {
-                        // the stagnation rule ends it, if the episode lasts long enough
-                        if step + (p.stagnation_steps - still) <= steps {
-                            o.fitness += p.stagnation;
-                            o.end = EndReason::Stagnation;
-                        }
-                        break;
-                    }
-                }
-            }
-            // the rays straight into the readings (a copy from another array stalled on
-            // store forwarding)
-            let rays: &mut [f32; 8] = (&mut readings[..8]).try_into().expect("8 sensors");
-            if plain {
-                body.sense_some(self.sensors.reach, sensing.used, rays);
-            } else {
-                // a sampled sensor reads the table, not its ray
-                let cast = sensing.used & !self.sensors.sampled;
-                body.sense_some(self.sensors.reach, cast, rays);
-                self.read_sensors(body.pose(), rays, sensing.used, &mut noise);
-            }
-            if sensing.near {
-                readings[t.near] = readings[..8].iter().copied().fold(f32::INFINITY, f32::min);
-            }
-            if let Some(e) = t.energy {
-                readings[e] = state.battery;
-            }
-            let gene = decide(&readings, &mut out);
-            let last = o.gene_use.len() - 1;
-            o.gene_use[gene.min(last)] += 1;
-            let turn = self.mode.apply(
-                &self.robot,
-                &self.sensors.angles,
-                &mut state,
-                &out,
-                &readings,
-            );
-            let (v, omega, turn) = if plain {
-                (state.v, state.omega, turn)
-            } else {
-                self.wheels(&state, turn, &mut noise)
-            };
-            let adv = body.advance(v, omega, turn, self.robot.dt);
-            state.pose = body.pose();
-            state.odometry += adv.moved;
-            o.odometry = state.odometry;
-            o.steps += 1;
-            let mut ate = None;
-            if adv.collided {
-                o.collisions += 1;
-                o.fitness += collision_penalty;
-            } else if adv.moved > 0.0 {
-                let key = scorer.key(state.pose);
-                o.fitness += scorer.visit(key);
-                left_start |= key != start_key;
-            }
-            still = if adv.moved > 0.0 { 0 } else { still + 1 };
-            if let Some((watch, _)) = &mut cycles {
-                watch.stepped(adv.moved > 0.0);
-            }
-            if let TaskKind::Foraging(p) = &self.task {
-                for k in self.eat(state.pose, &mut eaten) {
-                    ate = Some(k);
-                    o.food += 1;
-                    state.battery += p.food_gain;
-                }
-                state.battery -= p.drain;
-            }
-            if let Some(observe) = &mut observe {
-                observe(&StepRecord {
-                    step,
-                    pose: state.pose,
-                    readings: readings[..8].try_into().expect("8 sensors"),
-                    action: out,
-                    gene,
-                    fitness: o.fitness,
-                    battery: state.battery,
-                    collided: adv.collided,
-                    ate,
-                });
-            }
-            if adv.collided && self.stops_on_collision() {
-                o.end = EndReason::Collision;
-                break;
-            }
-            if let Some(end) = self.stop_rule(&mut o, step, still, state.battery) {
-                o.end = end;
-                break;
-            }
-            if let Some((watch, penalty)) = &mut stagnation
-                && watch.stagnant(state.odometry)
-            {
-                o.fitness += *penalty;
-                o.end = EndReason::Stagnation;
-                break;
-            }
-        }
-        if let TaskKind::ObstacleAvoidance(p) = &self.task
-            && !left_start
-        {
-            o.fitness += p.never_left;
-        }
-        o
+        let decide = |_: usize, r: &[f32], out: &mut [u16; 2]| self.decide(phenotype, r, out);
+        let observe = Some(|_: usize, r: &StepRecord| observe(r));
+        self.solo_episode(
+            body,
+            start,
+            phenotype.genes(),
+            Sensing::ALL,
+            None,
+            decide,
+            observe,
+        )
     }
 
     /// Whether an episode drawing `noise` is the study's robot in a noiseless world: no
@@ -1200,24 +1016,25 @@ mod tests {
             let sensing = task.sensing(&p);
             for &start in task.starts() {
                 let mut body = task.kinematic_body();
-                let decide = |r: &[f32], out: &mut [u16; 2]| task.decide(&p, r, out);
-                let cut = task.episode_sensing(
-                    &p,
+                let decide = |_: usize, r: &[f32], out: &mut [u16; 2]| task.decide(&p, r, out);
+                let genes = p.genes();
+                let cut = task.solo_episode(
                     &mut body,
                     start,
+                    genes,
                     sensing,
-                    decide,
                     None,
-                    None::<fn(&StepRecord)>,
+                    decide,
+                    None::<fn(usize, &StepRecord)>,
                 );
-                let whole = task.episode_sensing(
-                    &p,
+                let whole = task.solo_episode(
                     &mut body,
                     start,
+                    genes,
                     sensing,
-                    decide,
                     None,
-                    Some(|_: &StepRecord| {}),
+                    decide,
+                    Some(|_: usize, _: &StepRecord| {}),
                 );
                 assert_eq!(cut.fitness.to_bits(), whole.fitness.to_bits(), "{room}");
                 assert_eq!(cut.end, whole.end, "{room}");
