@@ -182,6 +182,7 @@ impl<'n> NoiseDraw<'n> {
         }
     }
 
+    #[inline(always)]
     fn normal(&mut self) -> f32 {
         StandardNormal.sample(&mut self.rng)
     }
