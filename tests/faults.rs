@@ -659,27 +659,5 @@ fn every_writer_keeps_the_invariants_under_every_fault() {
         .iter()
         .map(|(s, cells)| format!("| {s} | {} |", cells.join(" | ")))
         .collect();
-    check_table("fault-suite", &header, &lines);
-}
-
-/// Compares the table between `<!-- NAME -->` and `<!-- /NAME -->` in docs/RELIABILITY.md
-/// with `header` and `rows`; `GEPBOT_BLESS=1` writes it.
-fn check_table(name: &str, header: &str, rows: &[String]) {
-    let path = root().join("docs/RELIABILITY.md");
-    let doc = std::fs::read_to_string(&path).unwrap();
-    let (open, close) = (format!("<!-- {name} -->\n"), format!("<!-- /{name} -->"));
-    let table = format!("{header}\n{}\n", rows.join("\n"));
-    let (Some(a), Some(b)) = (doc.find(&open), doc.find(&close)) else {
-        panic!("docs/RELIABILITY.md has no table {name}");
-    };
-    let a = a + open.len();
-    if std::env::var("GEPBOT_BLESS").is_ok() {
-        std::fs::write(&path, format!("{}{table}{}", &doc[..a], &doc[b..])).unwrap();
-        return;
-    }
-    assert_eq!(
-        doc[a..b],
-        table,
-        "docs/RELIABILITY.md table {name} is stale: run `GEPBOT_BLESS=1 cargo test --release --test faults`"
-    );
+    check_doc_table("fault-suite", Some(&header), &lines, "faults");
 }

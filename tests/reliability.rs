@@ -727,7 +727,7 @@ fn every_bad_input_gets_one_line_before_any_work() {
             machine_free(&here(e.trim())).replace('|', "\\|")
         ));
     }
-    check_table("bad-inputs", &rows);
+    check_doc_table("bad-inputs", None, &rows, "reliability");
 }
 
 /// The message without this machine's memory size (M) and threads (T), so that the table
@@ -812,28 +812,7 @@ const FAULTS: [&str; 15] = [
 
 #[test]
 fn the_fault_table_is_current() {
-    check_table("faults", &FAULTS.map(String::from));
-}
-
-/// Compares the table between `<!-- NAME -->` and `<!-- /NAME -->` in docs/RELIABILITY.md
-/// with `rows`; `GEPBOT_BLESS=1` writes it.
-fn check_table(name: &str, rows: &[String]) {
-    let path = root().join("docs/RELIABILITY.md");
-    let doc = std::fs::read_to_string(&path).unwrap();
-    let (open, close) = (format!("<!-- {name} -->\n"), format!("<!-- /{name} -->"));
-    let a = doc.find(&open).expect("the table's start marker") + open.len();
-    let b = doc.find(&close).expect("the table's end marker");
-    let header = doc[a..b].lines().take(2).collect::<Vec<_>>().join("\n");
-    let table = format!("{header}\n{}\n", rows.join("\n"));
-    if std::env::var("GEPBOT_BLESS").is_ok() {
-        std::fs::write(&path, format!("{}{table}{}", &doc[..a], &doc[b..])).unwrap();
-        return;
-    }
-    assert_eq!(
-        doc[a..b],
-        table,
-        "docs/RELIABILITY.md table {name} is stale: run `GEPBOT_BLESS=1 cargo test --test reliability`"
-    );
+    check_doc_table("faults", None, &FAULTS.map(String::from), "reliability");
 }
 
 /// The command printed after a stop, run as printed (no other flag), finishes the recorded
@@ -1045,16 +1024,7 @@ fn inputs_reached_any_way_are_never_outputs_and_a_resume_drops_no_run() {
     .unwrap();
     let grid = "[world]\nfile = \"room.toml\"\n[algorithm]\nkind = \"unigenic\"\nhead = 4\n[evolution]\npopulation = 10\ngenerations = 3\n";
     std::fs::write(dir.join("grid.toml"), grid).unwrap();
-    let run = dir.join("g.mcap");
-    let o = gepbot(&[
-        "evolve",
-        "--config",
-        dir.join("grid.toml").to_str().unwrap(),
-        "--quiet",
-        "--out",
-        run.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", text(&o.stderr));
+    let run = evolve_config(&dir, "g.mcap", dir.join("grid.toml").to_str().unwrap(), &[]);
     let room = dir.join("room.toml");
     let before = std::fs::read(&room).unwrap();
     for flag in ["--svg", "--mcap"] {

@@ -100,6 +100,30 @@ pub fn records<T: DeserializeOwned>(path: &Path, topic: &str) -> Vec<T> {
         .collect()
 }
 
+/// Compares the table between `<!-- NAME -->` and `<!-- /NAME -->` in docs/RELIABILITY.md
+/// with `rows` under `header` (the table's own first two lines when `None`); `GEPBOT_BLESS=1`
+/// writes it instead, naming `target` (the test target) in the message of a stale one.
+pub fn check_doc_table(name: &str, header: Option<&str>, rows: &[String], target: &str) {
+    let path = root().join("docs/RELIABILITY.md");
+    let doc = std::fs::read_to_string(&path).unwrap();
+    let (open, close) = (format!("<!-- {name} -->\n"), format!("<!-- /{name} -->"));
+    let (Some(a), Some(b)) = (doc.find(&open), doc.find(&close)) else {
+        panic!("docs/RELIABILITY.md has no table {name}");
+    };
+    let a = a + open.len();
+    let own = doc[a..b].lines().take(2).collect::<Vec<_>>().join("\n");
+    let table = format!("{}\n{}\n", header.unwrap_or(&own), rows.join("\n"));
+    if std::env::var("GEPBOT_BLESS").is_ok() {
+        std::fs::write(&path, format!("{}{table}{}", &doc[..a], &doc[b..])).unwrap();
+        return;
+    }
+    assert_eq!(
+        doc[a..b],
+        table,
+        "docs/RELIABILITY.md table {name} is stale: run `GEPBOT_BLESS=1 cargo test --release --test {target}`"
+    );
+}
+
 /// Runs `evolve --quiet` of `config` into `out` with `extra` flags; its output.
 pub fn evolve_raw(config: &str, out: &Path, extra: &[&str]) -> Output {
     let mut args = vec![

@@ -227,6 +227,14 @@ pub fn check_new(path: &Path, inputs: &[&Path], force: bool) -> anyhow::Result<(
     Ok(())
 }
 
+/// The outputs a command was given (`(flag, path)`, those not given left out).
+pub fn given<'a>(flags: &[(&'a str, Option<&'a Path>)]) -> Vec<(&'a str, &'a Path)> {
+    flags
+        .iter()
+        .filter_map(|&(flag, p)| p.map(|p| (flag, p)))
+        .collect()
+}
+
 /// Refuses two outputs of one command on one file (`(flag, path)` pairs), before any work.
 pub fn check_distinct(outputs: &[(&str, &Path)]) -> anyhow::Result<()> {
     for (i, (fa, a)) in outputs.iter().enumerate() {

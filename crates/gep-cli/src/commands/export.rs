@@ -15,10 +15,10 @@ pub fn run(a: ExportArgs) -> anyhow::Result<()> {
     if let (Some(k), Some(dir)) = (a.team, &a.out) {
         return team(&a, k, dir);
     }
-    let outputs: Vec<(&str, &Path)> = [("--out", &a.out), ("--vectors", &a.vectors)]
-        .into_iter()
-        .filter_map(|(flag, p)| p.as_deref().map(|p| (flag, p)))
-        .collect();
+    let outputs = files::given(&[
+        ("--out", a.out.as_deref()),
+        ("--vectors", a.vectors.as_deref()),
+    ]);
     files::check_distinct(&outputs)?;
     for (_, out) in &outputs {
         files::check_new(out, &[&a.file], a.force)?;

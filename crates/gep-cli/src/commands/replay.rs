@@ -22,10 +22,7 @@ pub fn run(a: ReplayArgs) -> anyhow::Result<()> {
         .chain(&a.config)
         .map(PathBuf::as_path)
         .collect();
-    let outputs: Vec<(&str, &Path)> = [("--svg", &a.svg), ("--mcap", &a.mcap)]
-        .into_iter()
-        .filter_map(|(flag, p)| p.as_deref().map(|p| (flag, p)))
-        .collect();
+    let outputs = files::given(&[("--svg", a.svg.as_deref()), ("--mcap", a.mcap.as_deref())]);
     files::check_distinct(&outputs)?;
     for (_, out) in &outputs {
         files::check_new(out, &inputs, a.force)?;
