@@ -76,16 +76,27 @@ fn shards(runs: &Path, set: &RunSet) -> anyhow::Result<Option<(usize, Vec<PathBu
     Ok(Some((n, found.into_iter().map(|f| f.2).collect())))
 }
 
+/// Claims a finished file's names (it and its partial name) for a moment, so that the lock
+/// files of a writer killed between its last rename and its exit go (a name another process
+/// holds is left to it).
+fn sweep_claims(finished: &Path) {
+    for name in [finished.to_path_buf(), partial_path(finished)] {
+        drop(gep_runfile::files::OutputLock::acquire(&name));
+    }
+}
+
 /// What exists of `set` under `runs`, each file checked against the config it must hold.
 fn state(runs: &Path, set: &RunSet, config: &Config) -> anyhow::Result<State> {
     let t = target(runs, set);
     if t.exists() {
         check_recorded(&t, config)?;
+        sweep_claims(&t);
         return Ok(State::Done(vec![t]));
     }
     if let Some((_, files)) = shards(runs, set)? {
         for f in &files {
             check_recorded(f, config)?;
+            sweep_claims(f);
         }
         return Ok(State::Done(files));
     }
