@@ -616,11 +616,7 @@ fn worlds_and_rooms_can_come_from_files() {
          [[obstacles]]\nkind = \"disc\"\nx = 6.0\ny = 4.0\nr = 0.5\n[[starts]]\nx = 1.0\ny = 1.0\ntheta = 0.0\n",
     )
     .unwrap();
-    std::fs::write(
-        dir.join("room.toml"),
-        "name = \"tiny\"\ngrid = \"\"\"\n#######\n#S....#\n#.....#\n#....S#\n#######\n\"\"\"\n",
-    )
-    .unwrap();
+    std::fs::write(dir.join("room.toml"), TINY_ROOM).unwrap();
     let cont = "[world]\nfile = \"arena.toml\"\n[algorithm]\nkind = \"unigenic\"\nhead = 4\n[evolution]\npopulation = 10\ngenerations = 3\n";
     let grid = cont.replace("arena.toml", "room.toml");
     std::fs::write(dir.join("cont.toml"), cont).unwrap();

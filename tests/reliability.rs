@@ -1017,11 +1017,7 @@ fn the_file_resumed_survives_a_link_at_the_partial_name() {
 #[test]
 fn inputs_reached_any_way_are_never_outputs_and_a_resume_drops_no_run() {
     let dir = scratch("review-37");
-    std::fs::write(
-        dir.join("room.toml"),
-        "name = \"tiny\"\ngrid = \"\"\"\n#######\n#S....#\n#.....#\n#....S#\n#######\n\"\"\"\n",
-    )
-    .unwrap();
+    std::fs::write(dir.join("room.toml"), TINY_ROOM).unwrap();
     let grid = "[world]\nfile = \"room.toml\"\n[algorithm]\nkind = \"unigenic\"\nhead = 4\n[evolution]\npopulation = 10\ngenerations = 3\n";
     std::fs::write(dir.join("grid.toml"), grid).unwrap();
     let run = evolve_config(&dir, "g.mcap", dir.join("grid.toml").to_str().unwrap(), &[]);

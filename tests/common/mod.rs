@@ -9,6 +9,10 @@ use std::time::{Duration, Instant};
 use gep_runfile::{RunFile, each_message};
 use serde::de::DeserializeOwned;
 
+/// A grid room file of two starts (`name = "tiny"`), for tests of world files.
+pub const TINY_ROOM: &str =
+    "name = \"tiny\"\ngrid = \"\"\"\n#######\n#S....#\n#.....#\n#....S#\n#######\n\"\"\"\n";
+
 /// Runs gepbot from the repository root.
 pub fn gepbot(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_gepbot"))

@@ -212,14 +212,20 @@ fn base_config(a: &EvolveRequest) -> anyhow::Result<Config> {
 
 /// The experiment's name: the config's `name`, else its file's stem, else (resumed from the
 /// file alone) the name the file records.
-fn experiment_name(a: &EvolveRequest, config: &Config) -> anyhow::Result<String> {
+fn experiment_name(a: &EvolveRequest, config: &Config, recorded: Option<&ConfigMessage>) -> String {
+    match (&a.config, recorded) {
+        (Some(c), _) => config.display_name(c),
+        (None, Some(h)) => config.name.clone().unwrap_or_else(|| h.name.clone()),
+        (None, None) => config.display_name(config_file(a).unwrap_or(Path::new("run"))),
+    }
+}
+
+/// The header of the file a request resumes from alone (no `--config`): the name and runs it
+/// records.
+fn recorded_header(a: &EvolveRequest) -> anyhow::Result<Option<ConfigMessage>> {
     match (&a.config, &a.resume) {
-        (Some(c), _) => Ok(config.display_name(c)),
-        (None, Some(r)) => Ok(config
-            .name
-            .clone()
-            .map_or_else(|| RunFile::read_config(r).map(|h| h.name), Ok)?),
-        (None, None) => bail!("give --config FILE, or --resume FILE to continue a run file"),
+        (None, Some(r)) => Ok(Some(RunFile::read_config(r)?)),
+        _ => Ok(None),
     }
 }
 
@@ -229,9 +235,10 @@ fn planned_runs(
     a: &EvolveRequest,
     config: &Config,
     exp: &Experiment,
+    recorded: Option<&ConfigMessage>,
 ) -> anyhow::Result<Vec<usize>> {
-    let shard = match (a.shard, &a.config, &a.resume) {
-        (None, None, Some(r)) => recorded_shard(r, config, exp)?,
+    let shard = match (a.shard, recorded, &a.resume) {
+        (None, Some(h), Some(r)) => recorded_shard(r, h, config, exp)?,
         (s, _, _) => s.unwrap_or(Shard { index: 0, count: 1 }),
     };
     let Shard { index, count } = shard;
@@ -246,9 +253,13 @@ fn planned_runs(
     Ok(runs)
 }
 
-/// The shard whose runs the file `r` records (0/1 for a whole run set).
-fn recorded_shard(r: &Path, config: &Config, exp: &Experiment) -> anyhow::Result<Shard> {
-    let header = RunFile::read_config(r)?;
+/// The shard whose runs the file `r` (its header) records (0/1 for a whole run set).
+fn recorded_shard(
+    r: &Path,
+    header: &ConfigMessage,
+    config: &Config,
+    exp: &Experiment,
+) -> anyhow::Result<Shard> {
     let roles = exp.roles().max(1);
     let mut recorded: Vec<usize> = header.seeds.iter().map(|(k, _)| k / roles).collect();
     recorded.dedup();
@@ -256,9 +267,7 @@ fn recorded_shard(r: &Path, config: &Config, exp: &Experiment) -> anyhow::Result
     (1..=config.runs.max(old_runs))
         .flat_map(|count| (0..count).map(move |index| Shard { index, count }))
         .find(|s| {
-            let of: Vec<usize> = (0..old_runs.max(s.count))
-                .filter(|k| k % s.count == s.index && *k < old_runs)
-                .collect();
+            let of: Vec<usize> = (0..old_runs).filter(|k| k % s.count == s.index).collect();
             of == recorded
         })
         .with_context(|| {
@@ -386,8 +395,9 @@ pub fn evolve_observed(
 ) -> anyhow::Result<Outcome> {
     let (config, exp) = planned(&a)?;
     thread_pool(a.threads)?;
-    let runs = planned_runs(&a, &config, &exp)?;
-    let name = experiment_name(&a, &config)?;
+    let recorded = recorded_header(&a)?;
+    let runs = planned_runs(&a, &config, &exp, recorded.as_ref())?;
+    let name = experiment_name(&a, &config, recorded.as_ref());
     let mut inputs: Vec<&Path> = a.config.iter().map(PathBuf::as_path).collect();
     inputs.extend(config.world.file.as_deref());
     inputs.extend(exp.sample_tables.iter().map(|t| t.path.as_path()));

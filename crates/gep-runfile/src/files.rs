@@ -238,10 +238,7 @@ pub fn given<'a>(flags: &[(&'a str, Option<&'a Path>)]) -> Vec<(&'a str, &'a Pat
 /// Refuses two outputs of one command on one file (`(flag, path)` pairs), before any work.
 pub fn check_distinct(outputs: &[(&str, &Path)]) -> anyhow::Result<()> {
     for (i, (fa, a)) in outputs.iter().enumerate() {
-        if let Some((fb, _)) = outputs[i + 1..]
-            .iter()
-            .find(|(_, b)| resolved_name(a) == resolved_name(b) || replaces(a, b))
-        {
+        if let Some((fb, _)) = outputs[i + 1..].iter().find(|(_, b)| replaces(a, b)) {
             bail!(
                 "{}: given as two outputs ({fa} and {fb}); give each output a file of its own",
                 a.display()
@@ -349,16 +346,22 @@ impl NewFile {
         temp.as_file()
             .sync_all()
             .map_err(|e| io_error(&target, "cannot write", e))?;
-        let name = resolved_name(&target);
-        let placed = if replace {
-            temp.persist(&name)
-        } else {
-            temp.persist_noclobber(&name)
-        };
-        placed.map_err(|e| placed_error(&target, e.error))?;
-        sync_folder(&name);
+        place_hidden(temp.into_temp_path(), &target, replace)?;
+        sync_folder(&resolved_name(&target));
         Ok(())
     }
+}
+
+/// Renames the hidden file `temp` to `target`'s name, refusing to replace anything there
+/// unless `replace` (a failure removes the hidden file).
+fn place_hidden(temp: tempfile::TempPath, target: &Path, replace: bool) -> anyhow::Result<()> {
+    let name = resolved_name(target);
+    let placed = if replace {
+        temp.persist(&name)
+    } else {
+        temp.persist_noclobber(&name)
+    };
+    placed.map_err(|e| placed_error(target, e.error))
 }
 
 /// The error of a rename into place.
@@ -798,13 +801,7 @@ impl RunOutput {
         };
         file.sync_data()
             .map_err(|e| io_error(&self.partial, "cannot write", e))?;
-        let name = resolved_name(&self.partial);
-        let placed = if self.replace_partial {
-            path.persist(&name)
-        } else {
-            path.persist_noclobber(&name)
-        };
-        placed.map_err(|e| placed_error(&self.partial, e.error))?;
+        place_hidden(path, &self.partial, self.replace_partial)?;
         *place = Place::Partial(file);
         Ok(())
     }
@@ -817,13 +814,7 @@ impl RunOutput {
             Place::Hidden(path, file) => {
                 file.sync_all()
                     .map_err(|e| io_error(&self.target, "cannot write", e))?;
-                let name = resolved_name(&self.target);
-                let placed = if self.force {
-                    path.persist(&name)
-                } else {
-                    path.persist_noclobber(&name)
-                };
-                placed.map_err(|e| placed_error(&self.target, e.error))?;
+                place_hidden(path, &self.target, self.force)?;
                 // the partial file it continued is all in the finished one
                 if self.continued {
                     let _ = std::fs::remove_file(resolved_name(&self.partial));

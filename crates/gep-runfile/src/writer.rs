@@ -112,8 +112,6 @@ pub struct RunWriter {
     channels: HashMap<String, u16>,
     sequence: u32,
     generations: usize,
-    /// Messages written under each topic root.
-    written: BTreeMap<String, usize>,
     /// Where the file goes once written: a new file renamed into place by `finish`, or a run
     /// output published under its partial name once it holds this many messages.
     place: Placing,
@@ -124,8 +122,9 @@ enum Placing {
     /// Renamed into place by `finish` ([`RunWriter::create`]).
     New(Box<files::NewFile>),
     /// Published under the run output's partial name once it holds as many messages under
-    /// each topic root as these (see [`topic_root`]).
-    Run(Arc<files::RunOutput>, BTreeMap<String, usize>),
+    /// each topic root (see [`topic_root`]) as the file it resumes: the messages still due
+    /// per root, `None` once published.
+    Run(Arc<files::RunOutput>, Option<BTreeMap<String, usize>>),
     /// Written to a file the caller places.
     Caller,
 }
@@ -171,7 +170,7 @@ impl RunWriter {
                 };
                 e.context(header_failed(&out.partial, kept))
             })?;
-        w.place = Placing::Run(out, publish_after);
+        w.place = Placing::Run(out, Some(publish_after));
         w.publish_when_due()?;
         Ok(w)
     }
@@ -182,20 +181,13 @@ impl RunWriter {
             .map_err(|e| e.context(header_failed(name, "what reached it is kept")))
     }
 
-    /// Messages written so far, the config message included.
-    pub fn messages(&self) -> usize {
-        self.sequence as usize
-    }
-
-    /// Publishes a run output under its partial name once it holds the messages it must.
+    /// Publishes a run output under its partial name once no message is due any more.
     fn publish_when_due(&mut self) -> anyhow::Result<()> {
-        if let Placing::Run(out, after) = &self.place
-            && !out.published()
-            && after
-                .iter()
-                .all(|(root, n)| self.written.get(root).copied().unwrap_or(0) >= *n)
+        if let Placing::Run(out, due) = &mut self.place
+            && due.as_ref().is_some_and(|d| d.values().all(|&n| n == 0))
         {
             out.publish()?;
+            *due = None;
         }
         Ok(())
     }
@@ -217,7 +209,6 @@ impl RunWriter {
             channels: HashMap::new(),
             sequence: 0,
             generations: 0,
-            written: BTreeMap::new(),
             place: Placing::Caller,
         };
         let mut meta = BTreeMap::new();
@@ -304,10 +295,12 @@ impl RunWriter {
             }
         };
         self.sequence += 1;
-        *self
-            .written
-            .entry(topic_root(topic).to_string())
-            .or_default() += 1;
+        // counted only until the file is published (no allocation: the roots are known)
+        if let Placing::Run(_, Some(due)) = &mut self.place
+            && let Some(n) = due.get_mut(topic_root(topic))
+        {
+            *n = n.saturating_sub(1);
+        }
         self.out
             .write_to_known_channel(
                 &mcap::records::MessageHeader {
