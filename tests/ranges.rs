@@ -8,8 +8,8 @@ mod common;
 use std::process::Output;
 
 use common::*;
-use gep_cli::config::Config;
-use gep_cli::experiment::is_grid_world;
+use gepbot::config::Config;
+use gepbot::experiment::is_grid_world;
 
 /// The few generations, runs and steps an `evolve` of these tests runs (set as keys, so that
 /// `check` is given the very same config).

@@ -446,7 +446,7 @@ fn a_whole_study_sets_the_published_values_beside_its_own() {
     assert!(o.status.success(), "{}", text(&o.stderr));
     let report = std::fs::read_to_string(dir.join("REPORT.md")).unwrap();
     let data =
-        std::fs::read_to_string(root().join("crates/gep-cli/data/study-values.toml")).unwrap();
+        std::fs::read_to_string(root().join("crates/gepbot/data/study-values.toml")).unwrap();
     let claims = data.lines().filter(|l| *l == "[[claim]]").count();
     assert!(claims >= 20, "{claims} claims");
     // the summary: one line per claim, each with a verdict and a link to its section

@@ -5,10 +5,10 @@ mod regression;
 
 use std::path::{Path, PathBuf};
 
-use gep_cli::controller::Controller;
-use gep_cli::evolution::EvolveRequest;
-use gep_cli::signals::Outcome;
 use gep_runfile::RunFile;
+use gepbot::controller::Controller;
+use gepbot::evolution::EvolveRequest;
+use gepbot::signals::Outcome;
 use numpy::{IntoPyArray, PyArray1, PyArray2};
 use pyo3::exceptions::{PyKeyboardInterrupt, PyValueError};
 use pyo3::prelude::*;
@@ -77,7 +77,7 @@ fn toml_literal(py: Python<'_>, v: &Bound<'_, PyAny>) -> PyResult<String> {
 /// Runs `f` with the stop request cleared before and after: a Ctrl-C stops this run only, and
 /// one at the prompt later is the interpreter's own again.
 fn stoppable<T>(f: impl FnOnce() -> anyhow::Result<T>) -> anyhow::Result<T> {
-    let stop = gep_cli::signals::Stop::install()?;
+    let stop = gepbot::signals::Stop::install()?;
     stop.clear();
     stop.arm(true);
     let result = f();
@@ -93,8 +93,8 @@ fn in_pool<T: Send>(
     f: impl FnOnce() -> anyhow::Result<T> + Send,
 ) -> anyhow::Result<T> {
     let Some(t) = threads else { return f() };
-    let (max, per) = gep_cli::evolution::max_threads();
-    gep_cli::evolution::check_threads(t, max, &per)?;
+    let (max, per) = gepbot::evolution::max_threads();
+    gepbot::evolution::check_threads(t, max, &per)?;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(t)
         .build()
@@ -206,14 +206,14 @@ fn run_config(
             }
         });
     };
-    let observer: Option<gep_cli::evolution::Observer<'_>> = callback
+    let observer: Option<gepbot::evolution::Observer<'_>> = callback
         .as_ref()
-        .map(|_| &observe as gep_cli::evolution::Observer<'_>);
+        .map(|_| &observe as gepbot::evolution::Observer<'_>);
     let outcome = py
         .detach(|| {
             stoppable(|| {
                 in_pool(threads, || {
-                    gep_cli::evolution::evolve_observed(request, None, None, observer)
+                    gepbot::evolution::evolve_observed(request, None, None, observer)
                 })
             })
         })
@@ -259,7 +259,7 @@ fn report<'py>(
     compare: Option<Vec<PathBuf>>,
     generations: Option<usize>,
 ) -> PyResult<Bound<'py, PyAny>> {
-    use gep_cli::analysis;
+    use gepbot::analysis;
     let (stats, comparison) = py
         .detach(|| -> anyhow::Result<_> {
             let a = analysis::load(&paths, generations)?;
@@ -289,7 +289,7 @@ fn study(
     configs: Option<PathBuf>,
     threads: Option<usize>,
 ) -> PyResult<PathBuf> {
-    let request = gep_cli::reproduction::StudyRequest {
+    let request = gepbot::reproduction::StudyRequest {
         folder: out.clone(),
         only: only.unwrap_or_default(),
         scale,
@@ -302,7 +302,7 @@ fn study(
         live: None,
     };
     match py
-        .detach(|| stoppable(|| in_pool(threads, || gep_cli::reproduction::study(&request))))
+        .detach(|| stoppable(|| in_pool(threads, || gepbot::reproduction::study(&request))))
         .map_err(err)?
     {
         Outcome::Done => Ok(out.join("REPORT.md")),
@@ -319,7 +319,7 @@ fn study(
 /// The built-in worlds, as `gepbot worlds --json` lists them.
 #[pyfunction]
 fn worlds(py: Python<'_>) -> PyResult<Bound<'_, PyAny>> {
-    let w = gep_cli::commands::worlds::describe().map_err(err)?;
+    let w = gepbot::worlds::describe().map_err(err)?;
     to_py(py, &w)
 }
 
@@ -387,7 +387,7 @@ impl RunFileHandle {
         }
         match py.import("pandas") {
             Ok(pd) => {
-                let columns = PyList::new(py, gep_cli::tables::GENERATION_COLUMNS)?;
+                let columns = PyList::new(py, gepbot::tables::GENERATION_COLUMNS)?;
                 let kwargs = PyDict::new(py);
                 kwargs.set_item("columns", columns)?;
                 pd.call_method("DataFrame", (rows,), Some(&kwargs))
@@ -424,7 +424,7 @@ struct Best {
 
 impl Best {
     /// The training task, or the same task in `world`.
-    fn task(&self, world: Option<&str>) -> PyResult<gep_cli::experiment::Task> {
+    fn task(&self, world: Option<&str>) -> PyResult<gepbot::experiment::Task> {
         let task = &self.controller.exp.task;
         match world {
             None => Ok(task.clone()),
@@ -480,7 +480,7 @@ impl Best {
         let team = self.controller.team();
         let key = self.controller.noise_key();
         let members: Vec<&gep_core::Phenotype> = team.iter().collect();
-        let r = py.detach(|| gep_cli::simulate::replay_members(&task, &members, key));
+        let r = py.detach(|| gepbot::simulate::replay_members(&task, &members, key));
         let n = r.frames.len();
         let time: Vec<f64> = r.frames.iter().map(|f| f.t).collect();
         let position: Vec<Vec<f64>> = r.frames.iter().map(|f| vec![f.x, f.y]).collect();

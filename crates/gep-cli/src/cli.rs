@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use clap::builder::{PossibleValue, PossibleValuesParser, TypedValueParser};
 use clap::{Args, Parser, Subcommand};
 
-use crate::codegen::Lang;
+use gepbot::codegen::Lang;
 
 /// Evolve robot controllers with Gene Expression Programming.
 #[derive(Debug, Parser)]
@@ -97,7 +97,7 @@ pub struct EvolveArgs {
     /// Serve the run live to Foxglove (Open connection → Foxglove WebSocket) while it runs:
     /// every run's statistics and best, and the best controller's episode (default address
     /// 127.0.0.1:8765; port 0: any free one).
-    #[arg(long, value_name = "HOST:PORT", num_args = 0..=1, default_missing_value = crate::live::DEFAULT_ADDR)]
+    #[arg(long, value_name = "HOST:PORT", num_args = 0..=1, default_missing_value = gepbot::live::DEFAULT_ADDR)]
     pub live: Option<String>,
 }
 
@@ -150,7 +150,7 @@ pub struct ReplayArgs {
     pub json: bool,
     /// Then stream the replay live to Foxglove in real time, again and again, until Ctrl-C
     /// (default address 127.0.0.1:8765; port 0: any free one).
-    #[arg(long, value_name = "HOST:PORT", num_args = 0..=1, default_missing_value = crate::live::DEFAULT_ADDR)]
+    #[arg(long, value_name = "HOST:PORT", num_args = 0..=1, default_missing_value = gepbot::live::DEFAULT_ADDR)]
     pub live: Option<String>,
     /// With `--live`: play this many times faster (0.5: half speed).
     #[arg(long, default_value_t = 1.0, requires = "live")]
@@ -358,6 +358,6 @@ pub struct StudyArgs {
     pub quiet: bool,
     /// Serve the run sets in flight live to Foxglove, each under `/<run set>/...` (default
     /// address 127.0.0.1:8765; port 0: any free one).
-    #[arg(long, value_name = "HOST:PORT", num_args = 0..=1, default_missing_value = crate::live::DEFAULT_ADDR, conflicts_with_all = ["slurm", "report_only"])]
+    #[arg(long, value_name = "HOST:PORT", num_args = 0..=1, default_missing_value = gepbot::live::DEFAULT_ADDR, conflicts_with_all = ["slurm", "report_only"])]
     pub live: Option<String>,
 }

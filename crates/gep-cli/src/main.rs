@@ -6,7 +6,10 @@ use std::process::ExitCode;
 
 use clap::Parser;
 
-use gep_cli::{cli, commands, output};
+use gepbot::output;
+
+mod cli;
+mod commands;
 
 /// mimalloc: the engine allocates small vectors (genes, programs, keys) at a high rate.
 #[global_allocator]

@@ -3,8 +3,8 @@
 //! refuses, `check` refuses with the same line.
 
 use crate::cli::CheckArgs;
-use crate::evolution::{EvolveRequest, planned};
-use crate::output::{terminal, terminal_path};
+use gepbot::evolution::{EvolveRequest, planned};
+use gepbot::output::{terminal, terminal_path};
 
 /// Runs the command: one line per valid file; the first invalid one is the error.
 pub fn run(a: CheckArgs) -> anyhow::Result<()> {
@@ -19,11 +19,11 @@ pub fn run(a: CheckArgs) -> anyhow::Result<()> {
             terminal_path(path),
             terminal(&c.display_name(path)),
             terminal(&exp.task.world_name()),
-            crate::output::count(exp.genome.genes(), "gene"),
+            gepbot::output::count(exp.genome.genes(), "gene"),
             exp.genome.gene().head,
             exp.engine.population,
-            crate::output::count(exp.engine.generations, "generation"),
-            crate::output::count(c.runs, "run"),
+            gepbot::output::count(exp.engine.generations, "generation"),
+            gepbot::output::count(c.runs, "run"),
             exp.task.success()
         );
     }

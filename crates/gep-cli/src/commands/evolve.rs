@@ -1,8 +1,8 @@
-//! `gepbot evolve`: the flags as a request to [`crate::evolution`].
+//! `gepbot evolve`: the flags as a request to [`gepbot::evolution`].
 
 use super::Outcome;
 use crate::cli::EvolveArgs;
-use crate::evolution::{EvolveRequest, evolve};
+use gepbot::evolution::{EvolveRequest, evolve};
 
 /// Runs the command.
 pub fn run(a: EvolveArgs) -> anyhow::Result<Outcome> {
@@ -38,7 +38,7 @@ mod tests {
 
     use super::*;
     use crate::cli::{Cli, Command};
-    use crate::reproduction::plan::plan;
+    use gepbot::reproduction::plan::plan;
 
     /// The words a Slurm script runs for a run set ask for the very evolution the study runs
     /// in process: the two are written separately and must not drift apart.

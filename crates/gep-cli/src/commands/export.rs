@@ -6,9 +6,9 @@ use std::path::Path;
 use gep_core::{LinkerPrograms, Phenotype};
 
 use crate::cli::ExportArgs;
-use crate::codegen::{Provenance, export, vectors};
-use crate::controller::Controller;
 use gep_runfile::files;
+use gepbot::codegen::{Provenance, export, vectors};
+use gepbot::controller::Controller;
 
 /// Runs the command.
 pub fn run(a: ExportArgs) -> anyhow::Result<()> {
@@ -32,7 +32,7 @@ pub fn run(a: ExportArgs) -> anyhow::Result<()> {
         Some(r) => format!(
             " (role {} of co-evolved team-run {})",
             r + 1,
-            crate::coevolve::team_of(a.run, c.exp.roles()).0
+            gepbot::coevolve::team_of(a.run, c.exp.roles()).0
         ),
         None => String::new(),
     };
@@ -97,7 +97,7 @@ fn team(a: &ExportArgs, k: usize, dir: &Path) -> anyhow::Result<()> {
     println!(
         "team-run {k}: {} controllers in {}",
         paths.len(),
-        crate::output::terminal_path(dir)
+        gepbot::output::terminal_path(dir)
     );
     Ok(())
 }

@@ -1,9 +1,9 @@
 //! `gepbot generalize`: every controller of the final populations tested in another world,
 //! with the study's generalisation statistics.
 
-use crate::analysis::generalisation::{Conditions, generalise_under};
 use crate::cli::GeneralizeArgs;
-use crate::output::terminal;
+use gepbot::analysis::generalisation::{Conditions, generalise_under};
+use gepbot::output::terminal;
 
 /// `r` with 3 decimals, or "undefined".
 fn defined(r: Option<f64>) -> String {
@@ -14,7 +14,7 @@ fn defined(r: Option<f64>) -> String {
 /// Runs the command.
 pub fn run(a: GeneralizeArgs) -> anyhow::Result<()> {
     let noise = match &a.noise {
-        Some(spec) => Some(crate::config::parse_noise(spec).map_err(|e| anyhow::anyhow!(e))?),
+        Some(spec) => Some(gepbot::config::parse_noise(spec).map_err(|e| anyhow::anyhow!(e))?),
         None => None,
     };
     let conditions = Conditions {
@@ -31,7 +31,7 @@ pub fn run(a: GeneralizeArgs) -> anyhow::Result<()> {
     }
     let threshold = report.threshold;
     if a.json {
-        println!("{}", crate::output::sorted_json(&report)?);
+        println!("{}", gepbot::output::sorted_json(&report)?);
         return Ok(());
     }
     let p = &report.final_population;

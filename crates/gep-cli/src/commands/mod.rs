@@ -12,4 +12,4 @@ pub mod sample;
 pub mod study;
 pub mod worlds;
 
-pub use crate::signals::Outcome;
+pub use gepbot::signals::Outcome;

@@ -1,7 +1,7 @@
 //! `gepbot repair`: a killed run's file rewritten as a finished, indexed MCAP file.
 
 use crate::cli::RepairArgs;
-use crate::output::terminal_path;
+use gepbot::output::terminal_path;
 
 /// Runs the command.
 pub fn run(a: RepairArgs) -> anyhow::Result<()> {

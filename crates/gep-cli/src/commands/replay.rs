@@ -7,12 +7,12 @@ use anyhow::{anyhow, bail};
 use gep_sim::grid::render_ascii;
 
 use crate::cli::ReplayArgs;
-use crate::config::Physics;
-use crate::controller::Controller;
-use crate::experiment::Task;
-use crate::output::{terminal, terminal_path};
-use crate::simulate::{picture, replay_members, write_replay_file};
 use gep_runfile::files;
+use gepbot::config::Physics;
+use gepbot::controller::Controller;
+use gepbot::experiment::Task;
+use gepbot::output::{terminal, terminal_path};
+use gepbot::simulate::{picture, replay_members, write_replay_file};
 
 /// Runs the command.
 pub fn run(a: ReplayArgs) -> anyhow::Result<()> {
@@ -73,7 +73,7 @@ pub fn run(a: ReplayArgs) -> anyhow::Result<()> {
         }
     }
     if let Some(spec) = &a.noise {
-        let noise = crate::config::parse_noise(spec).map_err(|e| anyhow!(e))?;
+        let noise = gepbot::config::parse_noise(spec).map_err(|e| anyhow!(e))?;
         task = task
             .under(noise)
             .map_err(|e| anyhow!("--noise {spec}: {e}"))?;
@@ -139,7 +139,7 @@ pub fn run(a: ReplayArgs) -> anyhow::Result<()> {
             j["members_karva"] = serde_json::json!(karva);
             j["members_expression"] = serde_json::json!(expressions);
         }
-        println!("{}", crate::output::json(&j)?);
+        println!("{}", gepbot::output::json(&j)?);
         return stream(&a, &task, &r);
     }
     let shown = terminal(&world);
@@ -207,15 +207,15 @@ pub fn run(a: ReplayArgs) -> anyhow::Result<()> {
 }
 
 /// With `--live`: plays the replay's scene to Foxglove in a loop until Ctrl-C or SIGTERM.
-fn stream(a: &ReplayArgs, task: &Task, r: &crate::simulate::Replay) -> anyhow::Result<()> {
+fn stream(a: &ReplayArgs, task: &Task, r: &gepbot::simulate::Replay) -> anyhow::Result<()> {
     let Some(addr) = &a.live else {
         return Ok(());
     };
-    let stop = crate::signals::Stop::install()?;
-    let live = crate::live::Live::start(addr, "gepbot replay", false)?;
-    let mut episode = crate::live::EpisodeSink::default();
+    let stop = gepbot::signals::Stop::install()?;
+    let live = gepbot::live::Live::start(addr, "gepbot replay", false)?;
+    let mut episode = gepbot::live::EpisodeSink::default();
     let prefix = gep_runfile::topics::REPLAY_PREFIX;
-    crate::simulate::write_scene(&mut episode, prefix, task, r, usize::MAX, 0.0)?;
+    gepbot::simulate::write_scene(&mut episode, prefix, task, r, usize::MAX, 0.0)?;
     live.show(prefix, episode.messages, a.speed);
     eprintln!("live: playing the replay at {}x until Ctrl-C", a.speed);
     while !stop.requested() {
@@ -228,7 +228,7 @@ fn stream(a: &ReplayArgs, task: &Task, r: &crate::simulate::Replay) -> anyhow::R
 /// The world file the controller's experiment reads, if it reads one (an input too): the
 /// recorded path (absolute), or the given config's, from the config's folder.
 fn world_file(c: &Controller, config: Option<&Path>) -> Option<PathBuf> {
-    let recorded = crate::config::Config::parse(&c.header.config).ok()?;
+    let recorded = gepbot::config::Config::parse(&c.header.config).ok()?;
     let file = recorded.world.file?;
     let base = config.and_then(Path::parent).unwrap_or(Path::new("."));
     Some(base.join(file))

@@ -6,11 +6,11 @@ use std::path::PathBuf;
 use anyhow::bail;
 use serde::Serialize;
 
-use crate::analysis::{self, Comparison, ExperimentRuns, HeadRow, Statistics};
 use crate::cli::ReportArgs;
-use crate::output::sorted_json;
-use crate::output::{terminal, terminal_path};
-use crate::plots;
+use gepbot::analysis::{self, Comparison, ExperimentRuns, HeadRow, Statistics};
+use gepbot::output::sorted_json;
+use gepbot::output::{terminal, terminal_path};
+use gepbot::plots;
 
 /// What `report --json` writes.
 #[derive(Serialize)]
@@ -142,7 +142,7 @@ pub fn run(args: ReportArgs) -> anyhow::Result<()> {
     }
     if let Some(dir) = &args.csv {
         gep_runfile::files::check_folder(dir, &inputs(&args), true)?;
-        let written = crate::tables::write(dir, &exps, args.force)?;
+        let written = gepbot::tables::write(dir, &exps, args.force)?;
         report.csv = Some(displayed(&written));
     }
     if args.json {

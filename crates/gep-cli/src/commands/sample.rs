@@ -2,8 +2,8 @@
 //! drawn, and says how often chance alone reaches the success predicate.
 
 use crate::cli::SampleArgs;
-use crate::evolution::{EvolveRequest, planned};
-use crate::sampling::sample;
+use gepbot::evolution::{EvolveRequest, planned};
+use gepbot::sampling::sample;
 
 /// Runs the command.
 pub fn run(a: SampleArgs) -> anyhow::Result<()> {
@@ -23,14 +23,14 @@ pub fn run(a: SampleArgs) -> anyhow::Result<()> {
         a.seed.unwrap_or(c.seed),
     )?;
     if a.json {
-        println!("{}", crate::output::json(&s)?);
+        println!("{}", gepbot::output::json(&s)?);
     } else {
         println!(
             "{}: {} random chromosomes (init {}) in {}: {} reach the predicate {} ({:.4}%); a population of {} holds one with probability {:.3}; {} score above 0; mean {:.1}, best {}",
-            crate::output::terminal(&s.config),
+            gepbot::output::terminal(&s.config),
             s.count,
             s.init,
-            crate::output::terminal(&s.world),
+            gepbot::output::terminal(&s.world),
             s.solved,
             s.success,
             100.0 * s.share,

@@ -1,10 +1,10 @@
-//! `gepbot study`: the flags as a request to [`crate::reproduction`].
+//! `gepbot study`: the flags as a request to [`gepbot::reproduction`].
 
 use std::path::PathBuf;
 
 use super::Outcome;
 use crate::cli::StudyArgs;
-use crate::reproduction::{StudyRequest, study};
+use gepbot::reproduction::{StudyRequest, study};
 
 /// Runs the command.
 pub fn run(a: StudyArgs) -> anyhow::Result<Outcome> {

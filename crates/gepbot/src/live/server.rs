@@ -1,4 +1,4 @@
-//! The live view (`--live`): a Foxglove WebSocket server (the official SDK) that receives every
+//! The live view's server: a Foxglove WebSocket server (the official SDK) that receives every
 //! message a run file receives, on the same topics and schemas, as it is written, and plays
 //! the current best controller's episode in a loop, in real time.
 
@@ -14,11 +14,9 @@ use gep_core::Phenotype;
 use gep_runfile::Sink;
 use gep_runfile::topics::schema_text;
 
+use super::DEFAULT_ADDR;
 use crate::experiment::Task;
 use crate::simulate::{replay, write_scene};
-
-/// Where `--live` listens when given no address.
-pub const DEFAULT_ADDR: &str = "127.0.0.1:8765";
 
 /// The messages (log times from the episode's start) shown again and again.
 type Episode = Vec<Message>;
@@ -391,33 +389,6 @@ impl Sink for EpisodeSink {
     }
 
     fn generation_written(&mut self) {}
-}
-
-/// A run's sink that also hands every message to the live view, under `prefix` (the study's
-/// run set; empty for `evolve`): the file gets the same bytes as without `--live`.
-pub struct LiveTee<'a, S: Sink> {
-    /// The run file's sink.
-    pub inner: &'a mut S,
-    /// The live view.
-    pub live: &'a Live,
-    /// Put before every topic.
-    pub prefix: &'a str,
-}
-
-impl<S: Sink> Sink for LiveTee<'_, S> {
-    fn raw(&mut self, topic: &str, schema: &str, log_ns: u64, data: Vec<u8>) -> anyhow::Result<()> {
-        self.live
-            .log(&format!("{}{topic}", self.prefix), schema, log_ns, &data);
-        self.inner.raw(topic, schema, log_ns, data)
-    }
-
-    fn flush(&mut self) -> anyhow::Result<()> {
-        self.inner.flush()
-    }
-
-    fn generation_written(&mut self) {
-        self.inner.generation_written();
-    }
 }
 
 #[cfg(test)]

@@ -1,4 +1,4 @@
-//! The study's published values (`crates/gep-cli/data/study-values.toml`, each citing its
+//! The study's published values (`crates/gepbot/data/study-values.toml`, each citing its
 //! table or section) beside gepbot's, with a verdict per value and per claim, by the rules
 //! [`RULES`] states once at the top of a study's `REPORT.md`.
 
@@ -247,7 +247,7 @@ pub struct Judged {
 
 /// The study's values, parsed from [`VALUES`].
 pub fn published() -> anyhow::Result<Published> {
-    toml::from_str(VALUES).context("crates/gep-cli/data/study-values.toml")
+    toml::from_str(VALUES).context("crates/gepbot/data/study-values.toml")
 }
 
 /// The verdict of a claim from its rows' verdicts.
@@ -679,7 +679,7 @@ pub fn summary(out: &mut String, judged: &[Judged]) {
     .collect();
     let _ = writeln!(
         out,
-        "\nOf {} claims: {}. Each claim's values, beside gepbot's, are in its section; the study's values are transcribed with their tables in `crates/gep-cli/data/study-values.toml`.\n",
+        "\nOf {} claims: {}. Each claim's values, beside gepbot's, are in its section; the study's values are transcribed with their tables in `crates/gepbot/data/study-values.toml`.\n",
         judged.len(),
         counts.join(", ")
     );

@@ -1,13 +1,11 @@
 //! gepbot's library: everything the `gepbot` binary runs (config → engine → evaluation in a
 //! world → records → files, and the analyses, reports and exports of those files), for the
-//! binary and for the Python package (`python/`) to call alike. The map of the code:
-//! docs/ARCHITECTURE.md.
+//! binary (`gep-cli`, which adds only its command line and printing), the Python package
+//! (`python/`) and other tools to call alike. The map of the code: docs/ARCHITECTURE.md.
 
 pub mod analysis;
-pub mod cli;
 pub mod codegen;
 pub mod coevolve;
-pub mod commands;
 pub mod config;
 pub mod controller;
 pub mod evolution;
@@ -24,3 +22,4 @@ pub mod signals;
 pub mod simulate;
 pub mod slots;
 pub mod tables;
+pub mod worlds;
