@@ -501,7 +501,7 @@ fn report_merges_compares_and_plots() {
         "linker_usage_successful",
         "mutation_effect",
         "orf_lengths",
-        "generalisation",
+        "generalization",
         "curves",
     ] {
         assert!(a.get(key).is_some(), "{key}");
@@ -515,7 +515,7 @@ fn report_merges_compares_and_plots() {
         + shares["negative"].as_f64().unwrap();
     assert!((total - 1.0).abs() < 1e-9);
     assert!(
-        a["generalisation"]["room3"]["test"]
+        a["generalization"]["room3"]["test"]
             .as_array()
             .unwrap()
             .len()
@@ -593,7 +593,7 @@ fn report_merges_compares_and_plots() {
         .collect();
     assert_eq!(heads, vec![4, 6]);
     assert!(plots.join("success-by-head.svg").exists());
-    // generalisation of a whole final population
+    // generalization of a whole final population
     let o = gepbot(&[
         "generalize",
         a0.to_str().unwrap(),

@@ -163,7 +163,7 @@ def simple_table(files):
         if not have(f):
             continue
         e = exp(f)
-        gen = e["generalisation"]
+        gen = e["generalization"]
         tests = ", ".join(f"{w} {g['test_mean']:.0f}" for w, g in gen.items()) or "–"
         rows.append(f"| {label} | {e['successful_runs']}/{e['runs']} | {gen_summary(e)} | "
                     f"{f0(e['final_best']['mean'], 1)} | {f0(e['final_best']['median'], 0)} | {tests} | {linkers(e)} |")
@@ -182,7 +182,7 @@ def cross_room(files):
             continue
         e = exp(f)
         cells = []
-        for w, g in e["generalisation"].items():
+        for w, g in e["generalization"].items():
             ok = sum(1 for t in g["test"] if t >= maxima.get(w, 1e9))
             cells.append(f"{w} {ok}/{len(g['test'])}")
         rows.append(f"| {label} | {', '.join(cells) or '–'} |")

@@ -387,7 +387,7 @@ impl RunFileHandle {
         }
         match py.import("pandas") {
             Ok(pd) => {
-                let columns = PyList::new(py, gepbot::tables::GENERATION_COLUMNS)?;
+                let columns = PyList::new(py, gepbot::tidy_csv::GENERATION_COLUMNS)?;
                 let kwargs = PyDict::new(py);
                 kwargs.set_item("columns", columns)?;
                 pd.call_method("DataFrame", (rows,), Some(&kwargs))

@@ -124,7 +124,7 @@ pub struct ReplayArgs {
     /// The team a co-evolved team-run ended with (each role's last best), instead of a run.
     #[arg(long, conflicts_with_all = ["run", "generation", "chromosome"])]
     pub team: Option<usize>,
-    /// Replay in another world (generalisation); the fitness check is then skipped.
+    /// Replay in another world (generalization); the fitness check is then skipped.
     #[arg(long)]
     pub world: Option<String>,
     /// Replay on rapier2d's dynamic bodies (continuous worlds); the fitness is checked only

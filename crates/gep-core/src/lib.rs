@@ -125,9 +125,9 @@ pub mod operators;
 pub mod phenotype;
 pub mod rng;
 pub mod selection;
+pub mod semantics;
 pub mod shared;
 pub mod stats;
-pub mod table;
 
 pub use alphabet::{
     Alphabet, AlphabetBuilder, FunctionId, Symbol, SymbolKind, TerminalId, TerminalKind,
@@ -151,6 +151,6 @@ pub use rand::RngExt;
 pub use rand::SeedableRng;
 pub use rng::{Prng, Purpose};
 pub use selection::{Selection, TournamentSize};
+pub use semantics::{FunctionTable, TerminalTable};
 pub use shared::SharedBehaviours;
 pub use stats::{GenerationRecord, MutationEffect};
-pub use table::{FunctionTable, TerminalTable};

@@ -129,7 +129,7 @@ pub struct WorldSection {
     /// Or a world file (TOML), relative to the config file.
     #[serde(default)]
     pub file: Option<PathBuf>,
-    /// Worlds the best controllers are also tested in (generalisation).
+    /// Worlds the best controllers are also tested in (generalization).
     #[serde(default)]
     pub test: Vec<String>,
 }

@@ -185,7 +185,7 @@ pub struct Experiment {
     pub genome: Genome,
     /// The training task.
     pub task: Task,
-    /// The test tasks (generalisation).
+    /// The test tasks (generalization).
     pub tests: Vec<Task>,
     /// Engine parameters (success set to the task's predicate unless given).
     pub engine: EngineConfig,
@@ -217,7 +217,7 @@ impl Experiment {
     pub fn coevolved(&self) -> Option<TeamTask> {
         match &self.task {
             Task::Continuous(t) if t.team().control == TeamControl::Coevolved => {
-                Some(TeamTask(t.clone()))
+                Some(TeamTask { task: t.clone() })
             }
             _ => None,
         }
@@ -232,24 +232,27 @@ impl Experiment {
 /// A co-evolved team's problem: the task scored for a team of one controller per role
 /// (member i plays role i), on the task's physics.
 #[derive(Clone)]
-pub struct TeamTask(pub ContinuousTask);
+pub struct TeamTask {
+    /// The task each member runs, with the team's size and partners.
+    pub task: ContinuousTask,
+}
 
 impl TeamTask {
     /// The roles: one per member.
     pub fn roles(&self) -> usize {
-        self.0.team().size
+        self.task.team().size
     }
 
     /// How partners are chosen.
     pub fn partners(&self) -> PartnerChoice {
-        self.0.team().partners
+        self.task.team().partners
     }
 }
 
 impl TeamTask {
     /// The fitness of the team whose member i runs `team[i]`, under the noise of `key`.
     pub fn fitness(&self, team: &[&Phenotype], key: NoiseKey) -> f64 {
-        self.0.team_fitness_under(team, key)
+        self.task.team_fitness_under(team, key)
     }
 }
 
@@ -259,7 +262,7 @@ impl TeamProblem for TeamTask {
     }
 
     fn behaviour_key(&self, member: &Phenotype) -> Option<Vec<u64>> {
-        Problem::behaviour_key(&self.0, member)
+        Problem::behaviour_key(&self.task, member)
     }
 }
 

@@ -21,5 +21,5 @@ pub mod sampling;
 pub mod signals;
 pub mod simulate;
 pub mod slots;
-pub mod tables;
+pub mod tidy_csv;
 pub mod worlds;

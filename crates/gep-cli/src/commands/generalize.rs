@@ -1,8 +1,8 @@
 //! `gepbot generalize`: every controller of the final populations tested in another world,
-//! with the study's generalisation statistics.
+//! with the study's generalization statistics.
 
 use crate::cli::GeneralizeArgs;
-use gepbot::analysis::generalisation::{Conditions, generalise_under};
+use gepbot::analysis::generalization::{Conditions, generalize_under};
 use gepbot::output::terminal;
 
 /// `r` with 3 decimals, or "undefined".
@@ -22,7 +22,7 @@ pub fn run(a: GeneralizeArgs) -> anyhow::Result<()> {
         dynamic: a.dynamic,
     };
     let files = std::slice::from_ref(&a.file);
-    let report = generalise_under(files, &a.world, a.threshold, &conditions)?;
+    let report = generalize_under(files, &a.world, a.threshold, &conditions)?;
     for note in &report.notes {
         eprintln!("gepbot: {}", terminal(note));
     }

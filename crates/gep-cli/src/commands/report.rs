@@ -142,7 +142,7 @@ pub fn run(args: ReportArgs) -> anyhow::Result<()> {
     }
     if let Some(dir) = &args.csv {
         gep_runfile::files::check_folder(dir, &inputs(&args), true)?;
-        let written = gepbot::tables::write(dir, &exps, args.force)?;
+        let written = gepbot::tidy_csv::write(dir, &exps, args.force)?;
         report.csv = Some(displayed(&written));
     }
     if args.json {
@@ -251,10 +251,10 @@ fn rows(report: &Report) -> Vec<Row> {
             cells.join(", ")
         }));
     }
-    if exps.iter().any(|e| !e.generalisation.is_empty()) {
+    if exps.iter().any(|e| !e.generalization.is_empty()) {
         rows.push(row("test worlds: train → test mean (r)", exps, |e| {
             let cells: Vec<String> = e
-                .generalisation
+                .generalization
                 .iter()
                 .map(|(w, g)| {
                     format!(

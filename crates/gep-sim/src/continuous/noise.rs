@@ -43,7 +43,7 @@ pub struct Noise {
     /// Standard deviation of Gaussian noise relative to each wheel's speed (and an instant
     /// turn's angle).
     pub wheel_relative: f32,
-    /// Trials of a controller scored after its run (generalisation, the reality gap).
+    /// Trials of a controller scored after its run (generalization, the reality gap).
     /// Default 10.
     pub test_trials: usize,
     /// The sample files that sensors of kind `sampled` read (evorobotpy2's format).

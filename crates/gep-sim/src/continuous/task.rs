@@ -514,7 +514,7 @@ impl ContinuousTask {
         &self.terminals
     }
 
-    /// The same task in another world (for generalisation tests).
+    /// The same task in another world (for generalization tests).
     pub fn in_world(&self, world: World) -> Result<Self, SimError> {
         let mut t = ContinuousTask::new(
             world,

@@ -1,8 +1,8 @@
 //! The study's analyses of recorded runs, shared by `report`, `generalize` and `study`: the
 //! runs of an experiment read back, their statistics, the comparison of two experiments and
-//! the generalisation test. No command in here: commands only print what these compute.
+//! the generalization test. No command in here: commands only print what these compute.
 
-pub mod generalisation;
+pub mod generalization;
 pub mod runs;
 pub mod statistics;
 pub mod teams;

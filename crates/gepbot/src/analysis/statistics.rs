@@ -95,7 +95,7 @@ pub struct Statistics {
     /// What of the runs is incomplete.
     pub incomplete: Vec<String>,
     /// The best controllers in each test world.
-    pub generalisation: BTreeMap<String, TestWorld>,
+    pub generalization: BTreeMap<String, TestWorld>,
     /// Per-generation curves.
     pub curves: Curves,
 }
@@ -304,7 +304,7 @@ pub fn statistics(e: &ExperimentRuns) -> Statistics {
         terminal_root_share,
         one_node_controller_share,
         incomplete: e.incomplete.clone(),
-        generalisation: test_worlds(e),
+        generalization: test_worlds(e),
         curves: c,
     }
 }

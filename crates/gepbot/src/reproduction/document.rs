@@ -12,7 +12,7 @@ use gep_core::stats::mean;
 
 use super::plan::{Pair, Plan, RunSet, StudyExperiment};
 use super::run::{State, survey};
-use crate::analysis::generalisation::{Generalisation, Scores, generalise};
+use crate::analysis::generalization::{Generalization, Scores, generalize};
 use crate::analysis::statistics::{evaluations_to_success, first_successes};
 use crate::analysis::{self, ExperimentRuns, curves, run_averages};
 use crate::config::Config;
@@ -40,7 +40,7 @@ pub(super) struct Loaded {
     /// Each run set's config.
     pub(super) configs: BTreeMap<String, Config>,
     /// Final populations tested in a world: (run set, world).
-    tested: BTreeMap<(String, String), Generalisation>,
+    tested: BTreeMap<(String, String), Generalization>,
 }
 
 /// A loaded run set: its name and the generations it is cut to.
@@ -71,14 +71,14 @@ impl Loaded {
     }
 
     /// The final populations of `name` tested in `world` (once per study report).
-    pub(super) fn generalisation(
+    pub(super) fn generalization(
         &mut self,
         name: &str,
         world: &str,
-    ) -> anyhow::Result<&Generalisation> {
+    ) -> anyhow::Result<&Generalization> {
         let key = (name.to_string(), world.to_string());
         if !self.tested.contains_key(&key) {
-            let g = generalise(&self.files[name], world, None)?;
+            let g = generalize(&self.files[name], world, None)?;
             self.tested.insert(key.clone(), g);
         }
         Ok(&self.tested[&key])
@@ -412,7 +412,7 @@ fn tests_table(out: &mut String, l: &mut Loaded, e: &StudyExperiment) -> anyhow:
     let mut rows = Vec::new();
     for name in &e.rows {
         let s = analysis::statistics(l.get(name, 0)?);
-        for (world, g) in &s.generalisation {
+        for (world, g) in &s.generalization {
             rows.push(vec![
                 format!("`{name}`"),
                 world.clone(),
@@ -439,13 +439,13 @@ fn tests_table(out: &mut String, l: &mut Loaded, e: &StudyExperiment) -> anyhow:
     Ok(())
 }
 
-/// The generalisation protocol: every controller of the final populations in a test world.
-fn generalise_tables(out: &mut String, l: &mut Loaded, e: &StudyExperiment) -> anyhow::Result<()> {
-    for (name, world) in &e.generalise {
-        let g = l.generalisation(name, world)?;
+/// The generalization protocol: every controller of the final populations in a test world.
+fn generalize_tables(out: &mut String, l: &mut Loaded, e: &StudyExperiment) -> anyhow::Result<()> {
+    for (name, world) in &e.generalize {
+        let g = l.generalization(name, world)?;
         let _ = writeln!(
             out,
-            "### Generalisation of `{name}` in {world} (threshold {})\n",
+            "### Generalization of `{name}` in {world} (threshold {})\n",
             num(g.threshold, 0)
         );
         let mut rows = vec![
@@ -701,7 +701,7 @@ Each run's best team of its last generation: a homogeneous run's best controller
     Ok(())
 }
 
-/// One row of the generalisation table; a group of no controller has no statistics.
+/// One row of the generalization table; a group of no controller has no statistics.
 fn scores_row(label: &str, s: &Scores) -> Vec<String> {
     if s.count == 0 {
         let mut row = vec![label.to_string(), "0".into()];
@@ -946,7 +946,7 @@ pub fn write(
         linker_table(&mut out, &mut l, e)?;
         mutation_table(&mut out, &mut l, e)?;
         tests_table(&mut out, &mut l, e)?;
-        generalise_tables(&mut out, &mut l, e)?;
+        generalize_tables(&mut out, &mut l, e)?;
         reality_gap_tables(&mut out, &l, e)?;
         team_tables(&mut out, &l, e)?;
         super::published::section(&mut out, &judged, e.id);
@@ -963,7 +963,7 @@ pub fn write(
         let loaded = l.all(&e.rows, 0)?;
         let csv = dir.join("csv").join(e.id);
         std::fs::create_dir_all(&csv)?;
-        crate::tables::write(&csv, &loaded, true)?;
+        crate::tidy_csv::write(&csv, &loaded, true)?;
         let _ = writeln!(
             out,
             "Tables as CSV: `csv/{}/` (generations.csv, runs.csv, tests.csv).\n",

@@ -14,7 +14,7 @@ mod beyond;
 mod chapter3;
 mod chapter4;
 mod chapter5;
-mod table;
+mod rows;
 
 /// One run file of the study: a config run with its flags.
 #[derive(Debug, Clone, PartialEq)]
@@ -116,8 +116,8 @@ pub struct StudyExperiment {
     pub by_room: bool,
     /// Run sets that form a head sweep (reported against head size).
     pub sweep: Vec<String>,
-    /// Generalisation tests of whole final populations: (run set, test world).
-    pub generalise: Vec<(String, String)>,
+    /// Generalization tests of whole final populations: (run set, test world).
+    pub generalize: Vec<(String, String)>,
     /// Reality-gap tests (beyond the study): `a` evolved without noise, `b` with it.
     pub reality_gap: Vec<Pair>,
     /// Team run sets, scored per robot (beyond the study).
@@ -175,7 +175,7 @@ pub fn scaled_runs(n: usize, scale: f64) -> usize {
 }
 
 /// The chapters' experiments, in the study's order.
-const CHAPTERS: [&[table::ExperimentRow]; 4] = [
+const CHAPTERS: [&[rows::ExperimentRow]; 4] = [
     chapter3::EXPERIMENTS,
     chapter4::EXPERIMENTS,
     chapter5::EXPERIMENTS,
@@ -228,7 +228,7 @@ pub fn needed<'p>(plan: &'p Plan, exps: &[StudyExperiment]) -> Vec<&'p RunSet> {
 
 #[cfg(test)]
 mod tests {
-    use super::table::{ROOM_TESTS, WALL_TESTS};
+    use super::rows::{ROOM_TESTS, WALL_TESTS};
     use super::*;
 
     /// [`fnv1a`] of the plan's text at scale 0.05 (see [`the_plan_is_the_golden_files`]).
@@ -289,13 +289,13 @@ mod tests {
             let filled = !s.name.contains('{') && !s.config.contains('{');
             assert!(filled, "{}: a placeholder left in {s:?}", s.name);
         }
-        // rows, pairs, sweeps and generalisation tests name planned run sets
+        // rows, pairs, sweeps and generalization tests name planned run sets
         for e in &p.experiments {
             let refs = e
                 .rows
                 .iter()
                 .chain(e.sweep.iter())
-                .chain(e.generalise.iter().map(|g| &g.0))
+                .chain(e.generalize.iter().map(|g| &g.0))
                 .chain(e.pairs.iter().flat_map(|q| [&q.a, &q.b]))
                 .chain(e.reality_gap.iter().flat_map(|q| [&q.a, &q.b]))
                 .chain(e.teams.iter())

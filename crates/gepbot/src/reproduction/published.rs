@@ -441,7 +441,7 @@ fn per_set(
         }
         Measure::ByLengthCount | Measure::ByLengthShare => {
             let world = v.world.as_deref().unwrap_or_default();
-            let g = l.generalisation(name, world)?;
+            let g = l.generalization(name, world)?;
             let len = v.length.unwrap_or_default();
             let s = g.successful_by_length.get(&len);
             let count = s.map_or(0, |s| s.count);

@@ -4,8 +4,8 @@
 //! Teams (6.3.2): collective foraging by 1, 2 and 4 robots, homogeneous teams of one mgGEP
 //! controller against heterogeneous teams by cooperative co-evolution.
 
-use super::table::Names::{self, Are};
-use super::table::{Alg, ExperimentRow, Pairs, Runs};
+use super::rows::Names::{self, Are};
+use super::rows::{Alg, ExperimentRow, Pairs, Runs};
 
 /// ugGEP with actions.
 const UG: &[Alg] = &[Alg("ug", "ugGEP")];

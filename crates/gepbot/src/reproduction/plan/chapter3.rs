@@ -3,8 +3,8 @@
 //! weighed in `docs/FIDELITY.md` ("Continuous worlds", tables under "Chapter 3"); each config
 //! is `configs/CONFIG.toml`.
 
-use super::table::Names::{Are, Own, PerHead};
-use super::table::{Alg, ExperimentRow, Pairs, Runs};
+use super::rows::Names::{Are, Own, PerHead};
+use super::rows::{Alg, ExperimentRow, Pairs, Runs};
 
 /// ugGEP with actions.
 const UG: &[Alg] = &[Alg("ug", "ugGEP")];
@@ -33,7 +33,7 @@ pub const EXPERIMENTS: &[ExperimentRow] = &[
         title: "trained in train2, tested in the similar test2 (final populations by phenotype length)",
         runs: &[Runs::new("adapt-similar", "adapt-similar", UG)],
         rows: &[Own],
-        generalise: &[("adapt-similar", "test2")],
+        generalize: &[("adapt-similar", "test2")],
         ..ExperimentRow::NONE
     },
     ExperimentRow {
@@ -41,7 +41,7 @@ pub const EXPERIMENTS: &[ExperimentRow] = &[
         title: "trained in train1, tested in the more complex test1 (final populations by phenotype length)",
         runs: &[Runs::new("adapt-complex", "adapt-complex", UG)],
         rows: &[Own],
-        generalise: &[("adapt-complex", "test1")],
+        generalize: &[("adapt-complex", "test1")],
         ..ExperimentRow::NONE
     },
     ExperimentRow {
@@ -58,7 +58,7 @@ pub const EXPERIMENTS: &[ExperimentRow] = &[
             ("sensor-vel-sensor", "sensor-vel-actions"),
             ("sensor-vel-sensor-adapt", "sensor-vel-actions-adapt"),
         ])],
-        generalise: &[
+        generalize: &[
             ("sensor-vel-sensor-adapt", "test2"),
             ("sensor-vel-actions-adapt", "test2"),
         ],
@@ -107,7 +107,7 @@ pub const EXPERIMENTS: &[ExperimentRow] = &[
             Are(&["multi-out-dd"]),
             PerHead("multi-out-dd-h{h}", &[5, 6, 7, 8, 9, 10]),
         ],
-        generalise: &[
+        generalize: &[
             ("multi-out-dd-adapt", "test1"),
             ("multi-out-ug-adapt", "test1"),
             ("multi-out-sensor-adapt", "test1"),

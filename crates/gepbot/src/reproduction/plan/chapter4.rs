@@ -3,8 +3,8 @@
 //! `docs/FIDELITY.md` ("Grid (chapter 4)", "Tree GP baseline", "Continuous worlds"); each
 //! config is `configs/CONFIG.toml`.
 
-use super::table::Names::{Are, Own, PerRoom};
-use super::table::{Alg, ExperimentRow, Pairs, ROOMS_1_5, ROOMS_2_5, Runs, WALL_TESTS, WALLS};
+use super::rows::Names::{Are, Own, PerRoom};
+use super::rows::{Alg, ExperimentRow, Pairs, ROOMS_1_5, ROOMS_2_5, Runs, WALL_TESTS, WALLS};
 
 /// ugGEP and mgGEP.
 const UG_MG: &[Alg] = &[Alg("ug", "ugGEP"), Alg("mg", "mgGEP")];

@@ -3,8 +3,8 @@
 //! `docs/FIDELITY.md` ("Grid (chapter 4)" for the grid, "Continuous worlds" for 5.4; tables
 //! under "Mutation effect" and "Continuous LE / RG"); each config is `configs/CONFIG.toml`.
 
-use super::table::Names::{Own, PerRoom};
-use super::table::{Alg, ExperimentRow, Pairs, ROOM_TESTS, ROOMS_2_5, Runs, WALLS};
+use super::rows::Names::{Own, PerRoom};
+use super::rows::{Alg, ExperimentRow, Pairs, ROOM_TESTS, ROOMS_2_5, Runs, WALLS};
 
 /// mgGEP with linker evolution.
 const LE: &[Alg] = &[Alg("le", "LE")];

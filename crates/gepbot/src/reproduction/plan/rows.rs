@@ -204,8 +204,8 @@ pub struct ExperimentRow {
     pub by_room: bool,
     /// Run sets that form a head sweep, by head length.
     pub sweep: &'static [Names],
-    /// Generalisation tests of whole final populations: (run set, test world).
-    pub generalise: &'static [(&'static str, &'static str)],
+    /// Generalization tests of whole final populations: (run set, test world).
+    pub generalize: &'static [(&'static str, &'static str)],
     /// Reality-gap tests: (run set evolved without noise, the same evolved with noise).
     pub reality_gap: &'static [(&'static str, &'static str)],
     /// Team run sets, scored per robot (beyond the study).
@@ -226,7 +226,7 @@ impl ExperimentRow {
         budget_arms: false,
         by_room: false,
         sweep: &[],
-        generalise: &[],
+        generalize: &[],
         reality_gap: &[],
         teams: &[],
         team_pairs: &[],
@@ -244,7 +244,7 @@ impl ExperimentRow {
     /// Its tables at `scale`, `owns` being the names of its own run sets.
     pub fn at(&self, scale: f64, owns: Vec<String>) -> StudyExperiment {
         let names = |list: &[Names]| list.iter().flat_map(|n| n.expand(&owns)).collect();
-        let generalise = self.generalise.iter();
+        let generalize = self.generalize.iter();
         StudyExperiment {
             id: self.id,
             title: self.title,
@@ -254,7 +254,7 @@ impl ExperimentRow {
             budget_arms: self.budget_arms,
             by_room: self.by_room,
             sweep: names(self.sweep),
-            generalise: generalise
+            generalize: generalize
                 .map(|(s, w)| (s.to_string(), w.to_string()))
                 .collect(),
             reality_gap: self.reality_gap.iter().map(|&(a, b)| pair(a, b)).collect(),

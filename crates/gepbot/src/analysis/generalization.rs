@@ -1,4 +1,4 @@
-//! The study's generalisation test: every controller of an experiment's final populations
+//! The study's generalization test: every controller of an experiment's final populations
 //! scored in another world, against its training fitness.
 
 use std::collections::{BTreeMap, BTreeSet};
@@ -61,7 +61,7 @@ impl Scores {
 
 /// What `generalize` finds (`generalize --json` writes it as is).
 #[derive(Clone, Debug, Serialize)]
-pub struct Generalisation {
+pub struct Generalization {
     /// The first run file.
     pub file: String,
     /// The training world.
@@ -96,13 +96,13 @@ pub struct Generalisation {
 }
 
 /// Every controller of the final populations of `files` (one experiment) tested in `world`:
-/// the study's generalisation statistics.
-pub fn generalise(
+/// the study's generalization statistics.
+pub fn generalize(
     files: &[PathBuf],
     world: &str,
     threshold: Option<f64>,
-) -> anyhow::Result<Generalisation> {
-    generalise_under(files, world, threshold, &Conditions::default())
+) -> anyhow::Result<Generalization> {
+    generalize_under(files, world, threshold, &Conditions::default())
 }
 
 /// What a test changes of the run's world beside the world itself (beyond the study).
@@ -130,13 +130,13 @@ impl Conditions {
     }
 }
 
-/// [`generalise`] under `conditions`.
-pub fn generalise_under(
+/// [`generalize`] under `conditions`.
+pub fn generalize_under(
     files: &[PathBuf],
     world: &str,
     threshold: Option<f64>,
     conditions: &Conditions,
-) -> anyhow::Result<Generalisation> {
+) -> anyhow::Result<Generalization> {
     let first = files.first().ok_or_else(|| anyhow!("no run file given"))?;
     let mut runs = Vec::new();
     let mut recorded = String::new();
@@ -226,7 +226,7 @@ pub fn generalise_under(
         .collect();
     let length_fit = polyfit(&lengths, &all_test, 4);
     let fit = polyfit(&train, &tested, 4);
-    Ok(Generalisation {
+    Ok(Generalization {
         file: first.display().to_string(),
         train_world: exp.task.world_name(),
         test_world: test.world_name(),
