@@ -344,6 +344,16 @@ fn term(name: &str, kind: TerminalKind) -> Terminal {
     }
 }
 
+/// Whether `s` is the random-constant terminal `?`.
+pub(crate) fn is_rnc(alphabet: &Alphabet, s: Symbol) -> bool {
+    match alphabet.kind(s) {
+        SymbolKind::Terminal(t) => {
+            alphabet.terminals()[t.0 as usize].kind == TerminalKind::RandomConstant
+        }
+        SymbolKind::Function(_) => false,
+    }
+}
+
 #[cfg(test)]
 pub(crate) mod tests {
     use super::*;

@@ -3,7 +3,7 @@
 
 use std::sync::Arc;
 
-use crate::alphabet::{Alphabet, Symbol, SymbolKind, TerminalKind};
+use crate::alphabet::{Alphabet, Symbol, SymbolKind, TerminalKind, is_rnc};
 use crate::constants::RncConfig;
 use crate::error::GepError;
 use crate::gene::GeneLayout;
@@ -236,15 +236,5 @@ impl Genome {
             Some(h) if gene >= h.first => &h.tail,
             _ => self.alphabet.tail_set(),
         }
-    }
-}
-
-/// Whether `s` is the random-constant terminal `?`.
-pub(crate) fn is_rnc(alphabet: &Alphabet, s: Symbol) -> bool {
-    match alphabet.kind(s) {
-        SymbolKind::Terminal(t) => {
-            alphabet.terminals()[t.0 as usize].kind == TerminalKind::RandomConstant
-        }
-        SymbolKind::Function(_) => false,
     }
 }

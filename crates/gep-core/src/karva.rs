@@ -1,9 +1,9 @@
 //! Karva decoding: a gene read breadth-first into its ORF, laid out as a compact program in
 //! which every function's children are contiguous.
 
+use crate::alphabet::is_rnc;
 use crate::alphabet::{Alphabet, FunctionId, Symbol, SymbolKind, TerminalId};
 use crate::gene::GeneLayout;
-use crate::genome::is_rnc;
 use crate::linking::{LinkerTemplate, TemplateNode};
 
 /// One node of a decoded program.

@@ -264,7 +264,7 @@ impl<S: Sink> TeamRun<'_, S> {
             self.sink
                 .record(&RunTopic::Summary.of(run), t.nanos(), &summary)?;
         }
-        let start = self.exp.engine.generations as f64 + crate::evolution::REPLAY_GAP;
+        let start = self.exp.engine.generations as f64 + crate::simulate::REPLAY_GAP;
         write_scene(
             self.sink,
             &team_prefix(k),

@@ -26,9 +26,6 @@ use gep_runfile::{
     SummaryMessage, Time,
 };
 
-/// Seconds of log time between the last generation record and the best controller's replay.
-pub const REPLAY_GAP: f64 = 10.0;
-
 /// The seed of run `k` of an experiment with base seed `seed`.
 pub fn run_seed(seed: u64, k: usize) -> u64 {
     derive_seed(seed, &[k as u64])
@@ -1023,7 +1020,7 @@ fn evolve_one(
     };
     let r = replay(&exp.task, &best, key);
     // the replay has its own time base: it starts REPLAY_GAP s after the last generation
-    let start = exp.engine.generations as f64 + REPLAY_GAP;
+    let start = exp.engine.generations as f64 + crate::simulate::REPLAY_GAP;
     write_scene(writer, &run_prefix(k), &exp.task, &r, 1000, start)?;
     let tests = exp
         .tests

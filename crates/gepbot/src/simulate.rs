@@ -12,6 +12,9 @@ use gep_runfile::topics::{REPLAY_PREFIX, SceneTopic};
 use gep_runfile::{ConfigMessage, RunWriter, Sink, Time, files};
 use std::path::Path;
 
+/// Seconds of log time between the last generation record and the best controller's replay.
+pub const REPLAY_GAP: f64 = 10.0;
+
 /// One recorded step of the first start.
 #[derive(Clone, Debug, Serialize)]
 pub struct Frame {

@@ -20,6 +20,7 @@ mod stepper;
 mod svg;
 mod task;
 mod team;
+mod team_config;
 mod world;
 
 pub use catalogue::{CONTINUOUS_WORLDS, builtin};
@@ -30,13 +31,12 @@ pub use genome::{genome, linker_template};
 pub use geometry::Geometry;
 pub use noise::{Aggregate, Noise, NoiseDraw, NoiseKey};
 pub use robot::{
-    Advance, Body, KinematicBody, RobotParams, RobotState, SENSOR_ANGLES, SENSOR_NAMES, wrap,
+    Advance, Body, KinematicBody, PRESETS, Preset, RobotParams, RobotState, SENSOR_ANGLES,
+    SENSOR_NAMES, SensorKind, SensorSpec, wrap,
 };
 pub use scoring::{Cap, Coordinates, MAX_LATTICE_CELLS, MeasuredFrom, WallPoints, lattice_cells};
 pub use semantics::{DualPrimitives, TerminalSet, Terminals, constant_name};
-pub use sensors::{
-    PRESETS, Preset, SampledSensors, SampledTable, SensorKind, SensorSpec, Sensors, TableSpec,
-};
+pub use sensors::{SampledSensors, SampledTable, Sensors, TableSpec};
 pub use stagnation::{Stagnation, StagnationRule};
 pub use stepper::Physics;
 pub use svg::render_svg;
@@ -44,5 +44,5 @@ pub use task::{
     AvoidanceParams, ContinuousTask, DispersionParams, EndReason, EpisodeOutcome, ForagingParams,
     StepRecord, TaskKind, Trials, WallParams, lattice_side, noise_key,
 };
-pub use team::{Team, TeamControl};
+pub use team_config::{Team, TeamControl};
 pub use world::{Pose, Shape, WALL_THICKNESS, World};

@@ -8,35 +8,9 @@ use std::sync::Arc;
 use serde::{Deserialize, Serialize};
 
 use super::geometry::Geometry;
-use super::robot::{RobotParams, SENSOR_ANGLES};
+use super::robot::{RobotParams, SENSOR_ANGLES, SensorKind};
 use super::world::Pose;
 use crate::error::SimError;
-
-/// How a sensor reads (`robot.sensors[i].kind`).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum SensorKind {
-    /// The distance along its ray to the first solid, capped at its range (the study's).
-    #[default]
-    Ray,
-    /// The response of a sampled table (`noise.table`), as evorobotpy2 reads its sample
-    /// files, as a distance: range × (1 − activation).
-    Sampled,
-}
-
-/// One sensor: where it looks, how far, and how it reads.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct SensorSpec {
-    /// Direction (degrees, counter-clockwise from the heading); it sits on the rim there.
-    pub angle: f32,
-    /// Range (m); default `robot.range`.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub range: Option<f32>,
-    /// `ray` (default) or `sampled`.
-    #[serde(default)]
-    pub kind: SensorKind,
-}
 
 /// The 8 sensors resolved: directions (rad), ranges (m) and which are sampled.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -101,84 +75,6 @@ impl Sensors {
             }
         }
         Ok(())
-    }
-}
-
-/// A robot of the field: its body and its 8 infra-red sensors (`robot.preset`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Preset {
-    /// The e-puck (EPFL / GCtronic): 74 mm across, 8 IR proximity sensors of about 4 cm.
-    EPuck,
-    /// The Khepera I (K-Team), the robot of Nolfi and Floreano's experiments: 55 mm across,
-    /// 6 IR sensors in front and 2 behind, of about 5 cm.
-    Khepera,
-}
-
-/// The names of the presets, as a config gives them.
-pub const PRESETS: [&str; 2] = ["e-puck", "khepera"];
-
-impl Preset {
-    /// The preset of this name.
-    pub fn named(name: &str) -> Option<Preset> {
-        match name {
-            "e-puck" => Some(Preset::EPuck),
-            "khepera" => Some(Preset::Khepera),
-            _ => None,
-        }
-    }
-
-    /// The robot: body sizes, top speed, sensor range and the 8 sensors in counter-clockwise
-    /// order from the heading (slot i takes the terminal of the study's i-th direction: F,
-    /// FL, L, BL, B, BR, R, FR), the control step the study's 0.05 s.
-    ///
-    /// - e-puck: diameter 74 mm, 150 g, sensors ps0..ps7 at 1.27, 0.77, 0, 5.21, 4.21, π,
-    ///   2.37, 1.87 rad with forward at π/2, range 4 cm (Webots guide, "e-puck", Cyberbotics);
-    ///   wheels 53 mm apart, top speed 1000 steps/s = 0.128 m/s (e-puck.org "Mechanics";
-    ///   GCtronic: 1000 steps are 12.8 cm).
-    /// - Khepera I: diameter 55 mm (K-Team; Mondada, Franzi & Ienne 1993), sensors pointing
-    ///   90, 45, 0, 0, −45, −90, 180, 180° (Player's khepera driver poses), readings 0 beyond
-    ///   5 cm (Webots khepera1 proto), wheels 53 mm apart and 144 mm/s top speed (the Khepera
-    ///   of evorobotpy2's `initRobot`), mass 70 g. The two front and two back sensors point
-    ///   the same way 12 and 20 mm apart; here each sits on the rim at its direction.
-    pub fn robot(self) -> RobotParams {
-        let specs = |deg: [f32; 8], range: f32| {
-            deg.map(|angle| SensorSpec {
-                angle,
-                range: Some(range),
-                kind: SensorKind::Ray,
-            })
-        };
-        match self {
-            // counter-clockwise from the heading: ps7, ps6, ps5, ps4, ps3, ps2, ps1, ps0
-            Preset::EPuck => RobotParams {
-                radius: 0.037,
-                wheel_base: 0.053,
-                range: 0.04,
-                mass: 0.15,
-                top_speed: Some(0.128),
-                sensors: Some(specs(
-                    [17.19, 45.84, 90.0, 151.26, -151.48, -90.0, -45.84, -17.19],
-                    0.04,
-                )),
-                preset: Some(self),
-                ..RobotParams::default()
-            },
-            // counter-clockwise from the heading: ds2, ds1, ds0, ds7, ds6, ds5, ds4, ds3
-            Preset::Khepera => RobotParams {
-                radius: 0.0275,
-                wheel_base: 0.053,
-                range: 0.05,
-                mass: 0.07,
-                top_speed: Some(0.144),
-                sensors: Some(specs(
-                    [0.0, 45.0, 90.0, 180.0, 180.0, -90.0, -45.0, 0.0],
-                    0.05,
-                )),
-                preset: Some(self),
-                ..RobotParams::default()
-            },
-        }
     }
 }
 
@@ -380,6 +276,7 @@ impl SampledSensors {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::continuous::Preset;
 
     fn table(
         angles: usize,

@@ -19,7 +19,7 @@ use super::semantics::{DualPrimitives, Terminals};
 use super::sensors::{SampledSensors, Sensors};
 use super::stagnation::Stagnation;
 use super::stepper::Physics;
-use super::team::Team;
+use super::team_config::Team;
 use super::world::{Pose, World};
 use crate::error::SimError;
 

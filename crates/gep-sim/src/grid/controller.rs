@@ -2,11 +2,30 @@
 //! → move table filled lazily (a program is a pure function of the 8-bit mask).
 
 use gep_core::{Genome, LinkerTemplate, Phenotype, RegulatorRule};
+use serde::{Deserialize, Serialize};
 
 use super::semantics::{ACTIONS, GridPrimitives, Move, TRUE, alphabet};
-use super::task::RegulatorReading;
 use crate::algorithm::Algorithm;
 use crate::error::SimError;
+
+/// How mgGEP-RG's regulator picks the structural gene from the value it returns (the study
+/// says the regulator's result selects gene 2 or gene 3, not how).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum RegulatorReading {
+    /// By the value's class: a move → gene 2; anything else (a sensor, a bare 0/1) → gene 3.
+    #[default]
+    Action,
+    /// By the value read as a condition, as the IF linker reads F: 0 → gene 2, 1 → gene 3 (a
+    /// move reads as 0, as If, And and Or read it).
+    Truth,
+}
+
+impl RegulatorReading {
+    pub(super) fn is_default(&self) -> bool {
+        *self == RegulatorReading::default()
+    }
+}
 
 /// The genome of an algorithm on the grid: `genes` genes of head `head`.
 ///

@@ -9,11 +9,9 @@ mod room;
 mod semantics;
 mod task;
 
-pub use controller::{GridController, genome, genome_with};
+pub use controller::{GridController, RegulatorReading, genome, genome_with};
 pub use heading::{BackMove, Heading, HeadingModel};
 pub use render::{render_ascii, render_room_svg};
 pub use room::{BUILTIN_ROOMS, Room, Start};
 pub use semantics::{ACTIONS, FUNCTIONS, GridPrimitives, GridValue, Move, SENSORS, alphabet};
-pub use task::{
-    GridParams, GridStep, IdleStops, NoAction, RegulatorReading, StartOutcome, WallFollowing,
-};
+pub use task::{GridParams, GridStep, IdleStops, NoAction, StartOutcome, WallFollowing};

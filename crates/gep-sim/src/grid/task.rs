@@ -5,7 +5,7 @@
 use gep_core::{EvalContext, Phenotype, Problem};
 use serde::{Deserialize, Serialize};
 
-use super::controller::GridController;
+use super::controller::{GridController, RegulatorReading};
 use super::heading::{BackMove, Heading, HeadingModel};
 use super::room::{Room, Start};
 use super::semantics::{GridPrimitives, Move};
@@ -31,25 +31,6 @@ pub enum IdleStops {
     Start,
     /// The whole evaluation ends with the penalty: later starts are not run (they score 0).
     Evaluation,
-}
-
-/// How mgGEP-RG's regulator picks the structural gene from the value it returns (the study
-/// says the regulator's result selects gene 2 or gene 3, not how).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum RegulatorReading {
-    /// By the value's class: a move → gene 2; anything else (a sensor, a bare 0/1) → gene 3.
-    #[default]
-    Action,
-    /// By the value read as a condition, as the IF linker reads F: 0 → gene 2, 1 → gene 3 (a
-    /// move reads as 0, as If, And and Or read it).
-    Truth,
-}
-
-impl RegulatorReading {
-    fn is_default(&self) -> bool {
-        *self == RegulatorReading::default()
-    }
 }
 
 /// Parameters of the grid wall-following fitness; defaults are the study's.
