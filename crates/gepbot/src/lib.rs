@@ -16,6 +16,7 @@ pub mod live;
 mod malformed_inputs;
 pub mod output;
 pub mod plots;
+pub mod replay;
 pub mod reproduction;
 pub mod sampling;
 pub mod signals;

@@ -2,7 +2,7 @@
 //! with the study's generalization statistics.
 
 use crate::cli::GeneralizeArgs;
-use gepbot::analysis::generalization::{Conditions, generalize_under};
+use gepbot::analysis::generalization::{Conditions, GeneralizeRequest};
 use gepbot::output::terminal;
 
 /// `r` with 3 decimals, or "undefined".
@@ -13,16 +13,13 @@ fn defined(r: Option<f64>) -> String {
 
 /// Runs the command.
 pub fn run(a: GeneralizeArgs) -> anyhow::Result<()> {
-    let noise = match &a.noise {
-        Some(spec) => Some(gepbot::config::parse_noise(spec).map_err(|e| anyhow::anyhow!(e))?),
-        None => None,
-    };
-    let conditions = Conditions {
-        noise,
-        dynamic: a.dynamic,
-    };
-    let files = std::slice::from_ref(&a.file);
-    let report = generalize_under(files, &a.world, a.threshold, &conditions)?;
+    let report = GeneralizeRequest {
+        files: vec![a.file.clone()],
+        world: a.world.clone(),
+        threshold: a.threshold,
+        conditions: Conditions::from_flags(a.noise.as_deref(), a.dynamic)?,
+    }
+    .run()?;
     for note in &report.notes {
         eprintln!("gepbot: {}", terminal(note));
     }

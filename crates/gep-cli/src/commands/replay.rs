@@ -1,109 +1,73 @@
 //! `gepbot replay`: re-simulates a recorded controller and checks that it earns the fitness
 //! the run file recorded.
 
-use std::path::{Path, PathBuf};
-
-use anyhow::{anyhow, bail};
+use anyhow::bail;
 use gep_sim::grid::render_ascii;
 
 use crate::cli::ReplayArgs;
-use gep_runfile::files;
-use gepbot::config::Physics;
-use gepbot::controller::Controller;
+use gepbot::analysis::generalization::Conditions;
 use gepbot::experiment::Task;
 use gepbot::output::{terminal, terminal_path};
-use gepbot::simulate::{picture, replay_members, write_replay_file};
+use gepbot::replay::{ReplayOf, ReplayRequest, Replayed};
+
+/// The request of the flags.
+fn request(a: &ReplayArgs) -> anyhow::Result<ReplayRequest> {
+    let of = match (&a.chromosome, &a.config, &a.file) {
+        (Some(karva), Some(config), _) => ReplayOf::Chromosome {
+            karva: karva.clone(),
+            config: config.clone(),
+        },
+        (_, _, Some(file)) => match a.team {
+            Some(team) => ReplayOf::Team {
+                file: file.clone(),
+                team,
+            },
+            None => ReplayOf::Run {
+                file: file.clone(),
+                run: a.run,
+                generation: a.generation,
+            },
+        },
+        _ => bail!("give a run file, or --chromosome with --config"),
+    };
+    Ok(ReplayRequest {
+        of,
+        world: a.world.clone(),
+        conditions: Conditions::from_flags(a.noise.as_deref(), a.dynamic)?,
+        svg: a.svg.clone(),
+        mcap: a.mcap.clone(),
+        force: a.force,
+    })
+}
 
 /// Runs the command.
 pub fn run(a: ReplayArgs) -> anyhow::Result<()> {
-    let mut inputs: Vec<&Path> = a
-        .file
-        .iter()
-        .chain(&a.config)
-        .map(PathBuf::as_path)
-        .collect();
-    let outputs = files::given(&[("--svg", a.svg.as_deref()), ("--mcap", a.mcap.as_deref())]);
-    files::check_distinct(&outputs)?;
-    for (_, out) in &outputs {
-        files::check_new(out, &inputs, a.force)?;
-    }
+    let request = request(&a)?;
+    request.check_outputs()?;
     if !(a.speed.is_finite() && a.speed > 0.0) {
         bail!(
             "--speed {}: give a factor above 0 (1: real time, 2: twice as fast)",
             a.speed
         );
     }
-    let c = match (&a.chromosome, &a.config, &a.file) {
-        (Some(text), Some(config), _) => Controller::given(text, config)?,
-        (_, _, Some(file)) => match a.team {
-            Some(k) => Controller::recorded_team(file, k)?,
-            None => Controller::recorded(file, a.run, a.generation)?,
-        },
-        _ => bail!("give a run file, or --chromosome with --config"),
-    };
-    // the sample tables are inputs too (read from the config's folder, or the paths a run
-    // file recorded them under)
-    inputs.extend(c.exp.sample_tables.iter().map(|t| t.path.as_path()));
-    let world = world_file(&c, a.config.as_deref());
-    inputs.extend(world.as_deref());
-    for out in a.svg.iter().chain(&a.mcap) {
-        files::check_new(out, &inputs, a.force)?;
-    }
-    for note in c.damage_notes() {
-        eprintln!("{note}");
-    }
-    if c.truncated {
-        eprintln!(
-            "gepbot: {} ends early (the run was killed); replaying what it holds",
-            terminal_path(&c.source)
-        );
-    }
-    let (exp, best) = (&c.exp, &c.best);
-    let mut task = match &a.world {
-        Some(w) => exp
-            .task
-            .in_world(w)
-            .map_err(|e| anyhow!("--world {w}: {e}"))?,
-        None => exp.task.clone(),
-    };
-    if a.dynamic {
-        match task {
-            Task::Continuous(t) => task = Task::Continuous(t.with_physics(Physics::Dynamic)?),
-            Task::Grid(_) => bail!("--dynamic: grid rooms have no physics; drop --dynamic"),
+    let Replayed {
+        controller: c,
+        task,
+        replay: r,
+        checked,
+    } = request.run_with(|c| {
+        for note in c.damage_notes() {
+            eprintln!("{note}");
         }
-    }
-    if let Some(spec) = &a.noise {
-        let noise = gepbot::config::parse_noise(spec).map_err(|e| anyhow!(e))?;
-        task = task
-            .under(noise)
-            .map_err(|e| anyhow!("--noise {spec}: {e}"))?;
-    }
-    let recorded_dynamic =
-        matches!(&exp.task, Task::Continuous(t) if t.physics() == Physics::Dynamic);
-    let checked = c.recorded.is_some()
-        && a.world.is_none()
-        && a.noise.is_none()
-        && (!a.dynamic || recorded_dynamic);
+        if c.truncated {
+            eprintln!(
+                "gepbot: {} ends early (the run was killed); replaying what it holds",
+                terminal_path(&c.source)
+            );
+        }
+    })?;
+    let best = &c.best;
     let team = c.team();
-    let members: Vec<&gep_core::Phenotype> = team.iter().collect();
-    let r = replay_members(&task, &members, c.noise_key());
-    if checked && r.fitness != best.fitness {
-        bail!(
-            "{}: replayed fitness {} differs from the recorded {} ({}, generation {}): the file and this gepbot disagree",
-            c.source.display(),
-            r.fitness,
-            best.fitness,
-            a.team
-                .map_or(format!("run {}", a.run), |k| format!("team-run {k}")),
-            best.generation
-        );
-    }
-    if let Some(svg) = &a.svg {
-        files::write_new(svg, picture(&task, &r).as_bytes(), &inputs, a.force)?;
-    }
-    if let Some(out) = &a.mcap {
-        write_replay_file(out, &c.header, &task, &r, a.force)?;
-    }
     let world = task.world_name();
     if a.json {
         let mut j = serde_json::json!({
@@ -223,13 +187,4 @@ fn stream(a: &ReplayArgs, task: &Task, r: &gepbot::simulate::Replay) -> anyhow::
     }
     eprintln!("live: stopped");
     Ok(())
-}
-
-/// The world file the controller's experiment reads, if it reads one (an input too): the
-/// recorded path (absolute), or the given config's, from the config's folder.
-fn world_file(c: &Controller, config: Option<&Path>) -> Option<PathBuf> {
-    let recorded = gepbot::config::Config::parse(&c.header.config).ok()?;
-    let file = recorded.world.file?;
-    let base = config.and_then(Path::parent).unwrap_or(Path::new("."));
-    Some(base.join(file))
 }

@@ -108,25 +108,61 @@ pub fn generalize(
 /// What a test changes of the run's world beside the world itself (beyond the study).
 #[derive(Clone, Debug, Default)]
 pub struct Conditions {
-    /// Other noise than the run's (its trials drawn from streams of no generation).
-    pub noise: Option<Noise>,
+    /// Other noise than the run's (its trials drawn from streams of no generation), with the
+    /// `--noise` text it was given as (for messages).
+    pub noise: Option<(String, Noise)>,
     /// rapier2d's dynamic bodies.
     pub dynamic: bool,
 }
 
 impl Conditions {
+    /// The conditions of the flags `--noise SPEC` and `--dynamic`.
+    pub fn from_flags(noise: Option<&str>, dynamic: bool) -> anyhow::Result<Conditions> {
+        let noise = match noise {
+            Some(spec) => {
+                let n = crate::config::parse_noise(spec).map_err(|e| anyhow!(e))?;
+                Some((spec.to_string(), n))
+            }
+            None => None,
+        };
+        Ok(Conditions { noise, dynamic })
+    }
+
     /// `task` under these conditions.
     pub fn apply(&self, mut task: Task) -> anyhow::Result<Task> {
-        if let Some(n) = &self.noise {
-            task = task.under(n.clone()).map_err(|e| anyhow!("--noise: {e}"))?;
-        }
         if self.dynamic {
             match task {
                 Task::Continuous(t) => task = Task::Continuous(t.with_physics(Physics::Dynamic)?),
                 Task::Grid(_) => bail!("--dynamic: grid rooms have no physics; drop --dynamic"),
             }
         }
+        if let Some((spec, n)) = &self.noise {
+            task = task
+                .under(n.clone())
+                .map_err(|e| anyhow!("--noise {spec}: {e}"))?;
+        }
         Ok(task)
+    }
+}
+
+/// What `gepbot generalize` asks: the run files, the test world, the threshold and the
+/// conditions of the test.
+#[derive(Clone, Debug, Default)]
+pub struct GeneralizeRequest {
+    /// The run files of one experiment.
+    pub files: Vec<PathBuf>,
+    /// The world every controller is tested in.
+    pub world: String,
+    /// The share's threshold (default: the task's success predicate).
+    pub threshold: Option<f64>,
+    /// What the test changes beside the world.
+    pub conditions: Conditions,
+}
+
+impl GeneralizeRequest {
+    /// Tests every controller of the final populations in the request's world.
+    pub fn run(&self) -> anyhow::Result<Generalization> {
+        generalize_under(&self.files, &self.world, self.threshold, &self.conditions)
     }
 }
 

@@ -10,6 +10,7 @@
 mod c;
 mod escape;
 mod python;
+mod request;
 mod rust;
 #[cfg(test)]
 mod tests;
@@ -25,6 +26,7 @@ use gep_sim::grid::{ACTIONS, GridController, SENSORS, WallFollowing};
 
 use crate::experiment::Task;
 
+pub use request::{ExportOf, ExportRequest, Exported};
 pub use vectors::vectors;
 
 /// A target language.
