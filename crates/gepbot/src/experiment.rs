@@ -75,12 +75,7 @@ impl Task {
     pub fn task_name(&self) -> &'static str {
         match self {
             Task::Grid(_) => "grid wall following",
-            Task::Continuous(t) => match t.task() {
-                TaskKind::ObstacleAvoidance(_) => "obstacle avoidance",
-                TaskKind::WallFollowing(_) => "continuous wall following",
-                TaskKind::Foraging(_) => "foraging",
-                TaskKind::Dispersion(_) => "dispersion",
-            },
+            Task::Continuous(t) => t.task().name(),
         }
     }
 

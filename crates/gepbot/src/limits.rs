@@ -5,8 +5,7 @@
 use gep_core::MutationRate;
 
 use gep_sim::continuous::{
-    ControlMode, Coordinates, MAX_LATTICE_CELLS, RobotParams, TaskKind, World, lattice_cells,
-    lattice_side,
+    ControlMode, MAX_LATTICE_CELLS, RobotParams, TaskKind, World, lattice_cells, lattice_side,
 };
 
 use crate::config::{Config, ConfigError, MAX_NUMBER, bad};
@@ -672,21 +671,11 @@ pub fn work_per_run(exp: &Experiment) -> f64 {
 /// cached, tree GP's are not, continuous obstacle avoidance and foraging evaluate their whole
 /// episodes; rapier's dynamic steps are about 10 times a kinematic one (BENCHMARKS.md).
 pub fn cost_per_run(exp: &Experiment) -> f64 {
-    use gep_sim::continuous::TaskKind;
     let gp = exp.variation.is_some();
     let per_step = match &exp.task {
         Task::Grid(_) if gp => 7.4,
         Task::Grid(_) => 1.2,
-        Task::Continuous(c) => {
-            let kinematic = match c.task() {
-                TaskKind::ObstacleAvoidance(_) if gp => 60.0,
-                TaskKind::ObstacleAvoidance(_) => 5.0,
-                TaskKind::WallFollowing(_) => 1.3,
-                TaskKind::Foraging(_) => 23.0,
-                TaskKind::Dispersion(_) => 23.0,
-            };
-            kinematic * c.physics().step_cost()
-        }
+        Task::Continuous(c) => c.task().step_cost(gp) * c.physics().step_cost(),
     };
     work_per_run(exp) * per_step
 }
@@ -748,12 +737,7 @@ pub fn check(c: &Config, exp: &Experiment) -> Result<(), ConfigError> {
     // exact coordinates: every position of an episode is remembered, by each member, on each
     // core at once
     if let Task::Continuous(t) = &exp.task {
-        let exact = match t.task() {
-            TaskKind::ObstacleAvoidance(p) => p.coordinates == Coordinates::Exact,
-            TaskKind::Foraging(p) => p.coordinates == Coordinates::Exact,
-            TaskKind::Dispersion(_) => true,
-            TaskKind::WallFollowing(_) => false,
-        };
+        let exact = t.task().remembers_positions();
         let bytes = EXACT_BYTES * (steps(&exp.task) + 1) as f64 * t.team().size as f64 * cores();
         if exact && bytes > limit {
             return Err(bad(

@@ -182,6 +182,40 @@ pub enum TaskKind {
 }
 
 impl TaskKind {
+    /// What is scored, in the study's words (runs are comparable only on the same task).
+    pub fn name(&self) -> &'static str {
+        match self {
+            TaskKind::ObstacleAvoidance(_) => "obstacle avoidance",
+            TaskKind::WallFollowing(_) => "continuous wall following",
+            TaskKind::Foraging(_) => "foraging",
+            TaskKind::Dispersion(_) => "dispersion",
+        }
+    }
+
+    /// What a kinematic control step of this task costs, relative to the others (measured
+    /// over a full `gepbot study`, 2 cores, 2026-12-18): obstacle avoidance and foraging
+    /// evaluate their whole episodes, tree GP's programs (`tree_gp`) are not cached.
+    pub fn step_cost(&self, tree_gp: bool) -> f64 {
+        match self {
+            TaskKind::ObstacleAvoidance(_) if tree_gp => 60.0,
+            TaskKind::ObstacleAvoidance(_) => 5.0,
+            TaskKind::WallFollowing(_) => 1.3,
+            TaskKind::Foraging(_) => 23.0,
+            TaskKind::Dispersion(_) => 23.0,
+        }
+    }
+
+    /// Whether an episode remembers every position it visits (exact coordinates), so that its
+    /// memory grows with its steps.
+    pub fn remembers_positions(&self) -> bool {
+        match self {
+            TaskKind::ObstacleAvoidance(p) => p.coordinates == Coordinates::Exact,
+            TaskKind::Foraging(p) => p.coordinates == Coordinates::Exact,
+            TaskKind::Dispersion(_) => true,
+            TaskKind::WallFollowing(_) => false,
+        }
+    }
+
     /// Control steps of one start (the longest life in foraging).
     pub fn steps(&self) -> usize {
         match self {
