@@ -512,3 +512,37 @@ fn a_whole_study_sets_the_published_values_beside_its_own() {
         assert!(report.contains(&row), "{row}");
     }
 }
+
+/// `--json` prints the study's results, the data REPORT.md is written from: `--report-only
+/// --json` over a finished folder prints the same JSON again and leaves the report's bytes,
+/// and the JSON reads back as the library's `StudyResults`.
+#[test]
+fn json_prints_the_results_the_report_is_written_from() {
+    let dir = scratch("study-json");
+    let o = study(&dir, &["--json", "--quiet"]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let printed = text(&o.stdout);
+    let results: gepbot::reproduction::StudyResults =
+        serde_json::from_str(&printed).expect("the results as JSON");
+    let report = std::fs::read_to_string(dir.join("REPORT.md")).unwrap();
+    let ids: Vec<&str> = results.experiments.iter().map(|e| e.id.as_str()).collect();
+    assert_eq!(ids, ["wall-grid", "mutation-effect"]);
+    assert!(!results.claims.is_empty());
+    for c in &results.claims {
+        let line = format!("| {} | **{}** |", c.text, c.verdict.word());
+        assert!(report.contains(&line), "REPORT.md lacks {line}");
+    }
+    // a number of a table, in the report as the JSON has it
+    let m = &results.experiments[1].mutation[0];
+    let row = format!("| `{}` | {} | {:.3} |", m.run_set, m.mutants, m.positive.0);
+    assert!(report.contains(&row), "REPORT.md lacks {row}");
+    let before = std::fs::read(dir.join("REPORT.md")).unwrap();
+    let o = study(&dir, &["--json", "--report-only"]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    assert_eq!(text(&o.stdout), printed, "stdout holds the JSON only");
+    assert!(
+        text(&o.stderr).contains("report: "),
+        "the other lines on stderr"
+    );
+    assert_eq!(std::fs::read(dir.join("REPORT.md")).unwrap(), before);
+}

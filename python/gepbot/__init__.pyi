@@ -87,9 +87,12 @@ def study(
     only: Optional[List[str]] = None,
     configs: Optional[Union[str, PathLike[str]]] = None,
     threads: Optional[int] = None,
-) -> PathLike[str]:
+    report_only: bool = False,
+) -> Dict[str, Any]:
     """The whole study (or the experiments ``only``) into ``out`` at ``scale``, as ``gepbot
-    study`` runs it; the path of the REPORT.md it wrote. A stopped study continues where it
+    study`` runs it, writing ``out/REPORT.md``; its results (every claim's verdict and every
+    experiment's tables), the same data ``gepbot study --json`` prints. ``report_only``:
+    only the report of the run files already in ``out``. A stopped study continues where it
     stopped when called again."""
 
 class Regressor:

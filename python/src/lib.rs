@@ -278,17 +278,20 @@ fn report<'py>(
 }
 
 /// The whole study (or the experiments `only`) into `out` at `scale`, as `gepbot study`
-/// runs it (configs from `configs`); the path of the REPORT.md it wrote.
+/// runs it (configs from `configs`; with `report_only`, only the report of the run files
+/// there); its results, as `gepbot study --json` prints them.
 #[pyfunction]
-#[pyo3(signature = (out, *, scale=1.0, only=None, configs=None, threads=None))]
-fn study(
-    py: Python<'_>,
+#[pyo3(signature = (out, *, scale=1.0, only=None, configs=None, threads=None, report_only=false))]
+fn study<'py>(
+    py: Python<'py>,
     out: PathBuf,
     scale: f64,
     only: Option<Vec<String>>,
     configs: Option<PathBuf>,
     threads: Option<usize>,
-) -> PyResult<PathBuf> {
+    report_only: bool,
+) -> PyResult<Bound<'py, PyAny>> {
+    use gepbot::reproduction::Studied;
     let request = gepbot::reproduction::StudyRequest {
         folder: out.clone(),
         only: only.unwrap_or_default(),
@@ -297,16 +300,21 @@ fn study(
         configs: configs.unwrap_or_else(|| PathBuf::from("configs")),
         slurm: false,
         shards: 1,
-        report_only: false,
+        report_only,
         quiet: true,
         live: None,
+        json: true,
     };
     match py
         .detach(|| stoppable(|| in_pool(threads, || gepbot::reproduction::study(&request))))
         .map_err(err)?
     {
-        Outcome::Done => Ok(out.join("REPORT.md")),
-        Outcome::Interrupted(_) => Err(stopped(
+        Studied::Reported(results) => to_py(py, &results),
+        Studied::Scripted => Err(err(anyhow::anyhow!(
+            "{}: no report was written",
+            out.display()
+        ))),
+        Studied::Interrupted(_) => Err(stopped(
             py,
             format!(
                 "{}: stopped; the same call continues where it stopped",

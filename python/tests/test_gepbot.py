@@ -162,10 +162,19 @@ def test_report_and_compare(tmp_path):
     assert json.loads(cli.stdout)["experiments"][0]["success_rate"] == r["experiments"][0]["success_rate"]
 
 
-def test_a_small_study_writes_its_report(tmp_path):
-    path = gepbot.study(tmp_path / "study", scale=0.02, only=["mutation-effect"], configs=ROOT / "configs")
-    text = Path(path).read_text()
+def test_a_small_study_writes_its_report_and_returns_its_results(tmp_path):
+    results = gepbot.study(tmp_path / "study", scale=0.02, only=["mutation-effect"], configs=ROOT / "configs")
+    text = (tmp_path / "study" / "REPORT.md").read_text()
     assert "## The study's claims at a glance" in text and "mutation-effect" in text
+    # the same data as the report: the claim's verdict and the mutation table's numbers
+    assert [e["id"] for e in results["experiments"]] == ["mutation-effect"]
+    claim = next(c for c in results["claims"] if c["id"] == "mutation-effect")
+    assert claim["verdict"] in ("holds", "partly", "does-not-hold")
+    rows = results["experiments"][0]["mutation"]
+    assert len(rows) == 4 and all(0 <= r["neutral"] <= 1 for r in rows)
+    # over the run files already there, only the report: the same results
+    again = gepbot.study(tmp_path / "study", scale=0.02, only=["mutation-effect"], configs=ROOT / "configs", report_only=True)
+    assert again == results
 
 
 def test_symbolic_regression_fits_koza_s_quartic_and_is_deterministic():

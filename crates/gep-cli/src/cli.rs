@@ -360,4 +360,8 @@ pub struct StudyArgs {
     /// address 127.0.0.1:8765; port 0: any free one).
     #[arg(long, value_name = "HOST:PORT", num_args = 0..=1, default_missing_value = gepbot::live::DEFAULT_ADDR, conflicts_with_all = ["slurm", "report_only"])]
     pub live: Option<String>,
+    /// Also print the study's results (every claim's verdict, every experiment's tables) as
+    /// JSON on stdout; with `--report-only`, of the run files already in the folder.
+    #[arg(long, conflicts_with = "slurm")]
+    pub json: bool,
 }

@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 use super::Outcome;
 use crate::cli::StudyArgs;
-use gepbot::reproduction::{StudyRequest, study};
+use gepbot::reproduction::{Studied, StudyRequest, study};
 
 /// Runs the command.
 pub fn run(a: StudyArgs) -> anyhow::Result<Outcome> {
@@ -19,6 +19,11 @@ pub fn run(a: StudyArgs) -> anyhow::Result<Outcome> {
         report_only: a.report_only,
         quiet: a.quiet,
         live: a.live,
+        json: a.json,
     };
-    study(&request)
+    let studied = study(&request)?;
+    if let (true, Studied::Reported(results)) = (a.json, &studied) {
+        println!("{}", serde_json::to_string_pretty(results)?);
+    }
+    Ok(studied.outcome())
 }

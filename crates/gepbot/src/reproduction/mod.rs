@@ -3,8 +3,10 @@
 //! plan, the runs on this machine or as a Slurm job array, and its report.
 
 pub mod document;
+mod loaded;
 pub mod plan;
 pub mod published;
+pub mod results;
 pub mod run;
 pub mod slurm;
 
@@ -15,6 +17,7 @@ use anyhow::{Context, bail};
 use crate::output::{shell_path, terminal_path};
 use crate::signals::Outcome;
 use plan::RunSet;
+pub use results::StudyResults;
 use run::{State, Timing, duration, run_all, survey};
 
 /// The most CPUs a Slurm task may ask for (`--threads` with `--slurm`, the job's
@@ -45,6 +48,30 @@ pub struct StudyRequest {
     pub quiet: bool,
     /// Serve the run sets in flight live to Foxglove on this address.
     pub live: Option<String>,
+    /// The caller prints the results as JSON on stdout: this module's lines for stdout (the
+    /// timing table, the report's path) go to stderr.
+    pub json: bool,
+}
+
+/// How a study ended.
+#[derive(Debug)]
+pub enum Studied {
+    /// The report was written from these results.
+    Reported(Box<StudyResults>),
+    /// A Slurm job array was written (or there was nothing left to run on the cluster).
+    Scripted,
+    /// A signal stopped it; the exit code.
+    Interrupted(u8),
+}
+
+impl Studied {
+    /// As the outcome of a command.
+    pub fn outcome(&self) -> Outcome {
+        match self {
+            Studied::Interrupted(code) => Outcome::Interrupted(*code),
+            _ => Outcome::Done,
+        }
+    }
 }
 
 /// The time of each experiment and the wall time of the whole as a Markdown table (what the
@@ -81,8 +108,16 @@ fn plan_flags(a: &StudyRequest) -> Vec<String> {
 }
 
 /// Runs the study `a` asks for: every run set not finished in its folder (or a Slurm job
-/// array for them), then its report.
-pub fn study(a: &StudyRequest) -> anyhow::Result<Outcome> {
+/// array for them), then its report; its results.
+pub fn study(a: &StudyRequest) -> anyhow::Result<Studied> {
+    // lines meant for stdout, on stderr when stdout carries JSON
+    let say = |line: String| {
+        if a.json {
+            eprintln!("{line}");
+        } else {
+            println!("{line}");
+        }
+    };
     let dir = a.folder.clone();
     // threads of this machine, or the CPUs of a Slurm task on a cluster node
     match a.threads {
@@ -130,20 +165,20 @@ pub fn study(a: &StudyRequest) -> anyhow::Result<Outcome> {
             .map(|f| f.set)
             .collect();
         if todo.is_empty() {
-            println!(
+            say(format!(
                 "every run set is finished; write the report with: gepbot study --report-only {}",
                 shell_path(&dir)
-            );
-            return Ok(Outcome::Done);
+            ));
+            return Ok(Studied::Scripted);
         }
         let n = slurm::write(&cluster, &todo)?;
-        println!(
+        say(format!(
             "{}: {n} task(s) for {} run set(s); submit with: sbatch {}",
             terminal_path(&dir.join("study.sbatch")),
             todo.len(),
             shell_path(&cluster.dir.join("study.sbatch"))
-        );
-        return Ok(Outcome::Done);
+        ));
+        return Ok(Studied::Scripted);
     }
     // one study at a time in a folder: a second one is refused instead of racing the first
     let _claim = gep_runfile::files::OutputLock::acquire(&dir.join("REPORT.md"))?;
@@ -157,17 +192,18 @@ pub fn study(a: &StudyRequest) -> anyhow::Result<Outcome> {
             .map(|addr| crate::live::Live::start(addr, "gepbot study", a.quiet))
             .transpose()?;
         match run_all(&sets, &exps, &runs, &a.configs, a.quiet, live.as_deref())? {
-            Err(code) => return Ok(Outcome::Interrupted(code)),
+            Err(code) => return Ok(Studied::Interrupted(code)),
             Ok((timings, wall)) => {
                 if !a.quiet {
-                    print!("{}", timing_table(&timings, wall));
+                    say(timing_table(&timings, wall).trim_end().to_string());
                 }
             }
         }
     }
-    let path = document::write(&plan, &exps, &dir, &a.configs, &a.only)?;
+    let results = results::compute(&plan, &exps, &dir, &a.configs, &a.only)?;
+    let path = document::write(&dir, &results)?;
     if !a.quiet {
-        println!("report: {}", terminal_path(&path));
+        say(format!("report: {}", terminal_path(&path)));
     }
-    Ok(Outcome::Done)
+    Ok(Studied::Reported(Box::new(results)))
 }

@@ -2,15 +2,14 @@
 //! table or section) beside gepbot's, with a verdict per value and per claim, by the rules
 //! [`RULES`] states once at the top of a study's `REPORT.md`.
 
-use std::collections::BTreeMap;
 use std::fmt::Write as _;
 
 use anyhow::{Context, bail};
 use gep_core::analysis::mann_whitney_u;
 use gep_core::stats::mean;
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
-use super::document::Loaded;
+use super::loaded::Loaded;
 use super::plan::{Plan, StudyExperiment, scaled};
 use crate::analysis::statistics::{evaluations_to_success, first_successes, mutation_shares};
 use crate::analysis::{self, ExperimentRuns, curves, run_averages};
@@ -187,7 +186,8 @@ pub enum Effect {
 }
 
 /// The verdict of a value or of a claim.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum Verdict {
     /// gepbot's value agrees with the study's by the rule.
     Holds,
@@ -212,7 +212,7 @@ impl Verdict {
 }
 
 /// A value measured and judged: gepbot's number, the study's, and the verdict.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Row {
     /// The table, figure or section.
     pub cite: String,
@@ -229,7 +229,7 @@ pub struct Row {
 }
 
 /// A claim judged over its rows.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Judged {
     /// The claim's id.
     pub id: String,
@@ -647,81 +647,6 @@ pub(super) fn judge(
         l.cache.clear();
     }
     Ok(out)
-}
-
-/// The summary at the top of REPORT.md: each claim on one line, then the tally.
-pub fn summary(out: &mut String, judged: &[Judged]) {
-    let _ = writeln!(out, "## The study's claims at a glance\n");
-    let mut tally: BTreeMap<&str, usize> = BTreeMap::new();
-    let _ = writeln!(
-        out,
-        "| chapter | the study's claim | verdict | section |\n|---|---|---|---|"
-    );
-    for j in judged {
-        *tally.entry(j.verdict.word()).or_default() += 1;
-        let _ = writeln!(
-            out,
-            "| {} | {} | **{}** | [{}](#{}) |",
-            j.chapter,
-            j.text,
-            j.verdict.word(),
-            j.experiment,
-            j.experiment
-        );
-    }
-    let counts: Vec<String> = [
-        ("holds", "hold"),
-        ("partly", "hold partly"),
-        ("does not hold", "do not hold"),
-    ]
-    .iter()
-    .map(|(k, w)| format!("{} {w}", tally.get(k).copied().unwrap_or(0)))
-    .collect();
-    let _ = writeln!(
-        out,
-        "\nOf {} claims: {}. Each claim's values, beside gepbot's, are in its section; the study's values are transcribed with their tables in `crates/gepbot/data/study-values.toml`.\n",
-        judged.len(),
-        counts.join(", ")
-    );
-    let _ = writeln!(out, "{RULES}\n");
-}
-
-/// The comparison table of one experiment's claims (nothing when it has none).
-pub fn section(out: &mut String, judged: &[Judged], experiment: &str) {
-    let mine: Vec<&Judged> = judged
-        .iter()
-        .filter(|j| j.experiment == experiment)
-        .collect();
-    if mine.is_empty() {
-        return;
-    }
-    let _ = writeln!(out, "### The study's values beside gepbot's\n");
-    let _ = writeln!(
-        out,
-        "| claim | cite | measured | gepbot | study | verdict |\n|---|---|---|---|---|---|"
-    );
-    for j in mine {
-        for r in &j.rows {
-            let verdict = if r.note.is_empty() {
-                r.verdict.word().to_string()
-            } else {
-                format!("{} ({})", r.verdict.word(), r.note)
-            };
-            let _ = writeln!(
-                out,
-                "| {} | {} | {} | {} | {} | {verdict} |",
-                j.id, r.cite, r.what, r.ours, r.study
-            );
-        }
-        let _ = writeln!(
-            out,
-            "| {} | | **the claim: {}** | | | **{}** |",
-            j.id,
-            j.text,
-            j.verdict.word()
-        );
-    }
-    out.push('\n');
 }
 
 #[cfg(test)]
