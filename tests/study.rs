@@ -447,8 +447,12 @@ fn a_whole_study_sets_the_published_values_beside_its_own() {
     let report = std::fs::read_to_string(dir.join("REPORT.md")).unwrap();
     let data =
         std::fs::read_to_string(root().join("crates/gepbot/data/study-values.toml")).unwrap();
-    let claims = data.lines().filter(|l| *l == "[[claim]]").count();
-    assert!(claims >= 20, "{claims} claims");
+    let checks = data.lines().filter(|l| *l == "config_check = true").count();
+    let claims = data.lines().filter(|l| *l == "[[claim]]").count() - checks;
+    assert!(
+        claims >= 23 && checks == 1,
+        "{claims} claims, {checks} config checks"
+    );
     // the summary: one line per claim, each with a verdict and a link to its section
     let top = &report[..report.find("<a id=").unwrap()];
     assert!(top.contains("## The study's claims at a glance"));
@@ -483,9 +487,25 @@ fn a_whole_study_sets_the_published_values_beside_its_own() {
         "{top}"
     );
     assert!(
-        top.contains("95% Wilson interval"),
+        top.contains("95% Wilson interval") && top.contains("within 0.8-1.25"),
         "the rules are stated once at the top"
     );
+    // the headline and the nearest reading: a claim that does not hold names one
+    assert!(top.contains(
+        "| chapter | the study's claim | headline | rows holding | verdict | nearest measured reading that would make it hold | section |"
+    ));
+    for l in lines.iter().filter(|l| !l.contains("**holds**")) {
+        let cells: Vec<&str> = l.split(" | ").collect();
+        assert!(!cells[5].trim().is_empty(), "no nearest reading: {l}");
+    }
+    // Table 4.1 is a config check, listed apart
+    assert!(top.contains("Config checks, outside the tally"));
+    // by default the study's own experiments only; REPORT.md says which ran and which not
+    assert!(
+        top.contains("Experiments run: 13 of the study's own. Not run, beyond the study: reality-gap, teams (`--beyond` runs them"),
+        "{top}"
+    );
+    assert!(!report.contains("<a id=\"teams\">") && !dir.join("runs/team-forage-1.mcap").exists());
     // a "study" column in the sections of chapters 3, 4 and 5
     for id in [
         "oa-ug",
@@ -507,7 +527,7 @@ fn a_whole_study_sets_the_published_values_beside_its_own() {
     // Table 4.1's predicates are gepbot's own (cells times starts): they hold at any scale
     for (room, cells) in [("room1", 600), ("room3", 680), ("room5", 760)] {
         let row = format!(
-            "| Table 4.1 | success predicate: `wall-grid-mg-{room}` | {cells} | {cells} | holds |"
+            "| Table 4.1 ★ | success predicate: `wall-grid-mg-{room}` | {cells} | {cells} | holds |"
         );
         assert!(report.contains(&row), "{row}");
     }

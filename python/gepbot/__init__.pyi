@@ -88,11 +88,13 @@ def study(
     configs: Optional[Union[str, PathLike[str]]] = None,
     threads: Optional[int] = None,
     report_only: bool = False,
+    beyond: bool = False,
 ) -> Dict[str, Any]:
     """The whole study (or the experiments ``only``) into ``out`` at ``scale``, as ``gepbot
     study`` runs it, writing ``out/REPORT.md``; its results (every claim's verdict and every
     experiment's tables), the same data ``gepbot study --json`` prints. ``report_only``:
-    only the report of the run files already in ``out``. A stopped study continues where it
+    only the report of the run files already in ``out``; ``beyond``: the experiments beyond the
+    study (the reality gap, teams, ...) too, which otherwise run only when ``only`` names them. A stopped study continues where it
     stopped when called again."""
 
 class Regressor:

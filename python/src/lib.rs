@@ -279,9 +279,10 @@ fn report<'py>(
 
 /// The whole study (or the experiments `only`) into `out` at `scale`, as `gepbot study`
 /// runs it (configs from `configs`; with `report_only`, only the report of the run files
-/// there); its results, as `gepbot study --json` prints them.
+/// there; with `beyond`, the experiments beyond the study too); its results, as `gepbot study
+/// --json` prints them.
 #[pyfunction]
-#[pyo3(signature = (out, *, scale=1.0, only=None, configs=None, threads=None, report_only=false))]
+#[pyo3(signature = (out, *, scale=1.0, only=None, configs=None, threads=None, report_only=false, beyond=false))]
 fn study<'py>(
     py: Python<'py>,
     out: PathBuf,
@@ -290,11 +291,13 @@ fn study<'py>(
     configs: Option<PathBuf>,
     threads: Option<usize>,
     report_only: bool,
+    beyond: bool,
 ) -> PyResult<Bound<'py, PyAny>> {
     use gepbot::reproduction::Studied;
     let request = gepbot::reproduction::StudyRequest {
         folder: out.clone(),
         only: only.unwrap_or_default(),
+        beyond,
         scale,
         threads: None,
         configs: configs.unwrap_or_else(|| PathBuf::from("configs")),

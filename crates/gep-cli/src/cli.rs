@@ -332,9 +332,14 @@ pub struct StudyArgs {
     /// The study folder (as the positional argument).
     #[arg(long)]
     pub out: Option<PathBuf>,
-    /// Only these experiments (with the run sets their tables need), e.g. `--only wall-grid forage`.
+    /// Only these experiments (with the run sets their tables need), e.g. `--only wall-grid forage`;
+    /// an experiment beyond the study runs only by name or with `--beyond`.
     #[arg(long, num_args = 1..)]
     pub only: Vec<String>,
+    /// The experiments beyond the study too (its further work: the reality gap, teams, ...);
+    /// by default only the study's own run.
+    #[arg(long)]
+    pub beyond: bool,
     /// Runs and generations of every experiment times this (runs at least 2), for a quick look.
     #[arg(long, default_value_t = 1.0)]
     pub scale: f64,

@@ -11,6 +11,7 @@ pub fn run(a: StudyArgs) -> anyhow::Result<Outcome> {
     let request = StudyRequest {
         folder: a.folder.or(a.out).unwrap_or_else(|| PathBuf::from("study")),
         only: a.only,
+        beyond: a.beyond,
         scale: a.scale,
         threads: a.threads,
         configs: a.configs,

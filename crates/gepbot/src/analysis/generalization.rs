@@ -84,6 +84,11 @@ pub struct Generalization {
     /// Every controller of the final populations that reached the maximum in training (each
     /// copy counted), by phenotype length: Table 3.4's controllers of the last population.
     pub successful_by_length: BTreeMap<usize, Scores>,
+    /// Every controller of the final populations by phenotype length (each copy counted),
+    /// whatever its training fitness: Table 3.4's rows as its text reads them (not in
+    /// `generalize --json`).
+    #[serde(skip)]
+    pub final_by_length: BTreeMap<usize, Scores>,
     /// The runs whose final population was tested.
     pub runs: usize,
     /// Why the runs are not all complete (damage, runs that end early or were cut, runs
@@ -203,7 +208,11 @@ pub fn generalize_under(
     let mut seen = BTreeSet::new();
     let mut groups: BTreeMap<usize, (Vec<f64>, Vec<f64>)> = BTreeMap::new();
     let mut copies: BTreeMap<usize, (Vec<f64>, Vec<f64>)> = BTreeMap::new();
+    let mut whole: BTreeMap<usize, (Vec<f64>, Vec<f64>)> = BTreeMap::new();
     for i in 0..train.len() {
+        let w = whole.entry(sizes[i]).or_default();
+        w.0.push(train[i]);
+        w.1.push(tested[i]);
         if train[i] < exp.task.success() {
             continue;
         }
@@ -240,6 +249,10 @@ pub fn generalize_under(
             .map(|(len, (tr, te))| (len.to_string(), Scores::of(tr, te, threshold)))
             .collect(),
         successful_by_length: copies
+            .iter()
+            .map(|(len, (tr, te))| (*len, Scores::of(tr, te, threshold)))
+            .collect(),
+        final_by_length: whole
             .iter()
             .map(|(len, (tr, te))| (*len, Scores::of(tr, te, threshold)))
             .collect(),

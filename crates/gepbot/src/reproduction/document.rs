@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 
 use gep_core::analysis::{MannWhitney, Quartiles};
 
-use super::published::{Judged, RULES};
+use super::published::{Judged, RULES, Verdict};
 use super::results::{
     ArmTables, Controllers, ExperimentResults, GAP_CONDITIONS, MeanSd, Num, RealityGap, ScoresRow,
     StudyResults, Teams,
@@ -397,20 +397,30 @@ Each run's best team of its last generation: a homogeneous run's best controller
     );
 }
 
-/// The summary at the top of REPORT.md: each claim on one line, then the tally.
-fn summary(out: &mut String, judged: &[Judged]) {
+/// The summary at the top of REPORT.md: each claim on one line, the tally, the config
+/// checks apart, then the rules.
+fn summary(out: &mut String, r: &StudyResults) {
+    let judged = &r.claims;
     let _ = writeln!(out, "## The study's claims at a glance\n");
     let _ = writeln!(
         out,
-        "| chapter | the study's claim | verdict | section |\n|---|---|---|---|"
+        "| chapter | the study's claim | headline | rows holding | verdict | nearest measured reading that would make it hold | section |\n|---|---|---|---|---|---|---|"
     );
     let count = |w: &str| judged.iter().filter(|j| j.verdict.word() == w).count();
     for j in judged {
+        let nearest = if j.verdict == Verdict::Holds {
+            String::new()
+        } else {
+            j.nearest.clone()
+        };
         let _ = writeln!(
             out,
-            "| {} | {} | **{}** | [{}](#{}) |",
+            "| {} | {} | {} | {} / {} | **{}** | {nearest} | [{}](#{}) |",
             j.chapter,
             j.text,
+            if j.headline { "holds" } else { "does not hold" },
+            j.holding(),
+            j.rows.len(),
             j.verdict.word(),
             j.experiment,
             j.experiment
@@ -426,17 +436,38 @@ fn summary(out: &mut String, judged: &[Judged]) {
     .collect();
     let _ = writeln!(
         out,
-        "\nOf {} claims: {}. Each claim's values, beside gepbot's, are in its section; the study's values are transcribed with their tables in `crates/gepbot/data/study-values.toml`.\n",
+        "\nOf {} claims: {}. Each claim's values, beside gepbot's, are in its section (★ marks the headline); the study's values are transcribed with their tables in `crates/gepbot/data/study-values.toml`.\n",
         judged.len(),
         counts.join(", ")
     );
+    if !r.config_checks.is_empty() {
+        let _ = writeln!(
+            out,
+            "Config checks, outside the tally (gepbot's config against its own transcription of the study):\n"
+        );
+        for j in &r.config_checks {
+            let _ = writeln!(
+                out,
+                "- {}: {} of {} rows hold ([{}](#{})).",
+                j.text,
+                j.holding(),
+                j.rows.len(),
+                j.experiment,
+                j.experiment
+            );
+        }
+        out.push('\n');
+    }
     let _ = writeln!(out, "{RULES}\n");
 }
 
-/// The comparison table of one experiment's claims (nothing when it has none).
-fn claims_section(out: &mut String, judged: &[Judged], experiment: &str) {
-    let mine: Vec<&Judged> = judged
+/// The comparison table of one experiment's claims and config checks (nothing when it has
+/// none).
+fn claims_section(out: &mut String, r: &StudyResults, experiment: &str) {
+    let mine: Vec<&Judged> = r
+        .claims
         .iter()
+        .chain(&r.config_checks)
         .filter(|j| j.experiment == experiment)
         .collect();
     if mine.is_empty() {
@@ -454,18 +485,27 @@ fn claims_section(out: &mut String, judged: &[Judged], experiment: &str) {
             } else {
                 format!("{} ({})", r.verdict.word(), r.note)
             };
+            let star = if r.headline { " ★" } else { "" };
             let _ = writeln!(
                 out,
-                "| {} | {} | {} | {} | {} | {verdict} |",
+                "| {} | {}{star} | {} | {} | {} | {verdict} |",
                 j.id, r.cite, r.what, r.ours, r.study
             );
         }
+        let what = if j.config_check {
+            "the config check"
+        } else {
+            "the claim"
+        };
         let _ = writeln!(
             out,
-            "| {} | | **the claim: {}** | | | **{}** |",
+            "| {} | | **{what}: {}** | | | **{}** (headline {}, {} of {} rows) |",
             j.id,
             j.text,
-            j.verdict.word()
+            j.verdict.word(),
+            if j.headline { "holds" } else { "does not hold" },
+            j.holding(),
+            j.rows.len()
         );
     }
     out.push('\n');
@@ -573,7 +613,7 @@ fn experiment(out: &mut String, r: &StudyResults, k: usize, e: &ExperimentResult
     if let Some(t) = &e.teams {
         team_tables(out, t);
     }
-    claims_section(out, &r.claims, &e.id);
+    claims_section(out, r, &e.id);
     if !e.sweep.is_empty() {
         let rows: Vec<Vec<String>> = e
             .sweep
@@ -613,6 +653,18 @@ fn experiment(out: &mut String, r: &StudyResults, k: usize, e: &ExperimentResult
     );
 }
 
+/// The flags after `--scale` that make the same plan again.
+fn flags(r: &StudyResults) -> String {
+    let mut f = String::new();
+    if !r.only.is_empty() {
+        let _ = write!(f, " --only {}", r.only.join(" "));
+    }
+    if r.beyond {
+        f.push_str(" --beyond");
+    }
+    f
+}
+
 /// The study's results as the text of `REPORT.md`.
 pub fn render(r: &StudyResults) -> String {
     let mut out = String::new();
@@ -632,13 +684,32 @@ pub fn render(r: &StudyResults) -> String {
     let _ = writeln!(
         out,
         "At {scale}. Every number below is computed from the run files under `runs/` (a Slurm study holds each as shards `NAME.shard-I-of-N.mcap`, merged by seed). STUDY is this folder; `{again}{}` runs what is missing and rewrites this report, its `plots/` and `csv/`; `--report-only` only rewrites them. Readings of the study's open choices: docs/FIDELITY.md.\n",
-        if r.only.is_empty() {
+        flags(r)
+    );
+    let own = r.experiments.iter().filter(|e| !e.beyond).count();
+    let beyond: Vec<&str> = (r.experiments.iter())
+        .filter(|e| e.beyond)
+        .map(|e| e.id.as_str())
+        .collect();
+    let _ = write!(
+        out,
+        "Experiments run: {own} of the study's own{}",
+        if beyond.is_empty() {
             String::new()
         } else {
-            format!(" --only {}", r.only.join(" "))
+            format!(", and beyond it {}", beyond.join(", "))
         }
     );
-    summary(&mut out, &r.claims);
+    if r.beyond_not_run.is_empty() {
+        let _ = writeln!(out, ".\n");
+    } else {
+        let _ = writeln!(
+            out,
+            ". Not run, beyond the study: {} (`--beyond` runs them, `--only ID` one of them).\n",
+            r.beyond_not_run.join(", ")
+        );
+    }
+    summary(&mut out, r);
     for (k, e) in r.experiments.iter().enumerate() {
         experiment(&mut out, r, k, e, &again);
     }

@@ -30,8 +30,10 @@ pub const MAX_SLURM_CPUS: usize = 1024;
 pub struct StudyRequest {
     /// The study folder (runs/, REPORT.md, plots/, csv/).
     pub folder: PathBuf,
-    /// Only these experiments (with the run sets their tables need); empty: all.
+    /// Only these experiments (with the run sets their tables need); empty: the study's own.
     pub only: Vec<String>,
+    /// The experiments beyond the study too (its further work: the reality gap, teams, ...).
+    pub beyond: bool,
     /// Runs and generations of every experiment times this.
     pub scale: f64,
     /// Worker threads (default: all cores).
@@ -104,6 +106,9 @@ fn plan_flags(a: &StudyRequest) -> Vec<String> {
         f.push("--only".into());
         f.extend(a.only.iter().cloned());
     }
+    if a.beyond {
+        f.push("--beyond".into());
+    }
     f
 }
 
@@ -139,7 +144,7 @@ pub fn study(a: &StudyRequest) -> anyhow::Result<Studied> {
         );
     }
     let plan = plan::plan(&a.configs, a.scale)?;
-    let exps = plan::select(&plan, &a.only)?;
+    let exps = plan::select(&plan, &a.only, a.beyond)?;
     let sets = plan::needed(&plan, &exps);
     let runs = dir.join("runs");
     if a.slurm {
@@ -200,7 +205,7 @@ pub fn study(a: &StudyRequest) -> anyhow::Result<Studied> {
             }
         }
     }
-    let results = results::compute(&plan, &exps, &dir, &a.configs, &a.only)?;
+    let results = results::compute(&plan, &exps, &dir, &a.configs, (&a.only, a.beyond))?;
     let path = document::write(&dir, &results)?;
     if !a.quiet {
         say(format!("report: {}", terminal_path(&path)));

@@ -124,6 +124,8 @@ pub struct StudyExperiment {
     pub teams: Vec<String>,
     /// Team comparisons per robot (beyond the study).
     pub team_pairs: Vec<Pair>,
+    /// Beyond the study (its further work): run with `--beyond` or by name with `--only`.
+    pub beyond: bool,
 }
 
 /// The whole study at one scale.
@@ -145,8 +147,9 @@ impl Plan {
     }
 }
 
-/// Every experiment id, in the study's order.
-pub const IDS: [&str; 15] = [
+/// The id of every experiment of the study itself, in its order (the experiments beyond it
+/// follow, from [`BEYOND`]).
+pub const IDS: [&str; 13] = [
     "oa-ug",
     "adapt-similar",
     "adapt-complex",
@@ -160,8 +163,6 @@ pub const IDS: [&str; 15] = [
     "rg-grid",
     "mutation-effect",
     "le-rg-cont",
-    "reality-gap",
-    "teams",
 ];
 
 /// Generations (or a generation arm) at a scale: at least 1.
@@ -175,12 +176,15 @@ pub fn scaled_runs(n: usize, scale: f64) -> usize {
 }
 
 /// The chapters' experiments, in the study's order.
-const CHAPTERS: [&[rows::ExperimentRow]; 4] = [
+const CHAPTERS: [&[rows::ExperimentRow]; 3] = [
     chapter3::EXPERIMENTS,
     chapter4::EXPERIMENTS,
     chapter5::EXPERIMENTS,
-    beyond::EXPERIMENTS,
 ];
+
+/// The sets of experiments beyond the study, after its own; `gepbot study` runs them with
+/// `--beyond` or by name with `--only`. A new set is one line here (and its `mod`).
+const BEYOND: &[&[rows::ExperimentRow]] = &[beyond::EXPERIMENTS];
 
 /// The plan of the whole study at `scale`, its configs read from `configs`.
 pub fn plan(configs: &Path, scale: f64) -> anyhow::Result<Plan> {
@@ -189,9 +193,12 @@ pub fn plan(configs: &Path, scale: f64) -> anyhow::Result<Plan> {
     }
     let mut sets = Vec::new();
     let mut experiments = Vec::new();
-    for e in CHAPTERS.concat() {
+    let study = CHAPTERS.concat().into_iter().map(|e| (e, false));
+    for (e, beyond) in study.chain(BEYOND.concat().into_iter().map(|e| (e, true))) {
         let own = e.run_sets(configs, scale)?;
-        experiments.push(e.at(scale, own.iter().map(|s| s.name.clone()).collect()));
+        let mut x = e.at(scale, own.iter().map(|s| s.name.clone()).collect());
+        x.beyond = beyond;
+        experiments.push(x);
         sets.extend(own);
     }
     Ok(Plan {
@@ -201,19 +208,29 @@ pub fn plan(configs: &Path, scale: f64) -> anyhow::Result<Plan> {
     })
 }
 
-/// The experiments `only` names (all when empty), with every run set they report; an unknown
-/// id is an error listing the known ones.
-pub fn select(plan: &Plan, only: &[String]) -> anyhow::Result<Vec<StudyExperiment>> {
-    if let Some(bad) = only.iter().find(|id| !IDS.contains(&id.as_str())) {
+/// The experiments `only` names (when empty: the study's own), and with `beyond` every
+/// experiment beyond the study, with every run set they report; an unknown id is an error
+/// listing the known ones.
+pub fn select(plan: &Plan, only: &[String], beyond: bool) -> anyhow::Result<Vec<StudyExperiment>> {
+    let known = |id: &String| plan.experiments.iter().any(|e| e.id == id);
+    if let Some(bad) = only.iter().find(|id| !known(id)) {
+        let ids: Vec<&str> = plan.experiments.iter().map(|e| e.id).collect();
         bail!(
             "--only {bad}: no such experiment; give one of {}",
-            IDS.join(", ")
+            ids.join(", ")
         );
     }
     Ok(plan
         .experiments
         .iter()
-        .filter(|e| only.is_empty() || only.iter().any(|id| id == e.id))
+        .filter(|e| {
+            let named = if only.is_empty() {
+                !e.beyond
+            } else {
+                only.iter().any(|id| id == e.id)
+            };
+            named || (beyond && e.beyond)
+        })
         .cloned()
         .collect())
 }
@@ -232,9 +249,9 @@ mod tests {
     use super::*;
 
     /// [`fnv1a`] of the plan's text at scale 0.05 (see [`the_plan_is_the_golden_files`]).
-    const SCALE_0_05: u64 = 0x2d7d_5a3c_0236_c676;
+    const SCALE_0_05: u64 = 0x8f65_cf58_b3e7_b1db;
     /// [`fnv1a`] of the plan's text at scale 0.02.
-    const SCALE_0_02: u64 = 0x6c7d_d77a_8a1e_55e1;
+    const SCALE_0_02: u64 = 0xb4a2_42d2_79a5_ffbe;
 
     fn study() -> Plan {
         let configs = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs");
@@ -278,8 +295,19 @@ mod tests {
     #[test]
     fn every_experiment_of_the_study_is_planned_once_with_its_variants() {
         let p = study();
-        let ids: Vec<&str> = p.experiments.iter().map(|e| e.id).collect();
+        let ids: Vec<&str> = (p.experiments.iter())
+            .filter(|e| !e.beyond)
+            .map(|e| e.id)
+            .collect();
         assert_eq!(ids, IDS);
+        let beyond: Vec<&str> = (p.experiments.iter())
+            .skip(IDS.len())
+            .map(|e| e.id)
+            .collect();
+        assert!(
+            beyond.starts_with(&["reality-gap", "teams"]),
+            "the experiments beyond the study after its own: {beyond:?}"
+        );
         let mut names: Vec<&str> = p.sets.iter().map(|s| s.name.as_str()).collect();
         let n = names.len();
         names.sort();
@@ -387,14 +415,25 @@ mod tests {
     #[test]
     fn only_selects_experiments_and_the_run_sets_they_report() {
         let p = study();
-        let exps = select(&p, &["multi-out".to_string()]).unwrap();
+        let exps = select(&p, &["multi-out".to_string()], false).unwrap();
         let names: Vec<&str> = needed(&p, &exps).iter().map(|s| s.name.as_str()).collect();
         assert!(
             names.contains(&"sensor-vel-actions"),
             "shared with sensor-vel"
         );
         assert!(!names.contains(&"oa-ug-h2"));
-        let err = select(&p, &["nosuch".to_string()]).unwrap_err().to_string();
+        // by default the study's own; --beyond adds the rest, --only names any
+        let own = select(&p, &[], false).unwrap();
+        assert_eq!(own.len(), IDS.len());
+        assert!(own.iter().all(|e| !e.beyond));
+        let all = select(&p, &[], true).unwrap();
+        assert_eq!(all.len(), p.experiments.len());
+        let teams = select(&p, &["teams".to_string()], false).unwrap();
+        assert_eq!(teams.len(), 1);
+        assert!(teams[0].beyond);
+        let err = select(&p, &["nosuch".to_string()], false)
+            .unwrap_err()
+            .to_string();
         assert!(
             err.contains("--only nosuch") && err.contains("wall-grid"),
             "{err}"

@@ -17,31 +17,49 @@ use crate::analysis::{self, ExperimentRuns, curves, run_averages};
 /// The data file of the study's values, built into the binary.
 pub const VALUES: &str = include_str!("../../data/study-values.toml");
 
+/// The ratio band of "almost equal": the ratio of the two values within it, both ends included.
+pub const EQUAL_BAND: (f64, f64) = (0.8, 1.25);
+
 /// How the verdicts are reached, as REPORT.md states it once.
 pub const RULES: &str = "\
 Each of the study's values is set beside gepbot's by one rule for every row of its kind:
 
-- **z** (Mann-Whitney U, two-tailed, on each run's average best fitness, A against B): the p \
-of each falls in a band (below 0.02, 0.02-0.05, 0.05-0.10, 0.10 and above: not significant). \
-*Holds*: the same band, with the same sign where significant; *same direction*: the same sign \
-in another band (a z of 0 has none); *does not hold*: otherwise.
-- **better** (the text says A beats B, without a number): *holds* when z > 0 with p < 0.05; \
-*same direction* when z > 0 with p ≥ 0.05; *does not hold* otherwise.
+- **z** (a Mann-Whitney z of the study's, two-tailed, on each run's average best fitness, A \
+against B; the study prints every z without sign, so A is the side it found ahead): where the \
+study's p is below 0.10, *holds* when ours has A ahead (z > 0) and is significant at the \
+study's level or stronger (p below the first of 0.001, 0.01, 0.05, 0.10 that is above the \
+study's p); where the study's p is 0.10 or more, *holds* when ours is not significant either \
+(p ≥ 0.10). *Does not hold* otherwise: no credit for a direction against a null, and a z of 0 \
+has no direction.
+- **better** (the text: A beats B, A is clearly better or best): *holds* when A is ahead \
+significantly, one-tailed at 5% (Mann-Whitney on each run's average best fitness, or a \
+two-proportion test of success rates: p < 0.05).
+- **equal** (the text: almost equal, about equal, roughly equal, indistinguishable): *holds* \
+when, for every pair of the run sets, the difference is not significant (two-tailed p ≥ 0.05: \
+a two-proportion test of success rates, Mann-Whitney of evaluations to success) and the ratio \
+of the two values lies within 0.8-1.25.
 - **rate** (a success rate of runs): *holds* when the study's value lies in the 95% Wilson \
 interval of gepbot's rate over its runs.
-- **at least** (a bound in words, read as the row says): *holds* when every run set listed reaches it.
+- **at least** (a bound in words, read as the row says; \"all\" is a bound of 1: every \
+controller or run): *holds* when every run set listed reaches it.
 - **range** (a span of generations in words): *holds* when every run set's median lies in it \
 (a run that never succeeds counts as after every generation).
 - **count** (evaluations to success, nodes, controllers): *holds* within a factor of 2 either \
 way (the factor is shown); a run set with no successful run does not hold.
-- **share** (a share of many individuals: linkers, mutants, controllers): *holds* within 10 \
-percentage points.
-- **greater** / **equal** (an order in words): *holds* when gepbot's values have the study's \
-order (equal: success rates within 10 percentage points of each other).
+- **share** (a share of many individuals: linkers, mutants, controllers): where the study's \
+share is 20% or more, *holds* within 10 percentage points; below 20%, within a factor of 2 \
+(a share of 0 only by 0).
+- **greater** (an order the text states in words, without \"clearly\"): *holds* when gepbot's \
+values have the study's order; **highest**: when the first run set's value is not below any \
+other's. Every order the text states is a row of its own.
 - **exact**: *holds* when the values are the same.
 
-A claim *holds* when every row holds, *does not hold* when no row holds or keeps the study's \
-direction, and holds *partly* otherwise.";
+A claim names its **headline** (★: the conclusion the study draws, one row or a few; it holds \
+when each of them does). A claim *holds* when its headline holds and at least 75% of its rows \
+do; *partly* when its headline holds or at least half of its rows do; otherwise it *does not \
+hold*. Each of the study's published tables is a claim of its own, so no headline is carried \
+by its neighbours. Config checks (gepbot's config against its own transcription of the \
+study: Table 4.1's predicates) are listed apart, outside the tally.";
 
 /// Every claim of the study with its values.
 #[derive(Debug, Deserialize)]
@@ -63,6 +81,13 @@ pub struct Claim {
     pub experiment: String,
     /// The claim in a few words.
     pub text: String,
+    /// A check of gepbot's config against its transcription of the study (outside the tally).
+    #[serde(default)]
+    pub config_check: bool,
+    /// The nearest measured reading that would make it hold (docs/FIDELITY.md), or "none
+    /// measured".
+    #[serde(default)]
+    pub nearest: String,
     /// The values that show it.
     pub value: Vec<Value>,
 }
@@ -77,6 +102,9 @@ pub struct Value {
     pub measure: Measure,
     /// How the two are compared.
     pub rule: Rule,
+    /// Part of the claim's headline: the conclusion the study draws.
+    #[serde(default)]
+    pub headline: bool,
     /// The study's value (a span for `range`; none for an order in words).
     pub study: Option<Study>,
     /// The study's two-tailed p of a z.
@@ -134,8 +162,8 @@ pub enum Measure {
     Nodes,
     /// The success predicate of the run set's world.
     Threshold,
-    /// Controllers of a final population that reached the maximum in training, of a phenotype
-    /// length, averaged over the runs (each copy counted).
+    /// Controllers of a final population of a phenotype length, averaged over the runs (each
+    /// copy counted, whatever its training fitness: Table 3.4's text).
     ByLengthCount,
     /// Their share at the test world's threshold.
     ByLengthShare,
@@ -149,9 +177,9 @@ pub enum Measure {
 #[derive(Debug, Deserialize, Clone, Copy, PartialEq)]
 #[serde(rename_all = "kebab-case")]
 pub enum Rule {
-    /// Same sign and significance band.
+    /// Significant as the study's, or not significant as the study's.
     Z,
-    /// A is significantly better than B.
+    /// A is significantly better than B, one-tailed at 5%.
     Better,
     /// The study's rate in gepbot's 95% Wilson interval.
     Rate,
@@ -165,8 +193,10 @@ pub enum Rule {
     Share,
     /// A above B.
     Greater,
-    /// Equal within 10 percentage points.
+    /// No significant difference between any two, every ratio within [`EQUAL_BAND`].
     Equal,
+    /// The first not below any other.
+    Highest,
     /// The same value.
     Exact,
 }
@@ -191,9 +221,7 @@ pub enum Effect {
 pub enum Verdict {
     /// gepbot's value agrees with the study's by the rule.
     Holds,
-    /// Only the sign (or direction) agrees.
-    SameDirection,
-    /// Some of a claim's values hold, others not.
+    /// A claim whose headline holds or whose rows hold by half, not both by the full rule.
     Partly,
     /// gepbot's value disagrees.
     DoesNotHold,
@@ -204,7 +232,6 @@ impl Verdict {
     pub fn word(self) -> &'static str {
         match self {
             Verdict::Holds => "holds",
-            Verdict::SameDirection => "same direction",
             Verdict::Partly => "partly",
             Verdict::DoesNotHold => "does not hold",
         }
@@ -226,6 +253,9 @@ pub struct Row {
     pub verdict: Verdict,
     /// A note after the verdict (the factor of a count).
     pub note: String,
+    /// Part of the claim's headline.
+    #[serde(default)]
+    pub headline: bool,
 }
 
 /// A claim judged over its rows.
@@ -241,8 +271,27 @@ pub struct Judged {
     pub text: String,
     /// Its values.
     pub rows: Vec<Row>,
+    /// Whether its headline holds.
+    #[serde(default)]
+    pub headline: bool,
     /// The verdict over its rows.
     pub verdict: Verdict,
+    /// A config check (outside the tally).
+    #[serde(default)]
+    pub config_check: bool,
+    /// The nearest measured reading that would make it hold.
+    #[serde(default)]
+    pub nearest: String,
+}
+
+impl Judged {
+    /// Its rows that hold.
+    pub fn holding(&self) -> usize {
+        self.rows
+            .iter()
+            .filter(|r| r.verdict == Verdict::Holds)
+            .count()
+    }
 }
 
 /// The study's values, parsed from [`VALUES`].
@@ -250,50 +299,80 @@ pub fn published() -> anyhow::Result<Published> {
     toml::from_str(VALUES).context("crates/gepbot/data/study-values.toml")
 }
 
-/// The verdict of a claim from its rows' verdicts.
-pub fn overall(rows: &[Verdict]) -> Verdict {
-    if rows.iter().all(|v| *v == Verdict::Holds) {
+/// The verdict of a claim from its rows' verdicts, each with whether it is of the headline:
+/// whether the headline holds, and the verdict.
+pub fn overall(rows: &[(Verdict, bool)]) -> (bool, Verdict) {
+    let headline =
+        rows.iter().any(|r| r.1) && rows.iter().filter(|r| r.1).all(|r| r.0 == Verdict::Holds);
+    let holding = rows.iter().filter(|r| r.0 == Verdict::Holds).count() as f64;
+    let share = holding / rows.len().max(1) as f64;
+    let verdict = if headline && share >= 0.75 {
         Verdict::Holds
-    } else if rows.iter().all(|v| *v == Verdict::DoesNotHold) {
-        Verdict::DoesNotHold
-    } else {
+    } else if headline || share >= 0.5 {
         Verdict::Partly
-    }
-}
-
-/// The significance band of a two-tailed p (0: below 0.02 .. 3: not significant).
-pub fn band(p: f64) -> u8 {
-    match p {
-        p if p < 0.02 => 0,
-        p if p < 0.05 => 1,
-        p if p < 0.10 => 2,
-        _ => 3,
-    }
-}
-
-/// The rule for z: the study's (z, p) against gepbot's.
-pub fn judge_z(study: (f64, f64), ours: (f64, f64)) -> Verdict {
-    let (bs, bo) = (band(study.1), band(ours.1));
-    // a z of 0 has no direction (and `0.0.signum()` is 1): only "not significant" agrees
-    // with it
-    let sign = |z: f64| (z > 0.0) as i8 - (z < 0.0) as i8;
-    let same_sign = sign(study.0) != 0 && sign(study.0) == sign(ours.0);
-    if bs == bo && (bs == 3 || same_sign) {
-        Verdict::Holds
-    } else if same_sign {
-        Verdict::SameDirection
     } else {
         Verdict::DoesNotHold
-    }
+    };
+    (headline, verdict)
 }
 
-/// The rule for "A beats B" in words: gepbot's (z, p).
-pub fn judge_better(ours: (f64, f64)) -> Verdict {
-    match ours {
-        (z, p) if z > 0.0 && p < 0.05 => Verdict::Holds,
-        (z, _) if z > 0.0 => Verdict::SameDirection,
-        _ => Verdict::DoesNotHold,
+/// The significance level of a study's two-tailed p: the first of 0.001, 0.01, 0.05 and 0.10
+/// above it (none: not significant at 10%).
+pub fn level(p: f64) -> Option<f64> {
+    [0.001, 0.01, 0.05, 0.10].into_iter().find(|&l| p < l)
+}
+
+/// The rule for z: the study's (z, two-tailed p) against gepbot's.
+pub fn judge_z(study: (f64, f64), ours: (f64, f64)) -> Verdict {
+    // a z of 0 has no direction (and `0.0.signum()` is 1)
+    let sign = |z: f64| (z > 0.0) as i8 - (z < 0.0) as i8;
+    holds(match level(study.1) {
+        Some(l) => sign(study.0) != 0 && sign(ours.0) == sign(study.0) && ours.1 < l,
+        None => ours.1 >= 0.10,
+    })
+}
+
+/// The rule for "A beats B": gepbot's one-tailed p that A is ahead.
+pub fn judge_better(p_a_ahead: f64) -> Verdict {
+    holds(p_a_ahead < 0.05)
+}
+
+/// The two-proportion z test of `k1` of `n1` against `k2` of `n2` (pooled, normal
+/// approximation): z (positive: the first rate higher), its two-tailed p and the one-tailed p
+/// that the first is higher. Two rates of 0 or of 1 do not differ: z 0, p 1.
+pub fn two_proportions(k1: usize, n1: usize, k2: usize, n2: usize) -> (f64, f64, f64) {
+    let (n1f, n2f) = (n1.max(1) as f64, n2.max(1) as f64);
+    let (p1, p2) = (k1 as f64 / n1f, k2 as f64 / n2f);
+    let pooled = (k1 + k2) as f64 / (n1f + n2f);
+    let se = (pooled * (1.0 - pooled) * (1.0 / n1f + 1.0 / n2f)).sqrt();
+    if se.is_nan() || se <= 0.0 {
+        return (0.0, 1.0, 0.5);
     }
+    let z = (p1 - p2) / se;
+    let upper = |z: f64| 0.5 * libm::erfc(z / std::f64::consts::SQRT_2);
+    (z, (2.0 * upper(z.abs())).min(1.0), upper(z))
+}
+
+/// The rule for "almost equal" of two values: the test of their difference not significant
+/// (`p` two-tailed ≥ 0.05) and their ratio within [`EQUAL_BAND`] (two zeros: a ratio of 1).
+pub fn judge_equal(a: f64, b: f64, p: f64) -> Verdict {
+    let ratio = if a == 0.0 && b == 0.0 { 1.0 } else { a / b };
+    holds(p >= 0.05 && ratio >= EQUAL_BAND.0 && ratio <= EQUAL_BAND.1)
+}
+
+/// The rule for shares: within 10 points from a study's share of 20% up, within a factor of 2
+/// below it (a share of 0 only by 0).
+pub fn judge_share(study: f64, ours: f64) -> Verdict {
+    holds(if study >= 0.20 {
+        (ours - study).abs() <= 0.10 + 1e-12
+    } else {
+        ours >= study / 2.0 && ours <= study * 2.0
+    })
+}
+
+/// The rule for "at least" (and "all", a bound of 1): every value reaches the bound.
+pub fn judge_at_least(bound: f64, values: &[f64]) -> Verdict {
+    holds(!values.is_empty() && values.iter().all(|&x| x >= bound))
 }
 
 /// The 95% Wilson interval of `k` successes in `n` trials.
@@ -443,7 +522,7 @@ fn per_set(
             let world = v.world.as_deref().unwrap_or_default();
             let g = l.generalization(name, world)?;
             let len = v.length.unwrap_or_default();
-            let s = g.successful_by_length.get(&len);
+            let s = g.final_by_length.get(&len);
             let count = s.map_or(0, |s| s.count);
             if v.measure == Measure::ByLengthCount {
                 (count as f64 / g.runs.max(1) as f64, count, g.runs)
@@ -479,6 +558,7 @@ fn show_study(v: &Value) -> String {
         ),
         (Rule::Better, _) => "A better".into(),
         (Rule::Greater, _) => "A above B".into(),
+        (Rule::Highest, _) => "the first highest".into(),
         (Rule::Equal, _) => "equal".into(),
         (Rule::AtLeast, Some(Study::One(x))) => format!("at least {x}"),
         (_, Some(Study::Span([a, b]))) if a == b => format!("{a}"),
@@ -501,26 +581,22 @@ fn judge_value(l: &mut Loaded, v: &Value, arm: usize) -> anyhow::Result<Row> {
     let (ours, verdict) = if v.measure == Measure::Z {
         let a = run_averages(l.get(&v.sets[0], arm)?);
         let b = run_averages(l.get(&v.sets[1], arm)?);
-        match mann_whitney_u(&a, &b) {
-            Some(m) => {
-                let verdict = match v.rule {
-                    Rule::Z => judge_z((one(v), v.p.unwrap_or(1.0)), (m.z, m.p_two_sided)),
-                    _ => judge_better((m.z, m.p_two_sided)),
-                };
-                (
-                    format!("z {:.2}, p {}", m.z, p_text(m.p_two_sided)),
-                    verdict,
-                )
+        // every run tied: z 0, not significant, neither ahead
+        let (z, p, p_greater) =
+            mann_whitney_u(&a, &b).map_or((0.0, 1.0, 0.5), |m| (m.z, m.p_two_sided, m.p_greater));
+        let verdict = match v.rule {
+            Rule::Z => judge_z((one(v), v.p.unwrap_or(1.0)), (z, p)),
+            _ => {
+                let _ = write!(note, "one-tailed p {}", p_text(p_greater));
+                judge_better(p_greater)
             }
-            // every run tied: z 0, not significant
-            None => {
-                let verdict = match v.rule {
-                    Rule::Z => judge_z((one(v), v.p.unwrap_or(1.0)), (0.0, 1.0)),
-                    _ => Verdict::DoesNotHold,
-                };
-                ("all tied".into(), verdict)
-            }
-        }
+        };
+        let shown = if mann_whitney_u(&a, &b).is_some() {
+            format!("z {z:.2}, p {}", p_text(p))
+        } else {
+            "all tied".into()
+        };
+        (shown, verdict)
     } else {
         let mut values = Vec::new();
         for s in &v.sets {
@@ -528,7 +604,7 @@ fn judge_value(l: &mut Loaded, v: &Value, arm: usize) -> anyhow::Result<Row> {
         }
         let xs: Vec<f64> = values.iter().map(|t| t.0).collect();
         let verdict = match v.rule {
-            Rule::AtLeast => holds(xs.iter().all(|&x| x >= one(v))),
+            Rule::AtLeast => judge_at_least(one(v), &xs),
             Rule::Range => {
                 let [lo, hi] = match v.study {
                     Some(Study::Span(s)) => s,
@@ -549,18 +625,65 @@ fn judge_value(l: &mut Loaded, v: &Value, arm: usize) -> anyhow::Result<Row> {
                 }
                 verdict
             }
-            Rule::Share => holds((xs[0] - one(v)).abs() <= 0.10),
+            Rule::Share => judge_share(one(v), xs[0]),
             Rule::Exact => holds(xs[0] == one(v)),
             Rule::Greater => holds(xs[0] > xs[1]),
-            Rule::Equal => {
-                let (lo, hi) = xs
-                    .iter()
-                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
-                        (a.min(x), b.max(x))
-                    });
-                holds(hi - lo <= 0.10 + 1e-12)
+            Rule::Highest => holds(xs[1..].iter().all(|&x| xs[0] >= x)),
+            Rule::Better if v.measure == Measure::SuccessRate => {
+                let ((a, na), (b, nb)) = ((values[0].1, values[0].2), (values[1].1, values[1].2));
+                let (_, _, p_greater) = two_proportions(a, na, b, nb);
+                let _ = write!(note, "one-tailed p {}", p_text(p_greater));
+                judge_better(p_greater)
             }
-            Rule::Z | Rule::Better => bail!("{}: z rules take measure = \"z\"", v.cite),
+            Rule::Equal => {
+                // every pair: the test of its difference and the ratio of its values
+                let mut all = Verdict::Holds;
+                let (mut worst_p, mut ratios) = (1.0_f64, (f64::INFINITY, f64::NEG_INFINITY));
+                for i in 0..values.len() {
+                    for j in i + 1..values.len() {
+                        let p = match v.measure {
+                            Measure::SuccessRate => {
+                                let (a, b) = (values[i], values[j]);
+                                two_proportions(a.1, a.2, b.1, b.2).1
+                            }
+                            Measure::Evaluations => {
+                                let a = evaluations_to_success(l.get(&v.sets[i], arm)?);
+                                let b = evaluations_to_success(l.get(&v.sets[j], arm)?);
+                                if a.is_empty() || b.is_empty() {
+                                    0.0
+                                } else {
+                                    mann_whitney_u(&a, &b).map_or(1.0, |m| m.p_two_sided)
+                                }
+                            }
+                            _ => bail!("{}: equal takes success-rate or evaluations", v.cite),
+                        };
+                        let r = if xs[i] == 0.0 && xs[j] == 0.0 {
+                            1.0
+                        } else {
+                            xs[i] / xs[j]
+                        };
+                        worst_p = worst_p.min(p);
+                        ratios = (ratios.0.min(r), ratios.1.max(r));
+                        if judge_equal(xs[i], xs[j], p) != Verdict::Holds {
+                            all = Verdict::DoesNotHold;
+                        }
+                    }
+                }
+                let _ = write!(
+                    note,
+                    "ratio {}-{}, p ≥ {}",
+                    num(ratios.0, 2),
+                    num(ratios.1, 2),
+                    p_text(worst_p)
+                );
+                all
+            }
+            Rule::Z | Rule::Better => {
+                bail!(
+                    "{}: z and better take measure = \"z\" (better: or success-rate)",
+                    v.cite
+                )
+            }
         };
         let shown: Vec<String> = values.into_iter().map(|t| show(v.measure, t)).collect();
         (shown.join(" / "), verdict)
@@ -572,6 +695,7 @@ fn judge_value(l: &mut Loaded, v: &Value, arm: usize) -> anyhow::Result<Row> {
         study: show_study(v),
         verdict,
         note,
+        headline: v.headline,
     })
 }
 
@@ -594,7 +718,7 @@ fn what(v: &Value, arm: usize) -> String {
         Measure::Nodes => "nodes of the final best (median)".into(),
         Measure::Threshold => "success predicate".into(),
         Measure::ByLengthCount => format!(
-            "length {} controllers per final population",
+            "length {} controllers per final population (all of them)",
             v.length.unwrap_or_default()
         ),
         Measure::ByLengthShare => format!(
@@ -634,14 +758,19 @@ pub(super) fn judge(
                 let arm = v.generations.map_or(0, |g| scaled(g, plan.scale));
                 rows.push(judge_value(l, v, arm).with_context(|| format!("claim {}", c.id))?);
             }
-            let verdicts: Vec<Verdict> = rows.iter().map(|r| r.verdict).collect();
+            let verdicts: Vec<(Verdict, bool)> =
+                rows.iter().map(|r| (r.verdict, r.headline)).collect();
+            let (headline, verdict) = overall(&verdicts);
             out.push(Judged {
                 id: c.id.clone(),
                 chapter: c.chapter.clone(),
                 experiment: c.experiment.clone(),
                 text: c.text.clone(),
                 rows,
-                verdict: overall(&verdicts),
+                headline,
+                verdict,
+                config_check: c.config_check,
+                nearest: c.nearest.clone(),
             });
         }
         l.cache.clear();
@@ -680,15 +809,19 @@ mod tests {
                     c.id,
                     v.cite
                 );
-                assert_eq!(
-                    v.measure == Measure::Z,
-                    matches!(v.rule, Rule::Z | Rule::Better),
-                    "claim {}: {}",
-                    c.id,
-                    v.cite
-                );
+                let fits = match v.rule {
+                    Rule::Z => v.measure == Measure::Z,
+                    Rule::Better => matches!(v.measure, Measure::Z | Measure::SuccessRate),
+                    Rule::Equal => {
+                        matches!(v.measure, Measure::SuccessRate | Measure::Evaluations)
+                            && v.sets.len() >= 2
+                    }
+                    Rule::Highest => v.sets.len() >= 2 && v.measure != Measure::Z,
+                    _ => v.measure != Measure::Z,
+                };
+                assert!(fits, "claim {}: {}: its rule and measure", c.id, v.cite);
                 let has = match v.rule {
-                    Rule::Greater | Rule::Equal | Rule::Better => true,
+                    Rule::Greater | Rule::Equal | Rule::Better | Rule::Highest => true,
                     Rule::Range => matches!(v.study, Some(Study::Span(_))),
                     _ => matches!(v.study, Some(Study::One(_))),
                 };
@@ -699,43 +832,128 @@ mod tests {
                 );
             }
         }
-        assert!(data.claim.len() >= 20);
+        for c in &data.claim {
+            assert!(
+                c.value.iter().any(|v| v.headline),
+                "claim {} names no headline",
+                c.id
+            );
+            assert!(
+                !c.nearest.is_empty(),
+                "claim {} has no nearest reading",
+                c.id
+            );
+        }
+        // one claim per published table: no claim holds rows of two of Tables 5.4-5.9
+        for c in &data.claim {
+            let tables: std::collections::BTreeSet<&str> = c
+                .value
+                .iter()
+                .filter_map(|v| v.cite.strip_prefix("Table 5."))
+                .map(|t| t.split(',').next().unwrap_or(t))
+                .collect();
+            assert!(tables.len() <= 1, "claim {}: tables 5.{tables:?}", c.id);
+        }
+        assert!(data.claim.iter().any(|c| c.config_check));
+        assert!(data.claim.len() >= 24);
     }
 
     #[test]
-    fn z_bands_and_signs() {
-        // the same band and sign
-        assert_eq!(judge_z((4.71, 0.0001), (7.3, 1e-12)), Verdict::Holds);
-        // both not significant, whatever the sign
-        assert_eq!(judge_z((0.16, 0.87), (-0.5, 0.6)), Verdict::Holds);
-        // same sign, another band
+    fn z_holds_only_at_the_studys_significance_or_its_null() {
+        use Verdict::*;
+        // the study's level: the first of 0.001, 0.01, 0.05, 0.10 above its p
+        assert_eq!(level(0.0001), Some(0.001));
+        assert_eq!(level(0.001), Some(0.01));
+        assert_eq!(level(0.0375), Some(0.05));
         assert_eq!(
-            judge_z((1.77, 0.0767), (7.3, 1e-12)),
-            Verdict::SameDirection
+            level(0.05),
+            Some(0.10),
+            "p exactly at a band: the next level"
         );
-        // opposite sign, significant
-        assert_eq!(judge_z((0.23, 0.82), (-6.0, 1e-9)), Verdict::DoesNotHold);
-        assert_eq!(judge_z((3.16, 0.0008), (-4.98, 1e-6)), Verdict::DoesNotHold);
-        // the study's z of 0 (Table 5.9, room 4) has no direction to keep
-        assert_eq!(judge_z((0.0, 1.0), (-4.40, 1.1e-5)), Verdict::DoesNotHold);
-        assert_eq!(judge_z((0.0, 1.0), (0.3, 0.7)), Verdict::Holds);
-        // our z of 0 has no direction either
-        assert_eq!(judge_z((3.16, 0.0008), (0.0, 1.0)), Verdict::DoesNotHold);
-        assert_eq!(band(0.0199), 0);
-        assert_eq!(band(0.02), 1);
-        assert_eq!(band(0.0999), 2);
-        assert_eq!(band(0.1), 3);
+        assert_eq!(level(0.10), None, "p exactly 0.10: not significant");
+        // significant in the study (Table 5.4, room 4: p 0.0375): ours below 0.05, A ahead
+        assert_eq!(judge_z((2.08, 0.0375), (2.5, 0.0499)), Holds);
+        assert_eq!(judge_z((2.08, 0.0375), (2.5, 0.05)), DoesNotHold);
+        assert_eq!(
+            judge_z((2.08, 0.0375), (7.2, 1e-12)),
+            Holds,
+            "stronger holds"
+        );
+        assert_eq!(judge_z((2.08, 0.0375), (-7.2, 1e-12)), DoesNotHold);
+        // a study's p of exactly 0.05 is significant at 10% only
+        assert_eq!(judge_z((1.96, 0.05), (1.8, 0.07)), Holds);
+        assert_eq!(judge_z((1.96, 0.05), (1.6, 0.10)), DoesNotHold);
+        // not significant in the study: ours must not be either (no credit for a direction)
+        assert_eq!(judge_z((0.23, 0.8181), (6.43, 1e-10)), DoesNotHold);
+        assert_eq!(judge_z((0.23, 0.8181), (-0.5, 0.6)), Holds);
+        assert_eq!(
+            judge_z((1.44, 0.1499), (1.6, 0.10)),
+            Holds,
+            "p exactly 0.10"
+        );
+        assert_eq!(judge_z((1.44, 0.1499), (1.7, 0.0999)), DoesNotHold);
+        // a z of 0: the study's (Table 5.9, room 4) is a null; ours has no direction
+        assert_eq!(judge_z((0.0, 1.0), (0.3, 0.7)), Holds);
+        assert_eq!(judge_z((0.0, 1.0), (-4.40, 1.1e-5)), DoesNotHold);
+        assert_eq!(judge_z((3.16, 0.0008), (0.0, 1.0)), DoesNotHold);
+        assert_eq!(
+            judge_z((3.16, 0.0008), (0.0, 0.0)),
+            DoesNotHold,
+            "z 0, whatever p"
+        );
     }
 
     #[test]
-    fn better_counts_and_intervals() {
-        assert_eq!(judge_better((2.5, 0.01)), Verdict::Holds);
-        assert_eq!(judge_better((1.0, 0.3)), Verdict::SameDirection);
-        assert_eq!(judge_better((-2.5, 0.01)), Verdict::DoesNotHold);
-        assert_eq!(judge_count(27611.0, 4500.0).0, Verdict::DoesNotHold);
-        assert_eq!(judge_count(500.0, 500.0).0, Verdict::Holds);
-        assert_eq!(judge_count(500.0, 999.0).0, Verdict::Holds);
-        assert_eq!(judge_count(500.0, f64::NAN).0, Verdict::DoesNotHold);
+    fn better_is_one_tailed_at_five_percent_and_equal_tests_the_difference() {
+        use Verdict::*;
+        assert_eq!(judge_better(0.0499), Holds);
+        assert_eq!(judge_better(0.05), DoesNotHold, "p exactly 0.05");
+        // two proportions: 48 of 50 against 29 of 50 (z 4.51, the textbook pooled test)
+        let (z, p, p_greater) = two_proportions(48, 50, 29, 50);
+        assert!((z - 4.515).abs() < 0.001, "{z}");
+        assert!(p < 1e-5 && p_greater < 1e-5 && (p - 2.0 * p_greater).abs() < 1e-12);
+        // RG 41 against ugGEP 40 of 50 is not "clearly" anything
+        assert_eq!(judge_better(two_proportions(41, 50, 40, 50).2), DoesNotHold);
+        assert_eq!(two_proportions(0, 50, 0, 50), (0.0, 1.0, 0.5));
+        assert_eq!(two_proportions(50, 50, 50, 50), (0.0, 1.0, 0.5));
+        // equal: not significant (p exactly 0.05 is not) and the ratio in 0.8-1.25, ends included
+        assert_eq!(judge_equal(4.0, 5.0, 0.05), Holds);
+        assert_eq!(judge_equal(5.0, 4.0, 0.5), Holds);
+        assert_eq!(judge_equal(4.0, 5.0, 0.0499), DoesNotHold);
+        assert_eq!(judge_equal(3.9, 5.0, 0.9), DoesNotHold, "ratio 0.78");
+        assert_eq!(judge_equal(5.1, 4.0, 0.9), DoesNotHold, "ratio 1.275");
+        assert_eq!(judge_equal(0.0, 0.0, 1.0), Holds);
+        assert_eq!(judge_equal(0.0, 1.0, 1.0), DoesNotHold);
+        // ugGEP 3.8 times mgGEP's evaluations is not "almost equal", whatever the test
+        assert_eq!(judge_equal(31833.0, 8375.0, 0.2), DoesNotHold);
+    }
+
+    #[test]
+    fn shares_quantifiers_counts_and_intervals() {
+        use Verdict::*;
+        // from 20% up: within 10 points
+        assert_eq!(judge_share(0.25, 0.35), Holds);
+        assert_eq!(judge_share(0.25, 0.36), DoesNotHold);
+        assert_eq!(judge_share(0.20, 0.30), Holds, "exactly 20%: points");
+        // below 20%: within a factor of 2, a share of 0 only by 0
+        assert_eq!(judge_share(0.125, 0.25), Holds);
+        assert_eq!(judge_share(0.125, 0.0625), Holds);
+        assert_eq!(judge_share(0.125, 0.26), DoesNotHold);
+        assert_eq!(
+            judge_share(0.0215, 0.12),
+            DoesNotHold,
+            "0-12% no longer passes"
+        );
+        assert_eq!(judge_share(0.0, 0.0), Holds);
+        assert_eq!(judge_share(0.0, 0.001), DoesNotHold);
+        // "all": one failure is enough
+        assert_eq!(judge_at_least(1.0, &[1.0, 1.0, 1.0]), Holds);
+        assert_eq!(judge_at_least(1.0, &[1.0, 0.95, 1.0]), DoesNotHold);
+        assert_eq!(judge_at_least(0.5, &[]), DoesNotHold);
+        assert_eq!(judge_count(27611.0, 4500.0).0, DoesNotHold);
+        assert_eq!(judge_count(500.0, 500.0).0, Holds);
+        assert_eq!(judge_count(500.0, 999.0).0, Holds);
+        assert_eq!(judge_count(500.0, f64::NAN).0, DoesNotHold);
         // 8 of 20: 0.22-0.61 (the textbook Wilson interval)
         let (lo, hi) = wilson(8, 20);
         assert!(
@@ -747,11 +965,38 @@ mod tests {
     }
 
     #[test]
-    fn a_claim_holds_partly_or_not() {
+    fn a_claim_holds_by_its_headline_and_three_quarters_of_its_rows() {
         use Verdict::*;
-        assert_eq!(overall(&[Holds, Holds]), Holds);
-        assert_eq!(overall(&[Holds, DoesNotHold]), Partly);
-        assert_eq!(overall(&[SameDirection, DoesNotHold]), Partly);
-        assert_eq!(overall(&[DoesNotHold, DoesNotHold]), DoesNotHold);
+        let rows = |head: Verdict, holding: usize, failing: usize| {
+            let mut r = vec![(head, true)];
+            r.extend(std::iter::repeat_n((Holds, false), holding));
+            r.extend(std::iter::repeat_n((DoesNotHold, false), failing));
+            r
+        };
+        // the headline failing with every other row holding: partly, never holds
+        assert_eq!(overall(&rows(DoesNotHold, 9, 0)), (false, Partly));
+        // the headline holding: holds from 75% of the rows, partly below
+        assert_eq!(overall(&rows(Holds, 2, 1)), (true, Holds), "3 of 4");
+        assert_eq!(overall(&rows(Holds, 1, 2)), (true, Partly), "2 of 4");
+        assert_eq!(overall(&rows(Holds, 0, 9)), (true, Partly));
+        // the headline failing: partly from half of the rows, otherwise does not hold
+        assert_eq!(overall(&rows(DoesNotHold, 2, 1)), (false, Partly), "2 of 4");
+        assert_eq!(
+            overall(&rows(DoesNotHold, 1, 2)),
+            (false, DoesNotHold),
+            "1 of 4"
+        );
+        // a headline of several rows holds when each does
+        assert_eq!(
+            overall(&[
+                (Holds, true),
+                (DoesNotHold, true),
+                (Holds, false),
+                (Holds, false)
+            ]),
+            (false, Partly)
+        );
+        // no headline named: it cannot hold
+        assert_eq!(overall(&[(Holds, false), (Holds, false)]), (false, Partly));
     }
 }

@@ -82,6 +82,9 @@ pub struct StudyResults {
     /// Whether the experiments beyond the study were asked for (`--beyond`).
     #[serde(default)]
     pub beyond: bool,
+    /// The experiments beyond the study that were not run (`--beyond` runs them).
+    #[serde(default)]
+    pub beyond_not_run: Vec<String>,
     /// Every claim of the study's values the experiments report, judged.
     pub claims: Vec<Judged>,
     /// The claims of the study that are config checks (Table 4.1's predicates): gepbot's
@@ -912,11 +915,14 @@ pub fn compute(
     exps: &[StudyExperiment],
     dir: &Path,
     configs: &Path,
-    only: &[String],
+    (only, beyond): (&[String], bool),
 ) -> anyhow::Result<StudyResults> {
     let runs = dir.join("runs");
     let mut l = Loaded::open(plan, exps, &runs, configs)?;
-    let claims = super::published::judge(&mut l, plan, exps)?;
+    let (config_checks, claims): (Vec<Judged>, Vec<Judged>) =
+        super::published::judge(&mut l, plan, exps)?
+            .into_iter()
+            .partition(|j| j.config_check);
     let mut experiments = Vec::new();
     for e in exps {
         let mut arm_tables = Vec::new();
@@ -954,7 +960,7 @@ pub fn compute(
         experiments.push(ExperimentResults {
             id: e.id.to_string(),
             title: e.title.to_string(),
-            beyond: false,
+            beyond: e.beyond,
             run_sets: e.rows.clone(),
             readings: readings(&l, e),
             arms: arm_tables,
@@ -974,9 +980,13 @@ pub fn compute(
     Ok(StudyResults {
         scale: plan.scale,
         only: only.to_vec(),
-        beyond: false,
+        beyond,
+        beyond_not_run: (plan.experiments.iter())
+            .filter(|p| p.beyond && !exps.iter().any(|e| e.id == p.id))
+            .map(|p| p.id.to_string())
+            .collect(),
         claims,
-        config_checks: Vec::new(),
+        config_checks,
         experiments,
     })
 }

@@ -261,6 +261,7 @@ impl ExperimentRow {
             teams: self.teams.iter().map(|t| t.to_string()).collect(),
             team_pairs: self.team_pairs.iter().map(|&(a, b)| pair(a, b)).collect(),
             owns,
+            beyond: false,
         }
     }
 }
