@@ -549,8 +549,15 @@ fn json_prints_the_results_the_report_is_written_from() {
     assert_eq!(ids, ["wall-grid", "mutation-effect"]);
     assert!(!results.claims.is_empty());
     for c in &results.claims {
-        let line = format!("| {} | **{}** |", c.text, c.verdict.word());
-        assert!(report.contains(&line), "REPORT.md lacks {line}");
+        let verdict = format!("**{}**", c.verdict.word());
+        let line = report
+            .lines()
+            .find(|l| l.contains(&format!("| {} |", c.text)));
+        assert!(
+            line.is_some_and(|l| l.contains(&verdict)),
+            "REPORT.md lacks {} with {verdict}",
+            c.text
+        );
     }
     // a number of a table, in the report as the JSON has it
     let m = &results.experiments[1].mutation[0];
