@@ -332,9 +332,14 @@ pub struct StudyArgs {
     /// The study folder (as the positional argument).
     #[arg(long)]
     pub out: Option<PathBuf>,
-    /// Only these experiments (with the run sets their tables need), e.g. `--only wall-grid forage`.
+    /// Only these experiments (with the run sets their tables need), e.g. `--only wall-grid forage`;
+    /// an experiment beyond the study runs only by name or with `--beyond`.
     #[arg(long, num_args = 1..)]
     pub only: Vec<String>,
+    /// The experiments beyond the study too (its further work: the reality gap, teams, ...);
+    /// by default only the study's own run.
+    #[arg(long)]
+    pub beyond: bool,
     /// Runs and generations of every experiment times this (runs at least 2), for a quick look.
     #[arg(long, default_value_t = 1.0)]
     pub scale: f64,
@@ -360,4 +365,8 @@ pub struct StudyArgs {
     /// address 127.0.0.1:8765; port 0: any free one).
     #[arg(long, value_name = "HOST:PORT", num_args = 0..=1, default_missing_value = gepbot::live::DEFAULT_ADDR, conflicts_with_all = ["slurm", "report_only"])]
     pub live: Option<String>,
+    /// Also print the study's results (every claim's verdict, every experiment's tables) as
+    /// JSON on stdout; with `--report-only`, of the run files already in the folder.
+    #[arg(long, conflicts_with = "slurm")]
+    pub json: bool,
 }
