@@ -18,7 +18,6 @@ from typing import Any, Dict, List, Optional, Union
 from ._native import (
     Controller,
     Program,
-    Regressor,
     RunFile,
     __version__,
     evolve_config,
@@ -28,6 +27,7 @@ from ._native import (
     study,
     worlds,
 )
+from .regressor import Regressor
 
 __all__ = ["Controller", "Program", "Regressor", "RunFile", "__version__", "evolve", "evolve_program", "open", "report", "study", "worlds"]
 

@@ -1,6 +1,7 @@
 //! `gepbot._native`: gepbot's engine, worlds and run files for Python (PyO3, abi3). The
 //! Python package `gepbot` (beside this crate) re-exports it with its docstrings and stubs.
 
+mod fitting;
 mod regression;
 
 use std::path::{Path, PathBuf};
