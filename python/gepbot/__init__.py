@@ -33,7 +33,7 @@ __all__ = ["Controller", "Program", "Regressor", "RunFile", "__version__", "evol
 
 
 def evolve(
-    config: Union[str, "PathLike[str]", Dict[str, Any]],
+    config: Optional[Union[str, "PathLike[str]", Dict[str, Any]]] = None,
     *,
     runs: Optional[int] = None,
     seed: Optional[int] = None,
@@ -43,18 +43,32 @@ def evolve(
     overrides: Optional[Dict[str, Any]] = None,
     force: bool = False,
     callback: Optional[Any] = None,
+    resume: Optional[Union[str, "PathLike[str]"]] = None,
 ) -> RunFile:
     """Run a config as ``gepbot evolve`` does and return the run file it wrote, opened.
 
-    ``config`` is a TOML file's path or a dict in the TOML's shape (built-in worlds, or world
-    files by absolute path). ``overrides`` sets config keys as ``--set`` does
-    (``{"grid.heading": "compass"}``). The interpreter's lock is released while it runs;
-    Ctrl-C stops it as it stops the CLI (``KeyboardInterrupt``; the partial file keeps every
-    finished generation). ``out`` defaults to ``runs/<config stem>.mcap`` and is never
-    replaced unless ``force``. ``callback(stats)``, when given, sees each generation of each
-    run as it ends (a dict: run, generation, best, mean, median, worst, evaluations,
-    successes, expression); an exception in it is raised after the run file is written.
-    Errors are ``ValueError`` with the CLI's one-line message.
+    Parameters:
+        config: a TOML file's path, or a dict in the TOML's shape (built-in worlds, or world
+            files by absolute path); may be left out with ``resume`` (the recorded config).
+        runs: independent runs (default: the config's ``runs``).
+        seed: the base seed (default: the config's ``seed``).
+        threads: worker threads (default: every core); results do not depend on it.
+        generations: generations per run (default: the config's).
+        out: the run file; defaults to ``runs/<config stem>.mcap`` (resumed: the partial
+            file's target) and is never replaced unless ``force``.
+        overrides: config keys set as ``--set`` does (``{"grid.heading": "compass"}``).
+        force: replace an existing ``out``.
+        callback: ``callback(stats)`` sees each generation of each run as it ends (a dict:
+            run, generation, best, mean, median, worst, evaluations, successes, expression);
+            an exception in it is raised after the run file is written.
+        resume: a partial file (``NAME.partial.mcap``) to continue: its finished generations
+            are kept and the runs go on from there.
+
+    The interpreter's lock is released while it runs. Ctrl-C stops it as it stops the CLI:
+    ``KeyboardInterrupt`` is raised, the partial file keeps every finished generation (it
+    reads back with ``complete == False``) and ``evolve(resume=...)`` continues it, as the
+    message says. Errors are ``ValueError`` with the CLI's one-line message, in Python terms
+    (``force=True``, ``resume=``).
     """
     return evolve_config(
         config,
@@ -66,4 +80,5 @@ def evolve(
         overrides=overrides,
         force=force,
         callback=callback,
+        resume=resume,
     )

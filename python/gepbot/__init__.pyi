@@ -1,10 +1,12 @@
 from os import PathLike
-from typing import Any, Dict, List, Optional, Union
+from typing import Any, Dict, List, Optional, Union, final
 
 import numpy as np
 
 __version__: str
+__all__ = ["Controller", "Program", "Regressor", "RunFile", "__version__", "evolve", "evolve_program", "open", "report", "study", "worlds"]
 
+@final
 class Controller:
     """A run's best controller."""
 
@@ -29,6 +31,7 @@ class Controller:
         into ``action_names``, the alphabet's terminals; the second column is the right wheel
         of differential drive; -1: none), and ``fitness``."""
 
+@final
 class RunFile:
     """An opened run file (a killed one too)."""
 
@@ -40,7 +43,11 @@ class RunFile:
         """The recorded config, as a dict."""
     @property
     def truncated(self) -> bool:
-        """Whether the file ends early (a killed run)."""
+        """Whether the file's bytes end early (a killed process); a run stopped by Ctrl-C
+        closes its file cleanly: see ``complete``."""
+    @property
+    def complete(self) -> bool:
+        """Whether every run the file records ended (False for a stopped or killed run)."""
     def runs(self) -> List[int]:
         """The runs in the file, by index."""
     def generations(self, *, as_dicts: bool = False) -> Any:
@@ -51,7 +58,7 @@ class RunFile:
         """The best controller of ``run`` at ``generation`` (default: the last recorded)."""
 
 def evolve(
-    config: Union[str, PathLike[str], Dict[str, Any]],
+    config: Optional[Union[str, PathLike[str], Dict[str, Any]]] = None,
     *,
     runs: Optional[int] = None,
     seed: Optional[int] = None,
@@ -61,9 +68,11 @@ def evolve(
     overrides: Optional[Dict[str, Any]] = None,
     force: bool = False,
     callback: Optional[Any] = None,
+    resume: Optional[Union[str, PathLike[str]]] = None,
 ) -> RunFile:
-    """Run a config as ``gepbot evolve`` does and return the run file it wrote, opened;
-    ``callback(stats)`` sees each generation of each run as it ends."""
+    """Run a config as ``gepbot evolve`` does (or continue the partial file ``resume``) and
+    return the run file it wrote, opened; ``callback(stats)`` sees each generation of each
+    run as it ends."""
 
 def open(path: Union[str, PathLike[str]]) -> RunFile:
     """Open any run file (a killed one too)."""
@@ -92,41 +101,9 @@ def study(
     study`` runs it; the path of the REPORT.md it wrote. A stopped study continues where it
     stopped when called again."""
 
-class Regressor:
-    """Gene Expression Programming for symbolic regression on numpy arrays (Ferreira's
-    multigenic chromosomes linked by ``linker``, optional random constants ``?`` and homeotic
-    genes), evaluated natively column by column, deterministic from ``seed``. Functions from
-    the named set ``+ - * / min max sin cos exp log sqrt abs neg`` (division, log and sqrt
-    protected, exp capped); fitness 1000 / (1 + RMSE)."""
+from .regressor import Regressor as Regressor
 
-    def __init__(
-        self,
-        *,
-        functions: str = "+ - * /",
-        head: int = 7,
-        genes: int = 3,
-        linker: str = "+",
-        constants: int = 0,
-        homeotic: int = 0,
-        population: int = 100,
-        generations: int = 100,
-        mutation: float = 0.044,
-        seed: int = 1,
-    ) -> None: ...
-    def fit(self, X: np.ndarray, y: np.ndarray) -> "Regressor":
-        """Evolve a program mapping the rows of ``X`` (n x d, float64) to ``y`` (n)."""
-    def predict(self, X: np.ndarray) -> np.ndarray:
-        """The fitted program's predictions for the rows of ``X``."""
-    @property
-    def expression(self) -> str:
-        """The fitted program (variables ``x`` or ``x0``, ``x1``, ...)."""
-    @property
-    def fitness(self) -> float:
-        """1000 / (1 + RMSE) on the training cases."""
-    @property
-    def generations_run(self) -> int:
-        """Generations run (fewer than asked after a perfect fit)."""
-
+@final
 class Program:
     """A program evolved by ``evolve_program``: callable on an array of inputs (n x d)."""
 
@@ -157,4 +134,6 @@ def evolve_program(
     """Evolve programs of ``inputs`` variables scored by a Python function
     ``fitness(program) -> float`` (higher is better; ``target`` stops early) and return the best.
     Each evaluation is one Python call plus what the function does (see README); an exception
-    in ``fitness`` ends the run and is raised here. Deterministic from ``seed``."""
+    in ``fitness`` ends the run and is raised here. Ctrl-C ends the generation in flight and
+    raises ``KeyboardInterrupt`` whose ``program`` is the best of the last finished
+    generation (None in the first). Deterministic from ``seed``."""

@@ -2,6 +2,7 @@
 //! Python package `gepbot` (beside this crate) re-exports it with its docstrings and stubs.
 
 mod fitting;
+mod messages;
 mod regression;
 
 use std::path::{Path, PathBuf};
@@ -15,9 +16,9 @@ use pyo3::exceptions::{PyKeyboardInterrupt, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
-/// A gepbot error as a Python `ValueError` with the CLI's one-line message.
+/// A gepbot error as a Python `ValueError` with the CLI's one-line message in Python terms.
 fn err(e: anyhow::Error) -> PyErr {
-    PyValueError::new_err(format!("{e:#}").replace('\n', " "))
+    PyValueError::new_err(messages::python_terms(&format!("{e:#}").replace('\n', " ")))
 }
 
 /// Serialisable data as Python objects (through JSON: numbers, strings, lists, dicts).
@@ -106,11 +107,11 @@ fn in_pool<T: Send>(
 /// Runs a config (a path, or a dict in the TOML's shape) as `gepbot evolve` does, with the
 /// interpreter's lock released; returns the run file it wrote, opened.
 #[pyfunction]
-#[pyo3(signature = (config, *, runs=None, seed=None, threads=None, generations=None, out=None, overrides=None, force=false, callback=None))]
+#[pyo3(signature = (config=None, *, runs=None, seed=None, threads=None, generations=None, out=None, overrides=None, force=false, callback=None, resume=None))]
 #[allow(clippy::too_many_arguments)]
 fn evolve_config(
     py: Python<'_>,
-    config: &Bound<'_, PyAny>,
+    config: Option<&Bound<'_, PyAny>>,
     runs: Option<usize>,
     seed: Option<u64>,
     threads: Option<usize>,
@@ -119,14 +120,17 @@ fn evolve_config(
     overrides: Option<&Bound<'_, PyDict>>,
     force: bool,
     callback: Option<Py<PyAny>>,
+    resume: Option<PathBuf>,
 ) -> PyResult<RunFileHandle> {
-    let (path, temporary) = match config.cast::<PyDict>() {
-        Ok(d) => (dict_config(py, d)?, true),
-        Err(_) => (config.extract::<PathBuf>()?, false),
+    let (path, temporary) = match config.map(|c| (c.cast::<PyDict>(), c)) {
+        None => (None, false),
+        Some((Ok(d), _)) => (Some(dict_config(py, d)?), true),
+        Some((Err(_), c)) => (Some(c.extract::<PathBuf>()?), false),
     };
     let result = run_config(
         py,
         path.clone(),
+        resume,
         runs,
         seed,
         threads,
@@ -136,20 +140,30 @@ fn evolve_config(
         force,
         callback,
     );
-    if temporary {
-        let _ = std::fs::remove_file(&path);
-        if let Some(dir) = path.parent() {
-            let _ = std::fs::remove_dir(dir);
-        }
+    let Some(path) = path.filter(|_| temporary) else {
+        return result;
+    };
+    let _ = std::fs::remove_file(&path);
+    if let Some(dir) = path.parent() {
+        let _ = std::fs::remove_dir(dir);
     }
-    result
+    // the user gave a dict: errors name it, not the temporary file it was written to
+    result.map_err(|e| {
+        if e.is_instance_of::<PyValueError>(py) {
+            let text = e.value(py).to_string();
+            PyValueError::new_err(messages::dict_named(&text, &path))
+        } else {
+            e
+        }
+    })
 }
 
 /// [`evolve_config`] on a config file.
 #[allow(clippy::too_many_arguments)]
 fn run_config(
     py: Python<'_>,
-    path: PathBuf,
+    path: Option<PathBuf>,
+    resume: Option<PathBuf>,
     runs: Option<usize>,
     seed: Option<u64>,
     threads: Option<usize>,
@@ -165,18 +179,30 @@ fn run_config(
         sets.push(format!("{key}={}", toml_literal(py, &v)?));
     }
     let stem = path
-        .file_stem()
+        .as_deref()
+        .and_then(Path::file_stem)
         .map_or("run".into(), |s| s.to_string_lossy().into_owned());
-    let out = out.unwrap_or_else(|| Path::new("runs").join(format!("{stem}.mcap")));
+    // resumed alone, the output is the partial file's target (the library says so otherwise)
+    let given = out.is_some();
+    let out = out
+        .or_else(|| {
+            resume
+                .as_deref()
+                .filter(|_| path.is_none())
+                .and_then(gep_runfile::files::target_of_partial)
+        })
+        .unwrap_or_else(|| Path::new("runs").join(format!("{stem}.mcap")));
+    let derived = resume.is_some() && path.is_none() && !given;
     let request = EvolveRequest {
-        config: Some(path),
+        config: path,
+        resume,
         runs,
         seed,
         // a process-wide pool can be set once; each call here runs in a pool of its own
         threads: None,
         generations,
         sets,
-        out: Some(out.clone()),
+        out: (!derived).then(|| out.clone()),
         force,
         quiet: true,
         ..EvolveRequest::default()
@@ -224,22 +250,28 @@ fn run_config(
     }
     match outcome {
         Outcome::Done => open(out),
-        Outcome::Interrupted(_) => Err(stopped(
-            py,
-            format!(
-                "{}: stopped; the partial file keeps every finished generation",
-                out.display()
-            ),
-        )),
+        Outcome::Interrupted(_) => {
+            let partial = gep_runfile::files::partial_path(&out);
+            let kept = if partial.exists() { partial } else { out };
+            Err(stopped(
+                py,
+                format!(
+                    "{}: stopped; it keeps every finished generation; continue with gepbot.evolve(resume={:?}{})",
+                    kept.display(),
+                    kept.display().to_string(),
+                    if force { ", force=True" } else { "" }
+                ),
+            ))
+        }
     }
 }
 
-/// The error of a run a signal stopped: the interpreter's own (its handler saw the signal
-/// too: KeyboardInterrupt for Ctrl-C), else a KeyboardInterrupt saying `what`.
+/// The error of a run a signal stopped: a KeyboardInterrupt saying `what` (what is kept and
+/// how to continue), or the interpreter's own error when its handler raised another.
 fn stopped(py: Python<'_>, what: String) -> PyErr {
     match py.check_signals() {
-        Err(e) => e,
-        Ok(()) => PyKeyboardInterrupt::new_err(what),
+        Err(e) if !e.is_instance_of::<PyKeyboardInterrupt>(py) => e,
+        _ => PyKeyboardInterrupt::new_err(what),
     }
 }
 
@@ -352,6 +384,22 @@ impl RunFileHandle {
     #[getter]
     fn truncated(&self) -> bool {
         self.file.truncated
+    }
+
+    /// Whether every run the file records ended (a file of a stopped or killed run is not
+    /// complete, even when closed cleanly).
+    #[getter]
+    fn complete(&self) -> bool {
+        let f = &self.file;
+        !f.truncated
+            && f.config.seeds.iter().all(|(k, _)| {
+                f.runs.iter().any(|r| {
+                    r.run == *k
+                        && r.cut.is_none()
+                        && r.summary.as_ref().is_some_and(|s| !s.interrupted)
+                })
+            })
+            && f.teams.iter().all(|t| t.summary.is_some())
     }
 
     /// The runs in the file, by index.

@@ -173,7 +173,7 @@ def test_symbolic_regression_fits_koza_s_quartic_and_is_deterministic():
     x = rng.uniform(-1, 1, size=(50, 1))
     y = x[:, 0] ** 4 + x[:, 0] ** 3 + x[:, 0] ** 2 + x[:, 0]
     fits = [
-        gepbot.Regressor(head=7, genes=3, population=200, generations=300, seed=5).fit(x, y)
+        gepbot.Regressor(head=7, genes=3, population=200, generations=300, random_state=5).fit(x, y)
         for _ in range(2)
     ]
     a, b = fits
@@ -191,16 +191,18 @@ def test_regression_with_constants_homeotic_genes_and_several_variables():
     rng = np.random.default_rng(3)
     x = rng.uniform(-2, 2, size=(80, 2))
     y = 3.5 * x[:, 0] - x[:, 1]
-    r = gepbot.Regressor(functions="+ - *", constants=10, population=150, generations=200, seed=2).fit(x, y)
+    r = gepbot.Regressor(functions="+ - *", constants=10, population=150, generations=200, random_state=2).fit(x, y)
     assert "x0" in r.expression or "x1" in r.expression
     assert r.predict(x).shape == (80,)
-    h = gepbot.Regressor(functions="+ - * sin", homeotic=1, genes=2, generations=20, seed=1).fit(x, y)
+    h = gepbot.Regressor(functions="+ - * sin", homeotic=1, genes=2, generations=20, random_state=1).fit(x, y)
     assert np.isfinite(h.predict(x)).all()
     with pytest.raises(ValueError, match="named set"):
-        gepbot.Regressor(functions="+ tanh")
+        gepbot.Regressor(functions="+ tanh").fit(x, y)
     with pytest.raises(ValueError, match="rows"):
         gepbot.Regressor().fit(x, y[:10])
-    with pytest.raises(RuntimeError, match="fit"):
+    from sklearn.exceptions import NotFittedError
+
+    with pytest.raises(NotFittedError, match="fit"):
         gepbot.Regressor().predict(x)
 
 

@@ -7,7 +7,7 @@ cd "$(dirname "$0")/../.."
 export GEPBOT=${1:-$PWD/target/release/gepbot}
 VENV=target/py-package
 [[ -x $VENV/bin/python ]] || python3 -m venv "$VENV"
-"$VENV/bin/pip" install --quiet --disable-pip-version-check "maturin>=1.5,<2" pytest numpy pandas
+"$VENV/bin/pip" install --quiet --disable-pip-version-check "maturin>=1.5,<2" pytest numpy pandas "scikit-learn>=1.6" sympy mypy
 "$VENV/bin/pip" install --quiet --disable-pip-version-check --force-reinstall --no-deps ./python
 GEPBOT_PY_TMP=$(mktemp -d)
 export GEPBOT_PY_TMP
