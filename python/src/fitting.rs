@@ -156,6 +156,7 @@ impl Compiled {
     /// Levenberg-Marquardt on the parameters for `iterations` steps at most, minimising the
     /// (weighted) squared error to `y`; returns the parameters of the lowest error met (the
     /// starting ones when no step lowered it).
+    #[allow(clippy::needless_range_loop)] // the normal equations read best by index
     pub fn fit(
         &self,
         columns: &[Vec<f64>],
@@ -236,6 +237,7 @@ impl Compiled {
 }
 
 /// Solves `a x = b` by Gaussian elimination with partial pivoting; `None` when singular.
+#[allow(clippy::needless_range_loop)] // elimination reads best by index
 fn solve(mut a: Vec<Vec<f64>>, mut b: Vec<f64>) -> Option<Vec<f64>> {
     let n = b.len();
     for c in 0..n {
