@@ -77,25 +77,41 @@ impl Compiled {
         self.nodes.len() - 1
     }
 
-    /// The output over `n` rows of `columns` with parameters `params`.
-    pub fn eval(&self, params: &[f64], columns: &[Vec<f64>], n: usize) -> Vec<f64> {
-        let mut values: Vec<Vec<f64>> = Vec::with_capacity(self.nodes.len());
-        for node in &self.nodes {
-            let v = match *node {
-                Node::Input(j) => columns.get(j).cloned().unwrap_or_else(|| vec![0.0; n]),
-                Node::Param(i) => vec![params[i]; n],
-                Node::Value(x) => vec![x; n],
-                Node::Apply(f, a, b) => (0..n)
-                    .map(|r| f.apply(values[a][r], values[b][r]))
-                    .collect(),
-            };
-            values.push(v);
+    /// Every node's values over `n` rows (node after node, `n` values each).
+    fn values(&self, params: &[f64], columns: &[Vec<f64>], n: usize) -> Vec<f64> {
+        let mut v = vec![0.0; self.nodes.len() * n];
+        for (k, node) in self.nodes.iter().enumerate() {
+            let (done, row) = v.split_at_mut(k * n);
+            let row = &mut row[..n];
+            match *node {
+                Node::Input(j) => match columns.get(j) {
+                    Some(c) => row.copy_from_slice(&c[..n]),
+                    None => row.fill(0.0),
+                },
+                Node::Param(i) => row.fill(params[i]),
+                Node::Value(x) => row.fill(x),
+                Node::Apply(f, a, b) => {
+                    let (x, y) = (&done[a * n..(a + 1) * n], &done[b * n..(b + 1) * n]);
+                    for r in 0..n {
+                        row[r] = f.apply(x[r], y[r]);
+                    }
+                }
+            }
         }
-        values.pop().unwrap_or_else(|| vec![0.0; n])
+        v
     }
 
-    /// The output and its derivative by each parameter (forward mode; `jac[i]` is the column
-    /// of parameter i).
+    /// The output over `n` rows of `columns` with parameters `params`.
+    pub fn eval(&self, params: &[f64], columns: &[Vec<f64>], n: usize) -> Vec<f64> {
+        if self.nodes.is_empty() {
+            return vec![0.0; n];
+        }
+        let v = self.values(params, columns, n);
+        v[v.len() - n..].to_vec()
+    }
+
+    /// The output and its derivative by each parameter (reverse mode, row by row; `jac[i]`
+    /// is the column of parameter i).
     fn eval_jacobian(
         &self,
         params: &[f64],
@@ -103,54 +119,35 @@ impl Compiled {
         n: usize,
     ) -> (Vec<f64>, Vec<Vec<f64>>) {
         let m = params.len();
-        let mut values: Vec<Vec<f64>> = Vec::with_capacity(self.nodes.len());
-        // per node: None when it does not depend on any parameter, else m columns
-        let mut grads: Vec<Option<Vec<Vec<f64>>>> = Vec::with_capacity(self.nodes.len());
-        for node in &self.nodes {
-            let (v, g) = match *node {
-                Node::Input(j) => (
-                    columns.get(j).cloned().unwrap_or_else(|| vec![0.0; n]),
-                    None,
-                ),
-                Node::Value(x) => (vec![x; n], None),
-                Node::Param(i) => {
-                    let mut g = vec![vec![0.0; n]; m];
-                    g[i].fill(1.0);
-                    (vec![params[i]; n], Some(g))
-                }
-                Node::Apply(f, a, b) => {
-                    let (x, y) = (&values[a], &values[b]);
-                    let v: Vec<f64> = (0..n).map(|r| f.apply(x[r], y[r])).collect();
-                    let g = if grads[a].is_none() && grads[b].is_none() {
-                        None
-                    } else {
-                        let mut g = vec![vec![0.0; n]; m];
-                        for r in 0..n {
-                            let (dx, dy) = f.partials(x[r], y[r]);
-                            for (i, gi) in g.iter_mut().enumerate() {
-                                let ga = grads[a].as_ref().map_or(0.0, |ga| ga[i][r]);
-                                let gb = if f.arity() == 2 {
-                                    grads[b].as_ref().map_or(0.0, |gb| gb[i][r])
-                                } else {
-                                    0.0
-                                };
-                                gi[r] = dx * ga + dy * gb;
-                            }
-                        }
-                        Some(g)
-                    };
-                    (v, g)
-                }
-            };
-            values.push(v);
-            grads.push(g);
+        let mut jac = vec![vec![0.0; n]; m];
+        if self.nodes.is_empty() {
+            return (vec![0.0; n], jac);
         }
-        let v = values.pop().unwrap_or_else(|| vec![0.0; n]);
-        let g = grads
-            .pop()
-            .flatten()
-            .unwrap_or_else(|| vec![vec![0.0; n]; m]);
-        (v, g)
+        let v = self.values(params, columns, n);
+        let last = self.nodes.len() - 1;
+        let mut adjoint = vec![0.0; self.nodes.len()];
+        for r in 0..n {
+            adjoint.fill(0.0);
+            adjoint[last] = 1.0;
+            for k in (0..=last).rev() {
+                let g = adjoint[k];
+                if g == 0.0 {
+                    continue;
+                }
+                match self.nodes[k] {
+                    Node::Apply(f, a, b) => {
+                        let (dx, dy) = f.partials(v[a * n + r], v[b * n + r]);
+                        adjoint[a] += g * dx;
+                        if f.arity() == 2 {
+                            adjoint[b] += g * dy;
+                        }
+                    }
+                    Node::Param(i) => jac[i][r] += g,
+                    _ => {}
+                }
+            }
+        }
+        (v[last * n..].to_vec(), jac)
     }
 
     /// Levenberg-Marquardt on the parameters for `iterations` steps at most, minimising the
@@ -214,12 +211,11 @@ impl Compiled {
                     continue;
                 };
                 let trial: Vec<f64> = params.iter().zip(&delta).map(|(p, d)| p + d).collect();
-                let (o, j) = self.eval_jacobian(&trial, columns, n);
-                let e = sse(&o);
+                // the error first; the Jacobian only of a step taken
+                let e = sse(&self.eval(&trial, columns, n));
                 if e.is_finite() && e < err {
+                    (out, jac) = self.eval_jacobian(&trial, columns, n);
                     params = trial;
-                    out = o;
-                    jac = j;
                     let gain = (err - e) / err.max(f64::MIN_POSITIVE);
                     err = e;
                     lambda = (lambda / 10.0).max(1e-12);

@@ -198,7 +198,7 @@ def test_regression_with_constants_homeotic_genes_and_several_variables():
     assert np.isfinite(h.predict(x)).all()
     with pytest.raises(ValueError, match="named set"):
         gepbot.Regressor(functions="+ tanh").fit(x, y)
-    with pytest.raises(ValueError, match="rows"):
+    with pytest.raises(ValueError, match="inconsistent numbers of samples"):
         gepbot.Regressor().fit(x, y[:10])
     from sklearn.exceptions import NotFittedError
 
