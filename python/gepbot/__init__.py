@@ -20,6 +20,7 @@ from ._native import (
     Program,
     RunFile,
     __version__,
+    configs,
     evolve_config,
     evolve_program,
     open,
@@ -29,7 +30,7 @@ from ._native import (
 )
 from .regressor import Regressor
 
-__all__ = ["Controller", "Program", "Regressor", "RunFile", "__version__", "evolve", "evolve_program", "open", "report", "study", "worlds"]
+__all__ = ["Controller", "Program", "Regressor", "RunFile", "__version__", "configs", "evolve", "evolve_program", "open", "report", "study", "worlds"]
 
 
 def evolve(
@@ -48,8 +49,9 @@ def evolve(
     """Run a config as ``gepbot evolve`` does and return the run file it wrote, opened.
 
     Parameters:
-        config: a TOML file's path, or a dict in the TOML's shape (built-in worlds, or world
-            files by absolute path); may be left out with ``resume`` (the recorded config).
+        config: a TOML file's path, the name of a shipped config (``"smoke"``: see
+            ``configs()``), or a dict in the TOML's shape (built-in worlds, or world files by
+            absolute path); may be left out with ``resume`` (the recorded config).
         runs: independent runs (default: the config's ``runs``).
         seed: the base seed (default: the config's ``seed``).
         threads: worker threads (default: every core); results do not depend on it.

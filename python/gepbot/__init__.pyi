@@ -4,7 +4,7 @@ from typing import Any, Dict, List, Optional, Union, final
 import numpy as np
 
 __version__: str
-__all__ = ["Controller", "Program", "Regressor", "RunFile", "__version__", "evolve", "evolve_program", "open", "report", "study", "worlds"]
+__all__ = ["Controller", "Program", "Regressor", "RunFile", "__version__", "configs", "evolve", "evolve_program", "open", "report", "study", "worlds"]
 
 @final
 class Controller:
@@ -73,6 +73,9 @@ def evolve(
     """Run a config as ``gepbot evolve`` does (or continue the partial file ``resume``) and
     return the run file it wrote, opened; ``callback(stats)`` sees each generation of each
     run as it ends."""
+
+def configs() -> Dict[str, str]:
+    """The shipped configs: each name and its TOML text (``evolve(name)`` runs one)."""
 
 def open(path: Union[str, PathLike[str]]) -> RunFile:
     """Open any run file (a killed one too)."""

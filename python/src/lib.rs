@@ -1,6 +1,7 @@
 //! `gepbot._native`: gepbot's engine, worlds and run files for Python (PyO3, abi3). The
 //! Python package `gepbot` (beside this crate) re-exports it with its docstrings and stubs.
 
+mod configs;
 mod fitting;
 mod messages;
 mod regression;
@@ -122,10 +123,26 @@ fn evolve_config(
     callback: Option<Py<PyAny>>,
     resume: Option<PathBuf>,
 ) -> PyResult<RunFileHandle> {
+    // a dict, or a shipped config's name, is run from a temporary file: named as given
     let (path, temporary) = match config.map(|c| (c.cast::<PyDict>(), c)) {
-        None => (None, false),
-        Some((Ok(d), _)) => (Some(dict_config(py, d)?), true),
-        Some((Err(_), c)) => (Some(c.extract::<PathBuf>()?), false),
+        None => (None, None),
+        Some((Ok(d), _)) => (
+            Some(dict_config(py, d)?),
+            Some("config (the dict given)".to_string()),
+        ),
+        Some((Err(_), c)) => {
+            let given = c.extract::<PathBuf>()?;
+            match configs::materialize(&given)? {
+                Some(p) => (
+                    Some(p),
+                    Some(format!(
+                        "the shipped config {:?}",
+                        given.display().to_string()
+                    )),
+                ),
+                None => (Some(given), None),
+            }
+        }
     };
     let result = run_config(
         py,
@@ -140,18 +157,14 @@ fn evolve_config(
         force,
         callback,
     );
-    let Some(path) = path.filter(|_| temporary) else {
+    let (Some(path), Some(shown)) = (path, temporary) else {
         return result;
     };
-    let _ = std::fs::remove_file(&path);
-    if let Some(dir) = path.parent() {
-        let _ = std::fs::remove_dir(dir);
-    }
-    // the user gave a dict: errors name it, not the temporary file it was written to
+    configs::remove(&path);
     result.map_err(|e| {
         if e.is_instance_of::<PyValueError>(py) {
             let text = e.value(py).to_string();
-            PyValueError::new_err(messages::dict_named(&text, &path))
+            PyValueError::new_err(messages::named(&text, &path, &shown))
         } else {
             e
         }
@@ -605,6 +618,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<regression::Regressor>()?;
     m.add_class::<regression::Program>()?;
     m.add_function(wrap_pyfunction!(regression::evolve_program, m)?)?;
+    m.add_function(wrap_pyfunction!(configs::configs, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

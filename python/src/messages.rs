@@ -74,9 +74,12 @@ fn flags(text: &str) -> String {
         .replace("resume=FILE", "resume")
 }
 
-/// `message` with the temporary file a dict config was written to (`path`) named as the
-/// dict it is.
-pub fn dict_named(message: &str, path: &Path) -> String {
-    let shown = path.display().to_string();
-    message.replace(&shown, "config (the dict given)")
+/// `message` with the temporary file a config was written to (`path`, and its folder) named
+/// as the user gave it (`shown`).
+pub fn named(message: &str, path: &Path, shown: &str) -> String {
+    let text = message.replace(&path.display().to_string(), shown);
+    match path.parent() {
+        Some(dir) => text.replace(&dir.display().to_string(), "a temporary folder"),
+        None => text,
+    }
 }
