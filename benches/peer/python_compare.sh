@@ -11,7 +11,7 @@ SEEDS=("${@:-1 2 3}")
 read -ra SEEDS <<< "${SEEDS[*]}"
 VENV=target/py-peer
 [[ -x $VENV/bin/python ]] || python3 -m venv "$VENV"
-"$VENV/bin/pip" install --quiet --disable-pip-version-check "maturin>=1.5,<2" geppy deap gplearn numpy
+"$VENV/bin/pip" install --quiet --disable-pip-version-check "maturin>=1.5,<2" geppy deap gplearn numpy "scikit-learn>=1.6"
 "$VENV/bin/pip" install --quiet --disable-pip-version-check --force-reinstall --no-deps ./python
 cargo build --release --quiet -p gep-core --example symbolic_regression
 target/release/examples/symbolic_regression --cases > target/sextic-cases.txt

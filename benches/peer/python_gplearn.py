@@ -30,7 +30,7 @@ if __name__ == "__main__":
     for seed in [int(s) for s in sys.argv[1:]] or [1, 2, 3]:
         x, y = data(seed)
         g = gepbot.Regressor(functions="+ - * / sin", head=8, genes=3, linker="+",
-                             population=POPULATION, generations=GENERATIONS, seed=seed, stop=False)
+                             population=POPULATION, generations=GENERATIONS, random_state=seed, stop=False)
         t = time.perf_counter()
         g.fit(x, y)
         tg = time.perf_counter() - t

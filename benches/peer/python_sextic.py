@@ -27,7 +27,7 @@ if __name__ == "__main__":
     for seed in [int(s) for s in sys.argv[2:]] or [1, 2, 3]:
         r = gepbot.Regressor(
             functions="+ - * /", head=7, genes=3, linker="+", population=100, generations=100,
-            mutation=0.044, seed=seed, score="hits", m=m, precision=precision, penalty=penalty,
+            mutation=0.044, random_state=seed, criterion="hits", m=m, precision=precision, penalty=penalty,
             stop=False,
         )
         start = time.perf_counter()

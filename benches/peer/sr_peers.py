@@ -96,7 +96,7 @@ def main():
     print(f"| problem | tool | median time per fit (s) | median test R² | solved (R² ≥ {SOLVED}) |")
     print("| --- | --- | ---: | ---: | ---: |")
     for name, tool, t, sc, solved, n in rows:
-        print(f"| {name} | {tool} | {t:.3f} | {sc:.4f} | {solved}/{n} |")
+        print(f"| {name} | {tool} | {t:.3f} | {sc:.6f} | {solved}/{n} |")
 
 
 if __name__ == "__main__":
