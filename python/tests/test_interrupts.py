@@ -27,26 +27,41 @@ def interrupt_after(seconds):
     return timer
 
 
-def test_ctrl_c_in_fit_keeps_the_best_so_far_within_a_generation():
+def test_ctrl_c_in_fit_keeps_the_best_so_far_within_a_generation(monkeypatch):
     rng = np.random.default_rng(0)
     x = rng.uniform(-1, 1, size=(20000, 3))
     y = x[:, 0] ** 3 + x[:, 1] * x[:, 2]
-    kw = dict(population=3000, stop=False, random_state=1)
-    started = time.monotonic()
-    gepbot.Regressor(generations=2, **kw).fit(x, y)
-    generation = (time.monotonic() - started) / 2
-    r = gepbot.Regressor(generations=10**6, **kw)
-    timer = interrupt_after(3 * generation)
+    ends = []  # when each generation ended (verbose=2 prints a line per generation)
+
+    class Clock:
+        def write(self, text):
+            if text.startswith("generation"):
+                ends.append(time.monotonic())
+
+        def flush(self):
+            pass
+
+    monkeypatch.setattr("sys.stdout", Clock())
+    sent = []
+
+    def interrupt():
+        while len(ends) < 3:
+            time.sleep(0.005)
+        # halfway through the fourth generation
+        time.sleep(0.5 * (ends[2] - ends[1]))
+        sent.append(time.monotonic())
+        os.kill(os.getpid(), signal.SIGINT)
+
+    # mutation 0.5: nearly every offspring is new, so each generation is evaluated in full
+    r = gepbot.Regressor(population=1500, generations=10**6, mutation=0.5, stop=False, random_state=1, verbose=2)
+    threading.Thread(target=interrupt, daemon=True).start()
     with pytest.raises(KeyboardInterrupt, match="best program so far is kept"):
-        try:
-            r.fit(x, y)
-        finally:
-            stopped = time.monotonic()
-            timer.cancel()
+        r.fit(x, y)
+    stopped = time.monotonic()
+    generation = min(b - a for a, b in zip(ends[1:], ends[2:]))
     # raised within the generation in flight, not at its end
-    assert stopped - started - 2 * generation - 3 * generation < 0.8 * generation + 0.5
-    assert 1 <= r.generations_run < 10**6
-    assert r.predict(x[:5]).shape == (5,) and r.expression
+    assert stopped - sent[0] < 0.3 * generation, (stopped - sent[0], generation)
+    assert r.generations_run == len(ends) and r.predict(x[:5]).shape == (5,) and r.expression
     # the next fit is not stopped by the earlier request
     assert gepbot.Regressor(generations=3, random_state=1).fit(x[:50], y[:50]).generations_run <= 3
 
