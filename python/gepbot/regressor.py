@@ -145,12 +145,6 @@ class Regressor(RegressorMixin, BaseEstimator):
         self.n_jobs = n_jobs
         self.verbose = verbose
 
-    def __sklearn_tags__(self):  # type: ignore[no-untyped-def]
-        tags = super().__sklearn_tags__()
-        # a run of the default budget does not reach R² 0.5 on every data set of the checks
-        tags.regressor_tags.poor_score = True
-        return tags
-
     def _native(self, seed: int) -> NativeRegressor:
         return NativeRegressor(
             functions=self.functions,
