@@ -22,12 +22,10 @@ from ._native import (
     __version__,
     configs,
     evolve_config,
-    evolve_program,
     open,
-    report,
-    study,
     worlds,
 )
+from . import _native
 from .regressor import Regressor
 
 __all__ = ["Controller", "Program", "Regressor", "RunFile", "__version__", "configs", "evolve", "evolve_program", "open", "report", "study", "worlds"]
@@ -84,3 +82,86 @@ def evolve(
         callback=callback,
         resume=resume,
     )
+
+
+def evolve_program(
+    fitness: Any,
+    *,
+    inputs: int = 1,
+    functions: str = "+ - * /",
+    head: int = 7,
+    genes: int = 3,
+    linker: str = "+",
+    constants: int = 0,
+    population: int = 100,
+    generations: int = 100,
+    mutation: float = 0.044,
+    target: Optional[float] = None,
+    seed: int = 1,
+) -> Program:
+    """Evolve programs scored by a Python function and return the best (a ``Program``).
+
+    Parameters:
+        fitness: ``fitness(program) -> float``, higher is better; ``program(X)`` runs the
+            program on the rows of ``X`` (n x inputs), ``program.expression`` reads it. An
+            exception in it ends the run and is raised here.
+        inputs: the programs' variables (``x``, or ``x0``, ``x1``, ...).
+        functions: the function set, from ``+ - * / min max sin cos exp log sqrt abs neg``.
+        head: head length of each gene.
+        genes: genes per chromosome.
+        linker: the function linking the genes (one of ``functions``).
+        constants: random numerical constants per gene (0: none).
+        population: programs per generation.
+        generations: generations at most.
+        mutation: mutation rate per position, in [0, 1].
+        target: stop once the best fitness reaches it (default: run every generation).
+        seed: the run's seed; the same seed gives the same program.
+
+    Each evaluation is one Python call plus what the function does (see README); use
+    ``Regressor`` where the fitness is an error over arrays. Ctrl-C ends the generation in
+    flight and raises ``KeyboardInterrupt`` whose ``program`` is the best of the last finished
+    generation (None in the first).
+    """
+    return _native.evolve_program(
+        fitness, inputs=inputs, functions=functions, head=head, genes=genes, linker=linker,
+        constants=constants, population=population, generations=generations,
+        mutation=mutation, target=target, seed=seed,
+    )
+
+
+def report(
+    paths: List[Union[str, "PathLike[str]"]],
+    compare: Optional[List[Union[str, "PathLike[str]"]]] = None,
+    generations: Optional[int] = None,
+) -> Dict[str, Any]:
+    """The study's statistics of one experiment's run files, as ``gepbot report --json``.
+
+    Parameters:
+        paths: the experiment's run files.
+        compare: another experiment's run files: adds the Mann-Whitney comparison.
+        generations: read each run up to this many generations (default: all recorded).
+
+    Returns ``{"experiments": [...], "comparison": {...} or None}``.
+    """
+    return _native.report(paths, compare=compare, generations=generations)
+
+
+def study(
+    out: Union[str, "PathLike[str]"],
+    *,
+    scale: float = 1.0,
+    only: Optional[List[str]] = None,
+    configs: Optional[Union[str, "PathLike[str]"]] = None,
+    threads: Optional[int] = None,
+) -> "PathLike[str]":
+    """The whole study, as ``gepbot study`` runs it; returns the path of its REPORT.md.
+
+    Parameters:
+        out: the study's folder; a stopped study continues where it stopped when called
+            again with the same folder.
+        scale: the fraction of each experiment's runs and generations (1: the full study).
+        only: the experiments to run (default: all).
+        configs: the folder of the experiments' configs (default: ``configs``).
+        threads: worker threads (default: every core); results do not depend on it.
+    """
+    return _native.study(out, scale=scale, only=only, configs=configs, threads=threads)

@@ -31,7 +31,9 @@ def test_the_stubs_match_the_runtime(tmp_path):
     assert checked.returncode == 0, checked.stdout + checked.stderr
 
 
-@pytest.mark.parametrize("function", [gepbot.Regressor, gepbot.evolve])
+@pytest.mark.parametrize(
+    "function", [gepbot.Regressor, gepbot.evolve, gepbot.evolve_program, gepbot.report, gepbot.study]
+)
 def test_every_parameter_is_documented(function):
     doc = inspect.getdoc(function) or ""
     for name in inspect.signature(function).parameters:
