@@ -446,10 +446,12 @@ impl Fitted {
                         format!("{c:?}")
                     }
                 } else {
-                    format!("{c:.4}")
-                        .trim_end_matches('0')
-                        .trim_end_matches('.')
-                        .to_string()
+                    let text = format!("{c:.4}");
+                    match text.trim_end_matches('0').trim_end_matches('.') {
+                        // a value that rounds to 0 at 4 decimals
+                        "-0" | "" => "0".to_string(),
+                        t => t.to_string(),
+                    }
                 }
             }
             Op::Gene(g) => self.node(p, p.gene_root(g as usize), params, next, sympy),
