@@ -119,16 +119,28 @@ impl ControlMode {
                 0.0
             }
             ControlMode::DifferentialDrive => {
-                if out[0] < 8 {
-                    state.left = readings[out[0] as usize];
-                }
-                if out[1] < 8 {
-                    state.right = readings[out[1] as usize];
-                }
-                state.v = 0.5 * (state.left + state.right);
-                state.omega = (state.right - state.left) / robot.wheel_base;
+                let left = if out[0] < 8 {
+                    readings[out[0] as usize]
+                } else {
+                    state.left
+                };
+                let right = if out[1] < 8 {
+                    readings[out[1] as usize]
+                } else {
+                    state.right
+                };
+                set_wheels(robot, state, left, right);
                 0.0
             }
         }
     }
+}
+
+/// Sets the wheel speeds (m/s) `left` and `right`, and the velocities they make.
+#[inline(always)]
+pub(super) fn set_wheels(robot: &RobotParams, state: &mut RobotState, left: f32, right: f32) {
+    state.left = left;
+    state.right = right;
+    state.v = 0.5 * (state.left + state.right);
+    state.omega = (state.right - state.left) / robot.wheel_base;
 }

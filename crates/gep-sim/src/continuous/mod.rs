@@ -8,6 +8,7 @@ mod control;
 mod cycle;
 #[cfg(feature = "dynamic")]
 mod dynamic;
+mod episode;
 mod genome;
 mod geometry;
 mod noise;
@@ -26,6 +27,7 @@ pub use catalogue::{CONTINUOUS_WORLDS, builtin};
 pub use control::{ControlMode, Turn};
 #[cfg(feature = "dynamic")]
 pub use dynamic::DynamicBody;
+pub use episode::{Command, Episode};
 pub use genome::{genome, linker_template};
 pub use geometry::Geometry;
 pub use noise::{Aggregate, Noise, NoiseDraw, NoiseKey};

@@ -44,18 +44,18 @@ impl Physics {
 /// One member (a lone robot: the only one) during an episode: its state, its score so far,
 /// its watchers and its noise.
 pub(super) struct Member<'t> {
-    state: RobotState,
-    outcome: EpisodeOutcome,
+    pub(super) state: RobotState,
+    pub(super) outcome: EpisodeOutcome,
     scorer: Scorer<'t>,
     start_key: u64,
     left_start: bool,
     still: usize,
-    acting: bool,
+    pub(super) acting: bool,
     noise: Option<NoiseDraw<'t>>,
     /// No noise, no sampled sensor, uniform ranges, no top speed: nothing to change the
     /// rays or the wheels.
     plain: bool,
-    readings: Vec<f32>,
+    pub(super) readings: Vec<f32>,
     stagnation: Option<(StagnationWatch, f64)>,
     cycles: Option<(CycleWatch, &'t WallParams)>,
 }
@@ -423,18 +423,15 @@ impl ContinuousTask {
         let mut crew = Solo(body);
         let mut eaten = vec![false; self.world.food.len()];
         // the member step of [`ContinuousTask::steps`] for a team of one, with no teammate
-        // to track
+        // to track, as [`super::episode::Episode`] steps it one call at a time
         let steps = self.task.steps();
         for step in 0..steps {
-            if self.cycle_ends(&mut m, step, steps) {
+            if !self.solo_sense(&mut m, &mut crew, step, steps, sensing) {
                 break;
             }
-            let act = self.sense_decide(&mut m, &mut crew, (0, &[]), sensing, |r, out| {
-                decide(0, r, out)
-            });
-            let adv = crew.0.advance(act.v, act.omega, act.turn, self.robot.dt);
-            m.state.pose = crew.0.pose();
-            self.score(&mut m, (0, &[]), act, adv, step, &mut eaten, &mut observe);
+            let mut out = [0u16; 2];
+            let gene = decide(0, &m.readings, &mut out);
+            self.solo_act(&mut m, &mut crew, out, gene, step, &mut eaten, &mut observe);
             if !m.acting {
                 break;
             }
@@ -442,9 +439,61 @@ impl ContinuousTask {
         self.finish(m)
     }
 
+    /// A lone robot's readings before `step` of `steps`, unless its cycle watch ends the
+    /// episode first (then false).
+    #[inline(always)]
+    pub(super) fn solo_sense<B: Body>(
+        &self,
+        m: &mut Member<'_>,
+        crew: &mut Solo<'_, B>,
+        step: usize,
+        steps: usize,
+        sensing: Sensing,
+    ) -> bool {
+        if self.cycle_ends(m, step, steps) {
+            return false;
+        }
+        self.sense(m, crew, (0, &[]), sensing);
+        true
+    }
+
+    /// A lone robot's `step`: it carries out the command `out` (chosen by `gene`), moves
+    /// and is scored.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    pub(super) fn solo_act<B: Body>(
+        &self,
+        m: &mut Member<'_>,
+        crew: &mut Solo<'_, B>,
+        out: [u16; 2],
+        gene: usize,
+        step: usize,
+        eaten: &mut [bool],
+        observe: &mut Option<impl FnMut(usize, &StepRecord)>,
+    ) {
+        let act = self.command(m, out, gene);
+        self.solo_move(m, crew, act, step, eaten, observe);
+    }
+
+    /// A lone robot's move by `act` at `step`, scored.
+    #[inline(always)]
+    pub(super) fn solo_move<B: Body>(
+        &self,
+        m: &mut Member<'_>,
+        crew: &mut Solo<'_, B>,
+        act: Act,
+        step: usize,
+        eaten: &mut [bool],
+        observe: &mut Option<impl FnMut(usize, &StepRecord)>,
+    ) {
+        let adv = crew.0.advance(act.v, act.omega, act.turn, self.robot.dt);
+        m.state.pose = crew.0.pose();
+        self.score(m, (0, &[]), act, adv, step, eaten, observe);
+    }
+
     /// A member at `start` before its first step, drawing `noise`; it watches for cycles
     /// when `unobserved` (a noisy episode never repeats its state).
-    fn member<'t>(
+    pub(super) fn member<'t>(
         &'t self,
         start: Pose,
         genes: usize,
@@ -499,13 +548,18 @@ impl ContinuousTask {
     }
 
     /// A member's episode, the never-left-the-start penalty of obstacle avoidance added.
-    fn finish(&self, mut m: Member<'_>) -> EpisodeOutcome {
-        if let TaskKind::ObstacleAvoidance(p) = &self.task
-            && !m.left_start
-        {
-            m.outcome.fitness += p.never_left;
-        }
+    pub(super) fn finish(&self, mut m: Member<'_>) -> EpisodeOutcome {
+        m.outcome.fitness += self.closing(&m);
         m.outcome
+    }
+
+    /// What member `m` earns when its episode ends: obstacle avoidance's never-left-the-start
+    /// penalty, if it never left.
+    pub(super) fn closing(&self, m: &Member<'_>) -> f64 {
+        match &self.task {
+            TaskKind::ObstacleAvoidance(p) if !m.left_start => p.never_left,
+            _ => 0.0,
+        }
     }
 
     /// The episode's steps: each acting member senses, decides, moves (in turn, or all
@@ -597,8 +651,7 @@ impl ContinuousTask {
         true
     }
 
-    /// Member `i`'s readings (its rays straight into them: a copy from another array stalled
-    /// on store forwarding) and its decision: the command, the gene that chose it and the
+    /// Member `i`'s readings and its decision: the command, the gene that chose it and the
     /// velocities its wheels carry out.
     #[inline(always)]
     fn sense_decide<C: Crew>(
@@ -609,6 +662,22 @@ impl ContinuousTask {
         sensing: Sensing,
         mut decide: impl FnMut(&[f32], &mut [u16; 2]) -> usize,
     ) -> Act {
+        self.sense(m, crew, (i, at), sensing);
+        let mut out = [0u16; 2];
+        let gene = decide(&m.readings, &mut out);
+        self.command(m, out, gene)
+    }
+
+    /// Member `i`'s readings: its rays straight into them (a copy from another array stalled
+    /// on store forwarding), NEAR and the battery.
+    #[inline(always)]
+    fn sense<C: Crew>(
+        &self,
+        m: &mut Member<'_>,
+        crew: &mut C,
+        (i, at): (usize, &[[f32; 2]]),
+        sensing: Sensing,
+    ) {
         let t = &*self.terminals;
         let plain = m.plain;
         let rays: &mut [f32; 8] = (&mut m.readings[..8]).try_into().expect("8 sensors");
@@ -629,8 +698,12 @@ impl ContinuousTask {
         if let Some(e) = t.energy {
             m.readings[e] = m.state.battery;
         }
-        let mut out = [0u16; 2];
-        let gene = decide(&m.readings, &mut out);
+    }
+
+    /// Member `m`'s command `out` (chosen by `gene`) carried out: the velocities and turn
+    /// its wheels carry out.
+    #[inline(always)]
+    pub(super) fn command(&self, m: &mut Member<'_>, out: [u16; 2], gene: usize) -> Act {
         let last = m.outcome.gene_use.len() - 1;
         m.outcome.gene_use[gene.min(last)] += 1;
         let turn = self.mode.apply(
@@ -640,7 +713,20 @@ impl ContinuousTask {
             &out,
             &m.readings,
         );
-        let (v, omega, turn) = if plain {
+        self.carry_out(m, out, gene, turn)
+    }
+
+    /// The velocities member `m`'s wheels carry out for the command `out` that set its
+    /// velocities (and `turn`): the noise's and the top speed's.
+    #[inline(always)]
+    pub(super) fn carry_out(
+        &self,
+        m: &mut Member<'_>,
+        out: [u16; 2],
+        gene: usize,
+        turn: f32,
+    ) -> Act {
+        let (v, omega, turn) = if m.plain {
             (m.state.v, m.state.omega, turn)
         } else {
             self.wheels(&m.state, turn, &mut m.noise)

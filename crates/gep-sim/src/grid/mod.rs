@@ -3,6 +3,7 @@
 //! fitness of eq. 4.1.
 
 mod controller;
+mod episode;
 mod heading;
 mod render;
 mod room;
@@ -10,6 +11,7 @@ mod semantics;
 mod task;
 
 pub use controller::{GridController, genome, genome_with};
+pub use episode::GridEpisode;
 pub use heading::{BackMove, Heading, HeadingModel};
 pub use render::{render_ascii, render_room_svg};
 pub use room::{BUILTIN_ROOMS, Room, Start};

@@ -131,6 +131,15 @@ pub struct StartOutcome {
     pub skipped: bool,
 }
 
+/// A start's walk so far: where the robot is, facing where, what it earned, whether it moved.
+#[derive(Clone, Debug)]
+pub(super) struct Walk {
+    pub(super) cell: usize,
+    pub(super) heading: Heading,
+    pub(super) out: StartOutcome,
+    pub(super) moved: bool,
+}
+
 /// The wall-following task in one room, from each of its start cells.
 #[derive(Clone, Debug)]
 pub struct WallFollowing {
@@ -183,63 +192,104 @@ impl WallFollowing {
         visited: &mut Vec<bool>,
         mut observe: impl FnMut(GridStep),
     ) -> StartOutcome {
-        let (room, p) = (&self.room, &self.params);
+        let mut walk = self.begin(start, visited);
+        for step in 0..self.params.steps {
+            if self.idles(&mut walk, step) {
+                break;
+            }
+            let (action, gene) = controller.decide(self.mask(&walk));
+            observe(self.advance(&mut walk, visited, action, gene));
+        }
+        walk.out
+    }
+
+    /// A start's walk before its first step (`visited` cleared, the start cell scored).
+    #[inline(always)]
+    pub(super) fn begin(&self, start: Start, visited: &mut Vec<bool>) -> Walk {
+        let room = &self.room;
         visited.clear();
         visited.resize(room.width() * room.height(), false);
-        let (mut cell, mut heading) = (start.cell, start.heading);
         let mut out = StartOutcome::default();
-        if room.is_wall_adjacent(cell) {
-            visited[cell] = true;
+        if room.is_wall_adjacent(start.cell) {
+            visited[start.cell] = true;
             out.cells = 1;
             out.fitness += 1.0;
         }
-        let mut moved = false;
-        for step in 0..p.steps {
-            if step == p.idle_steps && !moved {
-                out.fitness += p.idle_penalty;
-                out.idle = true;
-                break;
-            }
-            let mask = p.heading.mask(room.sensor_mask(cell), heading);
-            let (action, gene) = controller.decide(mask);
-            let taken = match (action, p.no_action) {
-                (None, NoAction::Forward) => Some(Move::Forward),
-                (a, _) => a,
-            };
-            let mut collision = false;
-            if let Some(m) = taken {
-                let (dir, after) = p.heading.apply(m, heading, p.back);
-                let (dx, dy) = dir.offset();
-                match room.neighbour(cell, dx, dy) {
-                    Some(next) if !room.is_wall(next) => {
-                        (cell, heading) = (next, after);
-                        moved = true;
-                        if room.is_wall_adjacent(cell) && !visited[cell] {
-                            visited[cell] = true;
-                            out.cells += 1;
-                            out.fitness += 1.0;
-                        }
-                    }
-                    _ => {
-                        collision = true;
-                        out.collisions += 1;
-                        out.fitness += p.collision;
+        Walk {
+            cell: start.cell,
+            heading: start.heading,
+            out,
+            moved: false,
+        }
+    }
+
+    /// Whether the idle rule stops the walk before `step` (its penalty then added).
+    #[inline(always)]
+    pub(super) fn idles(&self, walk: &mut Walk, step: usize) -> bool {
+        let idle = step == self.params.idle_steps && !walk.moved;
+        if idle {
+            walk.out.fitness += self.params.idle_penalty;
+            walk.out.idle = true;
+        }
+        idle
+    }
+
+    /// The sensor mask the controller reads at the walk's cell and heading.
+    #[inline(always)]
+    pub(super) fn mask(&self, walk: &Walk) -> u8 {
+        (self.params.heading).mask(self.room.sensor_mask(walk.cell), walk.heading)
+    }
+
+    /// One step of the walk: the program's `action` (chosen by `gene`) carried out and
+    /// scored.
+    #[inline(always)]
+    pub(super) fn advance(
+        &self,
+        walk: &mut Walk,
+        visited: &mut [bool],
+        action: Option<Move>,
+        gene: usize,
+    ) -> GridStep {
+        let (room, p) = (&self.room, &self.params);
+        let Walk {
+            cell, heading, out, ..
+        } = walk;
+        let taken = match (action, p.no_action) {
+            (None, NoAction::Forward) => Some(Move::Forward),
+            (a, _) => a,
+        };
+        let mut collision = false;
+        if let Some(m) = taken {
+            let (dir, after) = p.heading.apply(m, *heading, p.back);
+            let (dx, dy) = dir.offset();
+            match room.neighbour(*cell, dx, dy) {
+                Some(next) if !room.is_wall(next) => {
+                    (*cell, *heading) = (next, after);
+                    walk.moved = true;
+                    if room.is_wall_adjacent(*cell) && !visited[*cell] {
+                        visited[*cell] = true;
+                        out.cells += 1;
+                        out.fitness += 1.0;
                     }
                 }
+                _ => {
+                    collision = true;
+                    out.collisions += 1;
+                    out.fitness += p.collision;
+                }
             }
-            if !room.is_wall_adjacent(cell) {
-                out.fitness += p.off_wall;
-            }
-            out.steps += 1;
-            observe(GridStep {
-                cell,
-                heading,
-                action: action.map(Move::name),
-                gene,
-                collision,
-            });
         }
-        out
+        if !room.is_wall_adjacent(*cell) {
+            out.fitness += p.off_wall;
+        }
+        out.steps += 1;
+        GridStep {
+            cell: *cell,
+            heading: *heading,
+            action: action.map(Move::name),
+            gene,
+            collision,
+        }
     }
 
     /// Runs every start in order, reporting each step with its start's index; an idle start
