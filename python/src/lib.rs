@@ -1,7 +1,9 @@
 //! `gepbot._native`: gepbot's engine, worlds and run files for Python (PyO3, abi3). The
 //! Python package `gepbot` (beside this crate) re-exports it with its docstrings and stubs.
 
+mod env;
 mod regression;
+mod render;
 
 use std::path::{Path, PathBuf};
 
@@ -533,6 +535,15 @@ impl Best {
         Ok(d)
     }
 
+    /// The action it takes on `observation` (a `gepbot.envs` observation of its task).
+    fn act<'py>(
+        &self,
+        py: Python<'py>,
+        observation: Vec<f64>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        env::act(py, self, &observation)
+    }
+
     fn __repr__(&self) -> String {
         format!(
             "gepbot.Controller(generation {}, fitness {}: {})",
@@ -553,6 +564,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(study, m)?)?;
     m.add_class::<RunFileHandle>()?;
     m.add_class::<Best>()?;
+    m.add_class::<env::World>()?;
     m.add_class::<regression::Regressor>()?;
     m.add_class::<regression::Program>()?;
     m.add_function(wrap_pyfunction!(regression::evolve_program, m)?)?;

@@ -812,7 +812,7 @@ impl ContinuousTask {
     /// Runs the program on the readings: the returned terminal(s) in `out`, and the gene
     /// that produced the result.
     #[inline]
-    pub(super) fn decide(
+    pub fn decide(
         &self,
         phenotype: &Phenotype,
         readings: &[f32],
