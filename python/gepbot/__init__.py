@@ -29,7 +29,7 @@ from ._native import (
     worlds,
 )
 
-__all__ = ["Controller", "Program", "Regressor", "RunFile", "__version__", "evolve", "evolve_program", "open", "report", "study", "worlds"]
+__all__ = ["Controller", "Program", "Regressor", "RunFile", "__version__", "evolve", "evolve_program", "make_env", "open", "report", "study", "worlds"]
 
 
 def evolve(
@@ -67,3 +67,16 @@ def evolve(
         force=force,
         callback=callback,
     )
+
+
+def make_env(config: Any, world: Optional[str] = None, **kwargs: Any) -> Any:
+    """A Gymnasium environment of a gepbot config (``pip install ./python[gym]``): see
+    :func:`gepbot.envs.make_env`."""
+    from .envs import make_env as make
+
+    return make(config, world, **kwargs)
+
+
+from ._registry import register as _register  # noqa: E402
+
+_register()  # gymnasium.make("gepbot/Forage-v0") once gepbot is imported

@@ -113,7 +113,7 @@ impl World {
         let kind = match task {
             Task::Grid(t) => Kind::Grid(Arc::new(t)),
             Task::Continuous(t) => {
-                if t.is_team() {
+                if t.team().size > 1 {
                     return Err(PyValueError::new_err(format!(
                         "team.size = {}: a team's members step together; use gepbot.envs.parallel_env for teams, or team.size = 1",
                         t.team().size
@@ -280,15 +280,27 @@ impl World {
 #[pymethods]
 impl World {
     /// The world of a config (a path, or TOML text), with `sets` (`key=value`) applied and
-    /// in `world` if given.
+    /// in `world` if given (or a dict given as JSON).
     #[staticmethod]
-    #[pyo3(signature = (path=None, text=None, world=None, sets=Vec::new()))]
+    #[pyo3(signature = (path=None, text=None, json=None, world=None, sets=Vec::new()))]
     fn from_config(
         path: Option<std::path::PathBuf>,
         text: Option<String>,
+        json: Option<String>,
         world: Option<String>,
         sets: Vec<String>,
     ) -> PyResult<Self> {
+        let text = match (text, json) {
+            (Some(t), _) => Some(t),
+            (None, Some(j)) => {
+                let value: serde_json::Value =
+                    serde_json::from_str(&j).map_err(|e| PyValueError::new_err(format!("config: {e}")))?;
+                let t: toml::Value = serde_json::from_value(value)
+                    .map_err(|e| PyValueError::new_err(format!("config: {e}")))?;
+                Some(toml::to_string(&t).map_err(|e| PyValueError::new_err(format!("config: {e}")))?)
+            }
+            (None, None) => None,
+        };
         let task = config_task(path.as_deref(), text.as_deref(), world.as_deref(), &sets)
             .map_err(crate::err)?;
         World::of(task)
@@ -391,7 +403,9 @@ impl World {
                 }))
             }
         });
-        self.fitness = self.running_fitness();
+        // what the start earns (a wall start's cell) is the first step's reward: the return
+        // is the episode's whole fitness
+        self.fitness = 0.0;
         Ok(PyArray1::from_vec(py, self.observation()))
     }
 

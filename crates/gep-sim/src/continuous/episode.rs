@@ -5,6 +5,7 @@
 use super::control::set_wheels;
 use super::noise::NoiseKey;
 use super::robot::{Body, RobotState};
+use super::stepper::Physics;
 use super::stepper::{Member, Solo};
 use super::task::{ContinuousTask, EpisodeOutcome, Sensing, StepRecord};
 use super::world::Pose;
@@ -43,12 +44,14 @@ impl ContinuousTask {
         key: NoiseKey,
         trial: usize,
     ) -> Result<Episode<'_, B>, SimError> {
-        if self.is_team() {
+        // a lone robot of the team loop (dispersion) on kinematic bodies steps as this one
+        // does: no teammate to see or to meet
+        if self.team.size > 1 || (self.is_team() && self.physics == Physics::Dynamic) {
             return Err(SimError::Setting {
                 key: "team",
                 reason: format!(
-                    "a team of {} steps all its members together; a lone robot's episode needs team.size = 1",
-                    self.team.size
+                    "a team of {} on {:?} bodies steps all its members together; a lone robot's episode needs team.size = 1 (dispersion: physics = \"kinematic\")",
+                    self.team.size, self.physics
                 ),
             });
         }
