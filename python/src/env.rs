@@ -7,8 +7,8 @@ use std::sync::Arc;
 
 use gep_core::Phenotype;
 use gep_sim::continuous::{
-    Command, ContinuousTask, ControlMode, DynamicBody, EndReason, Episode, KinematicBody,
-    NoiseKey, Physics, TaskKind,
+    Command, ContinuousTask, ControlMode, DynamicBody, EndReason, Episode, KinematicBody, NoiseKey,
+    Physics, TaskKind,
 };
 use gep_sim::grid::{GridController, GridEpisode, Move, WallFollowing};
 use gepbot::config::{Config, apply_sets};
@@ -149,8 +149,7 @@ impl World {
                         let name = names.get(i).map_or(format!("t{i}"), |n| n.name.clone());
                         let (lo, hi) = if i < 8 || i == terms.near {
                             (0.0, reach)
-                        } else if let Some(&(_, c)) =
-                            terms.constants.iter().find(|(k, _)| *k == i)
+                        } else if let Some(&(_, c)) = terms.constants.iter().find(|(k, _)| *k == i)
                         {
                             (c, c)
                         } else {
@@ -159,12 +158,16 @@ impl World {
                         (name, lo, hi)
                     })
                     .collect();
-                if let Some(e) = terms.energy {
-                    cols[e].0 = "E".into();
-                }
-                if let TaskKind::Foraging(_) = t.task() {
-                    cols.push(("battery".into(), f32::NEG_INFINITY, f32::INFINITY));
-                    cols.push(("food".into(), 0.0, t.world().food.len() as f32));
+                if let TaskKind::Foraging(p) = t.task() {
+                    // the battery drains to at most one step below empty (then the episode
+                    // ends) and holds at most the start's charge and every food source's gain
+                    let food = t.world().food.len() as f32;
+                    let battery = (-p.drain.abs(), p.battery + food * p.food_gain.max(0.0));
+                    if let Some(e) = terms.energy {
+                        cols[e] = ("E".into(), battery.0, battery.1);
+                    }
+                    cols.push(("battery".into(), battery.0, battery.1));
+                    cols.push(("food".into(), 0.0, food));
                 }
                 if t.mode() == ControlMode::DifferentialDrive {
                     cols.push(("left".into(), 0.0, reach));
@@ -293,11 +296,14 @@ impl World {
         let text = match (text, json) {
             (Some(t), _) => Some(t),
             (None, Some(j)) => {
-                let value: serde_json::Value =
-                    serde_json::from_str(&j).map_err(|e| PyValueError::new_err(format!("config: {e}")))?;
+                let value: serde_json::Value = serde_json::from_str(&j)
+                    .map_err(|e| PyValueError::new_err(format!("config: {e}")))?;
                 let t: toml::Value = serde_json::from_value(value)
                     .map_err(|e| PyValueError::new_err(format!("config: {e}")))?;
-                Some(toml::to_string(&t).map_err(|e| PyValueError::new_err(format!("config: {e}")))?)
+                Some(
+                    toml::to_string(&t)
+                        .map_err(|e| PyValueError::new_err(format!("config: {e}")))?,
+                )
             }
             (None, None) => None,
         };
@@ -321,7 +327,10 @@ impl World {
     fn spec<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
         let cols = self.columns();
-        d.set_item("columns", cols.iter().map(|c| c.0.clone()).collect::<Vec<_>>())?;
+        d.set_item(
+            "columns",
+            cols.iter().map(|c| c.0.clone()).collect::<Vec<_>>(),
+        )?;
         d.set_item("low", cols.iter().map(|c| c.1).collect::<Vec<_>>())?;
         d.set_item("high", cols.iter().map(|c| c.2).collect::<Vec<_>>())?;
         match &self.kind {
@@ -374,7 +383,7 @@ impl World {
         generation: u64,
         trial: usize,
     ) -> PyResult<Bound<'py, PyArray1<f32>>> {
-        self.running = None;
+        // a start or trial that is not there leaves the episode under way as it was
         let bad = |e: gep_sim::SimError| PyValueError::new_err(e.to_string());
         self.running = Some(match &self.kind {
             Kind::Grid(t) => {
@@ -386,7 +395,8 @@ impl World {
             Kind::Continuous(t) => {
                 let key = NoiseKey { seed, generation };
                 let open = |t: &ContinuousTask| -> Result<(), gep_sim::SimError> {
-                    t.stepwise(t.kinematic_body(), start, key, trial).map(|_| ())
+                    t.stepwise(t.kinematic_body(), start, key, trial)
+                        .map(|_| ())
                 };
                 open(t).map_err(bad)?;
                 Running::Continuous(SoloCell::new(t.clone(), |t| match t.physics() {
@@ -416,7 +426,14 @@ impl World {
         &mut self,
         py: Python<'py>,
         action: &Bound<'py, PyAny>,
-    ) -> PyResult<(Bound<'py, PyArray1<f32>>, f64, bool, bool, f64, &'static str)> {
+    ) -> PyResult<(
+        Bound<'py, PyArray1<f32>>,
+        f64,
+        bool,
+        bool,
+        f64,
+        &'static str,
+    )> {
         let (done, why) = self.ending();
         if done {
             return Err(PyRuntimeError::new_err(format!(
@@ -457,7 +474,11 @@ impl World {
             Some(Running::Grid(g)) => {
                 let (g, t) = (g.borrow_dependent(), g.borrow_owner());
                 let w = t.room().width();
-                ((g.cell() % w) as f64, (g.cell() / w) as f64, g.heading().radians())
+                (
+                    (g.cell() % w) as f64,
+                    (g.cell() / w) as f64,
+                    g.heading().radians(),
+                )
             }
             Some(Running::Continuous(c)) => c.with_dependent(|_, solo| {
                 let p = each!(solo, e => e.pose());

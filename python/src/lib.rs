@@ -536,11 +536,7 @@ impl Best {
     }
 
     /// The action it takes on `observation` (a `gepbot.envs` observation of its task).
-    fn act<'py>(
-        &self,
-        py: Python<'py>,
-        observation: Vec<f64>,
-    ) -> PyResult<Bound<'py, PyAny>> {
+    fn act<'py>(&self, py: Python<'py>, observation: Vec<f64>) -> PyResult<Bound<'py, PyAny>> {
         env::act(py, self, &observation)
     }
 

@@ -812,12 +812,7 @@ impl ContinuousTask {
     /// Runs the program on the readings: the returned terminal(s) in `out`, and the gene
     /// that produced the result.
     #[inline]
-    pub fn decide(
-        &self,
-        phenotype: &Phenotype,
-        readings: &[f32],
-        out: &mut [u16; 2],
-    ) -> usize {
+    pub fn decide(&self, phenotype: &Phenotype, readings: &[f32], out: &mut [u16; 2]) -> usize {
         if self.mode.outputs() == 2 && phenotype.outputs() == 2 {
             phenotype.eval_outputs(&DualPrimitives, readings, out);
             0

@@ -1,0 +1,175 @@
+"""gepbot.envs: the worlds as Gymnasium environments (the [gym] extra)."""
+
+import os
+import tempfile
+
+import numpy as np
+import pytest
+
+gymnasium = pytest.importorskip("gymnasium", reason="the [gym] extra is not installed: pip install './python[gym]'")
+
+import gepbot  # noqa: E402
+from gepbot._registry import CONFIGS  # noqa: E402
+from gymnasium.utils.env_checker import check_env  # noqa: E402
+
+IDS = [f"gepbot/{name}" for name in CONFIGS]
+NOISE = "[noise]\nsensor_relative = 0.1\nwheel_relative = 0.1\nsensor_gaussian = 0.002\n"
+
+
+def tmp_dir():
+    root = os.environ.get("GEPBOT_PY_TMP") or None
+    return tempfile.mkdtemp(dir=root)
+
+
+def evolved(text, extra=""):
+    """A tiny run of a config's text (one run, 3 generations of 12): its run file and best."""
+    head, world = text.split("\n[world]", 1)
+    text = head + "\nruns = 1\nseed = 5\n[world]" + world + extra + "\n[evolution]\npopulation = 12\ngenerations = 3\n"
+    d = tmp_dir()
+    path = os.path.join(d, "c.toml")
+    with open(path, "w") as f:
+        f.write(text)
+    run = gepbot.evolve(path, out=os.path.join(d, "r.mcap"), force=True)
+    return run, run.best()
+
+
+def drive(env, policy, **reset):
+    """One episode of `policy`: its return and its steps."""
+    obs, _ = env.reset(**reset)
+    total, steps = 0.0, 0
+    while True:
+        obs, reward, terminated, truncated, _ = env.step(policy(obs))
+        total += reward
+        steps += 1
+        if terminated or truncated:
+            return total, steps
+
+
+@pytest.mark.parametrize("env_id", IDS)
+def test_every_registered_environment_passes_gymnasiums_checker(env_id):
+    env = gymnasium.make(env_id, render_mode="rgb_array")
+    check_env(env.unwrapped)
+    env.reset(seed=0)
+    frame = env.render()
+    assert frame.dtype == np.uint8 and frame.ndim == 3 and frame.shape[2] == 3
+    # the scene is drawn: walls and the robot differ from the white floor
+    assert (frame != 255).any()
+
+
+CASES = [
+    ("Forage-v0", ""),
+    ("ObstacleAvoidance-v0", NOISE),
+    ("WallFollowing-v0", ""),
+    ("Dispersion-v0", ""),
+    ("GridWallFollowing-v0", ""),
+    ("ObstacleAvoidance-v0", '[control]\nkind = "sensor-velocity"\n'),
+]
+
+
+@pytest.mark.parametrize("name,extra", CASES)
+def test_a_recorded_controller_driven_through_the_env_returns_its_recorded_fitness(name, extra):
+    text = CONFIGS[name]
+    if "[control]" in extra:
+        text = text.replace('[control]\nkind = "actions"\nspeed = 2.0\n', "")
+    run, best = evolved(text, extra)
+    seed = run.generations(as_dicts=True)[0]["seed"]
+    env = gepbot.make_env(best)
+    # a wall-following fitness is the sum over the world's starts; the others' is one start
+    starts = env.unwrapped.spec_info["starts"] if "WallFollowing" in name else 1
+    total = 0.0
+    for s in range(starts):
+        ret, _ = drive(env, best.act, seed=seed, options={"start": s, "generation": best.generation})
+        total += ret
+    assert total == best.fitness, (name, total, best.fitness)
+
+
+def test_differential_drive_takes_the_wheel_speeds_and_returns_the_fitness():
+    text = CONFIGS["ObstacleAvoidance-v0"].replace(
+        '[algorithm]\nkind = "unigenic"\nhead = 4\ngenes = 1\n', '[algorithm]\nkind = "independent"\nhead = 4\ngenes = 2\n'
+    ).replace('[control]\nkind = "actions"\nspeed = 2.0\n', '[control]\nkind = "differential-drive"\n')
+    run, best = evolved(text)
+    env = gepbot.make_env(best)
+    assert isinstance(env.action_space, gymnasium.spaces.Box) and env.action_space.shape == (2,)
+    assert env.unwrapped.observation_names[-2:] == ["left", "right"]
+    ret, _ = drive(env, best.act, seed=0, options={"generation": best.generation})
+    assert ret == best.fitness
+
+
+def test_the_same_seed_gives_the_same_episode_and_another_seed_another():
+    env = gepbot.make_env("ObstacleAvoidance-v0", noise={"sensor_relative": 0.2})
+
+    def trace(seed):
+        obs, _ = env.reset(seed=seed)
+        seen = [obs]
+        for _ in range(30):
+            obs, _, te, tr, _ = env.step(0)
+            seen.append(obs)
+            if te or tr:
+                break
+        return np.array(seen)
+
+    a, b, c = trace(4), trace(4), trace(5)
+    assert np.array_equal(a, b)
+    assert a.shape != c.shape or not np.array_equal(a, c)
+
+
+def test_the_start_option_picks_the_start_pose():
+    env = gepbot.make_env("WallFollowing-v0")
+    assert env.unwrapped.spec_info["starts"] > 1
+    env.reset(options={"start": 0})
+    p0 = env.unwrapped.pose()
+    env.reset(options={"start": 1})
+    assert env.unwrapped.pose() != p0
+
+
+def test_make_env_takes_a_world_a_robot_preset_and_noise():
+    env = gepbot.make_env("WallFollowing-v0", world="wall3", robot="e-puck", noise="sensor_relative=0.1",
+                   overrides={"control.speed": 0.1})
+    info = env.unwrapped.spec_info
+    assert info["world"] == "wall3" and info["noise"]
+    # the e-puck's sensors reach far less than the study's 1.5 m
+    assert env.observation_space.high[0] < 1.0
+    env.reset(seed=1)
+    env.step(0)
+
+
+def test_a_grid_episode_sums_to_its_fitness_and_renders_the_room():
+    env = gepbot.make_env("GridWallFollowing-v0", render_mode="rgb_array")
+    ret, steps = drive(env, lambda obs: 0, seed=0)
+    assert steps <= 100
+    assert env.render().shape[2] == 3
+
+
+def test_bad_input_is_a_python_exception_naming_the_value():
+    with pytest.raises(gymnasium.error.Error):
+        gymnasium.make("gepbot/Nothing-v0")
+    with pytest.raises(ValueError, match="gepbot/Nothing-v0"):
+        gepbot.make_env("gepbot/Nothing-v0")
+    with pytest.raises(ValueError, match="atlantis"):
+        gepbot.make_env("Forage-v0", world="atlantis")
+    with pytest.raises(ValueError, match="team"):
+        gepbot.make_env("Forage-v0", overrides={"team.size": 4})
+    env = gepbot.make_env("ObstacleAvoidance-v0")
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match="99"):
+        env.step(99)
+    with pytest.raises(ValueError, match="1.5"):
+        env.step(1.5)
+    with pytest.raises(ValueError, match="start"):
+        env.reset(options={"start": 99})
+    with pytest.raises(ValueError, match="colour"):
+        env.reset(options={"colour": 1})
+    # a run into the wall: forward until the episode ends, then one step too many
+    while True:
+        _, _, te, tr, _ = env.step(0)
+        if te or tr:
+            break
+    with pytest.raises(RuntimeError, match=r"step\(0\) after the episode ended"):
+        env.step(0)
+    grid = gepbot.make_env("GridWallFollowing-v0")
+    grid.reset()
+    with pytest.raises(ValueError, match="7"):
+        grid.step(7)
+    with pytest.raises(ValueError, match="observation"):
+        run, best = evolved(CONFIGS["ObstacleAvoidance-v0"])
+        best.act(np.zeros(3))
