@@ -71,7 +71,7 @@ enum Running {
 
 /// A config's task (its path, or its TOML text), with `sets` (`key=value`) applied and in
 /// `world` if given.
-fn config_task(
+pub(crate) fn config_task(
     path: Option<&Path>,
     text: Option<&str>,
     world: Option<&str>,
@@ -93,6 +93,63 @@ fn config_task(
         None => resolve(&config, Path::new(".")).map_err(|e| anyhow::anyhow!("config: {e}"))?,
     };
     Ok(exp.task)
+}
+
+/// A continuous task's observation columns: name, low, high (the readings, then the
+/// task's extras).
+pub(crate) fn columns(t: &ContinuousTask) -> Vec<(String, f32, f32)> {
+    let terms = t.terminals();
+    let reach = t.sensors().reach;
+    let names = terms.alphabet.terminals();
+    let mut cols: Vec<(String, f32, f32)> = (0..terms.count)
+        .map(|i| {
+            let name = names.get(i).map_or(format!("t{i}"), |n| n.name.clone());
+            let (lo, hi) = if i < 8 || i == terms.near {
+                (0.0, reach)
+            } else if let Some(&(_, c)) = terms.constants.iter().find(|(k, _)| *k == i) {
+                (c, c)
+            } else {
+                (f32::NEG_INFINITY, f32::INFINITY)
+            };
+            (name, lo, hi)
+        })
+        .collect();
+    if let TaskKind::Foraging(p) = t.task() {
+        // the battery drains to at most one step below empty (then the episode
+        // ends) and holds at most the start's charge and every food source's gain
+        let food = t.world().food.len() as f32;
+        let battery = (-p.drain.abs(), p.battery + food * p.food_gain.max(0.0));
+        if let Some(e) = terms.energy {
+            cols[e] = ("E".into(), battery.0, battery.1);
+        }
+        cols.push(("battery".into(), battery.0, battery.1));
+        cols.push(("food".into(), 0.0, food));
+    }
+    if t.mode() == ControlMode::DifferentialDrive {
+        cols.push(("left".into(), 0.0, reach));
+        cols.push(("right".into(), 0.0, reach));
+    }
+    cols
+}
+
+/// A member's observation: its `readings`, then the task's extras of its `state` and `food`
+/// eaten.
+pub(crate) fn observation(
+    t: &ContinuousTask,
+    readings: &[f32],
+    state: &gep_sim::continuous::RobotState,
+    food: usize,
+) -> Vec<f32> {
+    let mut obs = readings.to_vec();
+    if let TaskKind::Foraging(_) = t.task() {
+        obs.push(state.battery);
+        obs.push(food as f32);
+    }
+    if t.mode() == ControlMode::DifferentialDrive {
+        obs.push(state.left);
+        obs.push(state.right);
+    }
+    obs
 }
 
 /// One gepbot world as an environment: its spaces, and an episode stepped a command at a
@@ -140,41 +197,7 @@ impl World {
             Kind::Grid(_) => (gep_sim::grid::SENSORS.iter())
                 .map(|s| (s.to_string(), 0.0, 1.0))
                 .collect(),
-            Kind::Continuous(t) => {
-                let terms = t.terminals();
-                let reach = t.sensors().reach;
-                let names = terms.alphabet.terminals();
-                let mut cols: Vec<(String, f32, f32)> = (0..terms.count)
-                    .map(|i| {
-                        let name = names.get(i).map_or(format!("t{i}"), |n| n.name.clone());
-                        let (lo, hi) = if i < 8 || i == terms.near {
-                            (0.0, reach)
-                        } else if let Some(&(_, c)) = terms.constants.iter().find(|(k, _)| *k == i)
-                        {
-                            (c, c)
-                        } else {
-                            (f32::NEG_INFINITY, f32::INFINITY)
-                        };
-                        (name, lo, hi)
-                    })
-                    .collect();
-                if let TaskKind::Foraging(p) = t.task() {
-                    // the battery drains to at most one step below empty (then the episode
-                    // ends) and holds at most the start's charge and every food source's gain
-                    let food = t.world().food.len() as f32;
-                    let battery = (-p.drain.abs(), p.battery + food * p.food_gain.max(0.0));
-                    if let Some(e) = terms.energy {
-                        cols[e] = ("E".into(), battery.0, battery.1);
-                    }
-                    cols.push(("battery".into(), battery.0, battery.1));
-                    cols.push(("food".into(), 0.0, food));
-                }
-                if t.mode() == ControlMode::DifferentialDrive {
-                    cols.push(("left".into(), 0.0, reach));
-                    cols.push(("right".into(), 0.0, reach));
-                }
-                cols
-            }
+            Kind::Continuous(t) => columns(t),
         }
     }
 
@@ -187,18 +210,7 @@ impl World {
                 (0..8).map(|i| f32::from((mask >> i) & 1)).collect()
             }
             Some(Running::Continuous(c)) => c.with_dependent(|t, solo| {
-                each!(solo, e => {
-                    let mut obs = e.readings().to_vec();
-                    if let TaskKind::Foraging(_) = t.task() {
-                        obs.push(e.state().battery);
-                        obs.push(e.outcome().food as f32);
-                    }
-                    if t.mode() == ControlMode::DifferentialDrive {
-                        obs.push(e.state().left);
-                        obs.push(e.state().right);
-                    }
-                    obs
-                })
+                each!(solo, e => observation(t, e.readings(), e.state(), e.outcome().food))
             }),
         }
     }
@@ -238,7 +250,7 @@ impl World {
     }
 
     /// The command of a continuous world's `action`, checked against its space.
-    fn command(t: &ContinuousTask, action: &Bound<'_, PyAny>) -> PyResult<Command> {
+    pub(crate) fn command(t: &ContinuousTask, action: &Bound<'_, PyAny>) -> PyResult<Command> {
         if t.mode() == ControlMode::DifferentialDrive {
             let v: Vec<f64> = match action.extract::<Vec<f64>>() {
                 Ok(v) => v,

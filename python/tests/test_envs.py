@@ -173,3 +173,54 @@ def test_bad_input_is_a_python_exception_naming_the_value():
     with pytest.raises(ValueError, match="observation"):
         run, best = evolved(CONFIGS["ObstacleAvoidance-v0"])
         best.act(np.zeros(3))
+
+
+@pytest.mark.parametrize("name", ["team-forage", "team-dispersion"])
+def test_the_team_environments_pass_pettingzoos_parallel_api_test(name):
+    pytest.importorskip("pettingzoo", reason="the [gym] extra is not installed: pip install './python[gym]'")
+    from gepbot.envs.parallel import parallel_env
+    from pettingzoo.test import parallel_api_test
+
+    env = parallel_env(name)
+    assert env.possible_agents == ["robot_0", "robot_1", "robot_2", "robot_3"]
+    parallel_api_test(env, num_cycles=200)
+
+
+def test_a_dynamic_teams_members_returns_add_up_to_its_recorded_team_fitness():
+    pytest.importorskip("pettingzoo", reason="the [gym] extra is not installed: pip install './python[gym]'")
+    from gepbot._registry import TEAM_CONFIGS
+    from gepbot.envs.parallel import parallel_env
+
+    text = TEAM_CONFIGS["team-forage"].replace("\n[world]", '\nphysics = "dynamic"\n[world]', 1)
+    head, world = text.split("\n[world]", 1)
+    d = tmp_dir()
+    path = os.path.join(d, "team.toml")
+    with open(path, "w") as f:
+        f.write(head + "\nruns = 1\nseed = 5\n[world]" + world + "\n[evolution]\npopulation = 6\ngenerations = 2\n")
+    run = gepbot.evolve(path, out=os.path.join(d, "r.mcap"), force=True)
+    best = run.best()
+    env = parallel_env(path)
+    seed = run.generations(as_dicts=True)[0]["seed"]
+    obs, _ = env.reset(seed=seed, options={"generation": best.generation})
+    total = 0.0
+    while env.agents:
+        obs, rewards, _, _, _ = env.step({a: best.act(obs[a]) for a in env.agents})
+        total += sum(rewards.values())
+    assert best.fitness != 0.0
+    assert total == best.fitness
+
+
+def test_the_team_environment_refuses_bad_input():
+    pytest.importorskip("pettingzoo", reason="the [gym] extra is not installed: pip install './python[gym]'")
+    from gepbot.envs.parallel import parallel_env
+
+    with pytest.raises(ValueError, match="team-nothing"):
+        parallel_env("team-nothing")
+    env = parallel_env("team-dispersion")
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match="robot_9"):
+        env.step({**{a: 0 for a in env.agents}, "robot_9": 0})
+    with pytest.raises(ValueError, match="42"):
+        env.step({a: 42 for a in env.agents})
+    with pytest.raises(ValueError, match="missing"):
+        env.step({"robot_0": 0})

@@ -3,10 +3,12 @@
 //! that each call carries out one command and senses the next readings.
 
 use super::control::set_wheels;
+#[cfg(feature = "dynamic")]
+use super::dynamic::DynamicTeam;
 use super::noise::NoiseKey;
 use super::robot::{Body, RobotState};
 use super::stepper::Physics;
-use super::stepper::{Member, Solo};
+use super::stepper::{Act, Crew, KinematicCrew, Member, Solo};
 use super::task::{ContinuousTask, EpisodeOutcome, Sensing, StepRecord};
 use super::world::Pose;
 use crate::error::SimError;
@@ -186,5 +188,244 @@ impl<B: Body> Episode<'_, B> {
         self.step += 1;
         self.sense();
         true
+    }
+}
+
+/// What member `m` carries out for `command`.
+#[inline(always)]
+fn order(t: &ContinuousTask, m: &mut Member<'_>, command: Command) -> Act {
+    match command {
+        Command::Terminals(out) => t.command(m, out, 0),
+        Command::Wheels(left, right) => {
+            m.outcome.gene_use[0] += 1;
+            set_wheels(&t.robot, &mut m.state, left, right);
+            t.carry_out(m, [u16::MAX; 2], 0, 0.0)
+        }
+    }
+}
+
+/// A team's members during a step, apart from their bodies.
+struct Team<'a, 't> {
+    members: &'a mut [Member<'t>],
+    at: &'a mut [[f32; 2]],
+    acts: &'a mut [Option<Act>],
+    eaten: &'a mut [bool],
+    step: usize,
+}
+
+impl Team<'_, '_> {
+    /// One step of the team on `crew`: the team loop's member moves, then its physics step.
+    #[inline(always)]
+    fn advance<C: Crew>(self, t: &ContinuousTask, crew: &mut C, commands: &[Command]) {
+        let none = &mut None::<fn(usize, &StepRecord)>;
+        for (i, m) in self.members.iter_mut().enumerate() {
+            self.acts[i] = None;
+            if !m.acting {
+                crew.hold(i);
+                continue;
+            }
+            let act = order(t, m, commands[i]);
+            let at = (i, &mut self.at[..]);
+            t.team_move(crew, m, at, act, self.acts, self.step, self.eaten, none);
+        }
+        t.team_together(
+            crew,
+            self.members,
+            self.at,
+            self.acts,
+            self.step,
+            self.eaten,
+            none,
+        );
+    }
+}
+
+/// The bodies of a team's episode.
+enum Bodies<'t> {
+    /// Kinematic bodies, moving in turn.
+    Kinematic(KinematicCrew<'t>),
+    /// rapier2d's bodies, moving together.
+    #[cfg(feature = "dynamic")]
+    Dynamic(DynamicTeam),
+}
+
+/// A team's episode, stepped one command per member at a time: each member carries out its
+/// command in member order (kinematic bodies move in turn, dynamic ones together in one
+/// physics step) and is scored as in an evaluation; then every member senses its next
+/// readings. On dynamic bodies that is an evaluation's step exactly; on kinematic bodies an
+/// evaluation senses each member in turn, after the members before it moved, while here all
+/// members sense after all moved (a step of simultaneous decisions).
+pub struct TeamEpisode<'t> {
+    task: &'t ContinuousTask,
+    bodies: Bodies<'t>,
+    members: Vec<Member<'t>>,
+    at: Vec<[f32; 2]>,
+    acts: Vec<Option<Act>>,
+    eaten: Vec<bool>,
+    step: usize,
+    done: bool,
+}
+
+impl ContinuousTask {
+    /// A team's episode from the world's first `team.size` starts, member i drawing the noise
+    /// of start i in trial `trial` under `key` (as an evaluation draws it), every member's
+    /// first readings sensed.
+    pub fn team_stepwise(&self, key: NoiseKey, trial: usize) -> Result<TeamEpisode<'_>, SimError> {
+        if !self.is_team() {
+            return Err(SimError::Setting {
+                key: "team",
+                reason: "a lone robot: give team.size > 1 (or a dispersion task)".into(),
+            });
+        }
+        if trial >= self.noise.trials.max(1) {
+            return Err(SimError::Setting {
+                key: "trial",
+                reason: format!(
+                    "trial {trial} is not drawn: noise.trials = {}",
+                    self.noise.trials
+                ),
+            });
+        }
+        let starts = &self.world.starts[..self.team.size];
+        let members: Vec<Member<'_>> = (starts.iter().enumerate())
+            .map(|(i, &s)| self.member(s, 1, self.draw(key, i, trial), false))
+            .collect();
+        let bodies = match self.physics {
+            #[cfg(feature = "dynamic")]
+            Physics::Dynamic => {
+                let r = &self.robot;
+                Bodies::Dynamic(
+                    DynamicTeam::new(&self.world, starts, (r.radius, r.mass, r.dt))
+                        .with_sensors(self.sensors.angles),
+                )
+            }
+            _ => Bodies::Kinematic(KinematicCrew(
+                (starts.iter())
+                    .map(|&s| {
+                        let mut body = self.kinematic_body();
+                        body.reset(s);
+                        body
+                    })
+                    .collect(),
+            )),
+        };
+        let mut e = TeamEpisode {
+            task: self,
+            bodies,
+            at: starts.iter().map(|s| [s.x, s.y]).collect(),
+            acts: vec![None; starts.len()],
+            members,
+            eaten: vec![false; self.world.food.len()],
+            step: 0,
+            done: false,
+        };
+        e.sense();
+        Ok(e)
+    }
+}
+
+impl TeamEpisode<'_> {
+    /// Every acting member's next readings, or the episode's end.
+    fn sense(&mut self) {
+        let t = self.task;
+        self.done = self.step >= t.task.steps() || !self.members.iter().any(|m| m.acting);
+        if self.done {
+            return;
+        }
+        for (i, m) in self.members.iter_mut().enumerate() {
+            if !m.acting {
+                continue;
+            }
+            match &mut self.bodies {
+                Bodies::Kinematic(c) => t.sense(m, c, (i, &self.at), Sensing::ALL),
+                #[cfg(feature = "dynamic")]
+                Bodies::Dynamic(c) => t.sense(m, c, (i, &self.at), Sensing::ALL),
+            }
+        }
+    }
+
+    /// Carries out member i's `commands[i]` (a member that no longer acts ignores its own),
+    /// scores the step and senses the next readings; false (nothing done) once the episode
+    /// has ended or when a command is missing.
+    pub fn step(&mut self, commands: &[Command]) -> bool {
+        if self.done || commands.len() != self.members.len() {
+            return false;
+        }
+        let TeamEpisode {
+            task: t,
+            bodies,
+            members,
+            at,
+            acts,
+            eaten,
+            step,
+            ..
+        } = self;
+        let team = Team {
+            members,
+            at,
+            acts,
+            eaten,
+            step: *step,
+        };
+        match bodies {
+            Bodies::Kinematic(c) => team.advance(t, c, commands),
+            #[cfg(feature = "dynamic")]
+            Bodies::Dynamic(c) => team.advance(t, c, commands),
+        }
+        self.step += 1;
+        self.sense();
+        true
+    }
+
+    /// Members.
+    pub fn size(&self) -> usize {
+        self.members.len()
+    }
+
+    /// Member i's readings (one per terminal).
+    pub fn readings(&self, i: usize) -> &[f32] {
+        &self.members[i].readings
+    }
+
+    /// Member i's state.
+    pub fn state(&self, i: usize) -> &RobotState {
+        &self.members[i].state
+    }
+
+    /// What member i earned so far.
+    pub fn outcome(&self, i: usize) -> &EpisodeOutcome {
+        &self.members[i].outcome
+    }
+
+    /// Member i's fitness so far; once it stopped acting, its episode's fitness.
+    pub fn fitness(&self, i: usize) -> f64 {
+        let m = &self.members[i];
+        let closing = if m.acting && !self.done {
+            0.0
+        } else {
+            self.task.closing(m)
+        };
+        m.outcome.fitness + closing
+    }
+
+    /// Whether member i still acts.
+    pub fn acting(&self, i: usize) -> bool {
+        self.members[i].acting && !self.done
+    }
+
+    /// Whether the episode has ended.
+    pub fn done(&self) -> bool {
+        self.done
+    }
+
+    /// Steps carried out.
+    pub fn steps(&self) -> usize {
+        self.step
+    }
+
+    /// Which food sources are eaten.
+    pub fn eaten(&self) -> &[bool] {
+        &self.eaten
     }
 }

@@ -27,7 +27,7 @@ pub use catalogue::{CONTINUOUS_WORLDS, builtin};
 pub use control::{ControlMode, Turn};
 #[cfg(feature = "dynamic")]
 pub use dynamic::DynamicBody;
-pub use episode::{Command, Episode};
+pub use episode::{Command, Episode, TeamEpisode};
 pub use genome::{genome, linker_template};
 pub use geometry::Geometry;
 pub use noise::{Aggregate, Noise, NoiseDraw, NoiseKey};

@@ -134,7 +134,7 @@ impl<B: Body> Crew for Solo<'_, B> {
 
 /// A team on kinematic bodies: the members move in turn, member 0 first, each seeing the
 /// others where they are now; a move into another body is refused and counts as a collision.
-pub(super) struct KinematicCrew<'s>(Vec<KinematicBody<'s>>);
+pub(super) struct KinematicCrew<'s>(pub(super) Vec<KinematicBody<'s>>);
 
 impl Crew for KinematicCrew<'_> {
     const TOGETHER: bool = false;
@@ -595,28 +595,81 @@ impl ContinuousTask {
                     continue;
                 }
                 let act = self.sense_decide(m, crew, (i, &at), sensing, |r, out| decide(i, r, out));
-                let Some(adv) = crew.drive(self, (i, &at), &act) else {
-                    acts[i] = Some(act);
-                    continue;
-                };
-                m.state.pose = crew.pose(i);
-                at[i] = [m.state.pose.x, m.state.pose.y];
-                self.score(m, (i, &at), act, adv, step, &mut eaten, &mut observe);
+                self.team_move(
+                    crew,
+                    m,
+                    (i, &mut at),
+                    act,
+                    &mut acts,
+                    step,
+                    &mut eaten,
+                    &mut observe,
+                );
             }
-            if C::TOGETHER {
-                crew.step();
-                for (i, m) in members.iter_mut().enumerate() {
-                    m.state.pose = crew.pose(i);
-                    at[i] = [m.state.pose.x, m.state.pose.y];
-                }
-                for (i, m) in members.iter_mut().enumerate() {
-                    let Some(act) = acts[i].take() else {
-                        continue;
-                    };
-                    let adv = crew.advance_of(i);
-                    self.score(m, (i, &at), act, adv, step, &mut eaten, &mut observe);
-                }
-            }
+            self.team_together(
+                crew,
+                members,
+                &mut at,
+                &mut acts,
+                step,
+                &mut eaten,
+                &mut observe,
+            );
+        }
+    }
+
+    /// Member `i`'s move by `act` (`at`: every member's position): in turn, moved and scored
+    /// now, or (together) commanded for the physics step, kept in `acts`.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    pub(super) fn team_move<C: Crew>(
+        &self,
+        crew: &mut C,
+        m: &mut Member<'_>,
+        (i, at): (usize, &mut [[f32; 2]]),
+        act: Act,
+        acts: &mut [Option<Act>],
+        step: usize,
+        eaten: &mut [bool],
+        observe: &mut Option<impl FnMut(usize, &StepRecord)>,
+    ) {
+        let Some(adv) = crew.drive(self, (i, &*at), &act) else {
+            acts[i] = Some(act);
+            return;
+        };
+        m.state.pose = crew.pose(i);
+        at[i] = [m.state.pose.x, m.state.pose.y];
+        self.score(m, (i, &*at), act, adv, step, eaten, observe);
+    }
+
+    /// Once every member has decided (together crews only): one physics step moves the
+    /// members commanded in `acts`, each then scored.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    pub(super) fn team_together<C: Crew>(
+        &self,
+        crew: &mut C,
+        members: &mut [Member<'_>],
+        at: &mut [[f32; 2]],
+        acts: &mut [Option<Act>],
+        step: usize,
+        eaten: &mut [bool],
+        observe: &mut Option<impl FnMut(usize, &StepRecord)>,
+    ) {
+        if !C::TOGETHER {
+            return;
+        }
+        crew.step();
+        for (i, m) in members.iter_mut().enumerate() {
+            m.state.pose = crew.pose(i);
+            at[i] = [m.state.pose.x, m.state.pose.y];
+        }
+        for (i, m) in members.iter_mut().enumerate() {
+            let Some(act) = acts[i].take() else {
+                continue;
+            };
+            let adv = crew.advance_of(i);
+            self.score(m, (i, &*at), act, adv, step, eaten, observe);
         }
     }
 
@@ -671,7 +724,7 @@ impl ContinuousTask {
     /// Member `i`'s readings: its rays straight into them (a copy from another array stalled
     /// on store forwarding), NEAR and the battery.
     #[inline(always)]
-    fn sense<C: Crew>(
+    pub(super) fn sense<C: Crew>(
         &self,
         m: &mut Member<'_>,
         crew: &mut C,
