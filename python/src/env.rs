@@ -56,6 +56,15 @@ macro_rules! each {
     };
 }
 
+/// What a world is told to do in a step.
+#[derive(Clone, Copy)]
+pub(crate) enum Order {
+    /// A continuous world's command.
+    Command(Command),
+    /// A grid room's move (`None`: no action).
+    Move(Option<Move>),
+}
+
 /// The task of a world: continuous or a grid room.
 #[derive(Clone)]
 enum Kind {
@@ -191,8 +200,99 @@ impl World {
         })
     }
 
+    /// Starts an episode from `start` under the noise of (`seed`, `generation`) in `trial`.
+    pub(crate) fn open(
+        &mut self,
+        start: usize,
+        seed: u64,
+        generation: u64,
+        trial: usize,
+    ) -> PyResult<()> {
+        // a start or trial that is not there leaves the episode under way as it was
+        let bad = |e: gep_sim::SimError| PyValueError::new_err(e.to_string());
+        self.running = Some(match &self.kind {
+            Kind::Grid(t) => {
+                Running::Grid(GridCell::try_new(t.clone(), |t| t.stepwise(start)).map_err(bad)?)
+            }
+            Kind::Continuous(t) => {
+                let key = NoiseKey { seed, generation };
+                let cell = SoloCell::try_new(t.clone(), |t| match t.physics() {
+                    Physics::Dynamic => {
+                        let r = t.robot();
+                        let body = DynamicBody::new(t.world(), r.radius, r.mass, r.dt)
+                            .with_sensors(t.sensors().angles);
+                        t.stepwise(body, start, key, trial).map(Solo::Dynamic)
+                    }
+                    Physics::Kinematic => {
+                        (t.stepwise(t.kinematic_body(), start, key, trial)).map(Solo::Kinematic)
+                    }
+                });
+                Running::Continuous(cell.map_err(bad)?)
+            }
+        });
+        // what the start earns (a wall start's cell) is the first step's reward: the return
+        // is the episode's whole fitness
+        self.fitness = 0.0;
+        Ok(())
+    }
+
+    /// Carries out `order`: the reward (the change of the fitness), terminated, truncated.
+    pub(crate) fn advance(&mut self, order: Order) -> (f64, bool, bool) {
+        match (&mut self.running, order) {
+            (Some(Running::Grid(g)), Order::Move(m)) => {
+                g.with_dependent_mut(|_, e| e.step(m));
+            }
+            (Some(Running::Continuous(c)), Order::Command(command)) => {
+                c.with_dependent_mut(|_, solo| each!(solo, e => e.step(command)));
+            }
+            _ => {}
+        }
+        let fitness = self.running_fitness();
+        let reward = fitness - self.fitness;
+        self.fitness = fitness;
+        let (done, why) = self.ending();
+        let truncated = done && why == "steps";
+        (reward, done && !truncated, truncated)
+    }
+
+    /// The order of a Python `action`, checked against the action space.
+    pub(crate) fn order(&self, action: &Bound<'_, PyAny>) -> PyResult<Order> {
+        match &self.kind {
+            Kind::Grid(_) => Ok(Order::Move(World::grid_move(action)?)),
+            Kind::Continuous(t) => Ok(Order::Command(World::command(t, action)?)),
+        }
+    }
+
+    /// Whether the episode under way has ended (or none was started).
+    pub(crate) fn ended(&self) -> bool {
+        self.ending().0
+    }
+
+    /// Whether the world is a grid room.
+    pub(crate) fn is_grid(&self) -> bool {
+        matches!(self.kind, Kind::Grid(_))
+    }
+
+    /// A copy of the world with no episode under way.
+    pub(crate) fn twin(&self) -> World {
+        World {
+            kind: self.kind.clone(),
+            running: None,
+            fitness: 0.0,
+            readings: self.readings,
+        }
+    }
+
+    /// The continuous task, if it is one.
+    pub(crate) fn continuous(&self) -> Option<&ContinuousTask> {
+        match &self.kind {
+            Kind::Continuous(t) => Some(t),
+            Kind::Grid(_) => None,
+        }
+    }
+
     /// The observation's columns: name, low, high.
-    fn columns(&self) -> Vec<(String, f32, f32)> {
+    pub(crate) fn columns(&self) -> Vec<(String, f32, f32)> {
         match &self.kind {
             Kind::Grid(_) => (gep_sim::grid::SENSORS.iter())
                 .map(|s| (s.to_string(), 0.0, 1.0))
@@ -202,7 +302,7 @@ impl World {
     }
 
     /// The observation of the episode under way.
-    fn observation(&self) -> Vec<f32> {
+    pub(crate) fn observation(&self) -> Vec<f32> {
         match &self.running {
             None => vec![0.0; self.columns().len()],
             Some(Running::Grid(g)) => {
@@ -395,39 +495,7 @@ impl World {
         generation: u64,
         trial: usize,
     ) -> PyResult<Bound<'py, PyArray1<f32>>> {
-        // a start or trial that is not there leaves the episode under way as it was
-        let bad = |e: gep_sim::SimError| PyValueError::new_err(e.to_string());
-        self.running = Some(match &self.kind {
-            Kind::Grid(t) => {
-                t.stepwise(start).map_err(bad)?;
-                Running::Grid(GridCell::new(t.clone(), |t| {
-                    t.stepwise(start).expect("checked")
-                }))
-            }
-            Kind::Continuous(t) => {
-                let key = NoiseKey { seed, generation };
-                let open = |t: &ContinuousTask| -> Result<(), gep_sim::SimError> {
-                    t.stepwise(t.kinematic_body(), start, key, trial)
-                        .map(|_| ())
-                };
-                open(t).map_err(bad)?;
-                Running::Continuous(SoloCell::new(t.clone(), |t| match t.physics() {
-                    Physics::Dynamic => {
-                        let r = t.robot();
-                        let body = DynamicBody::new(t.world(), r.radius, r.mass, r.dt)
-                            .with_sensors(t.sensors().angles);
-                        Solo::Dynamic(t.stepwise(body, start, key, trial).expect("checked"))
-                    }
-                    Physics::Kinematic => Solo::Kinematic(
-                        t.stepwise(t.kinematic_body(), start, key, trial)
-                            .expect("checked"),
-                    ),
-                }))
-            }
-        });
-        // what the start earns (a wall start's cell) is the first step's reward: the return
-        // is the episode's whole fitness
-        self.fitness = 0.0;
+        self.open(start, seed, generation, trial)?;
         Ok(PyArray1::from_vec(py, self.observation()))
     }
 
@@ -453,26 +521,15 @@ impl World {
                 action.repr()?
             )));
         }
-        match (&self.kind, &mut self.running) {
-            (Kind::Grid(_), Some(Running::Grid(g))) => {
-                let m = World::grid_move(action)?;
-                g.with_dependent_mut(|_, e| e.step(m));
-            }
-            (Kind::Continuous(t), Some(Running::Continuous(c))) => {
-                let command = World::command(t, action)?;
-                c.with_dependent_mut(|_, solo| each!(solo, e => e.step(command)));
-            }
-            _ => return Err(PyRuntimeError::new_err("call reset() first")),
-        }
-        let fitness = self.running_fitness();
-        let reward = fitness - self.fitness;
-        self.fitness = fitness;
-        let (done, why) = self.ending();
-        let truncated = done && why == "steps";
+        let order = self.order(action)?;
+        let (reward, terminated, truncated) = self.advance(order);
+        let fitness = self.fitness;
+        let why = self.ending().1;
+        let done = terminated || truncated;
         Ok((
             PyArray1::from_vec(py, self.observation()),
             reward,
-            done && !truncated,
+            terminated,
             truncated,
             fitness,
             if done { why } else { "" },

@@ -5,6 +5,7 @@ mod env;
 mod regression;
 mod render;
 mod team;
+mod vector;
 
 use std::path::{Path, PathBuf};
 
@@ -563,6 +564,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Best>()?;
     m.add_class::<env::World>()?;
     m.add_class::<team::TeamWorld>()?;
+    m.add_class::<vector::Worlds>()?;
     m.add_class::<regression::Regressor>()?;
     m.add_class::<regression::Program>()?;
     m.add_function(wrap_pyfunction!(regression::evolve_program, m)?)?;

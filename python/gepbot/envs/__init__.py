@@ -40,7 +40,7 @@ except ImportError as e:  # pragma: no cover - the message is the point
 from .. import _native
 from .._registry import CONFIGS
 
-__all__ = ["GepbotEnv", "make_env", "world_of"]
+__all__ = ["GepbotEnv", "GepbotVectorEnv", "make_env", "world_of"]
 
 Config = Union[str, "PathLike[str]", Dict[str, Any], Any]
 
@@ -223,3 +223,103 @@ def make_env(
     ``world``, with a robot preset (``robot="e-puck"``), noise (``{"sensor_relative": 0.1}``
     or ``"sensor_relative=0.1"``) and config keys (``overrides={"task.steps": 200}``)."""
     return GepbotEnv(config, world, robot=robot, noise=noise, overrides=overrides, render_mode=render_mode)
+
+
+class GepbotVectorEnv(gymnasium.vector.VectorEnv):
+    """``num_envs`` copies of one gepbot world stepped in Rust in one call per step: a
+    Gymnasium 1.x ``VectorEnv`` with next-step autoreset, step for step what a
+    ``SyncVectorEnv`` of ``num_envs`` :class:`GepbotEnv` gives (observations, rewards,
+    terminations, truncations; ``infos`` is empty). ``gymnasium.make_vec("gepbot/...-v0",
+    num_envs=N, vectorization_mode="vector_entry_point")`` builds one."""
+
+    metadata = {"render_modes": [], "autoreset_mode": gymnasium.vector.AutoresetMode.NEXT_STEP}
+
+    def __init__(
+        self,
+        num_envs: int = 1,
+        config: Config = None,
+        world: Optional[str] = None,
+        *,
+        robot: Optional[str] = None,
+        noise: Union[None, str, Dict[str, Any]] = None,
+        overrides: Optional[Dict[str, Any]] = None,
+        registered: Optional[str] = None,
+        render_mode: Optional[str] = None,
+    ) -> None:
+        if render_mode is not None:
+            raise ValueError(f"render_mode {render_mode!r}: the vector environment does not render; render a GepbotEnv")
+        if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
+            raise ValueError(f"num_envs {num_envs!r}: give a whole number >= 1")
+        single = GepbotEnv(config, world, robot=robot, noise=noise, overrides=overrides, registered=registered)
+        self.num_envs = int(num_envs)
+        self.single_observation_space = single.observation_space
+        self.single_action_space = single.action_space
+        self.observation_space = gymnasium.vector.utils.batch_space(single.observation_space, self.num_envs)
+        self.action_space = gymnasium.vector.utils.batch_space(single.action_space, self.num_envs)
+        self.observation_names = single.observation_names
+        self.action_names = single.action_names
+        self.spec_info = single.spec_info
+        self.render_mode = None
+        self._wheels = isinstance(single.action_space, spaces.Box)
+        self._worlds = _native.Worlds(single._world, self.num_envs)
+        self._rngs: List[np.random.Generator] = [None] * self.num_envs  # type: ignore[list-item]
+        self._ended = np.zeros(self.num_envs, dtype=bool)
+        self._started = False
+
+    def _rng(self, i: int) -> np.random.Generator:
+        if self._rngs[i] is None:
+            self._rngs[i], _ = gymnasium.utils.seeding.np_random()
+        return self._rngs[i]
+
+    def reset(self, *, seed: Union[None, int, List[Optional[int]]] = None, options: Optional[Dict[str, Any]] = None):
+        """Resets every world: world i under ``seed + i`` (or ``seed[i]``), from
+        ``options["start"]`` with ``options["generation"]`` and ``options["trial"]``."""
+        if seed is None:
+            seeds: List[Optional[int]] = [None] * self.num_envs
+        elif isinstance(seed, (int, np.integer)):
+            seeds = [int(seed) + i for i in range(self.num_envs)]
+        else:
+            seeds = list(seed)
+            if len(seeds) != self.num_envs:
+                raise ValueError(f"{len(seeds)} seeds for {self.num_envs} worlds: give one per world")
+        options = dict(options or {})
+        unknown = set(options) - {"start", "generation", "trial"}
+        if unknown:
+            raise ValueError(f"reset options {sorted(unknown)}: gepbot's are start, generation, trial")
+        noise = np.empty(self.num_envs, dtype=np.uint64)
+        for i, s in enumerate(seeds):
+            if s is not None:
+                if s < 0:
+                    raise ValueError(f"seed {s}: give a seed >= 0")
+                self._rngs[i], _ = gymnasium.utils.seeding.np_random(int(s))
+                noise[i] = s
+            else:
+                noise[i] = self._rng(i).integers(0, 2**63 - 1)
+        obs = self._worlds.reset(
+            noise,
+            start=_index(options.get("start", 0), "start"),
+            generation=_index(options.get("generation", 0), "generation"),
+            trial=_index(options.get("trial", 0), "trial"),
+        )
+        self._ended[:] = False
+        self._started = True
+        return obs, {}
+
+    def step(self, actions: Any):
+        """Steps every world; one whose episode ended at the last step is reset instead."""
+        if not self._started:
+            raise RuntimeError("step() before reset(): call reset() first")
+        noise = np.zeros(self.num_envs, dtype=np.uint64)
+        for i in np.flatnonzero(self._ended):
+            noise[i] = self._rng(int(i)).integers(0, 2**63 - 1)
+        a = np.asarray(actions)
+        if self._wheels:
+            if a.shape != (self.num_envs, 2) or not np.issubdtype(a.dtype, np.number):
+                raise ValueError(f"actions of shape {a.shape}: give {self.num_envs} × 2 wheel speeds")
+            obs, rewards, terminated, truncated, _ = self._worlds.step(noise, wheels=np.ascontiguousarray(a, dtype=np.float64))
+        else:
+            if a.shape != (self.num_envs,) or not np.issubdtype(a.dtype, np.integer):
+                raise ValueError(f"actions {actions!r}: give {self.num_envs} integer indices")
+            obs, rewards, terminated, truncated, _ = self._worlds.step(noise, discrete=np.ascontiguousarray(a, dtype=np.int64))
+        self._ended = terminated | truncated
+        return obs, rewards, terminated, truncated, {}
