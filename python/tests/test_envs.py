@@ -224,3 +224,73 @@ def test_the_team_environment_refuses_bad_input():
         env.step({a: 42 for a in env.agents})
     with pytest.raises(ValueError, match="missing"):
         env.step({"robot_0": 0})
+
+
+@pytest.mark.parametrize("name,noise", [("ObstacleAvoidance-v0", {"sensor_relative": 0.1}), ("GridWallFollowing-v0", None), ("Forage-v0", None)])
+def test_the_vector_env_is_step_for_step_n_single_envs_autoreset_included(name, noise):
+    from gepbot.envs import GepbotEnv, GepbotVectorEnv
+
+    n = 6
+    native = GepbotVectorEnv(n, registered=name, noise=noise)
+    sync = gymnasium.vector.SyncVectorEnv(
+        [lambda: GepbotEnv(registered=name, noise=noise) for _ in range(n)],
+        autoreset_mode=gymnasium.vector.AutoresetMode.NEXT_STEP,
+    )
+    a, _ = native.reset(seed=11)
+    b, _ = sync.reset(seed=11)
+    assert np.array_equal(a, b)
+    rng = np.random.default_rng(2)
+    ended = 0
+    for step in range(300):
+        actions = rng.integers(0, native.single_action_space.n, size=n)
+        mine, theirs = native.step(actions), sync.step(actions)
+        for x, y in zip(mine[:4], theirs[:4]):
+            assert np.array_equal(x, y), step
+        ended += int(mine[2].sum() + mine[3].sum())
+    assert ended > 0, "no episode ended: autoreset untested"
+
+
+def test_make_vec_builds_the_native_vector_env_and_refuses_bad_actions():
+    from gepbot.envs import GepbotVectorEnv
+
+    env = gymnasium.make_vec("gepbot/ObstacleAvoidance-v0", num_envs=4, vectorization_mode="vector_entry_point")
+    assert isinstance(env.unwrapped, GepbotVectorEnv)
+    obs, _ = env.reset(seed=0)
+    assert obs.shape == (4,) + env.single_observation_space.shape
+    with pytest.raises(ValueError, match="actions\\[2\\] = 99"):
+        env.step(np.array([0, 0, 99, 0]))
+    with pytest.raises(ValueError, match="4 integer indices"):
+        env.step(np.array([0, 0]))
+    with pytest.raises(ValueError, match="num_envs"):
+        GepbotVectorEnv(0, registered="Forage-v0")
+
+
+def readme_example(name):
+    """The README's example `name` (the code block after its `<!-- example: name -->`)."""
+    readme = os.path.join(os.path.dirname(__file__), "..", "..", "README.md")
+    with open(readme) as f:
+        text = f.read()
+    after = text.split(f"<!-- example: {name} -->", 1)[1]
+    return after.split("```python\n", 1)[1].split("```", 1)[0]
+
+
+def test_the_readmes_cma_es_example_runs_and_its_best_replays_to_its_score(capsys):
+    pytest.importorskip("cma", reason="the [gym] extra is not installed: pip install './python[gym]'")
+    code = readme_example("cma")
+    assert "GENERATIONS, POPULATION, HIDDEN = 20, 16, 8" in code
+    # a tiny budget: three generations of eight candidates
+    namespace = {}
+    exec(code.replace("GENERATIONS, POPULATION, HIDDEN = 20, 16, 8", "GENERATIONS, POPULATION, HIDDEN = 3, 8, 4"), namespace)
+    out = capsys.readouterr().out
+    assert "best obstacle-avoidance fitness:" in out
+    best = float(out.split(":")[-1])
+    # the best network, driven again in every world, earns what CMA-ES was told
+    xbest = namespace["es"].result.xbest
+    again = namespace["returns"]([xbest] * 8)
+    assert np.all(again == best) and best > 0
+
+
+def test_the_readmes_pettingzoo_example_runs(capsys):
+    pytest.importorskip("pettingzoo", reason="the [gym] extra is not installed: pip install './python[gym]'")
+    exec(readme_example("pettingzoo"), {})
+    assert "team fitness of a random policy:" in capsys.readouterr().out
