@@ -28,6 +28,9 @@ class Controller:
         gene whose result drove each step), ``action`` (n x 2: each step's command as an index
         into ``action_names``, the alphabet's terminals; the second column is the right wheel
         of differential drive; -1: none), and ``fitness``."""
+    def act(self, observation: Any) -> Union[int, np.ndarray]:
+        """The action it takes on a ``gepbot.envs`` observation of its task: an index into
+        the environment's ``action_names``, or the two wheel speeds under differential drive."""
 
 class RunFile:
     """An opened run file (a killed one too)."""
@@ -64,6 +67,10 @@ def evolve(
 ) -> RunFile:
     """Run a config as ``gepbot evolve`` does and return the run file it wrote, opened;
     ``callback(stats)`` sees each generation of each run as it ends."""
+
+def make_env(config: Any, world: Optional[str] = None, **kwargs: Any) -> Any:
+    """A Gymnasium environment of a gepbot config, a registered id's name, a RunFile or a
+    Controller (``pip install ./python[gym]``; see ``gepbot.envs.make_env``)."""
 
 def open(path: Union[str, PathLike[str]]) -> RunFile:
     """Open any run file (a killed one too)."""

@@ -23,9 +23,9 @@ use crate::Best;
 /// A lone robot's episode on either body.
 enum Solo<'a> {
     /// On the kinematic body.
-    Kinematic(Episode<'a, KinematicBody<'a>>),
+    Kinematic(Box<Episode<'a, KinematicBody<'a>>>),
     /// On a rapier2d body.
-    Dynamic(Episode<'a, DynamicBody>),
+    Dynamic(Box<Episode<'a, DynamicBody>>),
 }
 
 self_cell::self_cell!(
@@ -221,11 +221,10 @@ impl World {
                         let r = t.robot();
                         let body = DynamicBody::new(t.world(), r.radius, r.mass, r.dt)
                             .with_sensors(t.sensors().angles);
-                        t.stepwise(body, start, key, trial).map(Solo::Dynamic)
+                        (t.stepwise(body, start, key, trial)).map(|e| Solo::Dynamic(Box::new(e)))
                     }
-                    Physics::Kinematic => {
-                        (t.stepwise(t.kinematic_body(), start, key, trial)).map(Solo::Kinematic)
-                    }
+                    Physics::Kinematic => (t.stepwise(t.kinematic_body(), start, key, trial))
+                        .map(|e| Solo::Kinematic(Box::new(e))),
                 });
                 Running::Continuous(cell.map_err(bad)?)
             }

@@ -35,7 +35,7 @@ impl Worlds {
         for w in &self.worlds {
             flat.extend(w.observation());
         }
-        Ok(PyArray1::from_vec(py, flat).reshape([self.worlds.len(), self.width])?)
+        PyArray1::from_vec(py, flat).reshape([self.worlds.len(), self.width])
     }
 
     /// The order of world i's action: row i of `discrete` or of `wheels`, checked.

@@ -7,8 +7,7 @@ use super::control::set_wheels;
 use super::dynamic::DynamicTeam;
 use super::noise::NoiseKey;
 use super::robot::{Body, RobotState};
-use super::stepper::Physics;
-use super::stepper::{Act, Crew, KinematicCrew, Member, Solo};
+use super::stepper::{Act, Crew, KinematicCrew, Member, Physics, Solo};
 use super::task::{ContinuousTask, EpisodeOutcome, Sensing, StepRecord};
 use super::world::Pose;
 use crate::error::SimError;
@@ -183,7 +182,6 @@ impl<B: Body> Episode<'_, B> {
                 t.solo_move(m, &mut crew, act, self.step, &mut self.eaten, &mut observe);
             }
         }
-        drop(observe);
         self.last = last;
         self.step += 1;
         self.sense();
@@ -246,7 +244,7 @@ enum Bodies<'t> {
     Kinematic(KinematicCrew<'t>),
     /// rapier2d's bodies, moving together.
     #[cfg(feature = "dynamic")]
-    Dynamic(DynamicTeam),
+    Dynamic(Box<DynamicTeam>),
 }
 
 /// A team's episode, stepped one command per member at a time: each member carries out its
@@ -294,10 +292,10 @@ impl ContinuousTask {
             #[cfg(feature = "dynamic")]
             Physics::Dynamic => {
                 let r = &self.robot;
-                Bodies::Dynamic(
+                Bodies::Dynamic(Box::new(
                     DynamicTeam::new(&self.world, starts, (r.radius, r.mass, r.dt))
                         .with_sensors(self.sensors.angles),
-                )
+                ))
             }
             _ => Bodies::Kinematic(KinematicCrew(
                 (starts.iter())
@@ -339,7 +337,7 @@ impl TeamEpisode<'_> {
             match &mut self.bodies {
                 Bodies::Kinematic(c) => t.sense(m, c, (i, &self.at), Sensing::ALL),
                 #[cfg(feature = "dynamic")]
-                Bodies::Dynamic(c) => t.sense(m, c, (i, &self.at), Sensing::ALL),
+                Bodies::Dynamic(c) => t.sense(m, &mut **c, (i, &self.at), Sensing::ALL),
             }
         }
     }
@@ -371,7 +369,7 @@ impl TeamEpisode<'_> {
         match bodies {
             Bodies::Kinematic(c) => team.advance(t, c, commands),
             #[cfg(feature = "dynamic")]
-            Bodies::Dynamic(c) => team.advance(t, c, commands),
+            Bodies::Dynamic(c) => team.advance(t, &mut **c, commands),
         }
         self.step += 1;
         self.sense();
@@ -427,5 +425,79 @@ impl TeamEpisode<'_> {
     /// Which food sources are eaten.
     pub fn eaten(&self) -> &[bool] {
         &self.eaten
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use gep_core::{Chromosome, LinkerPrograms, Phenotype, Prng};
+    use rand::SeedableRng;
+
+    use super::*;
+    use crate::Algorithm;
+    use crate::continuous::{
+        ControlMode, ForagingParams, Noise, RobotParams, TaskKind, TerminalSet, builtin, genome,
+    };
+
+    /// Random programs stepped a command at a time earn, from every start, the fitness an
+    /// evaluation gives them, bit for bit: noisy obstacle avoidance and foraging.
+    #[test]
+    fn a_program_stepped_a_command_at_a_time_earns_its_evaluations_fitness() {
+        let set = TerminalSet {
+            energy: true,
+            constants: vec![0.5],
+        };
+        let (terminals, g) = genome(&Algorithm::Unigenic, 5, 1, &set).unwrap();
+        let linkers = LinkerPrograms::new(&g);
+        let noisy = Noise {
+            sensor_relative: 0.1,
+            wheel_relative: 0.1,
+            ..Noise::default()
+        };
+        let tasks = [
+            (
+                "test2",
+                TaskKind::ObstacleAvoidance(Default::default()),
+                noisy,
+            ),
+            (
+                "forage",
+                TaskKind::Foraging(ForagingParams {
+                    steps: 400,
+                    ..Default::default()
+                }),
+                Noise::default(),
+            ),
+        ];
+        let mut rng = Prng::seed_from_u64(3);
+        for (world, kind, noise) in tasks {
+            let task = ContinuousTask::new(
+                builtin(world).unwrap(),
+                RobotParams::default(),
+                ControlMode::actions(2.0),
+                kind,
+                terminals.clone(),
+            )
+            .unwrap()
+            .under(noise)
+            .unwrap();
+            let key = NoiseKey {
+                seed: 9,
+                generation: 2,
+            };
+            for _ in 0..30 {
+                let c = Chromosome::random(&g, &mut rng);
+                let p = Phenotype::express(&g, &linkers, &c);
+                let mut e = task.stepwise(task.kinematic_body(), 0, key, 0).unwrap();
+                while !e.done() {
+                    let mut out = [0u16; 2];
+                    task.decide(&p, e.readings(), &mut out);
+                    assert!(e.step(Command::Terminals(out)));
+                }
+                assert!(!e.step(Command::Terminals([0; 2])), "no step after the end");
+                let fitness = task.fitness_under(&p, key);
+                assert_eq!(e.fitness().to_bits(), fitness.to_bits(), "{world}");
+            }
+        }
     }
 }
