@@ -1,5 +1,5 @@
 //! A lone robot's episode a step at a time, for a caller's own loop (Gymnasium): the member
-//! step of the one episode stepper ([`super::stepper`]), split where a decision is taken, so
+//! step of the one episode stepper (`stepper.rs`), split where a decision is taken, so
 //! that each call carries out one command and senses the next readings.
 
 use super::control::set_wheels;
