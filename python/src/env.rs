@@ -149,16 +149,28 @@ pub(crate) fn observation(
     state: &gep_sim::continuous::RobotState,
     food: usize,
 ) -> Vec<f32> {
-    let mut obs = readings.to_vec();
+    let mut obs = Vec::with_capacity(readings.len() + 4);
+    observe(t, readings, state, food, &mut obs);
+    obs
+}
+
+/// [`observation`], appended to `out`.
+fn observe(
+    t: &ContinuousTask,
+    readings: &[f32],
+    state: &gep_sim::continuous::RobotState,
+    food: usize,
+    out: &mut Vec<f32>,
+) {
+    out.extend_from_slice(readings);
     if let TaskKind::Foraging(_) = t.task() {
-        obs.push(state.battery);
-        obs.push(food as f32);
+        out.push(state.battery);
+        out.push(food as f32);
     }
     if t.mode() == ControlMode::DifferentialDrive {
-        obs.push(state.left);
-        obs.push(state.right);
+        out.push(state.left);
+        out.push(state.right);
     }
-    obs
 }
 
 /// One gepbot world as an environment: its spaces, and an episode stepped a command at a
@@ -302,14 +314,21 @@ impl World {
 
     /// The observation of the episode under way.
     pub(crate) fn observation(&self) -> Vec<f32> {
+        let mut obs = Vec::new();
+        self.observe_into(&mut obs);
+        obs
+    }
+
+    /// The observation of the episode under way, appended to `out`.
+    pub(crate) fn observe_into(&self, out: &mut Vec<f32>) {
         match &self.running {
-            None => vec![0.0; self.columns().len()],
+            None => out.extend(std::iter::repeat_n(0.0, self.columns().len())),
             Some(Running::Grid(g)) => {
                 let mask = g.borrow_dependent().mask();
-                (0..8).map(|i| f32::from((mask >> i) & 1)).collect()
+                out.extend((0..8).map(|i| f32::from((mask >> i) & 1)));
             }
             Some(Running::Continuous(c)) => c.with_dependent(|t, solo| {
-                each!(solo, e => observation(t, e.readings(), e.state(), e.outcome().food))
+                each!(solo, e => observe(t, e.readings(), e.state(), e.outcome().food, out))
             }),
         }
     }

@@ -33,7 +33,7 @@ impl Worlds {
     fn observations<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f32>>> {
         let mut flat = Vec::with_capacity(self.worlds.len() * self.width);
         for w in &self.worlds {
-            flat.extend(w.observation());
+            w.observe_into(&mut flat);
         }
         PyArray1::from_vec(py, flat).reshape([self.worlds.len(), self.width])
     }

@@ -89,6 +89,7 @@ def test_differential_drive_takes_the_wheel_speeds_and_returns_the_fitness():
     ).replace('[control]\nkind = "actions"\nspeed = 2.0\n', '[control]\nkind = "differential-drive"\n')
     run, best = evolved(text)
     env = gepbot.make_env(best)
+    check_env(env)
     assert isinstance(env.action_space, gymnasium.spaces.Box) and env.action_space.shape == (2,)
     assert env.unwrapped.observation_names[-2:] == ["left", "right"]
     ret, _ = drive(env, best.act, seed=0, options={"generation": best.generation})
