@@ -20,7 +20,8 @@ gepbot's fitness of the same controller from the same start under the same noise
   no action.
 - ``reset(seed=s, options={"start": i, "generation": g, "trial": t})``: the start pose, and the
   noise gepbot draws for a run of seed ``s`` at generation ``g`` (trial ``t``). Without a
-  seed the noise's seed comes from the environment's own generator.
+  seed the noise's seed comes from the environment's own generator. Under ``noise.trials > 1``
+  gepbot's fitness aggregates the trials (mean or min); each trial is one episode here.
 - An episode ends as gepbot's does: ``terminated`` by a collision, stagnation or an empty
   battery, ``truncated`` when its steps run out.
 """
