@@ -28,7 +28,7 @@ from ._native import (
 from . import _native
 from .regressor import Regressor
 
-__all__ = ["Controller", "Program", "Regressor", "RunFile", "__version__", "configs", "evolve", "evolve_program", "open", "report", "study", "worlds"]
+__all__ = ["Controller", "Program", "Regressor", "RunFile", "__version__", "configs", "evolve", "evolve_program", "make_env", "open", "report", "study", "worlds"]
 
 
 def evolve(
@@ -165,3 +165,16 @@ def study(
         threads: worker threads (default: every core); results do not depend on it.
     """
     return _native.study(out, scale=scale, only=only, configs=configs, threads=threads)
+
+
+def make_env(config: Any, world: Optional[str] = None, **kwargs: Any) -> Any:
+    """A Gymnasium environment of a gepbot config (``pip install ./python[gym]``): see
+    :func:`gepbot.envs.make_env`."""
+    from .envs import make_env as make
+
+    return make(config, world, **kwargs)
+
+
+from ._registry import register as _register  # noqa: E402
+
+_register()  # gymnasium.make("gepbot/Forage-v0") once gepbot is imported

@@ -2,9 +2,13 @@
 //! Python package `gepbot` (beside this crate) re-exports it with its docstrings and stubs.
 
 mod configs;
+mod env;
 mod fitting;
 mod messages;
 mod regression;
+mod render;
+mod team;
+mod vector;
 
 use std::path::{Path, PathBuf};
 
@@ -606,6 +610,11 @@ impl Best {
         Ok(d)
     }
 
+    /// The action it takes on `observation` (a `gepbot.envs` observation of its task).
+    fn act<'py>(&self, py: Python<'py>, observation: Vec<f64>) -> PyResult<Bound<'py, PyAny>> {
+        env::act(py, self, &observation)
+    }
+
     fn __repr__(&self) -> String {
         format!(
             "gepbot.Controller(generation {}, fitness {}: {})",
@@ -626,6 +635,9 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(study, m)?)?;
     m.add_class::<RunFileHandle>()?;
     m.add_class::<Best>()?;
+    m.add_class::<env::World>()?;
+    m.add_class::<team::TeamWorld>()?;
+    m.add_class::<vector::Worlds>()?;
     m.add_class::<regression::Regressor>()?;
     m.add_class::<regression::Program>()?;
     m.add_function(wrap_pyfunction!(regression::evolve_program, m)?)?;

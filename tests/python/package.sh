@@ -7,7 +7,8 @@ cd "$(dirname "$0")/../.."
 export GEPBOT=${1:-$PWD/target/release/gepbot}
 VENV=target/py-package
 [[ -x $VENV/bin/python ]] || python3 -m venv "$VENV"
-"$VENV/bin/pip" install --quiet --disable-pip-version-check "maturin>=1.5,<2" pytest numpy pandas "scikit-learn>=1.6" sympy mypy
+# the [gym] extra too (gymnasium, pettingzoo, cma), so that gepbot.envs' tests run
+"$VENV/bin/pip" install --quiet --disable-pip-version-check "maturin>=1.5,<2" pytest numpy pandas "scikit-learn>=1.6" sympy mypy "gymnasium>=1.0" "pettingzoo>=1.24" "cma>=3"
 # the wheel a user's `pip install ./python` builds, kept to install again in a clean venv
 rm -rf target/py-wheel
 "$VENV/bin/pip" wheel --quiet --disable-pip-version-check --no-deps -w target/py-wheel ./python

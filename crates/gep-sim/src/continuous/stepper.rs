@@ -44,18 +44,18 @@ impl Physics {
 /// One member (a lone robot: the only one) during an episode: its state, its score so far,
 /// its watchers and its noise.
 pub(super) struct Member<'t> {
-    state: RobotState,
-    outcome: EpisodeOutcome,
+    pub(super) state: RobotState,
+    pub(super) outcome: EpisodeOutcome,
     scorer: Scorer<'t>,
     start_key: u64,
     left_start: bool,
     still: usize,
-    acting: bool,
+    pub(super) acting: bool,
     noise: Option<NoiseDraw<'t>>,
     /// No noise, no sampled sensor, uniform ranges, no top speed: nothing to change the
     /// rays or the wheels.
     plain: bool,
-    readings: Vec<f32>,
+    pub(super) readings: Vec<f32>,
     stagnation: Option<(StagnationWatch, f64)>,
     cycles: Option<(CycleWatch, &'t WallParams)>,
 }
@@ -134,7 +134,7 @@ impl<B: Body> Crew for Solo<'_, B> {
 
 /// A team on kinematic bodies: the members move in turn, member 0 first, each seeing the
 /// others where they are now; a move into another body is refused and counts as a collision.
-pub(super) struct KinematicCrew<'s>(Vec<KinematicBody<'s>>);
+pub(super) struct KinematicCrew<'s>(pub(super) Vec<KinematicBody<'s>>);
 
 impl Crew for KinematicCrew<'_> {
     const TOGETHER: bool = false;
@@ -423,18 +423,15 @@ impl ContinuousTask {
         let mut crew = Solo(body);
         let mut eaten = vec![false; self.world.food.len()];
         // the member step of [`ContinuousTask::steps`] for a team of one, with no teammate
-        // to track
+        // to track, as [`super::episode::Episode`] steps it one call at a time
         let steps = self.task.steps();
         for step in 0..steps {
-            if self.cycle_ends(&mut m, step, steps) {
+            if !self.solo_sense(&mut m, &mut crew, step, steps, sensing) {
                 break;
             }
-            let act = self.sense_decide(&mut m, &mut crew, (0, &[]), sensing, |r, out| {
-                decide(0, r, out)
-            });
-            let adv = crew.0.advance(act.v, act.omega, act.turn, self.robot.dt);
-            m.state.pose = crew.0.pose();
-            self.score(&mut m, (0, &[]), act, adv, step, &mut eaten, &mut observe);
+            let mut out = [0u16; 2];
+            let gene = decide(0, &m.readings, &mut out);
+            self.solo_act(&mut m, &mut crew, out, gene, step, &mut eaten, &mut observe);
             if !m.acting {
                 break;
             }
@@ -442,9 +439,61 @@ impl ContinuousTask {
         self.finish(m)
     }
 
+    /// A lone robot's readings before `step` of `steps`, unless its cycle watch ends the
+    /// episode first (then false).
+    #[inline(always)]
+    pub(super) fn solo_sense<B: Body>(
+        &self,
+        m: &mut Member<'_>,
+        crew: &mut Solo<'_, B>,
+        step: usize,
+        steps: usize,
+        sensing: Sensing,
+    ) -> bool {
+        if self.cycle_ends(m, step, steps) {
+            return false;
+        }
+        self.sense(m, crew, (0, &[]), sensing);
+        true
+    }
+
+    /// A lone robot's `step`: it carries out the command `out` (chosen by `gene`), moves
+    /// and is scored.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    pub(super) fn solo_act<B: Body>(
+        &self,
+        m: &mut Member<'_>,
+        crew: &mut Solo<'_, B>,
+        out: [u16; 2],
+        gene: usize,
+        step: usize,
+        eaten: &mut [bool],
+        observe: &mut Option<impl FnMut(usize, &StepRecord)>,
+    ) {
+        let act = self.command(m, out, gene);
+        self.solo_move(m, crew, act, step, eaten, observe);
+    }
+
+    /// A lone robot's move by `act` at `step`, scored.
+    #[inline(always)]
+    pub(super) fn solo_move<B: Body>(
+        &self,
+        m: &mut Member<'_>,
+        crew: &mut Solo<'_, B>,
+        act: Act,
+        step: usize,
+        eaten: &mut [bool],
+        observe: &mut Option<impl FnMut(usize, &StepRecord)>,
+    ) {
+        let adv = crew.0.advance(act.v, act.omega, act.turn, self.robot.dt);
+        m.state.pose = crew.0.pose();
+        self.score(m, (0, &[]), act, adv, step, eaten, observe);
+    }
+
     /// A member at `start` before its first step, drawing `noise`; it watches for cycles
     /// when `unobserved` (a noisy episode never repeats its state).
-    fn member<'t>(
+    pub(super) fn member<'t>(
         &'t self,
         start: Pose,
         genes: usize,
@@ -499,13 +548,18 @@ impl ContinuousTask {
     }
 
     /// A member's episode, the never-left-the-start penalty of obstacle avoidance added.
-    fn finish(&self, mut m: Member<'_>) -> EpisodeOutcome {
-        if let TaskKind::ObstacleAvoidance(p) = &self.task
-            && !m.left_start
-        {
-            m.outcome.fitness += p.never_left;
-        }
+    pub(super) fn finish(&self, mut m: Member<'_>) -> EpisodeOutcome {
+        m.outcome.fitness += self.closing(&m);
         m.outcome
+    }
+
+    /// What member `m` earns when its episode ends: obstacle avoidance's never-left-the-start
+    /// penalty, if it never left.
+    pub(super) fn closing(&self, m: &Member<'_>) -> f64 {
+        match &self.task {
+            TaskKind::ObstacleAvoidance(p) if !m.left_start => p.never_left,
+            _ => 0.0,
+        }
     }
 
     /// The episode's steps: each acting member senses, decides, moves (in turn, or all
@@ -541,28 +595,81 @@ impl ContinuousTask {
                     continue;
                 }
                 let act = self.sense_decide(m, crew, (i, &at), sensing, |r, out| decide(i, r, out));
-                let Some(adv) = crew.drive(self, (i, &at), &act) else {
-                    acts[i] = Some(act);
-                    continue;
-                };
-                m.state.pose = crew.pose(i);
-                at[i] = [m.state.pose.x, m.state.pose.y];
-                self.score(m, (i, &at), act, adv, step, &mut eaten, &mut observe);
+                self.team_move(
+                    crew,
+                    m,
+                    (i, &mut at),
+                    act,
+                    &mut acts,
+                    step,
+                    &mut eaten,
+                    &mut observe,
+                );
             }
-            if C::TOGETHER {
-                crew.step();
-                for (i, m) in members.iter_mut().enumerate() {
-                    m.state.pose = crew.pose(i);
-                    at[i] = [m.state.pose.x, m.state.pose.y];
-                }
-                for (i, m) in members.iter_mut().enumerate() {
-                    let Some(act) = acts[i].take() else {
-                        continue;
-                    };
-                    let adv = crew.advance_of(i);
-                    self.score(m, (i, &at), act, adv, step, &mut eaten, &mut observe);
-                }
-            }
+            self.team_together(
+                crew,
+                members,
+                &mut at,
+                &mut acts,
+                step,
+                &mut eaten,
+                &mut observe,
+            );
+        }
+    }
+
+    /// Member `i`'s move by `act` (`at`: every member's position): in turn, moved and scored
+    /// now, or (together) commanded for the physics step, kept in `acts`.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    pub(super) fn team_move<C: Crew>(
+        &self,
+        crew: &mut C,
+        m: &mut Member<'_>,
+        (i, at): (usize, &mut [[f32; 2]]),
+        act: Act,
+        acts: &mut [Option<Act>],
+        step: usize,
+        eaten: &mut [bool],
+        observe: &mut Option<impl FnMut(usize, &StepRecord)>,
+    ) {
+        let Some(adv) = crew.drive(self, (i, &*at), &act) else {
+            acts[i] = Some(act);
+            return;
+        };
+        m.state.pose = crew.pose(i);
+        at[i] = [m.state.pose.x, m.state.pose.y];
+        self.score(m, (i, &*at), act, adv, step, eaten, observe);
+    }
+
+    /// Once every member has decided (together crews only): one physics step moves the
+    /// members commanded in `acts`, each then scored.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    pub(super) fn team_together<C: Crew>(
+        &self,
+        crew: &mut C,
+        members: &mut [Member<'_>],
+        at: &mut [[f32; 2]],
+        acts: &mut [Option<Act>],
+        step: usize,
+        eaten: &mut [bool],
+        observe: &mut Option<impl FnMut(usize, &StepRecord)>,
+    ) {
+        if !C::TOGETHER {
+            return;
+        }
+        crew.step();
+        for (i, m) in members.iter_mut().enumerate() {
+            m.state.pose = crew.pose(i);
+            at[i] = [m.state.pose.x, m.state.pose.y];
+        }
+        for (i, m) in members.iter_mut().enumerate() {
+            let Some(act) = acts[i].take() else {
+                continue;
+            };
+            let adv = crew.advance_of(i);
+            self.score(m, (i, &*at), act, adv, step, eaten, observe);
         }
     }
 
@@ -597,8 +704,7 @@ impl ContinuousTask {
         true
     }
 
-    /// Member `i`'s readings (its rays straight into them: a copy from another array stalled
-    /// on store forwarding) and its decision: the command, the gene that chose it and the
+    /// Member `i`'s readings and its decision: the command, the gene that chose it and the
     /// velocities its wheels carry out.
     #[inline(always)]
     fn sense_decide<C: Crew>(
@@ -609,6 +715,22 @@ impl ContinuousTask {
         sensing: Sensing,
         mut decide: impl FnMut(&[f32], &mut [u16; 2]) -> usize,
     ) -> Act {
+        self.sense(m, crew, (i, at), sensing);
+        let mut out = [0u16; 2];
+        let gene = decide(&m.readings, &mut out);
+        self.command(m, out, gene)
+    }
+
+    /// Member `i`'s readings: its rays straight into them (a copy from another array stalled
+    /// on store forwarding), NEAR and the battery.
+    #[inline(always)]
+    pub(super) fn sense<C: Crew>(
+        &self,
+        m: &mut Member<'_>,
+        crew: &mut C,
+        (i, at): (usize, &[[f32; 2]]),
+        sensing: Sensing,
+    ) {
         let t = &*self.terminals;
         let plain = m.plain;
         let rays: &mut [f32; 8] = (&mut m.readings[..8]).try_into().expect("8 sensors");
@@ -629,8 +751,12 @@ impl ContinuousTask {
         if let Some(e) = t.energy {
             m.readings[e] = m.state.battery;
         }
-        let mut out = [0u16; 2];
-        let gene = decide(&m.readings, &mut out);
+    }
+
+    /// Member `m`'s command `out` (chosen by `gene`) carried out: the velocities and turn
+    /// its wheels carry out.
+    #[inline(always)]
+    pub(super) fn command(&self, m: &mut Member<'_>, out: [u16; 2], gene: usize) -> Act {
         let last = m.outcome.gene_use.len() - 1;
         m.outcome.gene_use[gene.min(last)] += 1;
         let turn = self.mode.apply(
@@ -640,7 +766,20 @@ impl ContinuousTask {
             &out,
             &m.readings,
         );
-        let (v, omega, turn) = if plain {
+        self.carry_out(m, out, gene, turn)
+    }
+
+    /// The velocities member `m`'s wheels carry out for the command `out` that set its
+    /// velocities (and `turn`): the noise's and the top speed's.
+    #[inline(always)]
+    pub(super) fn carry_out(
+        &self,
+        m: &mut Member<'_>,
+        out: [u16; 2],
+        gene: usize,
+        turn: f32,
+    ) -> Act {
+        let (v, omega, turn) = if m.plain {
             (m.state.v, m.state.omega, turn)
         } else {
             self.wheels(&m.state, turn, &mut m.noise)
