@@ -23,6 +23,7 @@ pub mod algorithm;
 pub mod continuous;
 pub mod error;
 pub mod grid;
+pub mod network;
 
 pub use algorithm::Algorithm;
 pub use error::SimError;

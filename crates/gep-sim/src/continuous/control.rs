@@ -125,10 +125,17 @@ impl ControlMode {
                 if out[1] < 8 {
                     state.right = readings[out[1] as usize];
                 }
-                state.v = 0.5 * (state.left + state.right);
-                state.omega = (state.right - state.left) / robot.wheel_base;
-                0.0
+                self.drive_wheels(robot, state, [state.left, state.right])
             }
         }
+    }
+
+    /// Sets the wheels' speeds `[left, right]` (m/s) and the velocities they give; no turn.
+    #[inline]
+    pub fn drive_wheels(&self, robot: &RobotParams, state: &mut RobotState, wheels: [f32; 2]) -> f32 {
+        [state.left, state.right] = wheels;
+        state.v = 0.5 * (state.left + state.right);
+        state.omega = (state.right - state.left) / robot.wheel_base;
+        0.0
     }
 }

@@ -10,6 +10,7 @@ mod cycle;
 mod dynamic;
 mod genome;
 mod geometry;
+mod neural;
 mod noise;
 mod robot;
 mod scoring;
@@ -28,6 +29,7 @@ pub use control::{ControlMode, Turn};
 pub use dynamic::DynamicBody;
 pub use genome::{genome, linker_template};
 pub use geometry::Geometry;
+pub use neural::NO_TERMINAL;
 pub use noise::{Aggregate, Noise, NoiseDraw, NoiseKey};
 pub use robot::{
     Advance, Body, KinematicBody, RobotParams, RobotState, SENSOR_ANGLES, SENSOR_NAMES, wrap,

@@ -5,6 +5,8 @@
 //! rapier2d's dynamic bodies that move together in one physics world.
 
 use gep_core::Phenotype;
+
+use crate::network::Controller;
 use serde::{Deserialize, Serialize};
 
 use super::cycle::{Cycle, CycleWatch};
@@ -58,6 +60,15 @@ pub(super) struct Member<'t> {
     readings: Vec<f32>,
     stagnation: Option<(StagnationWatch, f64)>,
     cycles: Option<(CycleWatch, &'t WallParams)>,
+}
+
+/// What a controller decides in a step: the returned terminal(s) (one per output), or (a
+/// network under differential drive) the two wheel speeds, which the control mode then
+/// does not read from the terminals.
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct Decision {
+    pub(crate) out: [u16; 2],
+    pub(crate) wheels: Option<[f32; 2]>,
 }
 
 /// What a member does in a step: the command, the gene that chose it, and the velocities
@@ -302,13 +313,29 @@ impl ContinuousTask {
         &self,
         programs: &[&Phenotype],
         key: NoiseKey,
+        observe: impl FnMut(usize, usize, &StepRecord),
+    ) -> Trials {
+        let controllers: Vec<Controller<'_>> =
+            programs.iter().map(|p| Controller::Program(p)).collect();
+        self.controller_trials(&controllers, key, observe)
+    }
+
+    /// [`ContinuousTask::team_trials`] for controllers of any kind: member i (a lone robot:
+    /// every start) runs `controllers[i]`.
+    pub fn controller_trials(
+        &self,
+        controllers: &[Controller<'_>],
+        key: NoiseKey,
         mut observe: impl FnMut(usize, usize, &StepRecord),
     ) -> Trials {
-        let mut decide = |i: usize, r: &[f32], out: &mut [u16; 2]| self.decide(programs[i], r, out);
+        let mut brains = self.brains(controllers);
+        let mut decide = |i: usize, r: &[f32], d: &mut Decision| brains[i].decide(self, r, d);
+        let genes = controllers.iter().map(|c| c.genes()).max().unwrap_or(1);
         let outcomes: Vec<Vec<EpisodeOutcome>> = (0..self.noise.trials)
             .map(|t| {
                 let observe = |i: usize, r: &StepRecord| observe(t, i, r);
-                self.trial(programs, key, t, Sensing::ALL, &mut decide, Some(observe))
+                let members = (controllers.len(), genes);
+                self.trial(members, key, t, Sensing::ALL, &mut decide, Some(observe))
             })
             .collect();
         let fitness = self.aggregate(outcomes.iter().map(|o| o.iter().map(|e| e.fitness).sum()));
@@ -316,20 +343,20 @@ impl ContinuousTask {
     }
 
     /// One trial: a team's episode, or a lone robot's episode from each start, on the task's
-    /// physics, member (start) i running `programs[i]` (`programs[0]`) by `decide`.
+    /// physics, member (start) i deciding by `decide(i)` (`decide(0)`); `(members, genes)`:
+    /// the team's size (1: a lone robot) and the most genes a member's controller has.
     pub(super) fn trial(
         &self,
-        programs: &[&Phenotype],
+        (members, genes): (usize, usize),
         key: NoiseKey,
         trial: usize,
         sensing: Sensing,
-        decide: &mut impl FnMut(usize, &[f32], &mut [u16; 2]) -> usize,
+        decide: &mut impl FnMut(usize, &[f32], &mut Decision) -> usize,
         observe: Option<impl FnMut(usize, &StepRecord)>,
     ) -> Vec<EpisodeOutcome> {
-        let genes = programs.iter().map(|p| p.genes()).max().unwrap_or(1);
         let unobserved = observe.is_none();
         if self.is_team() {
-            let starts = &self.world.starts[..programs.len()];
+            let starts = &self.world.starts[..members];
             let mut members: Vec<Member<'_>> = (starts.iter().enumerate())
                 .map(|(i, &s)| self.member(s, genes, self.draw(key, i, trial), unobserved))
                 .collect();
@@ -356,7 +383,7 @@ impl ContinuousTask {
             }
             return members.into_iter().map(|m| self.finish(m)).collect();
         }
-        let decide = |_: usize, r: &[f32], out: &mut [u16; 2]| decide(0, r, out);
+        let decide = |_: usize, r: &[f32], d: &mut Decision| decide(0, r, d);
         match self.physics {
             #[cfg(feature = "dynamic")]
             Physics::Dynamic => {
@@ -386,7 +413,7 @@ impl ContinuousTask {
         key: NoiseKey,
         trial: usize,
         sensing: Sensing,
-        mut decide: impl FnMut(usize, &[f32], &mut [u16; 2]) -> usize,
+        mut decide: impl FnMut(usize, &[f32], &mut Decision) -> usize,
         mut observe: Option<impl FnMut(usize, &StepRecord)>,
     ) -> Vec<EpisodeOutcome> {
         let mut kept: Option<B> = None;
@@ -415,7 +442,7 @@ impl ContinuousTask {
         genes: usize,
         sensing: Sensing,
         noise: Option<NoiseDraw<'t>>,
-        mut decide: impl FnMut(usize, &[f32], &mut [u16; 2]) -> usize,
+        mut decide: impl FnMut(usize, &[f32], &mut Decision) -> usize,
         mut observe: Option<impl FnMut(usize, &StepRecord)>,
     ) -> EpisodeOutcome {
         body.reset(start);
@@ -429,8 +456,8 @@ impl ContinuousTask {
             if self.cycle_ends(&mut m, step, steps) {
                 break;
             }
-            let act = self.sense_decide(&mut m, &mut crew, (0, &[]), sensing, |r, out| {
-                decide(0, r, out)
+            let act = self.sense_decide(&mut m, &mut crew, (0, &[]), sensing, |r, d| {
+                decide(0, r, d)
             });
             let adv = crew.0.advance(act.v, act.omega, act.turn, self.robot.dt);
             m.state.pose = crew.0.pose();
@@ -518,7 +545,7 @@ impl ContinuousTask {
         crew: &mut C,
         members: &mut [Member<'_>],
         sensing: Sensing,
-        mut decide: impl FnMut(usize, &[f32], &mut [u16; 2]) -> usize,
+        mut decide: impl FnMut(usize, &[f32], &mut Decision) -> usize,
         mut observe: Option<impl FnMut(usize, &StepRecord)>,
     ) {
         let steps = self.task.steps();
@@ -540,7 +567,7 @@ impl ContinuousTask {
                     crew.hold(i);
                     continue;
                 }
-                let act = self.sense_decide(m, crew, (i, &at), sensing, |r, out| decide(i, r, out));
+                let act = self.sense_decide(m, crew, (i, &at), sensing, |r, d| decide(i, r, d));
                 let Some(adv) = crew.drive(self, (i, &at), &act) else {
                     acts[i] = Some(act);
                     continue;
@@ -607,7 +634,7 @@ impl ContinuousTask {
         crew: &mut C,
         (i, at): (usize, &[[f32; 2]]),
         sensing: Sensing,
-        mut decide: impl FnMut(&[f32], &mut [u16; 2]) -> usize,
+        mut decide: impl FnMut(&[f32], &mut Decision) -> usize,
     ) -> Act {
         let t = &*self.terminals;
         let plain = m.plain;
@@ -629,17 +656,21 @@ impl ContinuousTask {
         if let Some(e) = t.energy {
             m.readings[e] = m.state.battery;
         }
-        let mut out = [0u16; 2];
-        let gene = decide(&m.readings, &mut out);
+        let mut d = Decision::default();
+        let gene = decide(&m.readings, &mut d);
         let last = m.outcome.gene_use.len() - 1;
         m.outcome.gene_use[gene.min(last)] += 1;
-        let turn = self.mode.apply(
-            &self.robot,
-            &self.sensors.angles,
-            &mut m.state,
-            &out,
-            &m.readings,
-        );
+        let turn = match d.wheels {
+            None => self.mode.apply(
+                &self.robot,
+                &self.sensors.angles,
+                &mut m.state,
+                &d.out,
+                &m.readings,
+            ),
+            Some(w) => self.mode.drive_wheels(&self.robot, &mut m.state, w),
+        };
+        let out = d.out;
         let (v, omega, turn) = if plain {
             (m.state.v, m.state.omega, turn)
         } else {

@@ -18,7 +18,7 @@ use super::scoring::{
 use super::semantics::{DualPrimitives, Terminals};
 use super::sensors::{SampledSensors, Sensors};
 use super::stagnation::Stagnation;
-use super::stepper::Physics;
+use super::stepper::{Decision, Physics};
 use super::team::Team;
 use super::world::{Pose, World};
 use crate::error::SimError;
@@ -637,15 +637,15 @@ impl ContinuousTask {
             Some(d) => self.diagram_sensing(d),
             None => self.sensing(phenotype),
         };
-        let decide = |readings: &[f32], out: &mut [u16; 2]| match &diagram {
+        let decide = |readings: &[f32], c: &mut Decision| match &diagram {
             Some(d) => {
-                d.decide(readings, out);
+                d.decide(readings, &mut c.out);
                 0
             }
-            None => self.decide(phenotype, readings, out),
+            None => self.decide(phenotype, readings, &mut c.out),
         };
         let programs = vec![phenotype; if self.is_team() { self.team.size } else { 1 }];
-        self.fitness_with(&programs, key, sensing, &mut |_, r, out| decide(r, out))
+        self.fitness_with(&programs, key, sensing, &mut |_, r, c| decide(r, c))
     }
 
     /// The fitness of the team (a lone robot: of every start) whose member i runs
@@ -657,14 +657,15 @@ impl ContinuousTask {
         programs: &[&Phenotype],
         key: NoiseKey,
         sensing: Sensing,
-        decide: &mut impl FnMut(usize, &[f32], &mut [u16; 2]) -> usize,
+        decide: &mut impl FnMut(usize, &[f32], &mut Decision) -> usize,
     ) -> f64 {
         if self.physics == Physics::Dynamic {
             return self.team_trials(programs, key, |_, _, _| {}).fitness;
         }
+        let genes = programs.iter().map(|p| p.genes()).max().unwrap_or(1);
         let trials = (0..self.noise.trials).map(|t| {
             let o = self.trial(
-                programs,
+                (programs.len(), genes),
                 key,
                 t,
                 sensing,
@@ -721,7 +722,7 @@ impl ContinuousTask {
         start: Pose,
         mut observe: impl FnMut(&StepRecord),
     ) -> EpisodeOutcome {
-        let decide = |_: usize, r: &[f32], out: &mut [u16; 2]| self.decide(phenotype, r, out);
+        let decide = |_: usize, r: &[f32], d: &mut Decision| self.decide(phenotype, r, &mut d.out);
         let observe = Some(|_: usize, r: &StepRecord| observe(r));
         self.solo_episode(
             body,
@@ -1016,7 +1017,7 @@ mod tests {
             let sensing = task.sensing(&p);
             for &start in task.starts() {
                 let mut body = task.kinematic_body();
-                let decide = |_: usize, r: &[f32], out: &mut [u16; 2]| task.decide(&p, r, out);
+                let decide = |_: usize, r: &[f32], d: &mut Decision| task.decide(&p, r, &mut d.out);
                 let genes = p.genes();
                 let cut = task.solo_episode(
                     &mut body,

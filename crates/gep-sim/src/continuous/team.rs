@@ -13,6 +13,7 @@ use serde::{Deserialize, Serialize};
 
 use super::behaviour::{Diagram, diagram};
 use super::noise::NoiseKey;
+use super::stepper::Decision;
 use super::task::{ContinuousTask, Sensing, TaskKind};
 use crate::error::SimError;
 
@@ -199,12 +200,12 @@ impl ContinuousTask {
                 None => self.sensing(p),
             })
             .fold(Sensing::NONE, Sensing::union);
-        let mut decide = |i: usize, r: &[f32], out: &mut [u16; 2]| match &diagrams[i] {
+        let mut decide = |i: usize, r: &[f32], c: &mut Decision| match &diagrams[i] {
             Some(d) => {
-                d.decide(r, out);
+                d.decide(r, &mut c.out);
                 0
             }
-            None => self.decide(programs[i], r, out),
+            None => self.decide(programs[i], r, &mut c.out),
         };
         self.fitness_with(programs, key, sensing, &mut decide)
     }

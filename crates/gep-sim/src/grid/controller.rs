@@ -61,7 +61,8 @@ pub fn genome_with(
 /// A phenotype as a grid controller: the move (and active gene) for each sensor mask,
 /// computed on first use and remembered.
 pub struct GridController<'p> {
-    phenotype: &'p Phenotype,
+    /// None: every mask's move is known (a network's table).
+    phenotype: Option<&'p Phenotype>,
     table: [u8; 256],
 }
 
@@ -71,8 +72,17 @@ impl<'p> GridController<'p> {
     /// A controller for `phenotype` (of a genome from [`genome`]).
     pub fn new(phenotype: &'p Phenotype) -> Self {
         GridController {
-            phenotype,
+            phenotype: Some(phenotype),
             table: [UNKNOWN; 256],
+        }
+    }
+
+    /// A controller whose move for mask m is `moves(m)` (a [`Move`] as its index, 4 for no
+    /// action), every mask known in advance (gene 0).
+    pub fn of_moves(moves: impl Fn(u8) -> u8) -> GridController<'static> {
+        GridController {
+            phenotype: None,
+            table: std::array::from_fn(|m| moves(m as u8) & 7),
         }
     }
 
@@ -87,8 +97,10 @@ impl<'p> GridController<'p> {
     #[inline]
     pub fn decide(&mut self, mask: u8) -> (Option<Move>, usize) {
         let mut e = self.table[mask as usize];
-        if e == UNKNOWN {
-            let (v, gene) = self.phenotype.eval_traced(&GridPrimitives, &mask);
+        if e == UNKNOWN
+            && let Some(p) = self.phenotype
+        {
+            let (v, gene) = p.eval_traced(&GridPrimitives, &mask);
             let m = v.action().map_or(4, |m| m as u8);
             e = m | ((gene.min(31) as u8) << 3);
             self.table[mask as usize] = e;

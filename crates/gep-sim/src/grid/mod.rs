@@ -4,12 +4,14 @@
 
 mod controller;
 mod heading;
+mod neural;
 mod render;
 mod room;
 mod semantics;
 mod task;
 
 pub use controller::{GridController, genome, genome_with};
+pub use neural::{NETWORK_INPUTS, NETWORK_OUTPUTS, network_controller, network_input};
 pub use heading::{BackMove, Heading, HeadingModel};
 pub use render::{render_ascii, render_room_svg};
 pub use room::{BUILTIN_ROOMS, Room, Start};

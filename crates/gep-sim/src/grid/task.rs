@@ -253,7 +253,7 @@ impl WallFollowing {
     }
 
     /// Runs every start with `controller`, as [`run_observed`](Self::run_observed) does.
-    fn run_controlled(
+    pub(super) fn run_controlled(
         &self,
         mut controller: GridController<'_>,
         mut observe: impl FnMut(usize, GridStep),
