@@ -63,6 +63,9 @@ pub struct Config {
     /// Tree GP (`algorithm.kind = "gp"`): depth limit, initial depths, crossover.
     #[serde(default)]
     pub gp: Option<GpSection>,
+    /// Networks (`algorithm.kind = "neural"`, beyond the study): hidden units and optimiser.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub neural: Option<crate::neural::NeuralSection>,
 }
 
 /// Tree GP's parameters beside the node limit (`algorithm.head`); Koza's defaults.
@@ -112,6 +115,10 @@ fn one() -> usize {
     1
 }
 
+fn is_zero(n: &usize) -> bool {
+    *n == 0
+}
+
 fn one_u64() -> u64 {
     1
 }
@@ -150,6 +157,9 @@ pub enum AlgorithmKind {
     Independent,
     /// Koza-style tree GP (the study's baseline): `head` is the most nodes a tree may have.
     Gp,
+    /// A network of one hidden layer evolved by OpenAI-ES or CMA-ES (`[neural]`; beyond the
+    /// study): no head, no genes.
+    Neural,
 }
 
 /// The algorithm section.
@@ -158,7 +168,8 @@ pub enum AlgorithmKind {
 pub struct AlgorithmSection {
     /// unigenic, multigenic, linker-evolution, regulated or independent.
     pub kind: AlgorithmKind,
-    /// Head length h of every gene.
+    /// Head length h of every gene (none for `neural`).
+    #[serde(default, skip_serializing_if = "is_zero")]
     pub head: usize,
     /// Number of genes. Default: 1 (unigenic), 2 (multigenic, LE, independent), 3 (regulated).
     #[serde(default)]
@@ -284,6 +295,12 @@ impl Config {
             ));
         }
         let mut config: Config = toml::from_str(text).map_err(|e| toml_error(text, &e))?;
+        // a GEP algorithm has a head length (a network has none)
+        if config.algorithm.kind != AlgorithmKind::Neural
+            && doc.get("algorithm").and_then(|a| a.get("head")).is_none()
+        {
+            return Err("key `algorithm`: missing field `head`".into());
+        }
         if let (Some(robot), Some(toml::Value::Table(given))) =
             (&mut config.robot, doc.get("robot"))
         {

@@ -546,6 +546,21 @@ impl RunBatch<'_> {
             return self.evolve_team(team, (k, seed), sink);
         }
         let progress = (self.pb, self.stop);
+        if let Some(spec) = &self.exp.neural {
+            let run = (k, seed);
+            let (exp, observe) = (self.exp, self.observe);
+            return match self.live {
+                None => crate::neural::run::evolve_one(exp, spec, sink, run, progress, prior_run, observe),
+                Some((live, prefix)) => {
+                    let mut tee = crate::live::LiveTee {
+                        inner: sink,
+                        live,
+                        prefix,
+                    };
+                    crate::neural::run::evolve_one(exp, spec, &mut tee, run, progress, prior_run, observe)
+                }
+            };
+        }
         let Some((live, prefix)) = self.live else {
             return evolve_one(
                 self.exp,

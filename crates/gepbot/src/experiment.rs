@@ -192,6 +192,9 @@ pub struct Experiment {
     /// The sample tables the sensors read (`noise.table`), each once: what a run file
     /// records beside its config.
     pub sample_tables: Vec<SampleTableText>,
+    /// A network and its optimiser instead of GEP (`kind = "neural"`); `genome` is then a
+    /// one-gene placeholder no run evolves.
+    pub neural: Option<crate::neural::NeuralSpec>,
 }
 
 /// A sample table as an experiment read it.
@@ -280,6 +283,22 @@ pub fn is_grid_world(name: &str) -> bool {
 
 fn algorithm(c: &Config) -> Result<(Algorithm, usize), ConfigError> {
     let a = &c.algorithm;
+    if a.kind == AlgorithmKind::Neural {
+        for (key, given) in [
+            ("algorithm.head", a.head != 0),
+            ("algorithm.genes", a.genes.is_some()),
+            ("algorithm.linker", a.linker.is_some()),
+            ("algorithm.set", !a.set.is_empty()),
+        ] {
+            if given {
+                return Err(bad(
+                    key,
+                    "a network has no genes: remove it (kind = \"neural\" reads [neural])",
+                ));
+            }
+        }
+        return Ok((Algorithm::Unigenic, 1));
+    }
     let default_genes = match a.kind {
         AlgorithmKind::Unigenic | AlgorithmKind::Gp => 1,
         AlgorithmKind::Regulated => 3,
@@ -288,7 +307,7 @@ fn algorithm(c: &Config) -> Result<(Algorithm, usize), ConfigError> {
     // head and genes are in their ranges (limits::RANGES)
     let genes = a.genes.unwrap_or(default_genes);
     let alg = match a.kind {
-        AlgorithmKind::Unigenic | AlgorithmKind::Gp => {
+        AlgorithmKind::Unigenic | AlgorithmKind::Gp | AlgorithmKind::Neural => {
             if genes != 1 {
                 return Err(bad(
                     "algorithm.genes",
@@ -450,7 +469,9 @@ pub fn resolve_recorded(
     limits::check_ranges(c)?;
     let mut sample_tables = Vec::new();
     let (alg, genes) = algorithm(c)?;
-    let head = c.algorithm.head;
+    let neural = c.algorithm.kind == AlgorithmKind::Neural;
+    // a network's placeholder genome: one gene of head 1, never evolved
+    let head = if neural { 1 } else { c.algorithm.head };
     let (genome, task) = match load_world(c, base)? {
         WorldChoice::Grid(room) => {
             for (key, set) in [
@@ -496,15 +517,16 @@ pub fn resolve_recorded(
             let mode = c.control.unwrap_or(ControlMode::actions(2.0));
             let robot = c.robot.unwrap_or_default();
             check_robot(&robot, mode)?;
-            if matches!(alg, Algorithm::Independent)
-                != matches!(mode, ControlMode::DifferentialDrive)
+            if !neural
+                && matches!(alg, Algorithm::Independent)
+                    != matches!(mode, ControlMode::DifferentialDrive)
             {
                 return Err(bad(
                     "control.kind",
                     "differential-drive goes with algorithm kind = \"independent\" (one gene per wheel), and only with it",
                 ));
             }
-            if matches!(mode, ControlMode::DifferentialDrive) && genes != 2 {
+            if !neural && matches!(mode, ControlMode::DifferentialDrive) && genes != 2 {
                 return Err(bad(
                     "algorithm.genes",
                     "differential drive needs 2 genes, one per wheel",
@@ -560,6 +582,30 @@ pub fn resolve_recorded(
         .team
         .as_ref()
         .is_some_and(|t| t.control == TeamControl::Coevolved);
+    if coevolved && neural {
+        return Err(bad(
+            "team.control",
+            "co-evolution evolves one GEP population per role, and kind = \"neural\" evolves one network: give control = \"homogeneous\"",
+        ));
+    }
+    let neural = match (neural, &c.neural) {
+        (true, section) => {
+            let (inputs, outputs) = crate::neural::io_of(&task);
+            Some(crate::neural::resolve(
+                section.as_ref(),
+                inputs,
+                outputs,
+                engine.population,
+            )?)
+        }
+        (false, Some(_)) => {
+            return Err(bad(
+                "neural",
+                "[neural] is for algorithm kind = \"neural\" (a network); remove it",
+            ));
+        }
+        (false, None) => None,
+    };
     if coevolved && variation.is_some() {
         return Err(bad(
             "team.control",
@@ -573,6 +619,7 @@ pub fn resolve_recorded(
         tests,
         engine,
         sample_tables,
+        neural,
     };
     limits::check(c, &exp)?;
     Ok(exp)

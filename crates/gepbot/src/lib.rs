@@ -14,6 +14,7 @@ pub mod limits;
 pub mod live;
 #[cfg(test)]
 mod malformed_inputs;
+pub mod neural;
 pub mod output;
 pub mod plots;
 pub mod reproduction;

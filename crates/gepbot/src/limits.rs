@@ -100,6 +100,25 @@ pub const RANGES: &[Range] = &[
     closed("algorithm.head", 1.0, 1000.0, "a head length", "4 to 16"),
     closed("algorithm.genes", 1.0, 100.0, "a gene count", "1 to 4"),
     closed(
+        "neural.hidden",
+        1.0,
+        gep_sim::network::MAX_HIDDEN as f64,
+        "hidden units of a network (beyond the study)",
+        "50 (evorobotpy2's default); 10 in the neural arms",
+    ),
+    positive(
+        "neural.sigma",
+        1000.0,
+        "the spread of a network's samples (OpenAI-ES's noiseStdDev, CMA-ES's σ0)",
+        "0.02 (OpenAI-ES), 0.5 (CMA-ES)",
+    ),
+    positive(
+        "neural.step_size",
+        100.0,
+        "OpenAI-ES's Adam step size",
+        "0.01 (evorobotpy2's default)",
+    ),
+    closed(
         "terminals.constants[]",
         -MAX_NUMBER,
         MAX_NUMBER,
@@ -439,6 +458,11 @@ pub fn check_ranges(c: &Config) -> Result<(), ConfigError> {
         ("evolution.generations", c.evolution.generations as u64),
         ("algorithm.head", c.algorithm.head as u64),
     ] {
+        // a network has no head
+        let headless = c.algorithm.kind == crate::config::AlgorithmKind::Neural;
+        if key == "algorithm.head" && headless {
+            continue;
+        }
         if let Some(r) = range(key)
             && (v > i64::MAX as u64 || !r.holds(v as f64))
         {

@@ -4,6 +4,7 @@
 use gep_core::Phenotype;
 use gep_sim::continuous::{self, NoiseKey};
 use gep_sim::grid::GridStep;
+use gep_sim::network::Controller;
 use serde::Serialize;
 
 use crate::experiment::Task;
@@ -78,12 +79,20 @@ pub fn replay(task: &Task, p: &Phenotype, key: NoiseKey) -> Replay {
 /// As [`replay`], for a heterogeneous team: member i runs `programs[i]` (one program: every
 /// member runs it).
 pub fn replay_members(task: &Task, programs: &[&Phenotype], key: NoiseKey) -> Replay {
+    let controllers: Vec<Controller<'_>> =
+        programs.iter().map(|p| Controller::Program(p)).collect();
+    replay_controllers(task, &controllers, key)
+}
+
+/// As [`replay_members`], for controllers of any kind (a network's: one member, whose
+/// every step is gene 0).
+pub fn replay_controllers(task: &Task, programs: &[Controller<'_>], key: NoiseKey) -> Replay {
     let p = programs[0];
     match task {
         Task::Grid(t) => {
             let room = t.room();
             let mut steps: Vec<Vec<GridStep>> = vec![Vec::new(); room.starts().len()];
-            let outcomes = t.run_observed(p, |i, st| steps[i].push(st));
+            let outcomes = t.controller_run_observed(p, |i, st| steps[i].push(st));
             let mut gene_use = vec![0; p.genes()];
             for st in steps.iter().flatten() {
                 gene_use[st.gene.min(p.genes() - 1)] += 1;
@@ -157,7 +166,7 @@ pub fn replay_members(task: &Task, programs: &[&Phenotype], key: NoiseKey) -> Re
             } else {
                 &homogeneous[..]
             };
-            let trials = t.team_trials(members, key, &mut record);
+            let trials = t.controller_trials(members, key, &mut record);
             let outcomes = &trials.outcomes[0];
             for (frames, start) in all.iter_mut().zip(&t.world().starts) {
                 frames.insert(

@@ -1,0 +1,271 @@
+//! One neural run into a run file: each generation's record (the best network as its
+//! weights), then the optimiser's state as the final population, the best network's replay
+//! and the run's summary, as a GEP run writes them; a run resumes from that state.
+
+use anyhow::anyhow;
+use gep_core::rng::{Purpose, stream};
+use gep_core::{GenerationRecord, Problem};
+use gep_runfile::topics::{RunTopic, run_prefix};
+use gep_runfile::{PopulationMessage, RunData, Sink, SummaryMessage, Time};
+use gep_sim::continuous::NoiseKey;
+use gep_sim::network::{Controller, Network};
+use rayon::prelude::*;
+
+use super::cma_es::CmaEs;
+use super::openai_es::OpenAiEs;
+use super::{NeuralSpec, OptimiserKind, decode, encode, fitness};
+use crate::evolution::{Observer, REPLAY_GAP};
+use crate::experiment::Experiment;
+use crate::output;
+use crate::signals::Stop;
+use crate::simulate::{replay_controllers, write_scene};
+
+/// The search of a run: one of the optimisers.
+pub enum Search {
+    /// OpenAI-ES.
+    OpenaiEs(OpenAiEs),
+    /// CMA-ES.
+    CmaEs(CmaEs),
+}
+
+impl Search {
+    /// The search of `spec` for the run seeded `seed`: its centre (mean) the Xavier
+    /// initialisation drawn from `stream(seed, 0, 0, Init)`.
+    pub fn new(spec: &NeuralSpec, seed: u64) -> Self {
+        let start = super::xavier(spec, &mut stream(seed, 0, 0, Purpose::Init));
+        match spec.optimiser {
+            OptimiserKind::OpenaiEs => Search::OpenaiEs(OpenAiEs::new(
+                start,
+                spec.sigma,
+                spec.step_size,
+                spec.weight_decay,
+                spec.population / 2,
+            )),
+            OptimiserKind::CmaEs => Search::CmaEs(CmaEs::new(start, spec.sigma, spec.population)),
+        }
+    }
+
+    /// The candidates of `generation`.
+    pub fn ask(&mut self, seed: u64, generation: u64) -> Vec<Vec<f64>> {
+        match self {
+            Search::OpenaiEs(s) => s.ask(seed, generation),
+            Search::CmaEs(s) => s.ask(seed, generation),
+        }
+    }
+
+    /// The update by the candidates' fitness.
+    pub fn tell(&mut self, fitness: &[f64]) {
+        match self {
+            Search::OpenaiEs(s) => s.tell(fitness),
+            Search::CmaEs(s) => s.tell(fitness),
+        }
+    }
+
+    /// The state to resume from.
+    pub fn state(&self) -> Vec<Vec<f64>> {
+        match self {
+            Search::OpenaiEs(s) => s.state(),
+            Search::CmaEs(s) => s.state(),
+        }
+    }
+
+    /// Restores [`Search::state`].
+    pub fn restore(&mut self, state: &[Vec<f64>]) -> Option<()> {
+        match self {
+            Search::OpenaiEs(s) => s.restore(state),
+            Search::CmaEs(s) => s.restore(state),
+        }
+    }
+}
+
+/// The fitness of each candidate of generation `generation` of the run seeded `seed`, in
+/// order (on the threads of the current pool: the values do not depend on how many).
+pub fn evaluate(
+    exp: &Experiment,
+    spec: &NeuralSpec,
+    candidates: &[Vec<f64>],
+    (seed, generation): (u64, u64),
+) -> anyhow::Result<Vec<f64>> {
+    let key = NoiseKey { seed, generation };
+    candidates
+        .par_iter()
+        .map(|w| Ok(fitness(&exp.task, &spec.network(w.clone())?, key)))
+        .collect()
+}
+
+/// The description of a network in a generation record (its `best_expression`).
+pub fn describe(spec: &NeuralSpec) -> String {
+    format!(
+        "network {} ({} weights, tanh hidden layer)",
+        spec.topology(),
+        spec.weights()
+    )
+}
+
+/// Evolves neural run `k` with its seed into `writer`, continuing `prior` if given.
+pub fn evolve_one(
+    exp: &Experiment,
+    spec: &NeuralSpec,
+    writer: &mut impl Sink,
+    (k, seed): (usize, u64),
+    (pb, stop): (&output::Progress, &Stop),
+    prior: Option<&RunData>,
+    observe: Option<Observer<'_>>,
+) -> anyhow::Result<SummaryMessage> {
+    let success = exp.task.success();
+    let carries_best = !exp.task.varies_by_generation();
+    let mut search = Search::new(spec, seed);
+    let mut best: Option<(f64, Vec<f64>)> = None;
+    let mut first_success = None;
+    let mut next = 0;
+    let mut last: Option<GenerationRecord> = None;
+    let mut last_fitness: Vec<f64> = Vec::new();
+    if let Some((run, pop)) = prior.and_then(|r| r.population.as_ref().map(|p| (r, p))) {
+        // copy the recorded generations byte for byte, then go on from the recorded state
+        for (_, m) in run.verbatim.iter().filter(|(g, _)| *g <= pop.generation) {
+            writer.raw(&m.topic, &m.schema, m.log_time, m.data.clone())?;
+        }
+        for g in run.generations.iter().take_while(|g| g.generation <= pop.generation) {
+            if first_success.is_none() && g.best >= success {
+                first_success = Some((g.generation, g.evaluations));
+            }
+            pb.skip(1);
+        }
+        writer.flush()?;
+        let state: Option<Vec<Vec<f64>>> = pop.chromosomes.iter().map(decode).collect();
+        state
+            .and_then(|s| search.restore(&s))
+            .ok_or_else(|| anyhow!("run {k}: the recorded population is no state of this config's {} optimiser of {} weights", match spec.optimiser { OptimiserKind::OpenaiEs => "OpenAI-ES", OptimiserKind::CmaEs => "CMA-ES" }, spec.weights()))?;
+        let recorded = run.best.iter().rfind(|b| b.generation <= pop.generation);
+        let record = run.generations.iter().rfind(|g| g.generation <= pop.generation);
+        if let (Some(b), Some(g)) = (recorded, record) {
+            let weights = decode(&b.chromosome)
+                .ok_or_else(|| anyhow!("run {k}: the recorded best is no network"))?;
+            best = Some((g.best, weights.clone()));
+            last = Some(record_of(spec, g.generation, (g.best, &weights), &pop.fitness, g.evaluations, g.successes));
+        }
+        last_fitness = pop.fitness.clone();
+        next = pop.generation + 1;
+    }
+    let tick = std::time::Instant::now();
+    let mut evaluations = next as u64 * spec.population as u64;
+    for g in next..exp.engine.generations {
+        if stop.requested() || last.as_ref().is_some_and(|l| exp.engine.target.is_some_and(|t| l.best >= t)) {
+            break;
+        }
+        let candidates = search.ask(seed, g as u64);
+        let f = evaluate(exp, spec, &candidates, (seed, g as u64))?;
+        evaluations += candidates.len() as u64;
+        let (i, &top) = f
+            .iter()
+            .enumerate()
+            .fold((0, &f[0]), |b, (i, v)| if *v > *b.1 { (i, v) } else { b });
+        match &best {
+            Some((b, _)) if carries_best && *b >= top => {}
+            _ => best = Some((top, candidates[i].clone())),
+        }
+        let (b, w) = best.as_ref().expect("a best after a generation");
+        let successes = f.iter().filter(|&&v| v >= success).count();
+        let r = record_of(spec, g, (*b, w), &f, evaluations, successes);
+        writer.generation(k, seed, &r)?;
+        if let Some(o) = observe {
+            o(k, &r);
+        }
+        if first_success.is_none() && r.best >= success {
+            first_success = Some((r.generation, r.evaluations));
+        }
+        let rate = evaluations as f64 / tick.elapsed().as_secs_f64().max(1e-9);
+        pb.generation(k, r.generation, r.best, rate);
+        search.tell(&f);
+        last_fitness = f;
+        last = Some(r);
+    }
+    let last = last.ok_or_else(|| anyhow!("run {k} produced no generation"))?;
+    let t = Time::from_secs(last.generation as f64);
+    let state = search.state();
+    writer.record(
+        &RunTopic::Population.of(k),
+        t.nanos(),
+        &PopulationMessage {
+            timestamp: t,
+            run: k,
+            generation: last.generation,
+            chromosomes: state.iter().map(|s| encode(s)).collect(),
+            sizes: vec![spec.weights(); last_fitness.len()],
+            fitness: last_fitness,
+        },
+    )?;
+    let net = spec.network(decode(&last.best_chromosome).expect("encoded above"))?;
+    let key = NoiseKey {
+        seed,
+        generation: last.generation as u64,
+    };
+    let r = replay_controllers(&exp.task, &[Controller::Network(&net)], key);
+    let start = exp.engine.generations as f64 + REPLAY_GAP;
+    write_scene(writer, &run_prefix(k), &exp.task, &r, 1000, start)?;
+    let tests = exp
+        .tests
+        .iter()
+        .map(|t| (t.world_name(), fitness(t, &net, NoiseKey::default())))
+        .collect();
+    let summary = SummaryMessage {
+        timestamp: t,
+        run: k,
+        seed,
+        best: last.best,
+        generations: last.generation + 1,
+        evaluations: last.evaluations,
+        computed: last.computed,
+        first_success: first_success.map(|f| f.0),
+        evaluations_to_success: first_success.map(|f| f.1),
+        tests,
+        gene_use: r.gene_use.clone(),
+        interrupted: stop.requested(),
+    };
+    writer.record(&RunTopic::Summary.of(k), t.nanos(), &summary)?;
+    writer.flush()?;
+    Ok(summary)
+}
+
+/// The record of generation `g`: the best network (its fitness and weights) and the
+/// statistics of the generation's samples `f`.
+fn record_of(
+    spec: &NeuralSpec,
+    g: usize,
+    (best, weights): (f64, &[f64]),
+    f: &[f64],
+    evaluations: u64,
+    successes: usize,
+) -> GenerationRecord {
+    use gep_core::stats::{mean, median};
+    let worst = f.iter().copied().fold(f64::INFINITY, f64::min);
+    let best_index = f
+        .iter()
+        .enumerate()
+        .fold(0, |b, (i, v)| if *v > f[b] { i } else { b });
+    GenerationRecord {
+        generation: g,
+        best,
+        mean: mean(f),
+        median: median(f),
+        worst: if f.is_empty() { best } else { worst },
+        best_index,
+        best_chromosome: encode(weights),
+        best_karva: String::new(),
+        best_expression: describe(spec),
+        best_orf_lengths: Vec::new(),
+        mean_size: spec.weights() as f64,
+        terminal_roots: 0,
+        evaluations,
+        computed: evaluations,
+        successes,
+        linker_usage: Vec::new(),
+        linker_usage_successful: Vec::new(),
+        mutation_effect: None,
+    }
+}
+
+/// The network a recorded best holds, for its experiment.
+pub fn network_of(spec: &NeuralSpec, c: &gep_core::Chromosome) -> anyhow::Result<Network> {
+    spec.network_of(c)
+}
