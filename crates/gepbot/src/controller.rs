@@ -112,7 +112,12 @@ impl Controller {
                 (members, Some(r))
             }
         };
-        for c in std::iter::once(&best.chromosome).chain(&members) {
+        if let Some(spec) = &exp.neural {
+            spec.network_of(&best.chromosome)
+                .map_err(|e| anyhow!("{}: {e}", path.display()))?;
+        }
+        let gep = exp.neural.is_none();
+        for c in std::iter::once(&best.chromosome).chain(&members).filter(|_| gep) {
             c.validate(&exp.genome).map_err(|e| {
                 anyhow!(
                     "{}: the recorded chromosome does not fit the config: {e}",
@@ -222,6 +227,12 @@ impl Controller {
     pub fn given(text: &str, config_path: &Path) -> anyhow::Result<Self> {
         let config = Config::load(config_path)?;
         let exp = resolve_file(&config, config_path, &[])?;
+        if exp.neural.is_some() {
+            anyhow::bail!(
+                "--chromosome: {} evolves networks (algorithm.kind = \"neural\"), whose weights a run file records; give the run file instead",
+                config_path.display()
+            );
+        }
         let chromosome = Chromosome::parse(text, &exp.genome, Vec::new())
             .map_err(|e| anyhow!("--chromosome: {e}"))?;
         let phenotype =
@@ -273,6 +284,12 @@ impl Controller {
         let partial = (self.partial.iter())
             .map(|p| format!("gepbot: partial: {}", crate::output::terminal(p)));
         damaged.chain(trailing).chain(partial).collect()
+    }
+
+    /// Its network, when its experiment evolves networks (`kind = "neural"`).
+    pub fn network(&self) -> Option<gep_sim::network::Network> {
+        let spec = self.exp.neural.as_ref()?;
+        spec.network_of(&self.best.chromosome).ok()
     }
 
     /// The expressed chromosome.

@@ -7,7 +7,7 @@ use gep_core::{LinkerPrograms, Phenotype};
 
 use crate::cli::ExportArgs;
 use gep_runfile::files;
-use gepbot::codegen::{Provenance, export, vectors};
+use gepbot::codegen::{Provenance, export, export_network, network_vectors, vectors};
 use gepbot::controller::Controller;
 
 /// Runs the command.
@@ -27,7 +27,7 @@ pub fn run(a: ExportArgs) -> anyhow::Result<()> {
     for note in c.damage_notes() {
         eprintln!("{note}");
     }
-    let p = c.phenotype();
+    let network = c.network();
     let role = match c.role {
         Some(r) => format!(
             " (role {} of co-evolved team-run {})",
@@ -47,13 +47,25 @@ pub fn run(a: ExportArgs) -> anyhow::Result<()> {
         fitness: c.best.fitness,
         expression: c.best.expression.clone(),
     };
-    let code = export(&c.exp.task, &p, a.lang, &why, a.main)?;
+    // a network (kind = "neural"): its weights as constants and its forward pass
+    let (code, text) = match &network {
+        Some(net) => (
+            export_network(&c.exp.task, net, a.lang, &why, a.main),
+            a.vectors.as_ref().map(|_| network_vectors(&c.exp.task, net, 1000)),
+        ),
+        None => {
+            let p = c.phenotype();
+            (
+                export(&c.exp.task, &p, a.lang, &why, a.main)?,
+                a.vectors.as_ref().map(|_| vectors(&c.exp.task, &p, 1000)),
+            )
+        }
+    };
     match &a.out {
         Some(out) => files::write_new(out, code.as_bytes(), &[&a.file], a.force)?,
         None => print!("{code}"),
     }
-    if let Some(v) = &a.vectors {
-        let text = vectors(&c.exp.task, &p, 1000);
+    if let (Some(v), Some(text)) = (&a.vectors, text) {
         files::write_new(v, text.as_bytes(), &[&a.file], a.force)?;
     }
     Ok(())

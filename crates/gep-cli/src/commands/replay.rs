@@ -12,7 +12,8 @@ use gepbot::config::Physics;
 use gepbot::controller::Controller;
 use gepbot::experiment::Task;
 use gepbot::output::{terminal, terminal_path};
-use gepbot::simulate::{picture, replay_members, write_replay_file};
+use gep_sim::network::Controller::Network;
+use gepbot::simulate::{picture, replay_controllers, replay_members, write_replay_file};
 
 /// Runs the command.
 pub fn run(a: ReplayArgs) -> anyhow::Result<()> {
@@ -84,9 +85,14 @@ pub fn run(a: ReplayArgs) -> anyhow::Result<()> {
         && a.world.is_none()
         && a.noise.is_none()
         && (!a.dynamic || recorded_dynamic);
-    let team = c.team();
+    // a network's experiment (kind = "neural") records weights, not a chromosome
+    let network = c.network();
+    let team = if network.is_some() { Vec::new() } else { c.team() };
     let members: Vec<&gep_core::Phenotype> = team.iter().collect();
-    let r = replay_members(&task, &members, c.noise_key());
+    let r = match &network {
+        Some(net) => replay_controllers(&task, &[Network(net)], c.noise_key()),
+        None => replay_members(&task, &members, c.noise_key()),
+    };
     if checked && r.fitness != best.fitness {
         bail!(
             "{}: replayed fitness {} differs from the recorded {} ({}, generation {}): the file and this gepbot disagree",
@@ -126,6 +132,9 @@ pub fn run(a: ReplayArgs) -> anyhow::Result<()> {
         if r.trials.len() > 1 {
             j["trials"] = serde_json::json!(r.trials);
         }
+        if let Some(net) = &network {
+            j["weights"] = serde_json::json!(net.weights());
+        }
         if !c.partial.is_empty() {
             j["partial"] = serde_json::json!(c.partial);
         }
@@ -154,7 +163,13 @@ pub fn run(a: ReplayArgs) -> anyhow::Result<()> {
         (Some(_), None) => println!("run {} generation {} in {shown}", a.run, best.generation),
         (None, _) => println!("the given chromosome in {shown}"),
     }
-    if c.members.is_empty() {
+    if let Some(net) = &network {
+        println!("controller: {}", terminal(&best.expression));
+        println!(
+            "weights: {} (`gepbot export --lang c|rust|python` writes them out)",
+            net.weights().len()
+        );
+    } else if c.members.is_empty() {
         println!("controller: {}", terminal(&best.expression));
         println!("chromosome: {}", terminal(&best.karva));
     }

@@ -9,6 +9,7 @@
 
 mod c;
 mod escape;
+mod network;
 mod python;
 mod rust;
 #[cfg(test)]
@@ -25,6 +26,7 @@ use gep_sim::grid::{ACTIONS, GridController, SENSORS, WallFollowing};
 
 use crate::experiment::Task;
 
+pub use network::{export_network, network_vectors};
 pub use vectors::vectors;
 
 /// A target language.
