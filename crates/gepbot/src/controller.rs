@@ -117,7 +117,10 @@ impl Controller {
                 .map_err(|e| anyhow!("{}: {e}", path.display()))?;
         }
         let gep = exp.neural.is_none();
-        for c in std::iter::once(&best.chromosome).chain(&members).filter(|_| gep) {
+        for c in std::iter::once(&best.chromosome)
+            .chain(&members)
+            .filter(|_| gep)
+        {
             c.validate(&exp.genome).map_err(|e| {
                 anyhow!(
                     "{}: the recorded chromosome does not fit the config: {e}",

@@ -550,14 +550,18 @@ impl RunBatch<'_> {
             let run = (k, seed);
             let (exp, observe) = (self.exp, self.observe);
             return match self.live {
-                None => crate::neural::run::evolve_one(exp, spec, sink, run, progress, prior_run, observe),
+                None => crate::neural::run::evolve_one(
+                    exp, spec, sink, run, progress, prior_run, observe,
+                ),
                 Some((live, prefix)) => {
                     let mut tee = crate::live::LiveTee {
                         inner: sink,
                         live,
                         prefix,
                     };
-                    crate::neural::run::evolve_one(exp, spec, &mut tee, run, progress, prior_run, observe)
+                    crate::neural::run::evolve_one(
+                        exp, spec, &mut tee, run, progress, prior_run, observe,
+                    )
                 }
             };
         }

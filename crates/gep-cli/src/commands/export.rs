@@ -51,7 +51,9 @@ pub fn run(a: ExportArgs) -> anyhow::Result<()> {
     let (code, text) = match &network {
         Some(net) => (
             export_network(&c.exp.task, net, a.lang, &why, a.main),
-            a.vectors.as_ref().map(|_| network_vectors(&c.exp.task, net, 1000)),
+            a.vectors
+                .as_ref()
+                .map(|_| network_vectors(&c.exp.task, net, 1000)),
         ),
         None => {
             let p = c.phenotype();

@@ -8,11 +8,11 @@ use gep_sim::grid::render_ascii;
 
 use crate::cli::ReplayArgs;
 use gep_runfile::files;
+use gep_sim::network::Controller::Network;
 use gepbot::config::Physics;
 use gepbot::controller::Controller;
 use gepbot::experiment::Task;
 use gepbot::output::{terminal, terminal_path};
-use gep_sim::network::Controller::Network;
 use gepbot::simulate::{picture, replay_controllers, replay_members, write_replay_file};
 
 /// Runs the command.
@@ -87,7 +87,11 @@ pub fn run(a: ReplayArgs) -> anyhow::Result<()> {
         && (!a.dynamic || recorded_dynamic);
     // a network's experiment (kind = "neural") records weights, not a chromosome
     let network = c.network();
-    let team = if network.is_some() { Vec::new() } else { c.team() };
+    let team = if network.is_some() {
+        Vec::new()
+    } else {
+        c.team()
+    };
     let members: Vec<&gep_core::Phenotype> = team.iter().collect();
     let r = match &network {
         Some(net) => replay_controllers(&task, &[Network(net)], c.noise_key()),

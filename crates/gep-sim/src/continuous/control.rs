@@ -132,7 +132,12 @@ impl ControlMode {
 
     /// Sets the wheels' speeds `[left, right]` (m/s) and the velocities they give; no turn.
     #[inline]
-    pub fn drive_wheels(&self, robot: &RobotParams, state: &mut RobotState, wheels: [f32; 2]) -> f32 {
+    pub fn drive_wheels(
+        &self,
+        robot: &RobotParams,
+        state: &mut RobotState,
+        wheels: [f32; 2],
+    ) -> f32 {
         [state.left, state.right] = wheels;
         state.v = 0.5 * (state.left + state.right);
         state.omega = (state.right - state.left) / robot.wheel_base;

@@ -28,7 +28,12 @@ pub(super) enum Brain<'a> {
 impl Brain<'_> {
     /// The decision on `readings` (the gene that made it: 0 for a network).
     #[inline(always)]
-    pub(super) fn decide(&mut self, t: &ContinuousTask, readings: &[f32], d: &mut Decision) -> usize {
+    pub(super) fn decide(
+        &mut self,
+        t: &ContinuousTask,
+        readings: &[f32],
+        d: &mut Decision,
+    ) -> usize {
         match self {
             Brain::Program(p) => t.decide(p, readings, &mut d.out),
             Brain::Network {
@@ -117,7 +122,9 @@ impl ContinuousTask {
         let members = if self.is_team() { self.team.size } else { 1 };
         let controllers = vec![Controller::Network(net); members];
         if self.physics == Physics::Dynamic {
-            return self.controller_trials(&controllers, key, |_, _, _| {}).fitness;
+            return self
+                .controller_trials(&controllers, key, |_, _, _| {})
+                .fitness;
         }
         let mut brains = self.brains(&controllers);
         let mut decide = |i: usize, r: &[f32], d: &mut Decision| brains[i].decide(self, r, d);
@@ -173,9 +180,13 @@ mod tests {
         w[nh * (ni + 1)] = 1.0;
         let net = Network::new(ni, nh, no, w).unwrap();
         let fit = t.network_fitness_under(&net, NoiseKey::default());
-        let observed = t.controller_trials(&[Controller::Network(&net)], NoiseKey::default(), |_, _, r| {
-            assert_eq!(r.action, [0, 0]);
-        });
+        let observed = t.controller_trials(
+            &[Controller::Network(&net)],
+            NoiseKey::default(),
+            |_, _, r| {
+                assert_eq!(r.action, [0, 0]);
+            },
+        );
         assert_eq!(fit, observed.fitness, "observed and unobserved agree");
         assert!(fit != 0.0);
     }
@@ -193,15 +204,22 @@ mod tests {
         let net = Network::new(ni, nh, no, w).unwrap();
         let mut moved = 0.0f32;
         let mut last = None;
-        t.controller_trials(&[Controller::Network(&net)], NoiseKey::default(), |_, _, r| {
-            assert_eq!(r.action, [NO_TERMINAL; 2]);
-            if let Some(p) = last {
-                let p: super::super::Pose = p;
-                moved += (r.pose.x - p.x).hypot(r.pose.y - p.y);
-                assert!((r.pose.theta - p.theta).abs() < 1e-6 || r.collided, "no turn");
-            }
-            last = Some(r.pose);
-        });
+        t.controller_trials(
+            &[Controller::Network(&net)],
+            NoiseKey::default(),
+            |_, _, r| {
+                assert_eq!(r.action, [NO_TERMINAL; 2]);
+                if let Some(p) = last {
+                    let p: super::super::Pose = p;
+                    moved += (r.pose.x - p.x).hypot(r.pose.y - p.y);
+                    assert!(
+                        (r.pose.theta - p.theta).abs() < 1e-6 || r.collided,
+                        "no turn"
+                    );
+                }
+                last = Some(r.pose);
+            },
+        );
         assert!(moved > 0.0);
     }
 }

@@ -456,9 +456,8 @@ impl ContinuousTask {
             if self.cycle_ends(&mut m, step, steps) {
                 break;
             }
-            let act = self.sense_decide(&mut m, &mut crew, (0, &[]), sensing, |r, d| {
-                decide(0, r, d)
-            });
+            let act =
+                self.sense_decide(&mut m, &mut crew, (0, &[]), sensing, |r, d| decide(0, r, d));
             let adv = crew.0.advance(act.v, act.omega, act.turn, self.robot.dt);
             m.state.pose = crew.0.pose();
             self.score(&mut m, (0, &[]), act, adv, step, &mut eaten, &mut observe);

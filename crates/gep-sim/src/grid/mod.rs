@@ -11,8 +11,8 @@ mod semantics;
 mod task;
 
 pub use controller::{GridController, genome, genome_with};
-pub use neural::{NETWORK_INPUTS, NETWORK_OUTPUTS, network_controller, network_input};
 pub use heading::{BackMove, Heading, HeadingModel};
+pub use neural::{NETWORK_INPUTS, NETWORK_OUTPUTS, network_controller, network_input};
 pub use render::{render_ascii, render_room_svg};
 pub use room::{BUILTIN_ROOMS, Room, Start};
 pub use semantics::{ACTIONS, FUNCTIONS, GridPrimitives, GridValue, Move, SENSORS, alphabet};

@@ -37,8 +37,7 @@ fn shape(task: &Task) -> Shape {
             grid: false,
             ranges: t.network_scales(),
             battery: t.network_inputs() == 9,
-            wheels: (t.network_outputs() == 2)
-                .then(|| t.mode().top_speed(t.robot()) as f64),
+            wheels: (t.network_outputs() == 2).then(|| t.mode().top_speed(t.robot()) as f64),
         },
     }
 }
@@ -50,7 +49,13 @@ fn lit(v: f64) -> String {
 
 /// The network of `task` as code in `lang`; with `main`, a main that reads one input per
 /// line from standard input and prints the output(s), as the test vectors write them.
-pub fn export_network(task: &Task, net: &Network, lang: Lang, why: &Provenance, main: bool) -> String {
+pub fn export_network(
+    task: &Task,
+    net: &Network,
+    lang: Lang,
+    why: &Provenance,
+    main: bool,
+) -> String {
     let e = lang.emitter();
     let s = shape(task);
     let (names_in, names_out) = crate::neural::io_names(task);
@@ -64,7 +69,11 @@ pub fn export_network(task: &Task, net: &Network, lang: Lang, why: &Provenance, 
                 net.hidden(),
                 net.outputs(),
                 names_in.join(", "),
-                if s.grid { " (1: a wall)" } else { " (each reading over its range)" }
+                if s.grid {
+                    " (1: a wall)"
+                } else {
+                    " (each reading over its range)"
+                }
             ),
             match s.wheels {
                 Some(top) => format!(
@@ -103,7 +112,11 @@ fn layer(net: &Network, second: bool) -> (Vec<Vec<f64>>, Vec<f64>) {
 }
 
 fn joined(values: &[f64]) -> String {
-    values.iter().map(|v| lit(*v)).collect::<Vec<_>>().join(", ")
+    values
+        .iter()
+        .map(|v| lit(*v))
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 fn ranges_text(s: &Shape, suffix: &str) -> String {
@@ -137,7 +150,10 @@ fn c(net: &Network, s: &Shape, main: bool) -> String {
             format!("    for (int i = 0; i < {ni}; i++) x[i] = (double)((mask >> i) & 1);\n"),
         )
     } else {
-        o += &format!("static const float RANGE[8] = {{{}}};\n", ranges_text(s, "f"));
+        o += &format!(
+            "static const float RANGE[8] = {{{}}};\n",
+            ranges_text(s, "f")
+        );
         let battery = if s.battery {
             "    x[8] = (double)battery;\n"
         } else {
@@ -171,7 +187,9 @@ fn c(net: &Network, s: &Shape, main: bool) -> String {
             "\n#include <stdio.h>\nint main(void) {\n    unsigned mask;\n    while (scanf(\"%u\", &mask) == 1) printf(\"%d\\n\", controller((unsigned char)mask));\n    return 0;\n}\n".to_string()
         } else {
             let call = match s.wheels {
-                Some(_) => "float w[2];\n        controller(v, v[8], w);\n        printf(\"%.9f,%.9f\\n\", (double)w[0], (double)w[1]);",
+                Some(_) => {
+                    "float w[2];\n        controller(v, v[8], w);\n        printf(\"%.9f,%.9f\\n\", (double)w[0], (double)w[1]);"
+                }
                 None => "printf(\"%d\\n\", controller(v, v[8]));",
             };
             format!(
@@ -202,11 +220,17 @@ fn rust(net: &Network, s: &Shape, main: bool) -> String {
     let (sig, fill) = if s.grid {
         (
             "pub fn controller(mask: u8) -> usize".to_string(),
-            format!("    let x: [f64; {ni}] = std::array::from_fn(|i| f64::from((mask >> i) & 1));\n"),
+            format!(
+                "    let x: [f64; {ni}] = std::array::from_fn(|i| f64::from((mask >> i) & 1));\n"
+            ),
         )
     } else {
         o += &format!("pub const RANGE: [f32; 8] = [{}];\n", ranges_text(s, ""));
-        let ret = if s.wheels.is_some() { "[f32; 2]" } else { "usize" };
+        let ret = if s.wheels.is_some() {
+            "[f32; 2]"
+        } else {
+            "usize"
+        };
         let battery = if s.battery {
             "    x[8] = battery as f64;\n"
         } else {
@@ -236,7 +260,9 @@ fn rust(net: &Network, s: &Shape, main: bool) -> String {
             "\nfn main() {\n    use std::io::BufRead;\n    for line in std::io::stdin().lock().lines() {\n        let Ok(mask) = line.unwrap_or_default().trim().parse::<u8>() else { continue };\n        println!(\"{}\", controller(mask));\n    }\n}\n".to_string()
         } else {
             let print = match s.wheels {
-                Some(_) => "let w = controller(&s, v[8]);\n        println!(\"{:.9},{:.9}\", w[0], w[1]);",
+                Some(_) => {
+                    "let w = controller(&s, v[8]);\n        println!(\"{:.9},{:.9}\", w[0], w[1]);"
+                }
                 None => "println!(\"{}\", controller(&s, v[8]));",
             };
             format!(
@@ -270,10 +296,7 @@ fn python(net: &Network, s: &Shape, main: bool) -> String {
             format!("    x = [float((mask >> i) & 1) for i in range({ni})]\n"),
         )
     } else {
-        o += &format!(
-            "RANGE = [_f32(r) for r in [{}]]\n",
-            ranges_text(s, "")
-        );
+        o += &format!("RANGE = [_f32(r) for r in [{}]]\n", ranges_text(s, ""));
         let battery = if s.battery {
             "    x.append(_f32(battery))\n"
         } else {
@@ -301,7 +324,9 @@ fn python(net: &Network, s: &Shape, main: bool) -> String {
             "\n\nif __name__ == \"__main__\":\n    for line in sys.stdin:\n        if line.strip():\n            print(controller(int(line)))\n".to_string()
         } else {
             let print = match s.wheels {
-                Some(_) => "w = controller(v[:8], v[8])\n            print(\"%.9f,%.9f\" % (w[0], w[1]))",
+                Some(_) => {
+                    "w = controller(v[:8], v[8])\n            print(\"%.9f,%.9f\" % (w[0], w[1]))"
+                }
                 None => "print(controller(v[:8], v[8]))",
             };
             format!(

@@ -59,7 +59,8 @@ impl CmaEs {
         let d_sigma = 1.0 + 2.0 * (((mu_eff - 1.0) / (nf + 1.0)).sqrt() - 1.0).max(0.0) + c_sigma;
         let c_c = (4.0 + mu_eff / nf) / (nf + 4.0 + 2.0 * mu_eff / nf);
         let c1 = 2.0 / ((nf + 1.3).powi(2) + mu_eff);
-        let c_mu = (1.0 - c1).min(2.0 * (mu_eff - 2.0 + 1.0 / mu_eff) / ((nf + 2.0).powi(2) + mu_eff));
+        let c_mu =
+            (1.0 - c1).min(2.0 * (mu_eff - 2.0 + 1.0 / mu_eff) / ((nf + 2.0).powi(2) + mu_eff));
         let chi_n = nf.sqrt() * (1.0 - 1.0 / (4.0 * nf) + 1.0 / (21.0 * nf * nf));
         let mut identity = vec![0.0; n * n];
         for i in 0..n {
@@ -164,9 +165,7 @@ impl CmaEs {
                 for (w, &k) in self.weights.iter().zip(&order[..mu]) {
                     rank_mu += w * self.ys[k][i] * self.ys[k][j];
                 }
-                let v = keep * self.c[i * n + j]
-                    + c1 * self.p_c[i] * self.p_c[j]
-                    + cmu * rank_mu;
+                let v = keep * self.c[i * n + j] + c1 * self.p_c[i] * self.p_c[j] + cmu * rank_mu;
                 self.c[i * n + j] = v;
                 self.c[j * n + i] = v;
             }
@@ -205,13 +204,22 @@ impl CmaEs {
         let [m, s, pc, ps, c, b, d] = state else {
             return None;
         };
-        let sizes = [m.len(), pc.len(), ps.len(), d.len(), c.len(), b.len(), s.len()];
+        let sizes = [
+            m.len(),
+            pc.len(),
+            ps.len(),
+            d.len(),
+            c.len(),
+            b.len(),
+            s.len(),
+        ];
         if sizes != [n, n, n, n, n * n, n * n, 4] {
             return None;
         }
         self.mean = m.clone();
         self.sigma = s[0];
-        (self.counteval, self.eigeneval, self.generations) = (s[1] as u64, s[2] as u64, s[3] as u64);
+        (self.counteval, self.eigeneval, self.generations) =
+            (s[1] as u64, s[2] as u64, s[3] as u64);
         (self.p_c, self.p_sigma) = (pc.clone(), ps.clone());
         (self.c, self.b, self.d) = (c.clone(), b.clone(), d.clone());
         Some(())
@@ -294,7 +302,10 @@ mod tests {
         let mut evals = 0;
         for g in 0..1000 {
             let xs = es.ask(3, g);
-            let f: Vec<f64> = xs.iter().map(|x| -x.iter().map(|v| v * v).sum::<f64>()).collect();
+            let f: Vec<f64> = xs
+                .iter()
+                .map(|x| -x.iter().map(|v| v * v).sum::<f64>())
+                .collect();
             evals += xs.len();
             if f.iter().any(|&v| -v < 1e-8) {
                 break;

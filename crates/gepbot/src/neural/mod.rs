@@ -185,12 +185,12 @@ pub fn resolve(
         OptimiserKind::OpenaiEs if population < 2 || population % 2 == 1 => Err(bad(
             "evolution.population",
             format!(
-                "{population}: OpenAI-ES evaluates mirrored pairs of samples; give an even population of at least 2 (evorobotpy2: 40, twice its sampleSize of 20)"
+                "OpenAI-ES evaluates mirrored pairs of samples, and {population} is not an even number of at least 2: give one (evorobotpy2: 40, twice its sampleSize of 20)"
             ),
         )),
         OptimiserKind::CmaEs if population < 2 => Err(bad(
             "evolution.population",
-            format!("{population}: CMA-ES needs λ of at least 2 samples a generation"),
+            format!("CMA-ES needs λ of at least 2 samples a generation, not {population}"),
         )),
         _ => Ok(spec),
     }
@@ -247,7 +247,10 @@ pub fn fitness(task: &Task, net: &Network, key: NoiseKey) -> f64 {
 /// The inputs and outputs a network of `task` has.
 pub fn io_of(task: &Task) -> (usize, usize) {
     match task {
-        Task::Grid(_) => (gep_sim::grid::NETWORK_INPUTS, gep_sim::grid::NETWORK_OUTPUTS),
+        Task::Grid(_) => (
+            gep_sim::grid::NETWORK_INPUTS,
+            gep_sim::grid::NETWORK_OUTPUTS,
+        ),
         Task::Continuous(t) => (t.network_inputs(), t.network_outputs()),
     }
 }
@@ -256,8 +259,14 @@ pub fn io_of(task: &Task) -> (usize, usize) {
 pub fn io_names(task: &Task) -> (Vec<String>, Vec<String>) {
     match task {
         Task::Grid(_) => (
-            gep_sim::grid::SENSORS.iter().map(|s| s.to_string()).collect(),
-            gep_sim::grid::ACTIONS.iter().map(|s| s.to_string()).collect(),
+            gep_sim::grid::SENSORS
+                .iter()
+                .map(|s| s.to_string())
+                .collect(),
+            gep_sim::grid::ACTIONS
+                .iter()
+                .map(|s| s.to_string())
+                .collect(),
         ),
         Task::Continuous(t) => {
             let outputs = match t.network_outputs() {
@@ -330,7 +339,10 @@ mod tests {
             optimiser: OptimiserKind::CmaEs,
             ..Default::default()
         };
-        assert_eq!(resolve(Some(&cma), 8, 8, 40).unwrap_err().key, "neural.hidden");
+        assert_eq!(
+            resolve(Some(&cma), 8, 8, 40).unwrap_err().key,
+            "neural.hidden"
+        );
         let e = resolve(None, 8, 8, 41).unwrap_err();
         assert_eq!(e.key, "evolution.population");
         let s = resolve(None, 8, 8, 40).unwrap();

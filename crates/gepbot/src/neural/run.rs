@@ -125,7 +125,11 @@ pub fn evolve_one(
         for (_, m) in run.verbatim.iter().filter(|(g, _)| *g <= pop.generation) {
             writer.raw(&m.topic, &m.schema, m.log_time, m.data.clone())?;
         }
-        for g in run.generations.iter().take_while(|g| g.generation <= pop.generation) {
+        for g in run
+            .generations
+            .iter()
+            .take_while(|g| g.generation <= pop.generation)
+        {
             if first_success.is_none() && g.best >= success {
                 first_success = Some((g.generation, g.evaluations));
             }
@@ -137,12 +141,22 @@ pub fn evolve_one(
             .and_then(|s| search.restore(&s))
             .ok_or_else(|| anyhow!("run {k}: the recorded population is no state of this config's {} optimiser of {} weights", match spec.optimiser { OptimiserKind::OpenaiEs => "OpenAI-ES", OptimiserKind::CmaEs => "CMA-ES" }, spec.weights()))?;
         let recorded = run.best.iter().rfind(|b| b.generation <= pop.generation);
-        let record = run.generations.iter().rfind(|g| g.generation <= pop.generation);
+        let record = run
+            .generations
+            .iter()
+            .rfind(|g| g.generation <= pop.generation);
         if let (Some(b), Some(g)) = (recorded, record) {
             let weights = decode(&b.chromosome)
                 .ok_or_else(|| anyhow!("run {k}: the recorded best is no network"))?;
             best = Some((g.best, weights.clone()));
-            last = Some(record_of(spec, g.generation, (g.best, &weights), &pop.fitness, g.evaluations, g.successes));
+            last = Some(record_of(
+                spec,
+                g.generation,
+                (g.best, &weights),
+                &pop.fitness,
+                g.evaluations,
+                g.successes,
+            ));
         }
         last_fitness = pop.fitness.clone();
         next = pop.generation + 1;
@@ -150,7 +164,11 @@ pub fn evolve_one(
     let tick = std::time::Instant::now();
     let mut evaluations = next as u64 * spec.population as u64;
     for g in next..exp.engine.generations {
-        if stop.requested() || last.as_ref().is_some_and(|l| exp.engine.target.is_some_and(|t| l.best >= t)) {
+        if stop.requested()
+            || last
+                .as_ref()
+                .is_some_and(|l| exp.engine.target.is_some_and(|t| l.best >= t))
+        {
             break;
         }
         let candidates = search.ask(seed, g as u64);

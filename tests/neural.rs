@@ -1,0 +1,288 @@
+//! The neuroevolution baseline (`algorithm.kind = "neural"`, docs/NEURAL.md) end to end: a
+//! run is the same bytes on any thread count and resumes as the uninterrupted run, for
+//! OpenAI-ES and CMA-ES; replay earns the recorded fitness; the exported network returns
+//! what gepbot computes, in C, Rust and Python; bad input is one line naming its key.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+
+mod common;
+use common::*;
+
+/// A neural config in `world` under `control` (TOML lines, may be empty), written to `dir`.
+fn config(dir: &Path, name: &str, world: &str, extra: &str) -> PathBuf {
+    let path = dir.join(format!("{name}.toml"));
+    let text = format!(
+        "runs = 2\nseed = 3\n[world]\nname = \"{world}\"\n[algorithm]\nkind = \"neural\"\n[neural]\nhidden = 4\n{extra}\n[evolution]\npopulation = 10\ngenerations = 4\n"
+    );
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+/// A differential-drive obstacle-avoidance config (the `[neural]` keys `extra`).
+fn dd(dir: &Path, name: &str, extra: &str) -> PathBuf {
+    config(
+        dir,
+        name,
+        "test2",
+        &format!("{extra}\n[control]\nkind = \"differential-drive\"\n[robot]\nrange = 2.0"),
+    )
+}
+
+/// The messages of a run file but its config, by topic.
+fn runs_only(f: &Path) -> std::collections::BTreeMap<String, Vec<String>> {
+    let mut m = message_json(f);
+    m.remove(gep_runfile::topics::CONFIG);
+    m
+}
+
+#[test]
+fn neural_runs_are_the_same_bytes_on_any_thread_count_and_resume_identically() {
+    let dir = scratch("neural-threads");
+    for (name, set) in [
+        ("openai", "neural.optimiser=\"openai-es\""),
+        ("cma", "neural.optimiser=\"cma-es\""),
+    ] {
+        let cfg = "configs/neural-oa.toml";
+        let run = |file: &str, extra: &[&str]| {
+            let base = ["--runs", "2", "--population", "12", "--set", set];
+            evolve_fixed_clock(cfg, &dir.join(file), &[&base[..], extra].concat())
+        };
+        let six = ["--generations", "6"];
+        let one = run(
+            &format!("{name}1.mcap"),
+            &[&six[..], &["--threads", "1"]].concat(),
+        );
+        let two = run(
+            &format!("{name}2.mcap"),
+            &[&six[..], &["--threads", "2"]].concat(),
+        );
+        assert_eq!(
+            std::fs::read(&one).unwrap(),
+            std::fs::read(&two).unwrap(),
+            "{name}: 1 and 2 threads"
+        );
+        // 3 generations, then resumed to 6: the records of the uninterrupted run
+        let short = run(&format!("{name}s.mcap"), &["--generations", "3"]);
+        let long = run(
+            &format!("{name}l.mcap"),
+            &[&six[..], &["--resume", short.to_str().unwrap()]].concat(),
+        );
+        assert!(!runs_only(&one).is_empty());
+        assert_eq!(runs_only(&long), runs_only(&one), "{name}: resumed");
+        // a run of 2 shards is the two runs of the whole
+        let s0 = run(
+            &format!("{name}0.mcap"),
+            &[&six[..], &["--shard", "0/2"]].concat(),
+        );
+        let s1 = run(
+            &format!("{name}x.mcap"),
+            &[&six[..], &["--shard", "1/2"]].concat(),
+        );
+        let whole = runs_only(&one);
+        for (k, s) in [(0, &s0), (1, &s1)] {
+            let prefix = format!("/run{k}/");
+            for (topic, msgs) in runs_only(s) {
+                if topic.starts_with(&prefix) {
+                    assert_eq!(Some(&msgs), whole.get(&topic), "{name}: shard {k} {topic}");
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn a_network_replays_its_recorded_fitness_in_every_kind_of_world() {
+    let dir = scratch("neural-replay");
+    let worlds = [
+        config(&dir, "oa", "test2", ""),
+        dd(&dir, "dd", "optimiser = \"cma-es\""),
+        config(&dir, "grid", "room3", ""),
+        config(
+            &dir,
+            "forage",
+            "forage",
+            "[terminals]\nenergy = true\nconstants = []",
+        ),
+    ];
+    for cfg in &worlds {
+        let out = dir.join(cfg.file_stem().unwrap()).with_extension("mcap");
+        let o = evolve_raw(cfg.to_str().unwrap(), &out, &[]);
+        assert!(o.status.success(), "{}: {}", cfg.display(), text(&o.stderr));
+        for run in ["0", "1"] {
+            let o = gepbot(&["replay", out.to_str().unwrap(), "--run", run, "--json"]);
+            assert!(o.status.success(), "{}", text(&o.stderr));
+            let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+            assert_eq!(j["checked"], true);
+            assert_eq!(j["fitness"], j["recorded_fitness"], "{}", cfg.display());
+            assert!(j["weights"].as_array().is_some_and(|w| !w.is_empty()));
+        }
+        let o = gepbot(&["report", out.to_str().unwrap(), "--json"]);
+        assert!(o.status.success(), "{}", text(&o.stderr));
+        let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        assert!(j.to_string().contains("success"), "{j}");
+    }
+}
+
+/// Runs `program` with `input` on stdin; its stdout.
+fn run_with(program: &mut Command, input: &str) -> String {
+    let mut child = program
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut stdin = child.stdin.take().unwrap();
+    stdin.write_all(input.as_bytes()).unwrap();
+    drop(stdin);
+    let o = child.wait_with_output().unwrap();
+    assert!(o.status.success());
+    text(&o.stdout)
+}
+
+#[test]
+fn an_exported_network_returns_what_gepbot_computes() {
+    let dir = scratch("neural-export");
+    let cases = [
+        config(&dir, "oa", "test2", ""),
+        dd(&dir, "dd", ""),
+        config(&dir, "grid", "room3", ""),
+        config(
+            &dir,
+            "forage",
+            "forage",
+            "[terminals]\nenergy = true\nconstants = []",
+        ),
+    ];
+    for cfg in &cases {
+        let name = cfg.file_stem().unwrap().to_str().unwrap().to_string();
+        let file = dir.join(format!("{name}.mcap"));
+        let o = evolve_raw(cfg.to_str().unwrap(), &file, &[]);
+        assert!(o.status.success(), "{}", text(&o.stderr));
+        let vectors = dir.join(format!("{name}.vec"));
+        let mut expected = String::new();
+        let mut input = String::new();
+        for lang in ["c", "rust", "python"] {
+            let code = dir.join(format!("{name}-export.{lang}"));
+            let mut args = vec![
+                "export",
+                file.to_str().unwrap(),
+                "--lang",
+                lang,
+                "--main",
+                "--out",
+                code.to_str().unwrap(),
+            ];
+            let v = vectors.to_str().unwrap().to_string();
+            if lang == "c" {
+                args.extend(["--vectors", &v]);
+            }
+            let o = gepbot(&args);
+            assert!(o.status.success(), "{}", text(&o.stderr));
+            if lang == "c" {
+                let vec_text = std::fs::read_to_string(&vectors).unwrap();
+                let (i, out): (Vec<&str>, Vec<&str>) =
+                    vec_text.lines().map(|l| l.split_once(';').unwrap()).unzip();
+                expected = out.join("\n") + "\n";
+                input = i.join("\n") + "\n";
+            }
+            let exe = dir.join(format!("{name}-{lang}"));
+            let got = match lang {
+                "c" => {
+                    let src = dir.join(format!("{name}.c"));
+                    std::fs::copy(&code, &src).unwrap();
+                    let cc = Command::new("cc")
+                        .args(["-std=c99", "-Wall", "-Werror", "-O1", "-o"])
+                        .arg(&exe)
+                        .arg(&src)
+                        .arg("-lm")
+                        .output()
+                        .unwrap();
+                    assert!(cc.status.success(), "{name}: {}", text(&cc.stderr));
+                    run_with(&mut Command::new(&exe), &input)
+                }
+                "rust" => {
+                    let rc = Command::new("rustc")
+                        .args(["--edition", "2021", "-O", "-o"])
+                        .arg(&exe)
+                        .arg(&code)
+                        .output()
+                        .unwrap();
+                    assert!(rc.status.success(), "{name}: {}", text(&rc.stderr));
+                    run_with(&mut Command::new(&exe), &input)
+                }
+                _ => run_with(Command::new("python3").arg(&code), &input),
+            };
+            assert_eq!(got, expected, "{name} in {lang} differs from gepbot");
+        }
+        // the outputs vary: the vectors test the weights, not a constant
+        let distinct: std::collections::BTreeSet<&str> = expected.lines().collect();
+        assert!(distinct.len() > 1 || name == "grid", "{name}: {distinct:?}");
+    }
+}
+
+#[test]
+fn bad_neural_input_is_one_line_naming_its_key() {
+    let dir = scratch("neural-bad");
+    let out = dir.join("x.mcap");
+    let cfg = "configs/neural-oa.toml";
+    let cases: [(&[&str], &str); 10] = [
+        (&["--set", "neural.hidden=0"], "key `neural.hidden`"),
+        (&["--set", "neural.hidden=1000000"], "key `neural.hidden`"),
+        (&["--set", "neural.step_size=nan"], "key `neural.step_size`"),
+        (&["--set", "neural.sigma=inf"], "key `neural.sigma`"),
+        (&["--set", "neural.sigma=0"], "key `neural.sigma`"),
+        (
+            &["--population", "51"],
+            "--population 51: OpenAI-ES evaluates mirrored pairs",
+        ),
+        (&["--set", "algorithm.head=4"], "key `algorithm.head`"),
+        (
+            &[
+                "--set",
+                "neural.hidden=900",
+                "--set",
+                "neural.optimiser=\"cma-es\"",
+            ],
+            "key `neural.hidden`",
+        ),
+        (
+            &["--set", "neural.optimiser=\"sgd\""],
+            "key `neural.optimiser`",
+        ),
+        (&["--set", "neural.width=3"], "key `neural.width`"),
+    ];
+    for (flags, want) in cases {
+        let o = evolve_raw(cfg, &out, flags);
+        let err = text(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{flags:?}: {err}");
+        assert!(err.contains(want), "{flags:?}: {err}");
+        assert_eq!(err.trim_end().lines().count(), 1, "{flags:?}: {err}");
+    }
+    // [neural] in a GEP experiment
+    let o = evolve_raw("configs/oa-ug.toml", &out, &["--set", "neural.hidden=4"]);
+    let err = text(&o.stderr);
+    assert!(err.contains("key `neural`: [neural] is for"), "{err}");
+    // a run file's networks under another topology: refused naming the key that differs
+    let file = evolve_fixed_clock(
+        cfg,
+        &dir.join("r.mcap"),
+        &["--runs", "1", "--generations", "2"],
+    );
+    let o = gepbot(&[
+        "evolve",
+        "--resume",
+        file.to_str().unwrap(),
+        "--set",
+        "neural.hidden=5",
+        "--generations",
+        "3",
+        "--out",
+        dir.join("r2.mcap").to_str().unwrap(),
+    ]);
+    let err = text(&o.stderr);
+    assert!(
+        !o.status.success() && err.contains("`neural.hidden` differs"),
+        "{err}"
+    );
+}
