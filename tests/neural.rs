@@ -286,3 +286,155 @@ fn bad_neural_input_is_one_line_naming_its_key() {
         "{err}"
     );
 }
+
+/// Evaluations until one candidate of `f` is below `target` (minimising; `budget + 1` if
+/// none is within the budget), by `step`: a generation's candidates from `ask(g)`, `tell`
+/// their fitness (higher is better).
+fn to_target(
+    f: fn(&[f64]) -> f64,
+    target: f64,
+    budget: usize,
+    mut ask: impl FnMut(u64) -> Vec<Vec<f64>>,
+    mut tell: impl FnMut(&[f64]),
+) -> usize {
+    let mut evals = 0;
+    for g in 0.. {
+        let xs = ask(g);
+        let mut fit = Vec::with_capacity(xs.len());
+        for x in &xs {
+            let v = f(x);
+            evals += 1;
+            if v < target {
+                return evals;
+            }
+            if evals > budget {
+                return budget + 1;
+            }
+            fit.push(-v);
+        }
+        tell(&fit);
+    }
+    unreachable!()
+}
+
+fn sphere(x: &[f64]) -> f64 {
+    x.iter().map(|v| v * v).sum()
+}
+
+fn rosenbrock(x: &[f64]) -> f64 {
+    x.windows(2)
+        .map(|w| 100.0 * (w[1] - w[0] * w[0]).powi(2) + (1.0 - w[0]).powi(2))
+        .sum()
+}
+
+fn rastrigin(x: &[f64]) -> f64 {
+    10.0 * x.len() as f64
+        + x.iter()
+            .map(|v| v * v - 10.0 * (2.0 * std::f64::consts::PI * v).cos())
+            .sum::<f64>()
+}
+
+fn function(name: &str) -> fn(&[f64]) -> f64 {
+    match name {
+        "sphere" => sphere,
+        "rosenbrock" => rosenbrock,
+        _ => rastrigin,
+    }
+}
+
+/// The cases of tests/neural/crosscheck.py (kept equal to its CMA_CASES and ES_CASES).
+const CMA_CASES: [(&str, usize, f64, f64, usize, f64, usize); 4] = [
+    ("sphere", 10, 1.0, 0.5, 10, 1e-8, 20000),
+    ("sphere", 50, 1.0, 0.5, 16, 1e-8, 60000),
+    ("rosenbrock", 10, 0.0, 0.5, 10, 1e-8, 40000),
+    ("rastrigin", 10, 2.0, 2.0, 200, 1e-8, 100000),
+];
+const ES_CASES: [(&str, usize, f64, f64, f64, usize, f64, usize); 4] = [
+    ("sphere", 10, 1.0, 0.02, 0.01, 20, 1e-2, 40000),
+    ("sphere", 50, 1.0, 0.02, 0.01, 20, 5e-2, 80000),
+    ("rosenbrock", 10, 0.0, 0.02, 0.01, 20, 1.0, 200000),
+    ("rastrigin", 10, 0.3, 0.02, 0.01, 20, 0.5, 40000),
+];
+
+/// The (upper) median of the seeds' evaluations to the target, as crosscheck.py takes it.
+fn median3(mut v: Vec<usize>) -> usize {
+    v.sort_unstable();
+    v[v.len() / 2]
+}
+
+/// Our CMA-ES against pycma and our OpenAI-ES against evorobotpy2's update in numpy, same
+/// settings, on the sphere (10 and 50 dimensions), Rosenbrock and Rastrigin (10): the median
+/// evaluations to the target over 3 seeds (CMA-ES on Rastrigin: 8) agree within a factor of
+/// 2 each way (the draws
+/// differ, so the counts do). Needs python3 with numpy and cma (`pip install numpy cma`).
+#[test]
+fn the_optimisers_match_their_references_on_functions_with_known_optima() {
+    use gepbot::neural::cma_es::CmaEs;
+    use gepbot::neural::openai_es::OpenAiEs;
+    const FACTOR: f64 = 2.0;
+    let have = Command::new("python3")
+        .args(["-c", "import numpy, cma"])
+        .output()
+        .is_ok_and(|o| o.status.success());
+    assert!(
+        have,
+        "the cross-check needs python3 with numpy and cma: pip install numpy cma"
+    );
+    let o = Command::new("python3")
+        .arg(root().join("tests/neural/crosscheck.py"))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let reference: std::collections::BTreeMap<String, usize> = text(&o.stdout)
+        .lines()
+        .map(|l| {
+            let w: Vec<&str> = l.split_whitespace().collect();
+            (format!("{} {} {}", w[0], w[1], w[2]), w[3].parse().unwrap())
+        })
+        .collect();
+    let mut ours = Vec::new();
+    for (name, n, x0, sigma, lambda, target, budget) in CMA_CASES {
+        // Rastrigin is multimodal: some runs stall in a local minimum, so more seeds
+        let seeds = if name == "rastrigin" { 8 } else { 3 };
+        let evals = (1..=seeds)
+            .map(|seed| {
+                let es = std::cell::RefCell::new(CmaEs::new(vec![x0; n], sigma, lambda));
+                to_target(
+                    function(name),
+                    target,
+                    budget,
+                    |g| es.borrow_mut().ask(seed, g),
+                    |f| es.borrow_mut().tell(f),
+                )
+            })
+            .collect();
+        ours.push((format!("cma {name} {n}"), median3(evals), budget));
+    }
+    for (name, n, x0, sigma, step, batch, target, budget) in ES_CASES {
+        let evals = (1..=3u64)
+            .map(|seed| {
+                let es =
+                    std::cell::RefCell::new(OpenAiEs::new(vec![x0; n], sigma, step, false, batch));
+                to_target(
+                    function(name),
+                    target,
+                    budget,
+                    |g| es.borrow_mut().ask(seed, g),
+                    |f| es.borrow_mut().tell(f),
+                )
+            })
+            .collect();
+        ours.push((format!("es {name} {n}"), median3(evals), budget));
+    }
+    let mut report = String::new();
+    for (case, got, budget) in &ours {
+        let want = reference[case];
+        report += &format!("{case}: ours {got}, reference {want}\n");
+        let ratio = *got as f64 / want as f64;
+        assert!(
+            *got <= *budget && want <= *budget && (1.0 / FACTOR..=FACTOR).contains(&ratio),
+            "{case}: {got} evaluations to the target against the reference's {want}\n{report}"
+        );
+    }
+    println!("{report}");
+}

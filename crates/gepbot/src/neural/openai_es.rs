@@ -165,7 +165,7 @@ mod tests {
     fn ranks_are_centred_and_ties_go_in_sample_order() {
         assert_eq!(
             centred_ranks(&[3.0, 1.0, 3.0, 2.0]),
-            vec![1.0 / 3.0 - 0.5, -0.5, 0.5, 1.0 / 6.0]
+            vec![2.0 / 3.0 - 0.5, -0.5, 0.5, 1.0 / 3.0 - 0.5]
         );
     }
 
