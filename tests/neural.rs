@@ -349,7 +349,9 @@ const CMA_CASES: [(&str, usize, f64, f64, usize, f64, usize); 4] = [
     ("rosenbrock", 10, 0.0, 0.5, 10, 1e-8, 40000),
     ("rastrigin", 10, 2.0, 2.0, 200, 1e-8, 100000),
 ];
-const ES_CASES: [(&str, usize, f64, f64, f64, usize, f64, usize); 4] = [
+/// OpenAI-ES's case: function, dimension, x0, σ, step size, samples, target, budget.
+type EsCase = (&'static str, usize, f64, f64, f64, usize, f64, usize);
+const ES_CASES: [EsCase; 4] = [
     ("sphere", 10, 1.0, 0.02, 0.01, 20, 1e-2, 40000),
     ("sphere", 50, 1.0, 0.02, 0.01, 20, 5e-2, 80000),
     ("rosenbrock", 10, 0.0, 0.02, 0.01, 20, 1.0, 200000),

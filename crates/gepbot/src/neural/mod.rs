@@ -286,21 +286,21 @@ pub fn io_names(task: &Task) -> (Vec<String>, Vec<String>) {
 pub fn xavier(spec: &NeuralSpec, rng: &mut gep_core::Prng) -> Vec<f64> {
     use rand_distr::{Distribution, StandardNormal};
     let (ni, nh, no) = (spec.inputs, spec.hidden, spec.outputs);
-    let mut w = Vec::with_capacity(spec.weights());
+    // biases stay 0; the weights are drawn in the layout's order
+    let mut w = vec![0.0; spec.weights()];
     let first = (2.0 / (ni + nh) as f64).sqrt();
-    for _ in 0..nh {
-        w.push(0.0);
-        for _ in 0..ni {
+    for j in 0..nh {
+        for x in &mut w[j * (ni + 1) + 1..(j + 1) * (ni + 1)] {
             let z: f64 = StandardNormal.sample(rng);
-            w.push(first * z);
+            *x = first * z;
         }
     }
+    let base = nh * (ni + 1);
     let second = (2.0 / (nh + no) as f64).sqrt();
-    for _ in 0..no {
-        w.push(0.0);
-        for _ in 0..nh {
+    for k in 0..no {
+        for x in &mut w[base + k * (nh + 1) + 1..base + (k + 1) * (nh + 1)] {
             let z: f64 = StandardNormal.sample(rng);
-            w.push(second * z);
+            *x = second * z;
         }
     }
     w

@@ -108,8 +108,8 @@ impl OpenAiEs {
         self.updates += 1;
         let t = self.updates as i32;
         let a = self.step_size * (1.0 - BETA2.powi(t)).sqrt() / (1.0 - BETA1.powi(t));
-        for i in 0..n {
-            let gi = g[i] / popsize as f64;
+        for (i, gi) in g.iter().enumerate() {
+            let gi = gi / popsize as f64;
             let global = if self.weight_decay {
                 -gi + WEIGHT_DECAY * self.center[i]
             } else {
