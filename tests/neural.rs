@@ -263,6 +263,24 @@ fn bad_neural_input_is_one_line_naming_its_key() {
     let o = evolve_raw("configs/oa-ug.toml", &out, &["--set", "neural.hidden=4"]);
     let err = text(&o.stderr);
     assert!(err.contains("key `neural`: [neural] is for"), "{err}");
+    // the commands that take GEP chromosomes refuse a neural run in one line
+    let file = evolve_fixed_clock(
+        cfg,
+        &dir.join("g.mcap"),
+        &["--runs", "1", "--generations", "2"],
+    );
+    for args in [
+        vec!["generalize", file.to_str().unwrap(), "--world", "test1"],
+        vec!["sample", "--config", cfg, "--count", "5"],
+    ] {
+        let o = gepbot(&args);
+        let err = text(&o.stderr);
+        assert!(
+            !o.status.success() && err.contains("neural"),
+            "{args:?}: {err}"
+        );
+        assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: {err}");
+    }
     // a run file's networks under another topology: refused naming the key that differs
     let file = evolve_fixed_clock(
         cfg,
@@ -439,4 +457,25 @@ fn the_optimisers_match_their_references_on_functions_with_known_optima() {
         );
     }
     println!("{report}");
+}
+
+/// `gepbot study --only neural` at a tiny scale: the network arms run beside the GEP arms
+/// they are compared with, and the report sets them side by side.
+#[test]
+fn the_study_sets_the_network_arms_beside_the_gep_arms() {
+    let report = quick_study("neural-study", "neural");
+    for row in [
+        "neural-oa",
+        "neural-forage",
+        "neural-wall-wall2",
+        "neural-grid-room2",
+        "oa-ug-h4",
+        "wall-grid-mg-room5",
+    ] {
+        assert!(
+            report.contains(row),
+            "{row} missing from the report:\n{report}"
+        );
+    }
+    assert!(report.contains("network"), "{report}");
 }

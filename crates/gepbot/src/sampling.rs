@@ -83,6 +83,11 @@ pub fn sample(exp: &Experiment, config: &str, count: usize, seed: u64) -> anyhow
     if count == 0 {
         bail!("--count 0: give at least 1 chromosome");
     }
+    if exp.neural.is_some() {
+        bail!(
+            "{config}: algorithm.kind = \"neural\" evolves networks, and sample draws GEP chromosomes; give a GEP config"
+        );
+    }
     let linkers = LinkerPrograms::new(&exp.genome);
     let init = exp.engine.init;
     // tree GP draws its ramped half-and-half population, GEP its random chromosomes

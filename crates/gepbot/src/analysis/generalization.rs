@@ -161,6 +161,12 @@ pub fn generalize_under(
             first.display()
         );
     }
+    if exp.neural.is_some() {
+        anyhow::bail!(
+            "{}: a neural run's final population is its optimiser's state, not networks; test each run's best with `gepbot replay --run K --world W` (world.test scores it in its summary)",
+            first.display()
+        );
+    }
     let test = exp
         .task
         .in_world(world)

@@ -14,6 +14,7 @@ mod beyond;
 mod chapter3;
 mod chapter4;
 mod chapter5;
+mod neural;
 mod rows;
 
 /// One run file of the study: a config run with its flags.
@@ -146,7 +147,7 @@ impl Plan {
 }
 
 /// Every experiment id, in the study's order.
-pub const IDS: [&str; 15] = [
+pub const IDS: [&str; 16] = [
     "oa-ug",
     "adapt-similar",
     "adapt-complex",
@@ -162,6 +163,7 @@ pub const IDS: [&str; 15] = [
     "le-rg-cont",
     "reality-gap",
     "teams",
+    "neural",
 ];
 
 /// Generations (or a generation arm) at a scale: at least 1.
@@ -175,11 +177,12 @@ pub fn scaled_runs(n: usize, scale: f64) -> usize {
 }
 
 /// The chapters' experiments, in the study's order.
-const CHAPTERS: [&[rows::ExperimentRow]; 4] = [
+const CHAPTERS: [&[rows::ExperimentRow]; 5] = [
     chapter3::EXPERIMENTS,
     chapter4::EXPERIMENTS,
     chapter5::EXPERIMENTS,
     beyond::EXPERIMENTS,
+    neural::EXPERIMENTS,
 ];
 
 /// The plan of the whole study at `scale`, its configs read from `configs`.
