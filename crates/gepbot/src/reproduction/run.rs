@@ -421,7 +421,7 @@ mod tests {
         let beyond: Vec<&String> = plan
             .experiments
             .iter()
-            .filter(|e| ["reality-gap", "teams"].contains(&e.id))
+            .filter(|e| ["reality-gap", "teams", "neural"].contains(&e.id))
             .flat_map(|e| &e.owns)
             .collect();
         let sets: Vec<&RunSet> = plan
