@@ -333,6 +333,8 @@ fn report<'py>(
 /// --json` prints them.
 #[pyfunction]
 #[pyo3(signature = (out, *, scale=1.0, only=None, configs=None, threads=None, report_only=false, beyond=false))]
+// a Python function's keyword arguments, one Rust argument each
+#[allow(clippy::too_many_arguments)]
 fn study<'py>(
     py: Python<'py>,
     out: PathBuf,

@@ -6,12 +6,13 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{anyhow, bail};
 use gep_runfile::files;
+use gep_sim::network::Controller::Network;
 
 use crate::analysis::generalization::Conditions;
 use crate::config::Physics;
 use crate::controller::Controller;
 use crate::experiment::Task;
-use crate::simulate::{Replay, picture, replay_members, write_replay_file};
+use crate::simulate::{Replay, picture, replay_controllers, replay_members, write_replay_file};
 
 /// Which controller a replay runs: a run's best of a run file, a co-evolved team, or a
 /// chromosome given with its config.
@@ -152,9 +153,15 @@ impl ReplayRequest {
             && self.world.is_none()
             && self.conditions.noise.is_none()
             && (!self.conditions.dynamic || recorded_dynamic);
-        let team = c.team();
-        let members: Vec<&gep_core::Phenotype> = team.iter().collect();
-        let r = replay_members(&task, &members, c.noise_key());
+        // a network's experiment (kind = "neural") records weights, not a chromosome
+        let r = match c.network() {
+            Some(net) => replay_controllers(&task, &[Network(&net)], c.noise_key()),
+            None => {
+                let team = c.team();
+                let members: Vec<&gep_core::Phenotype> = team.iter().collect();
+                replay_members(&task, &members, c.noise_key())
+            }
+        };
         if checked && r.fitness != c.best.fitness {
             bail!(
                 "{}: replayed fitness {} differs from the recorded {} ({}, generation {}): the file and this gepbot disagree",

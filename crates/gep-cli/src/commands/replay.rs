@@ -67,7 +67,13 @@ pub fn run(a: ReplayArgs) -> anyhow::Result<()> {
         }
     })?;
     let best = &c.best;
-    let team = c.team();
+    // a network's experiment (kind = "neural") records weights, not a chromosome
+    let network = c.network();
+    let team = if network.is_some() {
+        Vec::new()
+    } else {
+        c.team()
+    };
     let world = task.world_name();
     if a.json {
         let mut j = serde_json::json!({
@@ -89,6 +95,9 @@ pub fn run(a: ReplayArgs) -> anyhow::Result<()> {
         });
         if r.trials.len() > 1 {
             j["trials"] = serde_json::json!(r.trials);
+        }
+        if let Some(net) = &network {
+            j["weights"] = serde_json::json!(net.weights());
         }
         if !c.partial.is_empty() {
             j["partial"] = serde_json::json!(c.partial);
@@ -118,7 +127,13 @@ pub fn run(a: ReplayArgs) -> anyhow::Result<()> {
         (Some(_), None) => println!("run {} generation {} in {shown}", a.run, best.generation),
         (None, _) => println!("the given chromosome in {shown}"),
     }
-    if c.members.is_empty() {
+    if let Some(net) = &network {
+        println!("controller: {}", terminal(&best.expression));
+        println!(
+            "weights: {} (`gepbot export --lang c|rust|python` writes them out)",
+            net.weights().len()
+        );
+    } else if c.members.is_empty() {
         println!("controller: {}", terminal(&best.expression));
         println!("chromosome: {}", terminal(&best.karva));
     }

@@ -134,6 +134,18 @@ impl ControlMode {
             }
         }
     }
+
+    /// Sets the wheels' speeds `[left, right]` (m/s) and the velocities they give; no turn.
+    #[inline]
+    pub fn drive_wheels(
+        &self,
+        robot: &RobotParams,
+        state: &mut RobotState,
+        wheels: [f32; 2],
+    ) -> f32 {
+        set_wheels(robot, state, wheels[0], wheels[1]);
+        0.0
+    }
 }
 
 /// Sets the wheel speeds (m/s) `left` and `right`, and the velocities they make.

@@ -2,12 +2,11 @@
 //! step of the one episode stepper (`stepper.rs`), split where a decision is taken, so
 //! that each call carries out one command and senses the next readings.
 
-use super::control::set_wheels;
 #[cfg(feature = "dynamic")]
 use super::dynamic::DynamicTeam;
 use super::noise::NoiseKey;
 use super::robot::{Body, RobotState};
-use super::stepper::{Act, Crew, KinematicCrew, Member, Physics, Solo};
+use super::stepper::{Act, Crew, Decision, KinematicCrew, Member, Physics, Solo};
 use super::task::{ContinuousTask, EpisodeOutcome, Sensing, StepRecord};
 use super::world::Pose;
 use crate::error::SimError;
@@ -163,25 +162,15 @@ impl<B: Body> Episode<'_, B> {
         let mut last = None;
         let mut observe = Some(|_: usize, r: &StepRecord| last = Some(*r));
         let m = &mut self.member;
-        match command {
-            Command::Terminals(out) => {
-                t.solo_act(
-                    m,
-                    &mut crew,
-                    out,
-                    0,
-                    self.step,
-                    &mut self.eaten,
-                    &mut observe,
-                );
-            }
-            Command::Wheels(left, right) => {
-                m.outcome.gene_use[0] += 1;
-                set_wheels(&t.robot, &mut m.state, left, right);
-                let act = t.carry_out(m, [u16::MAX; 2], 0, 0.0);
-                t.solo_move(m, &mut crew, act, self.step, &mut self.eaten, &mut observe);
-            }
-        }
+        t.solo_act(
+            m,
+            &mut crew,
+            decision(command),
+            0,
+            self.step,
+            &mut self.eaten,
+            &mut observe,
+        );
         self.last = last;
         self.step += 1;
         self.sense();
@@ -189,17 +178,22 @@ impl<B: Body> Episode<'_, B> {
     }
 }
 
+/// The decision `command` gives: returned terminals, or the wheel speeds set directly.
+#[inline(always)]
+fn decision(command: Command) -> Decision {
+    match command {
+        Command::Terminals(out) => Decision { out, wheels: None },
+        Command::Wheels(left, right) => Decision {
+            out: [u16::MAX; 2],
+            wheels: Some([left, right]),
+        },
+    }
+}
+
 /// What member `m` carries out for `command`.
 #[inline(always)]
 fn order(t: &ContinuousTask, m: &mut Member<'_>, command: Command) -> Act {
-    match command {
-        Command::Terminals(out) => t.command(m, out, 0),
-        Command::Wheels(left, right) => {
-            m.outcome.gene_use[0] += 1;
-            set_wheels(&t.robot, &mut m.state, left, right);
-            t.carry_out(m, [u16::MAX; 2], 0, 0.0)
-        }
-    }
+    t.command(m, decision(command), 0)
 }
 
 /// A team's members during a step, apart from their bodies.

@@ -11,6 +11,7 @@ mod dynamic;
 mod episode;
 mod genome;
 mod geometry;
+mod neural;
 mod noise;
 mod robot;
 mod scoring;
@@ -31,6 +32,7 @@ pub use dynamic::DynamicBody;
 pub use episode::{Command, Episode, TeamEpisode};
 pub use genome::{genome, linker_template};
 pub use geometry::Geometry;
+pub use neural::NO_TERMINAL;
 pub use noise::{Aggregate, Noise, NoiseDraw, NoiseKey};
 pub use robot::{
     Advance, Body, KinematicBody, PRESETS, Preset, RobotParams, RobotState, SENSOR_ANGLES,

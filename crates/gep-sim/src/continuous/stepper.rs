@@ -5,6 +5,8 @@
 //! rapier2d's dynamic bodies that move together in one physics world.
 
 use gep_core::Phenotype;
+
+use crate::network::Controller;
 use serde::{Deserialize, Serialize};
 
 use super::cycle::{Cycle, CycleWatch};
@@ -58,6 +60,15 @@ pub(super) struct Member<'t> {
     pub(super) readings: Vec<f32>,
     stagnation: Option<(StagnationWatch, f64)>,
     cycles: Option<(CycleWatch, &'t WallParams)>,
+}
+
+/// What a controller decides in a step: the returned terminal(s) (one per output), or (a
+/// network under differential drive) the two wheel speeds, which the control mode then
+/// does not read from the terminals.
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct Decision {
+    pub(crate) out: [u16; 2],
+    pub(crate) wheels: Option<[f32; 2]>,
 }
 
 /// What a member does in a step: the command, the gene that chose it, and the velocities
@@ -302,13 +313,29 @@ impl ContinuousTask {
         &self,
         programs: &[&Phenotype],
         key: NoiseKey,
+        observe: impl FnMut(usize, usize, &StepRecord),
+    ) -> Trials {
+        let controllers: Vec<Controller<'_>> =
+            programs.iter().map(|p| Controller::Program(p)).collect();
+        self.controller_trials(&controllers, key, observe)
+    }
+
+    /// [`ContinuousTask::team_trials`] for controllers of any kind: member i (a lone robot:
+    /// every start) runs `controllers[i]`.
+    pub fn controller_trials(
+        &self,
+        controllers: &[Controller<'_>],
+        key: NoiseKey,
         mut observe: impl FnMut(usize, usize, &StepRecord),
     ) -> Trials {
-        let mut decide = |i: usize, r: &[f32], out: &mut [u16; 2]| self.decide(programs[i], r, out);
+        let mut brains = self.brains(controllers);
+        let mut decide = |i: usize, r: &[f32], d: &mut Decision| brains[i].decide(self, r, d);
+        let genes = controllers.iter().map(|c| c.genes()).max().unwrap_or(1);
         let outcomes: Vec<Vec<EpisodeOutcome>> = (0..self.noise.trials)
             .map(|t| {
                 let observe = |i: usize, r: &StepRecord| observe(t, i, r);
-                self.trial(programs, key, t, Sensing::ALL, &mut decide, Some(observe))
+                let members = (controllers.len(), genes);
+                self.trial(members, key, t, Sensing::ALL, &mut decide, Some(observe))
             })
             .collect();
         let fitness = self.aggregate(outcomes.iter().map(|o| o.iter().map(|e| e.fitness).sum()));
@@ -316,20 +343,20 @@ impl ContinuousTask {
     }
 
     /// One trial: a team's episode, or a lone robot's episode from each start, on the task's
-    /// physics, member (start) i running `programs[i]` (`programs[0]`) by `decide`.
+    /// physics, member (start) i deciding by `decide(i)` (`decide(0)`); `(members, genes)`:
+    /// the team's size (1: a lone robot) and the most genes a member's controller has.
     pub(super) fn trial(
         &self,
-        programs: &[&Phenotype],
+        (members, genes): (usize, usize),
         key: NoiseKey,
         trial: usize,
         sensing: Sensing,
-        decide: &mut impl FnMut(usize, &[f32], &mut [u16; 2]) -> usize,
+        decide: &mut impl FnMut(usize, &[f32], &mut Decision) -> usize,
         observe: Option<impl FnMut(usize, &StepRecord)>,
     ) -> Vec<EpisodeOutcome> {
-        let genes = programs.iter().map(|p| p.genes()).max().unwrap_or(1);
         let unobserved = observe.is_none();
         if self.is_team() {
-            let starts = &self.world.starts[..programs.len()];
+            let starts = &self.world.starts[..members];
             let mut members: Vec<Member<'_>> = (starts.iter().enumerate())
                 .map(|(i, &s)| self.member(s, genes, self.draw(key, i, trial), unobserved))
                 .collect();
@@ -356,7 +383,7 @@ impl ContinuousTask {
             }
             return members.into_iter().map(|m| self.finish(m)).collect();
         }
-        let decide = |_: usize, r: &[f32], out: &mut [u16; 2]| decide(0, r, out);
+        let decide = |_: usize, r: &[f32], d: &mut Decision| decide(0, r, d);
         match self.physics {
             #[cfg(feature = "dynamic")]
             Physics::Dynamic => {
@@ -386,7 +413,7 @@ impl ContinuousTask {
         key: NoiseKey,
         trial: usize,
         sensing: Sensing,
-        mut decide: impl FnMut(usize, &[f32], &mut [u16; 2]) -> usize,
+        mut decide: impl FnMut(usize, &[f32], &mut Decision) -> usize,
         mut observe: Option<impl FnMut(usize, &StepRecord)>,
     ) -> Vec<EpisodeOutcome> {
         let mut kept: Option<B> = None;
@@ -415,7 +442,7 @@ impl ContinuousTask {
         genes: usize,
         sensing: Sensing,
         noise: Option<NoiseDraw<'t>>,
-        mut decide: impl FnMut(usize, &[f32], &mut [u16; 2]) -> usize,
+        mut decide: impl FnMut(usize, &[f32], &mut Decision) -> usize,
         mut observe: Option<impl FnMut(usize, &StepRecord)>,
     ) -> EpisodeOutcome {
         body.reset(start);
@@ -429,9 +456,9 @@ impl ContinuousTask {
             if !self.solo_sense(&mut m, &mut crew, step, steps, sensing) {
                 break;
             }
-            let mut out = [0u16; 2];
-            let gene = decide(0, &m.readings, &mut out);
-            self.solo_act(&mut m, &mut crew, out, gene, step, &mut eaten, &mut observe);
+            let mut d = Decision::default();
+            let gene = decide(0, &m.readings, &mut d);
+            self.solo_act(&mut m, &mut crew, d, gene, step, &mut eaten, &mut observe);
             if !m.acting {
                 break;
             }
@@ -457,7 +484,7 @@ impl ContinuousTask {
         true
     }
 
-    /// A lone robot's `step`: it carries out the command `out` (chosen by `gene`), moves
+    /// A lone robot's `step`: it carries out the decision `d` (taken by `gene`), moves
     /// and is scored.
     #[allow(clippy::too_many_arguments)]
     #[inline(always)]
@@ -465,13 +492,13 @@ impl ContinuousTask {
         &self,
         m: &mut Member<'_>,
         crew: &mut Solo<'_, B>,
-        out: [u16; 2],
+        d: Decision,
         gene: usize,
         step: usize,
         eaten: &mut [bool],
         observe: &mut Option<impl FnMut(usize, &StepRecord)>,
     ) {
-        let act = self.command(m, out, gene);
+        let act = self.command(m, d, gene);
         self.solo_move(m, crew, act, step, eaten, observe);
     }
 
@@ -572,7 +599,7 @@ impl ContinuousTask {
         crew: &mut C,
         members: &mut [Member<'_>],
         sensing: Sensing,
-        mut decide: impl FnMut(usize, &[f32], &mut [u16; 2]) -> usize,
+        mut decide: impl FnMut(usize, &[f32], &mut Decision) -> usize,
         mut observe: Option<impl FnMut(usize, &StepRecord)>,
     ) {
         let steps = self.task.steps();
@@ -594,7 +621,7 @@ impl ContinuousTask {
                     crew.hold(i);
                     continue;
                 }
-                let act = self.sense_decide(m, crew, (i, &at), sensing, |r, out| decide(i, r, out));
+                let act = self.sense_decide(m, crew, (i, &at), sensing, |r, d| decide(i, r, d));
                 self.team_move(
                     crew,
                     m,
@@ -713,12 +740,12 @@ impl ContinuousTask {
         crew: &mut C,
         (i, at): (usize, &[[f32; 2]]),
         sensing: Sensing,
-        mut decide: impl FnMut(&[f32], &mut [u16; 2]) -> usize,
+        mut decide: impl FnMut(&[f32], &mut Decision) -> usize,
     ) -> Act {
         self.sense(m, crew, (i, at), sensing);
-        let mut out = [0u16; 2];
-        let gene = decide(&m.readings, &mut out);
-        self.command(m, out, gene)
+        let mut d = Decision::default();
+        let gene = decide(&m.readings, &mut d);
+        self.command(m, d, gene)
     }
 
     /// Member `i`'s readings: its rays straight into them (a copy from another array stalled
@@ -753,20 +780,23 @@ impl ContinuousTask {
         }
     }
 
-    /// Member `m`'s command `out` (chosen by `gene`) carried out: the velocities and turn
-    /// its wheels carry out.
+    /// Member `m`'s decision `d` (taken by `gene`) carried out: the velocities and turn its
+    /// wheels carry out (a network under differential drive sets the wheel speeds itself).
     #[inline(always)]
-    pub(super) fn command(&self, m: &mut Member<'_>, out: [u16; 2], gene: usize) -> Act {
+    pub(super) fn command(&self, m: &mut Member<'_>, d: Decision, gene: usize) -> Act {
         let last = m.outcome.gene_use.len() - 1;
         m.outcome.gene_use[gene.min(last)] += 1;
-        let turn = self.mode.apply(
-            &self.robot,
-            &self.sensors.angles,
-            &mut m.state,
-            &out,
-            &m.readings,
-        );
-        self.carry_out(m, out, gene, turn)
+        let turn = match d.wheels {
+            None => self.mode.apply(
+                &self.robot,
+                &self.sensors.angles,
+                &mut m.state,
+                &d.out,
+                &m.readings,
+            ),
+            Some(w) => self.mode.drive_wheels(&self.robot, &mut m.state, w),
+        };
+        self.carry_out(m, d.out, gene, turn)
     }
 
     /// The velocities member `m`'s wheels carry out for the command `out` that set its

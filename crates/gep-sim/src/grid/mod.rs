@@ -5,6 +5,7 @@
 mod controller;
 mod episode;
 mod heading;
+mod neural;
 mod render;
 mod room;
 mod semantics;
@@ -13,6 +14,7 @@ mod task;
 pub use controller::{GridController, RegulatorReading, genome, genome_with};
 pub use episode::GridEpisode;
 pub use heading::{BackMove, Heading, HeadingModel};
+pub use neural::{NETWORK_INPUTS, NETWORK_OUTPUTS, network_controller, network_input};
 pub use render::{render_ascii, render_room_svg};
 pub use room::{BUILTIN_ROOMS, Room, Start};
 pub use semantics::{ACTIONS, FUNCTIONS, GridPrimitives, GridValue, Move, SENSORS, alphabet};

@@ -9,6 +9,7 @@
 
 mod c;
 mod escape;
+mod network;
 mod python;
 mod request;
 mod rust;
@@ -26,6 +27,7 @@ use gep_sim::grid::{ACTIONS, GridController, SENSORS, WallFollowing};
 
 use crate::experiment::Task;
 
+pub use network::{export_network, network_vectors};
 pub use request::{ExportOf, ExportRequest, Exported};
 pub use vectors::vectors;
 

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use gep_core::{LinkerPrograms, Phenotype};
 use gep_runfile::files;
 
-use super::{Lang, Provenance, export, vectors};
+use super::{Lang, Provenance, export, export_network, network_vectors, vectors};
 use crate::controller::Controller;
 
 /// Which controllers an export writes.
@@ -87,7 +87,6 @@ impl ExportRequest {
         }
         let c = Controller::recorded(&self.file, run, generation)?;
         loaded(&c);
-        let p = c.phenotype();
         let role = match c.role {
             Some(r) => format!(
                 " (role {} of co-evolved team-run {})",
@@ -106,7 +105,20 @@ impl ExportRequest {
             fitness: c.best.fitness,
             expression: c.best.expression.clone(),
         };
-        let code = export(&c.exp.task, &p, self.lang, &why, self.main)?;
+        // a network (kind = "neural"): its weights as constants and its forward pass
+        let (code, text) = match c.network() {
+            Some(net) => (
+                export_network(&c.exp.task, &net, self.lang, &why, self.main),
+                v.map(|_| network_vectors(&c.exp.task, &net, 1000)),
+            ),
+            None => {
+                let p = c.phenotype();
+                (
+                    export(&c.exp.task, &p, self.lang, &why, self.main)?,
+                    v.map(|_| vectors(&c.exp.task, &p, 1000)),
+                )
+            }
+        };
         let shown = match out {
             Some(out) => {
                 files::write_new(out, code.as_bytes(), &inputs, self.force)?;
@@ -114,8 +126,7 @@ impl ExportRequest {
             }
             None => Some(code),
         };
-        if let Some(v) = v {
-            let text = vectors(&c.exp.task, &p, 1000);
+        if let (Some(v), Some(text)) = (v, text) {
             files::write_new(v, text.as_bytes(), &inputs, self.force)?;
         }
         Ok(Exported::Code(shown))

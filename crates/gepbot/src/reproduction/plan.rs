@@ -14,6 +14,7 @@ mod beyond;
 mod chapter3;
 mod chapter4;
 mod chapter5;
+mod neural;
 mod rows;
 
 /// One run file of the study: a config run with its flags.
@@ -184,7 +185,7 @@ const CHAPTERS: [&[rows::ExperimentRow]; 3] = [
 
 /// The sets of experiments beyond the study, after its own; `gepbot study` runs them with
 /// `--beyond` or by name with `--only`. A new set is one line here (and its `mod`).
-const BEYOND: &[&[rows::ExperimentRow]] = &[beyond::EXPERIMENTS];
+const BEYOND: &[&[rows::ExperimentRow]] = &[beyond::EXPERIMENTS, neural::EXPERIMENTS];
 
 /// The plan of the whole study at `scale`, its configs read from `configs`.
 pub fn plan(configs: &Path, scale: f64) -> anyhow::Result<Plan> {
