@@ -386,21 +386,15 @@ fn median3(mut v: Vec<usize>) -> usize {
 /// settings, on the sphere (10 and 50 dimensions), Rosenbrock and Rastrigin (10): the median
 /// evaluations to the target over 3 seeds (CMA-ES on Rastrigin: 8) agree within a factor of
 /// 2 each way (the draws
-/// differ, so the counts do). Needs python3 with numpy and cma (`pip install numpy cma`).
+/// differ, so the counts do). Runs the references with python3 when it has numpy and cma,
+/// else in a virtualenv of its own under `target/` (pip installs them once).
 #[test]
 fn the_optimisers_match_their_references_on_functions_with_known_optima() {
     use gepbot::neural::cma_es::CmaEs;
     use gepbot::neural::openai_es::OpenAiEs;
     const FACTOR: f64 = 2.0;
-    let have = Command::new("python3")
-        .args(["-c", "import numpy, cma"])
-        .output()
-        .is_ok_and(|o| o.status.success());
-    assert!(
-        have,
-        "the cross-check needs python3 with numpy and cma: pip install numpy cma"
-    );
-    let o = Command::new("python3")
+    let python = python_with_cma();
+    let o = Command::new(&python)
         .arg(root().join("tests/neural/crosscheck.py"))
         .output()
         .unwrap();
@@ -478,4 +472,45 @@ fn the_study_sets_the_network_arms_beside_the_gep_arms() {
         );
     }
     assert!(report.contains("network"), "{report}");
+}
+
+/// A Python interpreter with numpy and cma: python3 if it has them, else the one of a
+/// virtualenv under `target/py-crosscheck`, made (and numpy and cma installed) on first use.
+fn python_with_cma() -> PathBuf {
+    let has = |python: &Path| {
+        Command::new(python)
+            .args(["-c", "import numpy, cma"])
+            .output()
+            .is_ok_and(|o| o.status.success())
+    };
+    if has(Path::new("python3")) {
+        return PathBuf::from("python3");
+    }
+    let venv = root().join("target/py-crosscheck");
+    let python = venv.join("bin/python");
+    if !has(&python) {
+        let made = Command::new("python3")
+            .args(["-m", "venv"])
+            .arg(&venv)
+            .status()
+            .is_ok_and(|s| s.success());
+        assert!(made, "python3 -m venv {}: failed", venv.display());
+        let installed = Command::new(&python)
+            .args([
+                "-m",
+                "pip",
+                "install",
+                "--quiet",
+                "--disable-pip-version-check",
+            ])
+            .args(["numpy", "cma"])
+            .status()
+            .is_ok_and(|s| s.success());
+        assert!(
+            installed && has(&python),
+            "the cross-check needs numpy and cma: pip install numpy cma (in {}) failed",
+            venv.display()
+        );
+    }
+    python
 }

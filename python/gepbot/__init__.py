@@ -153,18 +153,33 @@ def study(
     only: Optional[List[str]] = None,
     configs: Optional[Union[str, "PathLike[str]"]] = None,
     threads: Optional[int] = None,
-) -> "PathLike[str]":
-    """The whole study, as ``gepbot study`` runs it; returns the path of its REPORT.md.
+    report_only: bool = False,
+    beyond: bool = False,
+) -> Dict[str, Any]:
+    """The whole study, as ``gepbot study`` runs it, writing ``out/REPORT.md``; returns its
+    results (every claim's verdict and every experiment's tables), the same data ``gepbot
+    study --json`` prints.
 
     Parameters:
         out: the study's folder; a stopped study continues where it stopped when called
             again with the same folder.
         scale: the fraction of each experiment's runs and generations (1: the full study).
-        only: the experiments to run (default: all).
+        only: the experiments to run (default: the study's own).
         configs: the folder of the experiments' configs (default: ``configs``).
         threads: worker threads (default: every core); results do not depend on it.
+        report_only: only write the report (and return the results) of the run files
+            already in ``out``.
+        beyond: the experiments beyond the study too (the reality gap, teams, networks).
     """
-    return _native.study(out, scale=scale, only=only, configs=configs, threads=threads)
+    return _native.study(
+        out,
+        scale=scale,
+        only=only,
+        configs=configs,
+        threads=threads,
+        report_only=report_only,
+        beyond=beyond,
+    )
 
 
 def make_env(config: Any, world: Optional[str] = None, **kwargs: Any) -> Any:

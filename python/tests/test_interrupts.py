@@ -87,7 +87,7 @@ def test_ctrl_c_in_evolve_program_raises_with_the_best_program():
     assert best is not None and best(xs).shape == (21,)
 
 
-def test_a_stopped_evolve_reads_back_incomplete_and_resumes(tmp_path):
+def test_a_stopped_evolve_reads_back_incomplete_and_resumes(tmp_path, capfd):
     out = tmp_path / "stopped.mcap"
     timer = interrupt_after(1.0)
     with pytest.raises(KeyboardInterrupt) as stop:
@@ -97,6 +97,8 @@ def test_a_stopped_evolve_reads_back_incomplete_and_resumes(tmp_path):
     message = str(stop.value)
     assert f"gepbot.evolve(resume={str(partial)!r}" in message.replace('"', "'"), message
     assert "--resume" not in message
+    # nothing printed speaks the command line's words either
+    assert "--resume" not in capfd.readouterr().err
     f = gepbot.open(partial)
     assert not f.complete
     done = len(f.generations(as_dicts=True))

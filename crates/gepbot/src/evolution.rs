@@ -104,6 +104,9 @@ pub struct EvolveRequest {
     pub quiet: bool,
     /// Serve the run live to Foxglove on this address (`HOST:PORT`).
     pub live: Option<String>,
+    /// On a stop, print the `gepbot evolve` line that continues the run (the command line's
+    /// words; Python says it in its own).
+    pub continue_hint: bool,
 }
 
 /// The config keys the flags set, with the flag as typed (for error messages).
@@ -472,12 +475,14 @@ pub fn evolve_observed(
         .finish(now(), stop.requested())
         .map_err(|e| kept(e, generations, lines.len(), &a, &out))?;
     if stop.requested() {
-        let (file, line) = continue_line(&a, &out);
-        eprintln!(
-            "gepbot: {}: stopped; {} holds every finished generation; continue with: {line}",
-            stop.name(),
-            output::terminal_path(&file),
-        );
+        if a.continue_hint {
+            let (file, line) = continue_line(&a, &out);
+            eprintln!(
+                "gepbot: {}: stopped; {} holds every finished generation; continue with: {line}",
+                stop.name(),
+                output::terminal_path(&file),
+            );
+        }
         return Ok(Outcome::Interrupted(stop.exit_code()));
     }
     out.complete()?;

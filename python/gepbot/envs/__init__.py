@@ -151,7 +151,7 @@ class GepbotEnv(gymnasium.Env):
                 top = np.float32(s["wheel_max"])
                 self.action_space = spaces.Box(np.float32(0.0), top, shape=(2,), dtype=np.float32)
             else:
-                self.action_space = spaces.Discrete(len(self.action_names))
+                self.action_space = spaces.Discrete(len(self.action_names or []))
         self._started = False
 
     def reset(self, *, seed: Optional[int] = None, options: Optional[Dict[str, Any]] = None) -> Tuple[np.ndarray, Dict[str, Any]]:

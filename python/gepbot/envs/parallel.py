@@ -80,7 +80,7 @@ class GepbotParallelEnv(ParallelEnv):
         s = self.spec_info
         if s["control"] == "differential-drive":
             return spaces.Box(np.float32(0.0), np.float32(s["wheel_max"]), shape=(2,), dtype=np.float32)
-        return spaces.Discrete(len(self.action_names))
+        return spaces.Discrete(len(self.action_names or []))
 
     def reset(self, seed: Optional[int] = None, options: Optional[Dict[str, Any]] = None):
         """Starts the team's episode under the noise of ``seed`` (``options``: generation,

@@ -27,6 +27,7 @@ fn request(a: EvolveArgs) -> anyhow::Result<EvolveRequest> {
         force: a.force,
         quiet: a.quiet,
         live: a.live,
+        continue_hint: true,
     })
 }
 

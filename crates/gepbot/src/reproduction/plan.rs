@@ -57,6 +57,7 @@ impl RunSet {
             force: false,
             quiet: true,
             live: None,
+            continue_hint: true,
         }
     }
 
