@@ -502,7 +502,7 @@ fn a_whole_study_sets_the_published_values_beside_its_own() {
     assert!(top.contains("Config checks, outside the tally"));
     // by default the study's own experiments only; REPORT.md says which ran and which not
     assert!(
-        top.contains("Experiments run: 13 of the study's own. Not run, beyond the study: reality-gap, teams (`--beyond` runs them"),
+        top.contains("Experiments run: 13 of the study's own. Not run, beyond the study: reality-gap, teams, neural (`--beyond` runs them"),
         "{top}"
     );
     assert!(!report.contains("<a id=\"teams\">") && !dir.join("runs/team-forage-1.mcap").exists());

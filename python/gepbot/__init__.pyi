@@ -4,7 +4,7 @@ from typing import Any, Dict, List, Optional, Union, final
 import numpy as np
 
 __version__: str
-__all__ = ["Controller", "Program", "Regressor", "RunFile", "__version__", "configs", "evolve", "evolve_program", "open", "report", "study", "worlds"]
+__all__ = ["Controller", "Program", "Regressor", "RunFile", "__version__", "configs", "evolve", "evolve_program", "make_env", "open", "report", "study", "worlds"]
 
 @final
 class Controller:

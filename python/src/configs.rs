@@ -104,6 +104,22 @@ pub const SHIPPED: &[(&str, &[u8])] = &[
         "mutation-effect-ug.toml",
         include_bytes!("../../configs/mutation-effect-ug.toml"),
     ),
+    (
+        "neural-forage.toml",
+        include_bytes!("../../configs/neural-forage.toml"),
+    ),
+    (
+        "neural-grid.toml",
+        include_bytes!("../../configs/neural-grid.toml"),
+    ),
+    (
+        "neural-oa.toml",
+        include_bytes!("../../configs/neural-oa.toml"),
+    ),
+    (
+        "neural-wall.toml",
+        include_bytes!("../../configs/neural-wall.toml"),
+    ),
     ("oa-gp.toml", include_bytes!("../../configs/oa-gp.toml")),
     ("oa-ug.toml", include_bytes!("../../configs/oa-ug.toml")),
     (
