@@ -12,7 +12,8 @@ use gep_sim::continuous::{
 };
 use gep_sim::grid::{GridController, GridEpisode, Move, WallFollowing};
 use gepbot::config::{Config, apply_sets};
-use gepbot::experiment::{Task, resolve, resolve_file};
+use gepbot::experiment::Task;
+use gepbot::resolve::{resolve, resolve_file};
 use numpy::{PyArray1, PyArray3, PyArrayMethods};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;

@@ -8,9 +8,8 @@ use gep_core::{Chromosome, LinkerPrograms, Phenotype};
 use gep_runfile::{BestMessage, ConfigMessage, RunFile, Time};
 
 use crate::config::Config;
-use crate::experiment::{
-    Experiment, RecordedTables, SAMPLE_TABLE_MEDIA_TYPE, resolve_file, resolve_recorded,
-};
+use crate::experiment::{Experiment, RecordedTables, SAMPLE_TABLE_MEDIA_TYPE};
+use crate::resolve::{resolve_file, resolve_recorded};
 
 /// A controller and the experiment it belongs to.
 pub struct Controller {

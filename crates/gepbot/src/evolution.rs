@@ -13,8 +13,9 @@ use gep_core::{Engine, GenerationRecord, SharedBehaviours, rng::derive_seed};
 use gep_sim::continuous::NoiseKey;
 
 use crate::config::Config;
-use crate::experiment::{Experiment, SAMPLE_TABLE_MEDIA_TYPE, Task, resolve_file};
+use crate::experiment::{Experiment, SAMPLE_TABLE_MEDIA_TYPE, Task};
 use crate::output;
+use crate::resolve::resolve_file;
 use crate::signals::Outcome;
 use crate::signals::Stop;
 use crate::simulate::{replay, write_scene};

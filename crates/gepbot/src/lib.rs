@@ -19,6 +19,7 @@ pub mod output;
 pub mod plots;
 pub mod replay;
 pub mod reproduction;
+pub mod resolve;
 pub mod sampling;
 pub mod signals;
 pub mod simulate;

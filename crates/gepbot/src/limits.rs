@@ -796,7 +796,7 @@ mod tests {
 
     use super::*;
     use crate::config::apply_sets;
-    use crate::experiment::resolve;
+    use crate::resolve::resolve;
 
     fn configs() -> PathBuf {
         Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs")

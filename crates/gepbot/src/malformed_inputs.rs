@@ -8,7 +8,7 @@ use gep_core::Chromosome;
 use proptest::prelude::*;
 
 use crate::config::Config;
-use crate::experiment::resolve;
+use crate::resolve::resolve;
 use gep_runfile::{ConfigMessage, RunFile, RunWriter, Sink, Time};
 
 const CONFIGS: [&str; 4] = [

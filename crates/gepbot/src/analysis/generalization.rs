@@ -16,7 +16,8 @@ use gep_sim::continuous::{Noise, NoiseKey};
 
 use crate::config::{Config, Physics};
 use crate::controller::recorded_tables;
-use crate::experiment::{RecordedTables, Task, resolve_recorded};
+use crate::experiment::{RecordedTables, Task};
+use crate::resolve::resolve_recorded;
 
 /// Training against test fitness of a group of controllers.
 #[derive(Clone, Debug, Serialize)]

@@ -11,7 +11,8 @@ use gep_runfile::{
 
 use crate::config::Config;
 use crate::controller::recorded_tables;
-use crate::experiment::{RecordedTables, resolve_recorded};
+use crate::experiment::RecordedTables;
+use crate::resolve::resolve_recorded;
 
 /// The runs of one experiment, merged from its files.
 pub struct ExperimentRuns {

@@ -7,7 +7,8 @@ use gep_core::{Chromosome, LinkerPrograms, Phenotype, Prng, SeedableRng};
 use super::escape::needs_escape;
 use super::*;
 use crate::config::Config;
-use crate::experiment::{Experiment, resolve};
+use crate::experiment::Experiment;
+use crate::resolve::resolve;
 
 /// Text that ends a comment in every language it knows of, then says INJECTED.
 const HOSTILE: &str = "x */ /* \nINJECTED();\r\nINJECTED()\r INJECTED()\u{2028}INJECTED()\u{85}INJECTED() \u{202e}INJECTED\u{2066} -*- coding: utf-7 -*- +AAo-INJECTED() ??/\\";

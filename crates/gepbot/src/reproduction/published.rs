@@ -501,7 +501,7 @@ fn per_set(
         }
         Measure::CrossRoom => {
             let config = l.configs[name].clone();
-            let exp = crate::experiment::resolve(&config, std::path::Path::new("."))
+            let exp = crate::resolve::resolve(&config, std::path::Path::new("."))
                 .map_err(|e| anyhow::anyhow!("{name}: config: {e}"))?;
             let (mut solved, mut tests) = (0, 0);
             let x = l.get(name, arm)?;
