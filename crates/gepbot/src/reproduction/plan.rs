@@ -251,9 +251,9 @@ mod tests {
     use super::*;
 
     /// [`fnv1a`] of the plan's text at scale 0.05 (see [`the_plan_is_the_golden_files`]).
-    const SCALE_0_05: u64 = 0x8f65_cf58_b3e7_b1db;
+    const SCALE_0_05: u64 = 0x1414_94e0_b042_39df;
     /// [`fnv1a`] of the plan's text at scale 0.02.
-    const SCALE_0_02: u64 = 0xb4a2_42d2_79a5_ffbe;
+    const SCALE_0_02: u64 = 0xab79_4b5c_42be_bee2;
 
     fn study() -> Plan {
         let configs = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs");
