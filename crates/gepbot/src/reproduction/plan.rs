@@ -150,7 +150,7 @@ impl Plan {
 }
 
 /// The id of every experiment of the study itself, in its order (the experiments beyond it
-/// follow, from [`BEYOND`]).
+/// follow, from `BEYOND`).
 pub const IDS: [&str; 13] = [
     "oa-ug",
     "adapt-similar",
