@@ -1052,6 +1052,35 @@ fn evolve_one(
         .iter()
         .map(|t| (t.world_name(), t.fitness(&best)))
         .collect();
+    let end = RunEnd {
+        first_success,
+        tests,
+        gene_use: r.gene_use.clone(),
+        interrupted: stop.requested(),
+    };
+    write_summary(writer, (k, seed), &last, end)
+}
+
+/// How a run ended, beside its last generation: what its summary records.
+pub(crate) struct RunEnd {
+    /// The generation and evaluations of the first success, if any.
+    pub first_success: Option<(usize, u64)>,
+    /// The best's fitness in each test world.
+    pub tests: Vec<(String, f64)>,
+    /// The steps each gene of the best drove in its replay.
+    pub gene_use: Vec<usize>,
+    /// Whether a signal stopped the run.
+    pub interrupted: bool,
+}
+
+/// Writes run `k`'s summary (its seed, its `last` generation, how it `end`ed) and flushes.
+pub(crate) fn write_summary(
+    writer: &mut impl Sink,
+    (k, seed): (usize, u64),
+    last: &GenerationRecord,
+    end: RunEnd,
+) -> anyhow::Result<SummaryMessage> {
+    let t = Time::from_secs(last.generation as f64);
     let summary = SummaryMessage {
         timestamp: t,
         run: k,
@@ -1060,11 +1089,11 @@ fn evolve_one(
         generations: last.generation + 1,
         evaluations: last.evaluations,
         computed: last.computed,
-        first_success: first_success.map(|f| f.0),
-        evaluations_to_success: first_success.map(|f| f.1),
-        tests,
-        gene_use: r.gene_use.clone(),
-        interrupted: stop.requested(),
+        first_success: end.first_success.map(|f| f.0),
+        evaluations_to_success: end.first_success.map(|f| f.1),
+        tests: end.tests,
+        gene_use: end.gene_use,
+        interrupted: end.interrupted,
     };
     writer.record(&RunTopic::Summary.of(k), t.nanos(), &summary)?;
     writer.flush()?;

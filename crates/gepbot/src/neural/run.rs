@@ -14,7 +14,7 @@ use rayon::prelude::*;
 use super::cma_es::CmaEs;
 use super::openai_es::OpenAiEs;
 use super::{NeuralSpec, OptimiserKind, decode, encode, fitness};
-use crate::evolution::Observer;
+use crate::evolution::{Observer, RunEnd, write_summary};
 use crate::experiment::Experiment;
 use crate::output;
 use crate::signals::Stop;
@@ -227,23 +227,13 @@ pub fn evolve_one(
         .iter()
         .map(|t| (t.world_name(), fitness(t, &net, NoiseKey::default())))
         .collect();
-    let summary = SummaryMessage {
-        timestamp: t,
-        run: k,
-        seed,
-        best: last.best,
-        generations: last.generation + 1,
-        evaluations: last.evaluations,
-        computed: last.computed,
-        first_success: first_success.map(|f| f.0),
-        evaluations_to_success: first_success.map(|f| f.1),
+    let end = RunEnd {
+        first_success,
         tests,
         gene_use: r.gene_use.clone(),
         interrupted: stop.requested(),
     };
-    writer.record(&RunTopic::Summary.of(k), t.nanos(), &summary)?;
-    writer.flush()?;
-    Ok(summary)
+    write_summary(writer, (k, seed), &last, end)
 }
 
 /// The record of generation `g`: the best network (its fitness and weights) and the
