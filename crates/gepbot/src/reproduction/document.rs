@@ -607,6 +607,7 @@ fn experiment(out: &mut String, r: &StudyResults, k: usize, e: &ExperimentResult
         &rows,
     );
     generalize_tables(out, e);
+    sizes_table(out, e);
     for gap in &e.reality_gap {
         reality_gap_tables(out, gap);
     }
@@ -650,6 +651,44 @@ fn experiment(out: &mut String, r: &StudyResults, k: usize, e: &ExperimentResult
         out,
         "Tables as CSV: `{}` (generations.csv, runs.csv, tests.csv).\n",
         e.csv
+    );
+}
+
+/// Controller size against compute time, where a network arm is set beside GEP.
+fn sizes_table(out: &mut String, e: &ExperimentResults) {
+    let rows: Vec<Vec<String>> = (e.sizes.iter())
+        .map(|s| {
+            let time = n(s.seconds_per_run, 2);
+            vec![
+                format!("`{}`", s.run_set),
+                s.algorithm.clone(),
+                s.unit.clone(),
+                quartiles(s.size.as_ref()),
+                if s.resumed {
+                    format!("{time} (resumed part)")
+                } else {
+                    time
+                },
+            ]
+        })
+        .collect();
+    if rows.is_empty() {
+        return;
+    }
+    let _ = writeln!(
+        out,
+        "### Controller size and time per run\n\nA network's size is its weights, biases included; a GEP controller's is the nodes of each run's best (the sum of its ORF lengths) in its last generation. The time is seconds of one core per run, as this study measured it where it ran the set (– where it did not: a Slurm study, or run files from elsewhere).\n"
+    );
+    table(
+        out,
+        &[
+            "run set",
+            "algorithm",
+            "size counts",
+            "size: median [Q1–Q3]",
+            "core seconds per run",
+        ],
+        &rows,
     );
 }
 

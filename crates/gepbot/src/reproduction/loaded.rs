@@ -26,6 +26,8 @@ pub(super) struct Loaded {
     pub(super) sets: BTreeMap<String, RunSet>,
     /// Each run set's config.
     pub(super) configs: BTreeMap<String, Config>,
+    /// The weights of each network arm's controller (none for GEP run sets).
+    pub(super) weights: BTreeMap<String, usize>,
     /// Final populations tested in a world: (run set, world).
     tested: BTreeMap<(String, String), Generalization>,
 }
@@ -99,6 +101,7 @@ impl Loaded {
             cache: BTreeMap::new(),
             sets: BTreeMap::new(),
             configs: BTreeMap::new(),
+            weights: BTreeMap::new(),
             tested: BTreeMap::new(),
         };
         let mut missing = Vec::new();
@@ -109,6 +112,9 @@ impl Loaded {
                     l.files.insert(name.clone(), files);
                 }
                 _ => missing.push(name.clone()),
+            }
+            if let Some(n) = &f.exp.neural {
+                l.weights.insert(name.clone(), n.weights());
             }
             l.sets.insert(name.clone(), f.set.clone());
             l.configs.insert(name, f.config);

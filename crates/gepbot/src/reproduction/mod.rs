@@ -9,6 +9,7 @@ pub mod published;
 pub mod results;
 pub mod run;
 pub mod slurm;
+pub mod timing;
 
 use std::path::PathBuf;
 

@@ -123,6 +123,10 @@ pub struct ExperimentResults {
     pub reality_gap: Vec<RealityGap>,
     /// Teams (beyond the study).
     pub teams: Option<Teams>,
+    /// Controller sizes and time per run, where a network arm is set beside GEP (beyond
+    /// the study).
+    #[serde(default)]
+    pub sizes: Vec<SizeRow>,
     /// A head sweep: success against head size.
     pub sweep: Vec<SweepRow>,
     /// The charts written, relative to the study folder.
@@ -275,6 +279,25 @@ pub struct TestRow {
     pub test: MeanSd,
     /// Pearson's r of the two.
     pub correlation: Option<f64>,
+}
+
+/// A run set's controller size and compute time, where networks are set beside GEP.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct SizeRow {
+    /// The run set.
+    pub run_set: String,
+    /// Its algorithm.
+    pub algorithm: String,
+    /// What its size counts: `weights` (a network's, biases included) or `nodes` (the sum of
+    /// the ORF lengths of each run's best GEP controller in its last generation).
+    pub unit: String,
+    /// That size over the runs (a network's is the same in every run).
+    pub size: Option<Quartiles>,
+    /// Seconds of one core per run on the machine that ran the study (none when it was not
+    /// timed: a Slurm run, or run files brought from elsewhere).
+    pub seconds_per_run: Num,
+    /// Whether the timing covers only a resumed part of the runs.
+    pub resumed: bool,
 }
 
 /// Which controllers a generalization row covers.
@@ -602,6 +625,40 @@ fn mutation_rows(l: &mut Loaded, e: &StudyExperiment) -> anyhow::Result<Vec<Muta
             neutral: Num(m.neutral),
             negative: Num(m.negative),
             mean_effect: Num(m.mean_effect),
+        });
+    }
+    Ok(rows)
+}
+
+/// The sizes and times of `e`'s run sets when one of them is a network arm.
+fn size_rows(l: &mut Loaded, e: &StudyExperiment, runs: &Path) -> anyhow::Result<Vec<SizeRow>> {
+    if !e.rows.iter().any(|n| l.weights.contains_key(n)) {
+        return Ok(Vec::new());
+    }
+    let mut rows = Vec::new();
+    for name in &e.rows {
+        let weights = l.weights.get(name).copied();
+        let x = l.get(name, 0)?;
+        let sizes: Vec<f64> = match weights {
+            Some(w) => vec![w as f64; x.runs.len()],
+            None => (x.runs.iter())
+                .filter_map(|r| r.generations.last())
+                .map(|g| g.best_orf_lengths.iter().sum::<usize>() as f64)
+                .collect(),
+        };
+        let timing = super::timing::read(runs, name);
+        rows.push(SizeRow {
+            run_set: name.clone(),
+            algorithm: l.sets[name].algorithm.clone(),
+            unit: if weights.is_some() {
+                "weights"
+            } else {
+                "nodes"
+            }
+            .into(),
+            size: (!sizes.is_empty()).then(|| Quartiles::of(&sizes)),
+            seconds_per_run: Num(timing.as_ref().map_or(f64::NAN, |t| t.per_run())),
+            resumed: timing.is_some_and(|t| t.resumed),
         });
     }
     Ok(rows)
@@ -946,6 +1003,7 @@ pub fn compute(
         let linkers = linker_rows(&mut l, e)?;
         let mutation = mutation_rows(&mut l, e)?;
         let tests = test_rows(&mut l, e)?;
+        let sizes = size_rows(&mut l, e, &runs)?;
         let generalization = generalization_tables(&mut l, e)?;
         let reality_gap = reality_gaps(&l, e)?;
         let teams = teams(&l, e)?;
@@ -970,6 +1028,7 @@ pub fn compute(
             generalization,
             reality_gap,
             teams,
+            sizes,
             sweep,
             figures: pictures.iter().map(|p| inside(dir, p)).collect(),
             csv: format!("csv/{}/", e.id),

@@ -345,6 +345,16 @@ pub fn run_all(
             SetDone::Finished { seconds, share } => (seconds, share),
         };
         finished_sets[k] = true;
+        super::timing::record(
+            runs,
+            &p.set.name,
+            &super::timing::SetTiming {
+                runs: p.set.runs,
+                core_seconds: share * threads as f64,
+                threads,
+                resumed: p.resume.is_some(),
+            },
+        );
         done_work += p.work;
         done_seconds += secs;
         done_runs += p.set.runs;
