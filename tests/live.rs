@@ -154,14 +154,27 @@ fn stop(mut child: Running) {
 
 #[test]
 fn a_live_evolution_streams_its_statistics_and_best_episode() {
-    let dir = scratch("live-evolve");
+    streams_statistics_and_best_episode("live-evolve", "configs/wall-grid-mg.toml");
+}
+
+/// A network's run (`kind = "neural"`) plays its best network's episode as a GEP run plays
+/// its best program's.
+#[test]
+fn a_live_neural_evolution_streams_the_best_networks_episode() {
+    streams_statistics_and_best_episode("live-neural", "configs/neural-grid.toml");
+}
+
+/// `evolve --live` of `config` streams each generation's statistics and the best
+/// controller's scene; the killed run's file keeps what it finished.
+fn streams_statistics_and_best_episode(name: &str, config: &str) {
+    let dir = scratch(name);
     let out = dir.join("live.mcap");
     let port = free_port();
     let addr = format!("127.0.0.1:{port}");
     let mut child = start(&[
         "evolve",
         "--config",
-        "configs/wall-grid-mg.toml",
+        config,
         "--runs",
         "2",
         "--generations",

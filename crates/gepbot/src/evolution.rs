@@ -554,7 +554,13 @@ impl RunBatch<'_> {
             let (exp, observe) = (self.exp, self.observe);
             return match self.live {
                 None => crate::neural::run::evolve_one(
-                    exp, spec, sink, run, progress, prior_run, observe,
+                    exp,
+                    spec,
+                    sink,
+                    run,
+                    progress,
+                    prior_run,
+                    (None, observe),
                 ),
                 Some((live, prefix)) => {
                     let mut tee = crate::live::LiveTee {
@@ -563,7 +569,13 @@ impl RunBatch<'_> {
                         prefix,
                     };
                     crate::neural::run::evolve_one(
-                        exp, spec, &mut tee, run, progress, prior_run, observe,
+                        exp,
+                        spec,
+                        &mut tee,
+                        run,
+                        progress,
+                        prior_run,
+                        (Some((live, prefix)), observe),
                     )
                 }
             };
@@ -1002,7 +1014,8 @@ fn evolve_one(
                     seed,
                     generation: r.generation as u64,
                 };
-                l.show_best(&format!("{prefix}{}", run_prefix(k)), &exp.task, &best, key)?;
+                let best = gep_sim::network::Controller::Program(&best);
+                l.show_best(&format!("{prefix}{}", run_prefix(k)), &exp.task, best, key)?;
             }
         }
         if first_success.is_none() && r.best >= success {

@@ -4,7 +4,6 @@
 use std::sync::Arc;
 
 use anyhow::bail;
-use gep_core::Phenotype;
 
 use crate::experiment::Task;
 
@@ -34,7 +33,7 @@ impl Live {
         &self,
         _prefix: &str,
         _task: &Task,
-        _best: &Phenotype,
+        _best: gep_sim::network::Controller<'_>,
         _key: gep_sim::continuous::NoiseKey,
     ) -> anyhow::Result<()> {
         match *self {}

@@ -10,13 +10,12 @@ use std::time::{Duration, Instant};
 use anyhow::{anyhow, bail};
 use foxglove::websocket::ServerListener;
 use foxglove::{Context, PartialMetadata, RawChannel, Schema, WebSocketServerHandle};
-use gep_core::Phenotype;
 use gep_runfile::Sink;
 use gep_runfile::topics::schema_text;
 
 use super::DEFAULT_ADDR;
 use crate::experiment::Task;
-use crate::simulate::{replay, write_scene};
+use crate::simulate::{replay_controllers, write_scene};
 
 /// The messages (log times from the episode's start) shown again and again.
 type Episode = Vec<Message>;
@@ -319,16 +318,16 @@ impl Live {
         }
     }
 
-    /// Plays the episode of `best` in `task` under `prefix` (its scene topics), in a loop.
-    /// The episode is the one `best` met under the noise of `key`.
+    /// Plays the episode of `best` (a program or a network) in `task` under `prefix` (its
+    /// scene topics), in a loop. The episode is the one `best` met under the noise of `key`.
     pub fn show_best(
         &self,
         prefix: &str,
         task: &Task,
-        best: &Phenotype,
+        best: gep_sim::network::Controller<'_>,
         key: gep_sim::continuous::NoiseKey,
     ) -> anyhow::Result<()> {
-        let r = replay(task, best, key);
+        let r = replay_controllers(task, &[best], key);
         let mut episode = EpisodeSink::default();
         write_scene(&mut episode, prefix, task, &r, usize::MAX, 0.0)?;
         self.show(prefix, episode.messages, 1.0);

@@ -103,6 +103,34 @@ pub fn describe(spec: &NeuralSpec) -> String {
     )
 }
 
+/// Plays the episode of the best network `w` (fitness `b`) of run `k`'s generation `g` in
+/// the live view when it beats the one `shown` (or a client has just connected); the fitness
+/// now shown.
+fn show_improved(
+    l: &crate::live::Live,
+    (prefix, k): (&str, usize),
+    exp: &Experiment,
+    spec: &NeuralSpec,
+    (b, w): (&f64, &Vec<f64>),
+    (seed, g): (u64, usize),
+    shown: f64,
+) -> anyhow::Result<f64> {
+    if !l.watched() {
+        return Ok(f64::NEG_INFINITY);
+    }
+    if *b <= shown {
+        return Ok(shown);
+    }
+    let net = spec.network(w.clone())?;
+    let key = NoiseKey {
+        seed,
+        generation: g as u64,
+    };
+    let at = format!("{prefix}{}", run_prefix(k));
+    l.show_best(&at, &exp.task, Controller::Network(&net), key)?;
+    Ok(*b)
+}
+
 /// Evolves neural run `k` with its seed into `writer`, continuing `prior` if given.
 pub fn evolve_one(
     exp: &Experiment,
@@ -111,7 +139,7 @@ pub fn evolve_one(
     (k, seed): (usize, u64),
     (pb, stop): (&output::Progress, &Stop),
     prior: Option<&RunData>,
-    observe: Option<Observer<'_>>,
+    (live, observe): (Option<(&crate::live::Live, &str)>, Option<Observer<'_>>),
 ) -> anyhow::Result<SummaryMessage> {
     let success = exp.task.success();
     let carries_best = !exp.task.varies_by_generation();
@@ -162,6 +190,8 @@ pub fn evolve_one(
         last_fitness = pop.fitness.clone();
         next = pop.generation + 1;
     }
+    // the live view plays the best network's episode again whenever the best improves
+    let mut shown = f64::NEG_INFINITY;
     let tick = std::time::Instant::now();
     let mut evaluations = next as u64 * spec.population as u64;
     for g in next..exp.engine.generations {
@@ -189,6 +219,9 @@ pub fn evolve_one(
         writer.generation(k, seed, &r)?;
         if let Some(o) = observe {
             o(k, &r);
+        }
+        if let Some((l, prefix)) = live {
+            shown = show_improved(l, (prefix, k), exp, spec, (b, w), (seed, g), shown)?;
         }
         if first_success.is_none() && r.best >= success {
             first_success = Some((r.generation, r.evaluations));
