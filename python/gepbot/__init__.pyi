@@ -22,6 +22,10 @@ class Controller:
     @property
     def generation(self) -> int:
         """The generation it is the best of."""
+    @property
+    def weights(self) -> Optional[np.ndarray]:
+        """A network's weights (``kind = "neural"``: each hidden unit's bias and input
+        weights, then each output's bias and hidden weights), or None for a GEP controller."""
     def evaluate(self, world: Optional[str] = None) -> float:
         """Its fitness in the training world, or in ``world``."""
     def replay(self, world: Optional[str] = None) -> Dict[str, Union[np.ndarray, float]]:

@@ -87,6 +87,16 @@ pub(crate) fn config_task(
     world: Option<&str>,
     sets: &[String],
 ) -> anyhow::Result<Task> {
+    Ok(config_experiment(path, text, world, sets)?.task)
+}
+
+/// A config's experiment, as [`config_task`] reads it.
+fn config_experiment(
+    path: Option<&Path>,
+    text: Option<&str>,
+    world: Option<&str>,
+    sets: &[String],
+) -> anyhow::Result<gepbot::experiment::Experiment> {
     let mut config = match (path, text) {
         (Some(p), _) => Config::load_with(p, sets)?,
         (None, Some(t)) => {
@@ -102,7 +112,7 @@ pub(crate) fn config_task(
         Some(p) => resolve_file(&config, p, &[])?,
         None => resolve(&config, Path::new(".")).map_err(|e| anyhow::anyhow!("config: {e}"))?,
     };
-    Ok(exp.task)
+    Ok(exp)
 }
 
 /// A continuous task's observation columns: name, low, high (the readings, then the
@@ -184,11 +194,14 @@ pub struct World {
     fitness: f64,
     /// Where the readings end in an observation (task extras follow).
     readings: usize,
+    /// Whether its wheel speeds may be negative: a network's (tanh × the top speed), where
+    /// a GEP program's are readings.
+    signed_wheels: bool,
 }
 
 impl World {
     /// A world for `task`; a task a lone robot's environment cannot represent is refused.
-    fn of(task: Task) -> PyResult<Self> {
+    fn of(task: Task, signed_wheels: bool) -> PyResult<Self> {
         let kind = match task {
             Task::Grid(t) => Kind::Grid(Arc::new(t)),
             Task::Continuous(t) => {
@@ -210,6 +223,7 @@ impl World {
             running: None,
             fitness: 0.0,
             readings,
+            signed_wheels,
         })
     }
 
@@ -271,7 +285,11 @@ impl World {
     pub(crate) fn order(&self, action: &Bound<'_, PyAny>) -> PyResult<Order> {
         match &self.kind {
             Kind::Grid(_) => Ok(Order::Move(World::grid_move(action)?)),
-            Kind::Continuous(t) => Ok(Order::Command(World::command(t, action)?)),
+            Kind::Continuous(t) => Ok(Order::Command(World::command(
+                t,
+                self.signed_wheels,
+                action,
+            )?)),
         }
     }
 
@@ -292,6 +310,7 @@ impl World {
             running: None,
             fitness: 0.0,
             readings: self.readings,
+            signed_wheels: self.signed_wheels,
         }
     }
 
@@ -368,8 +387,13 @@ impl World {
         }
     }
 
-    /// The command of a continuous world's `action`, checked against its space.
-    pub(crate) fn command(t: &ContinuousTask, action: &Bound<'_, PyAny>) -> PyResult<Command> {
+    /// The command of a continuous world's `action`, checked against its space (wheel
+    /// speeds from −reach when `signed`: a network's).
+    pub(crate) fn command(
+        t: &ContinuousTask,
+        signed: bool,
+        action: &Bound<'_, PyAny>,
+    ) -> PyResult<Command> {
         if t.mode() == ControlMode::DifferentialDrive {
             let v: Vec<f64> = match action.extract::<Vec<f64>>() {
                 Ok(v) => v,
@@ -381,9 +405,10 @@ impl World {
                 }
             };
             let reach = t.sensors().reach;
-            if v.len() != 2 || v.iter().any(|s| !(0.0..=reach as f64).contains(s)) {
+            let low = if signed { -reach } else { 0.0 };
+            if v.len() != 2 || v.iter().any(|s| !(low as f64..=reach as f64).contains(s)) {
                 return Err(PyValueError::new_err(format!(
-                    "action {v:?} is outside the action space: two wheel speeds [left, right] in 0..={reach} m/s"
+                    "action {v:?} is outside the action space: two wheel speeds [left, right] in {low}..={reach} m/s"
                 )));
             }
             return Ok(Command::Wheels(v[0] as f32, v[1] as f32));
@@ -438,22 +463,23 @@ impl World {
             }
             (None, None) => None,
         };
-        let task = config_task(path.as_deref(), text.as_deref(), world.as_deref(), &sets)
+        let exp = config_experiment(path.as_deref(), text.as_deref(), world.as_deref(), &sets)
             .map_err(crate::err)?;
-        World::of(task)
+        World::of(exp.task, exp.neural.is_some())
     }
 
     /// The world a recorded controller was evolved in, or `world`.
     #[staticmethod]
     #[pyo3(signature = (controller, world=None))]
     fn from_controller(controller: &Best, world: Option<&str>) -> PyResult<Self> {
-        World::of(controller.task(world)?)
+        let network = controller.controller.exp.neural.is_some();
+        World::of(controller.task(world)?, network)
     }
 
     /// What the environment needs to know: `kind` (continuous, grid), `task`, `world`,
     /// `control` (actions, sensor-velocity, differential-drive, grid), `columns` (the
     /// observation's names, lows and highs), `actions` (the names of a discrete action space;
-    /// none under differential drive), `wheel_max`, `starts`, `steps`, `noise`, `size`
+    /// none under differential drive), `wheel_min` and `wheel_max`, `starts`, `steps`, `noise`, `size`
     /// (the scene's width and height).
     fn spec<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
@@ -493,6 +519,12 @@ impl World {
                     d.set_item("actions", names)?;
                 }
                 d.set_item("wheel_max", t.sensors().reach)?;
+                let low = if self.signed_wheels {
+                    -t.sensors().reach
+                } else {
+                    0.0
+                };
+                d.set_item("wheel_min", low)?;
                 d.set_item("starts", t.world().starts.len())?;
                 d.set_item("steps", t.task().steps())?;
                 d.set_item("noise", t.noise().is_on())?;
@@ -614,7 +646,9 @@ pub(crate) fn act<'py>(
     controller: &Best,
     obs: &[f64],
 ) -> PyResult<Bound<'py, PyAny>> {
-    let phenotype: Phenotype = controller.controller.phenotype();
+    let network = controller.controller.network();
+    // a network's chromosome holds its weights and expresses no program
+    let program = || -> Phenotype { controller.controller.phenotype() };
     match &controller.controller.exp.task {
         Task::Grid(_) => {
             if obs.len() != 8 || obs.iter().any(|&b| b != 0.0 && b != 1.0) {
@@ -623,7 +657,10 @@ pub(crate) fn act<'py>(
                 )));
             }
             let mask = (obs.iter().enumerate()).fold(0u8, |m, (i, &b)| m | ((b as u8) << i));
-            let (m, _) = GridController::new(&phenotype).decide(mask);
+            let (m, _) = match &network {
+                Some(net) => gep_sim::grid::network_controller(net).decide(mask),
+                None => GridController::new(&program()).decide(mask),
+            };
             Ok(m.map_or(4, |m| m as usize).into_pyobject(py)?.into_any())
         }
         Task::Continuous(t) => {
@@ -638,8 +675,16 @@ pub(crate) fn act<'py>(
                 )));
             }
             let readings: Vec<f32> = obs[..n].iter().map(|&x| x as f32).collect();
+            if let Some(net) = &network {
+                return match t.network_command(net, &readings) {
+                    Command::Wheels(l, r) => {
+                        Ok(PyArray1::from_vec(py, vec![l as f64, r as f64]).into_any())
+                    }
+                    Command::Terminals(out) => Ok((out[0] as usize).into_pyobject(py)?.into_any()),
+                };
+            }
             let mut out = [0u16; 2];
-            t.decide(&phenotype, &readings, &mut out);
+            t.decide(&program(), &readings, &mut out);
             if dd {
                 let wheel = |k: usize, kept: f64| {
                     if (out[k] as usize) < 8 {

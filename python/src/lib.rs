@@ -540,12 +540,23 @@ impl Best {
         self.controller.best.generation
     }
 
+    /// A network's weights (`kind = "neural"`: each hidden unit's bias and input weights,
+    /// then each output's bias and hidden weights), or None for a GEP controller.
+    #[getter]
+    fn weights<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
+        let net = self.controller.network()?;
+        Some(net.weights().to_vec().into_pyarray(py))
+    }
+
     /// Its fitness in the training world, or in `world`.
     #[pyo3(signature = (world=None))]
     fn evaluate(&self, py: Python<'_>, world: Option<&str>) -> PyResult<f64> {
         let task = self.task(world)?;
-        let team = self.controller.team();
         let key = self.controller.noise_key();
+        if let Some(net) = self.controller.network() {
+            return Ok(py.detach(|| gepbot::neural::fitness(&task, &net, key)));
+        }
+        let team = self.controller.team();
         let members: Vec<&gep_core::Phenotype> = team.iter().collect();
         Ok(py.detach(|| task.members_fitness(&members, key)))
     }
@@ -556,10 +567,18 @@ impl Best {
     #[pyo3(signature = (world=None))]
     fn replay<'py>(&self, py: Python<'py>, world: Option<&str>) -> PyResult<Bound<'py, PyDict>> {
         let task = self.task(world)?;
-        let team = self.controller.team();
         let key = self.controller.noise_key();
-        let members: Vec<&gep_core::Phenotype> = team.iter().collect();
-        let r = py.detach(|| gepbot::simulate::replay_members(&task, &members, key));
+        let r = match self.controller.network() {
+            Some(net) => py.detach(|| {
+                let net = gep_sim::network::Controller::Network(&net);
+                gepbot::simulate::replay_controllers(&task, &[net], key)
+            }),
+            None => {
+                let team = self.controller.team();
+                let members: Vec<&gep_core::Phenotype> = team.iter().collect();
+                py.detach(|| gepbot::simulate::replay_members(&task, &members, key))
+            }
+        };
         let n = r.frames.len();
         let time: Vec<f64> = r.frames.iter().map(|f| f.t).collect();
         let position: Vec<Vec<f64>> = r.frames.iter().map(|f| vec![f.x, f.y]).collect();
@@ -589,15 +608,6 @@ impl Best {
         };
         d.set_item("readings", readings)?;
         d.set_item("gene", PyArray1::from_vec(py, gene))?;
-        let action: Vec<Vec<i64>> = r
-            .frames
-            .iter()
-            .map(|f| f.action.iter().map(|&a| a as i64).collect())
-            .collect();
-        d.set_item(
-            "action",
-            PyArray2::from_vec2(py, &action).map_err(|e| PyValueError::new_err(e.to_string()))?,
-        )?;
         let names: Vec<String> = self
             .controller
             .exp
@@ -607,6 +617,23 @@ impl Best {
             .iter()
             .map(|t| t.name.clone())
             .collect();
+        // a network's wheel speeds under differential drive command no terminal: -1
+        let terminal = |a: i32| {
+            if (0..names.len() as i32).contains(&a) {
+                a as i64
+            } else {
+                -1
+            }
+        };
+        let action: Vec<Vec<i64>> = r
+            .frames
+            .iter()
+            .map(|f| f.action.iter().map(|&a| terminal(a)).collect())
+            .collect();
+        d.set_item(
+            "action",
+            PyArray2::from_vec2(py, &action).map_err(|e| PyValueError::new_err(e.to_string()))?,
+        )?;
         d.set_item("action_names", names)?;
         d.set_item("fitness", r.fitness)?;
         Ok(d)

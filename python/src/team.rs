@@ -158,7 +158,7 @@ impl TeamWorld {
         for (i, a) in actions.iter().enumerate() {
             let acting = cell.with_dependent(|_, e| e.acting(i));
             commands.push(if acting {
-                World::command(&self.task, a)?
+                World::command(&self.task, false, a)?
             } else {
                 Command::Terminals([u16::MAX; 2])
             });

@@ -295,3 +295,43 @@ def test_the_readmes_pettingzoo_example_runs(capsys):
     pytest.importorskip("pettingzoo", reason="the [gym] extra is not installed: pip install './python[gym]'")
     exec(readme_example("pettingzoo"), {})
     assert "team fitness of a random policy:" in capsys.readouterr().out
+
+
+NETWORKS = [
+    ("neural-oa", {}),
+    ("neural-wall", {}),
+    ("neural-grid", {}),
+    ("neural-forage", {}),
+    ("neural-oa", {"control.kind": "differential-drive"}),
+]
+
+
+@pytest.mark.parametrize("name,overrides", NETWORKS)
+def test_a_network_run_replays_evaluates_and_drives_the_env_to_its_recorded_fitness(name, overrides):
+    d = tmp_dir()
+    overrides = dict(overrides, **{"evolution.population": 10})
+    run = gepbot.evolve(name, runs=1, generations=2, out=os.path.join(d, "n.mcap"), overrides=overrides)
+    best = run.best()
+    config = run.config
+    ins = 8 + (1 if config.get("terminals", {}).get("energy") else 0)
+    grid = "grid" in name
+    outs = 4 if grid else 2 if "differential" in str(overrides) else 8
+    hidden = config["neural"]["hidden"]
+    assert best.weights is not None and best.weights.shape == ((ins + 1) * hidden + (hidden + 1) * outs,)
+    assert best.evaluate() == best.fitness
+    assert best.replay()["fitness"] == best.fitness
+    actions = best.replay()["action"]
+    assert ((actions >= -1) & (actions < len(best.replay()["action_names"]))).all()
+    env = gepbot.make_env(best)
+    seed = run.generations(as_dicts=True)[0]["seed"]
+    starts = env.unwrapped.spec_info["starts"] if "wall" in name or grid else 1
+    total = 0.0
+    for s in range(starts):
+        ret, _ = drive(env, best.act, seed=seed, options={"start": s, "generation": best.generation})
+        total += ret
+    assert total == best.fitness, (name, total, best.fitness)
+
+
+def test_a_gep_controller_has_no_weights():
+    _, best = evolved(CONFIGS["ObstacleAvoidance-v0"])
+    assert best.weights is None

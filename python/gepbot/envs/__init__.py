@@ -148,8 +148,8 @@ class GepbotEnv(gymnasium.Env):
             high = np.array(s["high"], dtype=np.float32)
             self.observation_space = spaces.Box(low, high, dtype=np.float32)
             if s["control"] == "differential-drive":
-                top = np.float32(s["wheel_max"])
-                self.action_space = spaces.Box(np.float32(0.0), top, shape=(2,), dtype=np.float32)
+                low, top = np.float32(s["wheel_min"]), np.float32(s["wheel_max"])
+                self.action_space = spaces.Box(low, top, shape=(2,), dtype=np.float32)
             else:
                 self.action_space = spaces.Discrete(len(self.action_names or []))
         self._started = False

@@ -84,6 +84,22 @@ impl ContinuousTask {
         names
     }
 
+    /// What `net` commands on `readings` (the readings of a step, as a program reads them):
+    /// the terminal it chooses, or the wheel speeds under differential drive; the decision
+    /// an episode's step takes.
+    pub fn network_command(&self, net: &Network, readings: &[f32]) -> super::Command {
+        let mut brain = self.brains(&[Controller::Network(net)]).remove(0);
+        let mut d = Decision {
+            out: [0; 2],
+            wheels: None,
+        };
+        brain.decide(self, readings, &mut d);
+        match d.wheels {
+            Some([l, r]) => super::Command::Wheels(l, r),
+            None => super::Command::Terminals(d.out),
+        }
+    }
+
     /// What divides each sensor's reading into a network's input (its range).
     pub fn network_scales(&self) -> [f32; 8] {
         self.sensors.ranges
@@ -221,5 +237,39 @@ mod tests {
             },
         );
         assert!(moved > 0.0);
+        let top = ControlMode::DifferentialDrive.top_speed(&t.robot);
+        let speed = (0.5f64.tanh() * top as f64) as f32;
+        assert_eq!(
+            t.network_command(&net, &[0.5; 8]),
+            super::super::Command::Wheels(speed, speed)
+        );
+    }
+
+    /// The command a network gives on readings is the one its episode's steps take.
+    #[test]
+    fn a_networks_command_is_its_steps_decision() {
+        let t = task(ControlMode::actions(2.0));
+        let (ni, nh, no) = (t.network_inputs(), 3, t.network_outputs());
+        // hidden unit 0 is tanh(4 F - 2), for F the front reading over its range; output 0
+        // (forward) is it and output 2 (left) its negative: forward while the way ahead is
+        // clear (F > 0.5), left where a wall is near
+        let mut w = vec![0.0; crate::network::weight_count(ni, nh, no)];
+        w[0] = -2.0;
+        w[1] = 4.0;
+        let out = |k: usize| nh * (ni + 1) + k * (nh + 1);
+        w[out(2) + 1] = -1.0;
+        w[out(0) + 1] = 1.0;
+        let net = Network::new(ni, nh, no, w).unwrap();
+        let mut seen = [false; 2];
+        t.controller_trials(
+            &[Controller::Network(&net)],
+            NoiseKey::default(),
+            |_, _, r| {
+                let want = t.network_command(&net, &r.readings);
+                assert_eq!(super::super::Command::Terminals(r.action), want);
+                seen[usize::from(r.action[0] == 0)] = true;
+            },
+        );
+        assert_eq!(seen, [true, true], "both terminals chosen in the episode");
     }
 }
