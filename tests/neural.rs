@@ -125,6 +125,45 @@ fn a_network_replays_its_recorded_fitness_in_every_kind_of_world() {
     }
 }
 
+/// `generalize` of a network run tests each run's best network in the other world, as
+/// `replay --world` scores it.
+#[test]
+fn generalize_tests_each_runs_best_network_in_the_other_world() {
+    let dir = scratch("neural-generalize");
+    for (cfg, world) in [
+        (config(&dir, "grid", "room3", ""), "room4"),
+        (config(&dir, "oa", "test2", ""), "test1"),
+    ] {
+        let out = dir.join(cfg.file_stem().unwrap()).with_extension("mcap");
+        let o = evolve_raw(cfg.to_str().unwrap(), &out, &[]);
+        assert!(o.status.success(), "{}", text(&o.stderr));
+        let file = out.to_str().unwrap();
+        let o = gepbot(&["generalize", file, "--world", world, "--json"]);
+        assert!(o.status.success(), "{}", text(&o.stderr));
+        let g: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        assert_eq!(g["final_population"]["count"], 2, "{g}");
+        assert!(g["controllers"].as_str().unwrap().contains("best network"));
+        let (mut train, mut test) = (0.0, 0.0);
+        for run in ["0", "1"] {
+            let r = |extra: &[&str]| {
+                let mut args = vec!["replay", file, "--run", run, "--json"];
+                args.extend_from_slice(extra);
+                let o = gepbot(&args);
+                assert!(o.status.success(), "{}", text(&o.stderr));
+                let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+                j["fitness"].as_f64().unwrap()
+            };
+            train += r(&[]) / 2.0;
+            test += r(&["--world", world]) / 2.0;
+        }
+        assert_eq!(g["final_population"]["train_mean"].as_f64(), Some(train));
+        assert_eq!(g["final_population"]["test_mean"].as_f64(), Some(test));
+        let o = gepbot(&["generalize", file, "--world", world]);
+        let said = text(&o.stdout);
+        assert!(said.contains("2 best networks, one a run"), "{said}");
+    }
+}
+
 /// Runs `program` with `input` on stdin; its stdout.
 fn run_with(program: &mut Command, input: &str) -> String {
     let mut child = program
@@ -263,16 +302,8 @@ fn bad_neural_input_is_one_line_naming_its_key() {
     let o = evolve_raw("configs/oa-ug.toml", &out, &["--set", "neural.hidden=4"]);
     let err = text(&o.stderr);
     assert!(err.contains("key `neural`: [neural] is for"), "{err}");
-    // the commands that take GEP chromosomes refuse a neural run in one line
-    let file = evolve_fixed_clock(
-        cfg,
-        &dir.join("g.mcap"),
-        &["--runs", "1", "--generations", "2"],
-    );
-    for args in [
-        vec!["generalize", file.to_str().unwrap(), "--world", "test1"],
-        vec!["sample", "--config", cfg, "--count", "5"],
-    ] {
+    // the command that takes GEP chromosomes refuses a neural config in one line
+    for args in [vec!["sample", "--config", cfg, "--count", "5"]] {
         let o = gepbot(&args);
         let err = text(&o.stderr);
         assert!(

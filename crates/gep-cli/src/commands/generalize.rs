@@ -32,8 +32,12 @@ pub fn run(a: GeneralizeArgs) -> anyhow::Result<()> {
         return Ok(());
     }
     let p = &report.final_population;
+    let (tested, size) = match report.controllers {
+        Some(_) => ("best networks, one a run", "weights"),
+        None => ("controllers of the final populations", "phenotype length"),
+    };
     println!(
-        "{} → {}: {} controllers of the final populations; test mean {:.2} (train {:.2}); share ≥ {threshold}: {:.3}; r = {}",
+        "{} → {}: {} {tested}; test mean {:.2} (train {:.2}); share ≥ {threshold}: {:.3}; r = {}",
         terminal(&report.train_world),
         terminal(&report.test_world),
         p.count,
@@ -50,7 +54,7 @@ pub fn run(a: GeneralizeArgs) -> anyhow::Result<()> {
     }
     for (len, s) in &report.successful_unique_by_length {
         println!(
-            "  successful, phenotype length {len}: {} unique; test mean {:.2} ± {:.2}; share ≥ threshold {:.3}",
+            "  successful, {size} {len}: {} unique; test mean {:.2} ± {:.2}; share ≥ threshold {:.3}",
             s.count, s.test_mean, s.test_sd, s.share_at_threshold
         );
     }

@@ -16,7 +16,7 @@ use gep_sim::continuous::{Noise, NoiseKey};
 
 use crate::config::{Config, Physics};
 use crate::controller::recorded_tables;
-use crate::experiment::{RecordedTables, Task};
+use crate::experiment::{Experiment, RecordedTables, Task};
 use crate::resolve::resolve_recorded;
 
 /// Training against test fitness of a group of controllers.
@@ -92,6 +92,9 @@ pub struct Generalization {
     pub final_by_length: BTreeMap<usize, Scores>,
     /// The runs whose final population was tested.
     pub runs: usize,
+    /// What was tested, where it is not the final populations: [`BEST_NETWORKS`].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub controllers: Option<String>,
     /// Why the runs are not all complete (damage, runs that end early or were cut, runs
     /// missing): their final populations are not tested.
     #[serde(skip_serializing_if = "Vec::is_empty")]
@@ -203,44 +206,21 @@ pub fn generalize_under(
             first.display()
         );
     }
-    if exp.neural.is_some() {
-        anyhow::bail!(
-            "{}: a neural run's final population is its optimiser's state, not networks; test each run's best with `gepbot replay --run K --world W` (world.test scores it in its summary)",
-            first.display()
-        );
-    }
     let test = exp
         .task
         .in_world(world)
         .map_err(|e| anyhow!("--world {world}: {e}"))?;
     let test = conditions.apply(test)?;
     let threshold = threshold.unwrap_or(0.95 * test.success());
-    let linkers = LinkerPrograms::new(&exp.genome);
-    let mut train = Vec::new();
-    let mut tested = Vec::new();
-    let mut sizes = Vec::new();
-    let mut expressions = Vec::new();
-    for run in &runs {
-        let Some(pop) = &run.population else { continue };
-        let results: Vec<(f64, usize, String)> = pop
-            .chromosomes
-            .par_iter()
-            .map(|c| {
-                let p = Phenotype::express(&exp.genome, &linkers, c);
-                (
-                    test.fitness_under(&p, NoiseKey::test(run.seed)),
-                    p.size(),
-                    p.expression(exp.genome.alphabet()),
-                )
-            })
-            .collect();
-        for ((t, size, expr), &f) in results.into_iter().zip(&pop.fitness) {
-            train.push(f);
-            tested.push(t);
-            sizes.push(size);
-            expressions.push(expr);
-        }
-    }
+    let Tested {
+        train,
+        tested,
+        sizes,
+        expressions,
+    } = match &exp.neural {
+        Some(spec) => best_networks(&runs, spec, &test)?,
+        None => final_populations(&runs, &exp, &test),
+    };
     if train.is_empty() {
         return Err(anyhow!(
             "{}: no final population in the file (were the runs interrupted?)",
@@ -300,7 +280,86 @@ pub fn generalize_under(
             .map(|(len, (tr, te))| (*len, Scores::of(tr, te, threshold)))
             .collect(),
         runs: runs.iter().filter(|r| r.population.is_some()).count(),
+        controllers: exp.neural.as_ref().map(|_| BEST_NETWORKS.to_string()),
         incomplete,
         notes,
+    })
+}
+
+/// What a network run's generalization test scores, in place of a final population.
+pub const BEST_NETWORKS: &str = "each run's best network (a network run's final population is its optimiser's state, not networks)";
+
+/// Controllers scored in a test world: their training and test fitness, their sizes and
+/// what tells two apart.
+struct Tested {
+    train: Vec<f64>,
+    tested: Vec<f64>,
+    sizes: Vec<usize>,
+    expressions: Vec<String>,
+}
+
+/// Every controller of the final populations of `runs` scored in `test`.
+fn final_populations(runs: &[gep_runfile::RunData], exp: &Experiment, test: &Task) -> Tested {
+    let linkers = LinkerPrograms::new(&exp.genome);
+    let mut t = Tested {
+        train: Vec::new(),
+        tested: Vec::new(),
+        sizes: Vec::new(),
+        expressions: Vec::new(),
+    };
+    for run in runs {
+        let Some(pop) = &run.population else { continue };
+        let results: Vec<(f64, usize, String)> = pop
+            .chromosomes
+            .par_iter()
+            .map(|c| {
+                let p = Phenotype::express(&exp.genome, &linkers, c);
+                (
+                    test.fitness_under(&p, NoiseKey::test(run.seed)),
+                    p.size(),
+                    p.expression(exp.genome.alphabet()),
+                )
+            })
+            .collect();
+        for ((score, size, expr), &f) in results.into_iter().zip(&pop.fitness) {
+            t.train.push(f);
+            t.tested.push(score);
+            t.sizes.push(size);
+            t.expressions.push(expr);
+        }
+    }
+    t
+}
+
+/// The best network of each finished run of `runs` scored in `test` (its size: its weights).
+fn best_networks(
+    runs: &[gep_runfile::RunData],
+    spec: &crate::neural::NeuralSpec,
+    test: &Task,
+) -> anyhow::Result<Tested> {
+    let finished: Vec<_> = (runs.iter())
+        .filter(|r| r.population.is_some())
+        .filter_map(|r| r.best.last().map(|b| (r, b)))
+        .collect();
+    let scored: Vec<(f64, f64, String)> = finished
+        .par_iter()
+        .map(|(run, best)| {
+            let net = spec
+                .network_of(&best.chromosome)
+                .map_err(|e| anyhow!("run {}: the recorded best is no network: {e}", run.run))?;
+            let bits: Vec<String> = net
+                .weights()
+                .iter()
+                .map(|w| w.to_bits().to_string())
+                .collect();
+            let score = crate::neural::fitness(test, &net, NoiseKey::test(run.seed));
+            Ok((best.fitness, score, bits.join(" ")))
+        })
+        .collect::<anyhow::Result<_>>()?;
+    Ok(Tested {
+        train: scored.iter().map(|s| s.0).collect(),
+        tested: scored.iter().map(|s| s.1).collect(),
+        sizes: vec![spec.weights(); scored.len()],
+        expressions: scored.into_iter().map(|s| s.2).collect(),
     })
 }
