@@ -2,6 +2,7 @@
 
 import os
 import tempfile
+import tomllib
 
 import numpy as np
 import pytest
@@ -9,11 +10,11 @@ import pytest
 gymnasium = pytest.importorskip("gymnasium", reason="the [gym] extra is not installed: pip install './python[gym]'")
 
 import gepbot  # noqa: E402
-from gepbot._registry import CONFIGS  # noqa: E402
+from gepbot._registry import IDS  # noqa: E402
 from gymnasium.utils.env_checker import check_env  # noqa: E402
 
-IDS = [f"gepbot/{name}" for name in CONFIGS]
-NOISE = "[noise]\nsensor_relative = 0.1\nwheel_relative = 0.1\nsensor_gaussian = 0.002\n"
+ENV_IDS = [f"gepbot/{name}" for name in IDS]
+NOISE = {"noise": {"sensor_relative": 0.1, "wheel_relative": 0.1, "sensor_gaussian": 0.002}}
 
 
 def tmp_dir():
@@ -21,15 +22,14 @@ def tmp_dir():
     return tempfile.mkdtemp(dir=root)
 
 
-def evolved(text, extra=""):
-    """A tiny run of a config's text (one run, 3 generations of 12): its run file and best."""
-    head, world = text.split("\n[world]", 1)
-    text = head + "\nruns = 1\nseed = 5\n[world]" + world + extra + "\n[evolution]\npopulation = 12\ngenerations = 3\n"
-    d = tmp_dir()
-    path = os.path.join(d, "c.toml")
-    with open(path, "w") as f:
-        f.write(text)
-    run = gepbot.evolve(path, out=os.path.join(d, "r.mcap"), force=True)
+def evolved(env_id, overrides=None):
+    """A tiny run of the shipped config of a registered id, with its keys and `overrides`
+    set (one run, 3 generations of 12): its run file and best."""
+    name, keys = IDS[env_id]
+    sets = {k: tomllib.loads(f"v = {v}")["v"] for k, v in (s.split("=", 1) for s in keys)}
+    sets.update({"evolution.population": 12}, **(overrides or {}))
+    out = os.path.join(tmp_dir(), "r.mcap")
+    run = gepbot.evolve(name, runs=1, seed=5, generations=3, out=out, overrides=sets)
     return run, run.best()
 
 
@@ -45,7 +45,7 @@ def drive(env, policy, **reset):
             return total, steps
 
 
-@pytest.mark.parametrize("env_id", IDS)
+@pytest.mark.parametrize("env_id", ENV_IDS)
 def test_every_registered_environment_passes_gymnasiums_checker(env_id):
     env = gymnasium.make(env_id, render_mode="rgb_array")
     check_env(env.unwrapped)
@@ -56,22 +56,28 @@ def test_every_registered_environment_passes_gymnasiums_checker(env_id):
     assert (frame != 255).any()
 
 
+@pytest.mark.parametrize("env_id", list(IDS))
+def test_each_id_is_the_shipped_config_it_names(env_id):
+    name, keys = IDS[env_id]
+    overrides = {k: tomllib.loads(f"v = {v}")["v"] for k, v in (s.split("=", 1) for s in keys)}
+    shipped = os.path.join(os.path.dirname(__file__), "..", "..", "configs", f"{name}.toml")
+    registered = gepbot.make_env(env_id).unwrapped.spec_info
+    assert registered == gepbot.make_env(shipped, overrides=overrides).unwrapped.spec_info
+
+
 CASES = [
-    ("Forage-v0", ""),
+    ("Forage-v0", {}),
     ("ObstacleAvoidance-v0", NOISE),
-    ("WallFollowing-v0", ""),
-    ("Dispersion-v0", ""),
-    ("GridWallFollowing-v0", ""),
-    ("ObstacleAvoidance-v0", '[control]\nkind = "sensor-velocity"\n'),
+    ("WallFollowing-v0", {}),
+    ("Dispersion-v0", {}),
+    ("GridWallFollowing-v0", {}),
+    ("ObstacleAvoidance-v0", {"control": {"kind": "sensor-velocity"}}),
 ]
 
 
-@pytest.mark.parametrize("name,extra", CASES)
-def test_a_recorded_controller_driven_through_the_env_returns_its_recorded_fitness(name, extra):
-    text = CONFIGS[name]
-    if "[control]" in extra:
-        text = text.replace('[control]\nkind = "actions"\nspeed = 2.0\n', "")
-    run, best = evolved(text, extra)
+@pytest.mark.parametrize("name,overrides", CASES)
+def test_a_recorded_controller_driven_through_the_env_returns_its_recorded_fitness(name, overrides):
+    run, best = evolved(name, overrides)
     seed = run.generations(as_dicts=True)[0]["seed"]
     env = gepbot.make_env(best)
     # a wall-following fitness is the sum over the world's starts; the others' is one start
@@ -84,10 +90,8 @@ def test_a_recorded_controller_driven_through_the_env_returns_its_recorded_fitne
 
 
 def test_differential_drive_takes_the_wheel_speeds_and_returns_the_fitness():
-    text = CONFIGS["ObstacleAvoidance-v0"].replace(
-        '[algorithm]\nkind = "unigenic"\nhead = 4\ngenes = 1\n', '[algorithm]\nkind = "independent"\nhead = 4\ngenes = 2\n'
-    ).replace('[control]\nkind = "actions"\nspeed = 2.0\n', '[control]\nkind = "differential-drive"\n')
-    run, best = evolved(text)
+    dd = {"algorithm": {"kind": "independent", "head": 4, "genes": 2}, "control": {"kind": "differential-drive"}}
+    run, best = evolved("ObstacleAvoidance-v0", dd)
     env = gepbot.make_env(best)
     check_env(env)
     assert isinstance(env.action_space, gymnasium.spaces.Box) and env.action_space.shape == (2,)
@@ -172,7 +176,7 @@ def test_bad_input_is_a_python_exception_naming_the_value():
     with pytest.raises(ValueError, match="7"):
         grid.step(7)
     with pytest.raises(ValueError, match="observation"):
-        run, best = evolved(CONFIGS["ObstacleAvoidance-v0"])
+        run, best = evolved("ObstacleAvoidance-v0")
         best.act(np.zeros(3))
 
 
@@ -189,18 +193,13 @@ def test_the_team_environments_pass_pettingzoos_parallel_api_test(name):
 
 def test_a_dynamic_teams_members_returns_add_up_to_its_recorded_team_fitness():
     pytest.importorskip("pettingzoo", reason="the [gym] extra is not installed: pip install './python[gym]'")
-    from gepbot._registry import TEAM_CONFIGS
     from gepbot.envs.parallel import parallel_env
 
-    text = TEAM_CONFIGS["team-forage"].replace("\n[world]", '\nphysics = "dynamic"\n[world]', 1)
-    head, world = text.split("\n[world]", 1)
-    d = tmp_dir()
-    path = os.path.join(d, "team.toml")
-    with open(path, "w") as f:
-        f.write(head + "\nruns = 1\nseed = 5\n[world]" + world + "\n[evolution]\npopulation = 6\ngenerations = 2\n")
-    run = gepbot.evolve(path, out=os.path.join(d, "r.mcap"), force=True)
+    dynamic = {"physics": "dynamic"}
+    out = os.path.join(tmp_dir(), "r.mcap")
+    run = gepbot.evolve("team-forage", runs=1, seed=5, generations=2, out=out, overrides=dict(dynamic, **{"evolution.population": 6}))
     best = run.best()
-    env = parallel_env(path)
+    env = parallel_env("team-forage", overrides=dynamic)
     seed = run.generations(as_dicts=True)[0]["seed"]
     obs, _ = env.reset(seed=seed, options={"generation": best.generation})
     total = 0.0
@@ -333,5 +332,5 @@ def test_a_network_run_replays_evaluates_and_drives_the_env_to_its_recorded_fitn
 
 
 def test_a_gep_controller_has_no_weights():
-    _, best = evolved(CONFIGS["ObstacleAvoidance-v0"])
+    _, best = evolved("ObstacleAvoidance-v0")
     assert best.weights is None

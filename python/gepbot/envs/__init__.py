@@ -39,7 +39,7 @@ except ImportError as e:  # pragma: no cover - the message is the point
     ) from e
 
 from .. import _native
-from .._registry import CONFIGS
+from .._registry import IDS, config_text
 
 __all__ = ["GepbotEnv", "GepbotVectorEnv", "make_env", "world_of"]
 
@@ -102,10 +102,11 @@ def world_of(
         import json
 
         return _native.World.from_config(json=json.dumps(config), world=world, sets=sets)
-    if isinstance(config, str) and config in CONFIGS:
-        return _native.World.from_config(text=CONFIGS[config], world=world, sets=sets)
+    if isinstance(config, str) and config in IDS:
+        name, keys = IDS[config]
+        return _native.World.from_config(text=config_text(name), world=world, sets=keys + sets)
     if isinstance(config, str) and config.startswith("gepbot/"):
-        known = ", ".join(f"gepbot/{k}" for k in CONFIGS)
+        known = ", ".join(f"gepbot/{k}" for k in IDS)
         raise ValueError(f"unknown environment id {config!r}: gepbot's are {known}")
     return _native.World.from_config(path=fspath(config), world=world, sets=sets)
 
@@ -148,8 +149,8 @@ class GepbotEnv(gymnasium.Env):
             high = np.array(s["high"], dtype=np.float32)
             self.observation_space = spaces.Box(low, high, dtype=np.float32)
             if s["control"] == "differential-drive":
-                low, top = np.float32(s["wheel_min"]), np.float32(s["wheel_max"])
-                self.action_space = spaces.Box(low, top, shape=(2,), dtype=np.float32)
+                slowest, fastest = np.float32(s["wheel_min"]), np.float32(s["wheel_max"])
+                self.action_space = spaces.Box(slowest, fastest, shape=(2,), dtype=np.float32)
             else:
                 self.action_space = spaces.Discrete(len(self.action_names or []))
         self._started = False

@@ -27,7 +27,7 @@ except ImportError as e:  # pragma: no cover - the message is the point
     raise ImportError(f"gepbot.envs.parallel needs PettingZoo ({e}): pip install './python[gym]'") from e
 
 from .. import _native
-from .._registry import TEAM_CONFIGS
+from .._registry import TEAMS, config_text
 from . import _sets
 
 __all__ = ["GepbotParallelEnv", "parallel_env"]
@@ -51,10 +51,11 @@ class GepbotParallelEnv(ParallelEnv):
         if render_mode is not None:
             raise ValueError(f"render_mode {render_mode!r}: the team environment does not render")
         sets = _sets(robot, noise, overrides)
-        if isinstance(config, str) and config in TEAM_CONFIGS:
-            self._world = _native.TeamWorld.from_config(text=TEAM_CONFIGS[config], world=world, sets=sets)
+        if isinstance(config, str) and config in TEAMS:
+            name, keys = TEAMS[config]
+            self._world = _native.TeamWorld.from_config(text=config_text(name), world=world, sets=keys + sets)
         elif isinstance(config, str) and not config.endswith(".toml") and "/" not in config:
-            known = ", ".join(TEAM_CONFIGS)
+            known = ", ".join(TEAMS)
             raise ValueError(f"unknown team environment {config!r}: gepbot's are {known}, or a team config's path")
         else:
             self._world = _native.TeamWorld.from_config(path=fspath(config), world=world, sets=sets)
