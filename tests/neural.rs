@@ -303,15 +303,10 @@ fn bad_neural_input_is_one_line_naming_its_key() {
     let err = text(&o.stderr);
     assert!(err.contains("key `neural`: [neural] is for"), "{err}");
     // the command that takes GEP chromosomes refuses a neural config in one line
-    for args in [vec!["sample", "--config", cfg, "--count", "5"]] {
-        let o = gepbot(&args);
-        let err = text(&o.stderr);
-        assert!(
-            !o.status.success() && err.contains("neural"),
-            "{args:?}: {err}"
-        );
-        assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: {err}");
-    }
+    let o = gepbot(&["sample", "--config", cfg, "--count", "5"]);
+    let err = text(&o.stderr);
+    assert!(!o.status.success() && err.contains("neural"), "{err}");
+    assert_eq!(err.trim_end().lines().count(), 1, "{err}");
     // a run file's networks under another topology: refused naming the key that differs
     let file = evolve_fixed_clock(
         cfg,
