@@ -46,6 +46,7 @@ pub mod files;
 mod reader;
 pub mod records;
 pub mod repair;
+mod repair_record;
 mod scan;
 pub mod scene;
 pub mod shell;
@@ -53,14 +54,14 @@ pub mod topics;
 mod writer;
 
 pub use reader::{
-    Attached, Cut, OwnedMessage, RunData, RunFile, TeamData, holds_nothing, read_run_file,
+    Attached, OwnedMessage, RunData, RunFile, TeamData, holds_nothing, read_run_file,
 };
 pub use records::{
     BestMessage, ConfigMessage, EffectMessage, GenerationMessage, PartnersMessage,
     PopulationMessage, Record, SummaryMessage, TeamMessage, Time,
 };
-pub use repair::RepairRecord;
-pub use scan::{Damage, Item, Message, Scan, each_item, each_message};
+pub use repair_record::RepairRecord;
+pub use scan::{Cut, Damage, Item, Message, Scan, each_item, each_message};
 pub use writer::{Forward, RunWriter, Sink, SinkOp, topic_root};
 
 #[cfg(test)]

@@ -7,7 +7,6 @@ use std::collections::BTreeMap;
 use std::path::Path;
 
 use anyhow::anyhow;
-use serde::{Deserialize, Serialize};
 
 use gep_core::Chromosome;
 
@@ -16,8 +15,8 @@ use crate::records::{
     BestMessage, ConfigMessage, GenerationMessage, PartnersMessage, PopulationMessage,
     PopulationSizes, SummaryMessage, TeamMessage, Time,
 };
-use crate::repair::RepairRecord;
-use crate::scan::{Damage, Item, Message, each_item, each_message};
+use crate::repair_record::RepairRecord;
+use crate::scan::{Cut, Damage, Item, Message, each_item, each_message};
 use crate::topics::{CONFIG as CONFIG_TOPIC, RunTopic, TeamTopic};
 
 /// The bytes of the run file `path`: a regular file of at most [`MAX_RUN_FILE`] bytes (a
@@ -49,39 +48,30 @@ pub struct RunData {
     pub cut: Option<Cut>,
 }
 
-/// Where a run was cut by damage: the generations before it are kept, the rest of the run
-/// (its later generations, last population, summary and replay) is not.
-#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
-pub struct Cut {
-    /// The first generation not kept: the run holds generations `0..generation`.
-    pub generation: usize,
-    /// Where the damaged chunk that cut it starts (bytes from the start of the file), when
-    /// one lies after what is kept.
-    pub damage: Option<u64>,
-    /// Whether the cut was made when this file was repaired (the offset is then one of the
-    /// file it was repaired from).
-    #[serde(skip)]
-    pub repaired: bool,
-}
-
-impl std::fmt::Display for Cut {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        let g = self.generation;
-        match (self.damage, self.repaired) {
-            (Some(o), false) => write!(f, "cut at generation {g} by a damaged chunk at byte {o}"),
-            (Some(o), true) => write!(
-                f,
-                "cut at generation {g} by a damaged chunk at byte {o} of the file it was repaired from"
-            ),
-            (None, false) => write!(
-                f,
-                "cut at generation {g} (what follows does not fit the run)"
-            ),
-            (None, true) => write!(
-                f,
-                "cut at generation {g} in the file it was repaired from (what followed did not fit the run)"
-            ),
+impl RunData {
+    /// Why this run of the file `f` is incomplete, if it is: it ends early (killed, stopped
+    /// by a signal, or cut at damage, then saying where), or it was cut before its first
+    /// generation.
+    pub fn incomplete_note(&self, f: &Path) -> Option<String> {
+        let reached = self.generations.last().map_or(0, |g| g.generation + 1);
+        let cut = self
+            .cut
+            .as_ref()
+            .map_or(String::new(), |c| format!(" ({c})"));
+        if self.generations.is_empty() {
+            return self
+                .cut
+                .is_some()
+                .then(|| format!("{}: run {} has no generation{cut}", f.display(), self.run));
         }
+        let stopped = self.summary.as_ref().is_none_or(|s| s.interrupted);
+        stopped.then(|| {
+            format!(
+                "{}: run {} ends early, after {reached} generation(s){cut}",
+                f.display(),
+                self.run
+            )
+        })
     }
 }
 

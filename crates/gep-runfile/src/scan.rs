@@ -9,6 +9,7 @@ use std::collections::{BTreeMap, HashMap};
 
 use anyhow::bail;
 use mcap::records::{ChunkHeader, Record};
+use serde::{Deserialize, Serialize};
 
 /// One message as read back: its topic, schema name, log time and JSON bytes.
 pub struct Message<'a> {
@@ -376,5 +377,41 @@ fn damage(from: usize, to: usize, what: &str) -> Damage {
         offset: from as u64,
         bytes: (to - from) as u64,
         what: what.to_string(),
+    }
+}
+
+/// Where a run was cut by damage: the generations before it are kept, the rest of the run
+/// (its later generations, last population, summary and replay) is not.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Cut {
+    /// The first generation not kept: the run holds generations `0..generation`.
+    pub generation: usize,
+    /// Where the damaged chunk that cut it starts (bytes from the start of the file), when
+    /// one lies after what is kept.
+    pub damage: Option<u64>,
+    /// Whether the cut was made when this file was repaired (the offset is then one of the
+    /// file it was repaired from).
+    #[serde(skip)]
+    pub repaired: bool,
+}
+
+impl std::fmt::Display for Cut {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let g = self.generation;
+        match (self.damage, self.repaired) {
+            (Some(o), false) => write!(f, "cut at generation {g} by a damaged chunk at byte {o}"),
+            (Some(o), true) => write!(
+                f,
+                "cut at generation {g} by a damaged chunk at byte {o} of the file it was repaired from"
+            ),
+            (None, false) => write!(
+                f,
+                "cut at generation {g} (what follows does not fit the run)"
+            ),
+            (None, true) => write!(
+                f,
+                "cut at generation {g} in the file it was repaired from (what followed did not fit the run)"
+            ),
+        }
     }
 }

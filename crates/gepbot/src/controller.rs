@@ -8,7 +8,8 @@ use gep_core::{Chromosome, LinkerPrograms, Phenotype};
 use gep_runfile::{BestMessage, ConfigMessage, RunFile, Time};
 
 use crate::config::Config;
-use crate::experiment::{Experiment, RecordedTables, SAMPLE_TABLE_MEDIA_TYPE};
+use crate::experiment::Experiment;
+use crate::resolve::recorded_tables;
 use crate::resolve::{resolve_file, resolve_recorded};
 
 /// A controller and the experiment it belongs to.
@@ -51,15 +52,6 @@ pub fn recorded_experiment(path: &Path, file: &RunFile) -> anyhow::Result<Experi
     })?;
     resolve_recorded(&config, Path::new("."), &recorded_tables(file))
         .map_err(|e| anyhow!("{}: recorded config: {e}", path.display()))
-}
-
-/// The sample tables `file` records beside its config, by the path the config gives: what
-/// its runs read, used wherever the files are now (or whether they still exist).
-pub fn recorded_tables(file: &RunFile) -> RecordedTables {
-    (file.attachments.iter())
-        .filter(|a| a.media_type == SAMPLE_TABLE_MEDIA_TYPE)
-        .filter_map(|a| Some((a.name.clone(), String::from_utf8(a.data.clone()).ok()?)))
-        .collect()
 }
 
 impl Controller {
@@ -143,9 +135,7 @@ impl Controller {
             header: file.config.clone(),
             truncated: file.truncated,
             damaged: file.damaged.clone(),
-            partial: crate::analysis::runs::run_note(path, data)
-                .into_iter()
-                .collect(),
+            partial: data.incomplete_note(path).into_iter().collect(),
             trailing: file.trailing,
             members,
             role,

@@ -433,3 +433,12 @@ fn check_robot(r: &RobotParams, mode: ControlMode) -> Result<(), ConfigError> {
     }
     Ok(())
 }
+
+/// The sample tables `file` records beside its config, by the path the config gives: what
+/// its runs read, used wherever the files are now (or whether they still exist).
+pub fn recorded_tables(file: &gep_runfile::RunFile) -> RecordedTables {
+    (file.attachments.iter())
+        .filter(|a| a.media_type == crate::experiment::SAMPLE_TABLE_MEDIA_TYPE)
+        .filter_map(|a| Some((a.name.clone(), String::from_utf8(a.data.clone()).ok()?)))
+        .collect()
+}

@@ -15,8 +15,8 @@ use serde::Serialize;
 use gep_sim::continuous::{Noise, NoiseKey};
 
 use crate::config::{Config, Physics};
-use crate::controller::recorded_tables;
 use crate::experiment::{Experiment, RecordedTables, Task};
+use crate::resolve::recorded_tables;
 use crate::resolve::resolve_recorded;
 
 /// Training against test fitness of a group of controllers.

@@ -10,8 +10,8 @@ use gep_runfile::{
 };
 
 use crate::config::Config;
-use crate::controller::recorded_tables;
 use crate::experiment::RecordedTables;
+use crate::resolve::recorded_tables;
 use crate::resolve::resolve_recorded;
 
 /// The runs of one experiment, merged from its files.
@@ -264,7 +264,7 @@ pub fn partial_runs(f: &Path, file: &RunFile, generations: Option<usize>) -> Vec
         if generations.is_some_and(|n| reached >= n) {
             continue;
         }
-        notes.extend(run_note(f, r));
+        notes.extend(r.incomplete_note(f));
     }
     let missing: Vec<String> = file
         .config
@@ -286,27 +286,6 @@ pub fn partial_runs(f: &Path, file: &RunFile, generations: Option<usize>) -> Vec
         ));
     }
     notes
-}
-
-/// Why run `r` of the file `f` is incomplete, if it is: it ends early (killed, stopped by a
-/// signal, or cut at damage, then saying where), or it was cut before its first generation.
-pub fn run_note(f: &Path, r: &RunData) -> Option<String> {
-    let reached = r.generations.last().map_or(0, |g| g.generation + 1);
-    let cut = r.cut.as_ref().map_or(String::new(), |c| format!(" ({c})"));
-    if r.generations.is_empty() {
-        return r
-            .cut
-            .is_some()
-            .then(|| format!("{}: run {} has no generation{cut}", f.display(), r.run));
-    }
-    let stopped = r.summary.as_ref().is_none_or(|s| s.interrupted);
-    stopped.then(|| {
-        format!(
-            "{}: run {} ends early, after {reached} generation(s){cut}",
-            f.display(),
-            r.run
-        )
-    })
 }
 
 /// What a file holds that no reading uses, one line each: bytes after the end of a finished
