@@ -65,7 +65,7 @@ pub struct Config {
     pub gp: Option<GpSection>,
     /// Networks (`algorithm.kind = "neural"`, beyond the study): hidden units and optimiser.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub neural: Option<crate::neural::NeuralSection>,
+    pub neural: Option<crate::neural::spec::NeuralSection>,
 }
 
 /// Tree GP's parameters beside the node limit (`algorithm.head`); Koza's defaults.

@@ -16,6 +16,8 @@ use crate::config::Config;
 use crate::experiment::{Experiment, SAMPLE_TABLE_MEDIA_TYPE, Task};
 use crate::output;
 use crate::resolve::resolve_file;
+pub use crate::run_end::Observer;
+use crate::run_end::{RunEnd, write_summary};
 use crate::signals::Outcome;
 use crate::signals::Stop;
 use crate::simulate::{replay, write_scene};
@@ -372,10 +374,6 @@ pub fn evolve(a: EvolveRequest, slots: Option<&SlotUser<'_>>) -> anyhow::Result<
         None => evolve_observed(a, slots, None, None),
     }
 }
-
-/// Sees each generation of each run as it ends (run index, its record), from the thread that
-/// ran it.
-pub type Observer<'a> = &'a (dyn Fn(usize, &GenerationRecord) + Sync);
 
 /// What a run shares and who watches it: the behaviours shared between runs, the live view
 /// (with its topic prefix) and the observer of its generations.
@@ -1072,45 +1070,6 @@ fn evolve_one(
         interrupted: stop.requested(),
     };
     write_summary(writer, (k, seed), &last, end)
-}
-
-/// How a run ended, beside its last generation: what its summary records.
-pub(crate) struct RunEnd {
-    /// The generation and evaluations of the first success, if any.
-    pub first_success: Option<(usize, u64)>,
-    /// The best's fitness in each test world.
-    pub tests: Vec<(String, f64)>,
-    /// The steps each gene of the best drove in its replay.
-    pub gene_use: Vec<usize>,
-    /// Whether a signal stopped the run.
-    pub interrupted: bool,
-}
-
-/// Writes run `k`'s summary (its seed, its `last` generation, how it `end`ed) and flushes.
-pub(crate) fn write_summary(
-    writer: &mut impl Sink,
-    (k, seed): (usize, u64),
-    last: &GenerationRecord,
-    end: RunEnd,
-) -> anyhow::Result<SummaryMessage> {
-    let t = Time::from_secs(last.generation as f64);
-    let summary = SummaryMessage {
-        timestamp: t,
-        run: k,
-        seed,
-        best: last.best,
-        generations: last.generation + 1,
-        evaluations: last.evaluations,
-        computed: last.computed,
-        first_success: end.first_success.map(|f| f.0),
-        evaluations_to_success: end.first_success.map(|f| f.1),
-        tests: end.tests,
-        gene_use: end.gene_use,
-        interrupted: end.interrupted,
-    };
-    writer.record(&RunTopic::Summary.of(k), t.nanos(), &summary)?;
-    writer.flush()?;
-    Ok(summary)
 }
 
 #[cfg(test)]

@@ -183,7 +183,7 @@ pub struct Experiment {
     pub sample_tables: Vec<SampleTableText>,
     /// A network and its optimiser instead of GEP (`kind = "neural"`); `genome` is then a
     /// one-gene placeholder no run evolves.
-    pub neural: Option<crate::neural::NeuralSpec>,
+    pub neural: Option<crate::neural::spec::NeuralSpec>,
 }
 
 /// A sample table as an experiment read it.

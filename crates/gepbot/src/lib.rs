@@ -20,6 +20,7 @@ pub mod plots;
 pub mod replay;
 pub mod reproduction;
 pub mod resolve;
+pub mod run_end;
 pub mod sampling;
 pub mod signals;
 pub mod simulate;

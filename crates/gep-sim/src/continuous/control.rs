@@ -156,3 +156,12 @@ pub(super) fn set_wheels(robot: &RobotParams, state: &mut RobotState, left: f32,
     state.v = 0.5 * (state.left + state.right);
     state.omega = (state.right - state.left) / robot.wheel_base;
 }
+
+/// What a controller decides in a step: the returned terminal(s) (one per output), or (a
+/// network under differential drive) the two wheel speeds, which the control mode then
+/// does not read from the terminals.
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct Decision {
+    pub(crate) out: [u16; 2],
+    pub(crate) wheels: Option<[f32; 2]>,
+}

@@ -2,11 +2,13 @@
 //! step of the one episode stepper (`stepper.rs`), split where a decision is taken, so
 //! that each call carries out one command and senses the next readings.
 
+use super::control::Decision;
 #[cfg(feature = "dynamic")]
 use super::dynamic::DynamicTeam;
 use super::noise::NoiseKey;
+use super::robot::Physics;
 use super::robot::{Body, RobotState};
-use super::stepper::{Act, Crew, Decision, KinematicCrew, Member, Physics, Solo};
+use super::stepper::{Act, Crew, KinematicCrew, Member, Solo};
 use super::task::{ContinuousTask, EpisodeOutcome, Sensing, StepRecord};
 use super::world::Pose;
 use crate::error::SimError;

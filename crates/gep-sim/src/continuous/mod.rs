@@ -35,18 +35,18 @@ pub use geometry::Geometry;
 pub use neural::NO_TERMINAL;
 pub use noise::{Aggregate, Noise, NoiseDraw, NoiseKey};
 pub use robot::{
-    Advance, Body, KinematicBody, PRESETS, Preset, RobotParams, RobotState, SENSOR_ANGLES,
+    Advance, Body, KinematicBody, PRESETS, Physics, Preset, RobotParams, RobotState, SENSOR_ANGLES,
     SENSOR_NAMES, SensorKind, SensorSpec, wrap,
 };
-pub use scoring::{Cap, Coordinates, MAX_LATTICE_CELLS, MeasuredFrom, WallPoints, lattice_cells};
+pub use scoring::{Cap, Coordinates, MeasuredFrom, WallPoints};
 pub use semantics::{DualPrimitives, TerminalSet, Terminals, constant_name};
 pub use sensors::{SampledSensors, SampledTable, Sensors, TableSpec};
 pub use stagnation::{Stagnation, StagnationRule};
-pub use stepper::Physics;
 pub use svg::render_svg;
 pub use task::{
     AvoidanceParams, ContinuousTask, DispersionParams, EndReason, EpisodeOutcome, ForagingParams,
     StepRecord, TaskKind, Trials, WallParams, lattice_side, noise_key,
 };
 pub use team_config::{Team, TeamControl};
+pub use world::{MAX_LATTICE_CELLS, lattice_cells};
 pub use world::{Pose, Shape, WALL_THICKNESS, World};

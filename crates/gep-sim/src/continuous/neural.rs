@@ -4,8 +4,9 @@
 use gep_core::Phenotype;
 
 use super::control::ControlMode;
+use super::control::Decision;
 use super::noise::NoiseKey;
-use super::stepper::{Decision, Physics};
+use super::robot::Physics;
 use super::task::{ContinuousTask, Sensing, StepRecord};
 use crate::network::{Controller, Network};
 

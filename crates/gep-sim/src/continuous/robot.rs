@@ -392,6 +392,28 @@ impl Preset {
     }
 }
 
+/// Which body carries the robots in continuous worlds (`physics`), chosen once, in the task.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Physics {
+    /// Hand-stepped kinematic robot with parry2d queries (fast; the study's model).
+    #[default]
+    Kinematic,
+    /// A rapier2d rigid body with contacts resolved by the physics pipeline.
+    Dynamic,
+}
+
+impl Physics {
+    /// What a control step costs against a kinematic one (rapier's are about 10 times,
+    /// BENCHMARKS.md).
+    pub fn step_cost(self) -> f64 {
+        match self {
+            Physics::Kinematic => 1.0,
+            Physics::Dynamic => 10.0,
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -7,41 +7,19 @@
 use gep_core::Phenotype;
 
 use crate::network::Controller;
-use serde::{Deserialize, Serialize};
 
+use super::control::Decision;
 use super::cycle::{Cycle, CycleWatch};
 #[cfg(feature = "dynamic")]
 use super::dynamic::{DynamicBody, DynamicTeam};
 use super::noise::{NoiseDraw, NoiseKey};
-use super::robot::{Advance, Body, KinematicBody, RobotState, wrap};
+use super::robot::{Advance, Body, KinematicBody, Physics, RobotState, wrap};
 use super::scoring::Scorer;
 use super::stagnation::StagnationWatch;
 use super::task::{
     ContinuousTask, EndReason, EpisodeOutcome, Sensing, StepRecord, TaskKind, Trials, WallParams,
 };
 use super::world::Pose;
-
-/// Which body carries the robots in continuous worlds (`physics`), chosen once, in the task.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Physics {
-    /// Hand-stepped kinematic robot with parry2d queries (fast; the study's model).
-    #[default]
-    Kinematic,
-    /// A rapier2d rigid body with contacts resolved by the physics pipeline.
-    Dynamic,
-}
-
-impl Physics {
-    /// What a control step costs against a kinematic one (rapier's are about 10 times,
-    /// BENCHMARKS.md).
-    pub fn step_cost(self) -> f64 {
-        match self {
-            Physics::Kinematic => 1.0,
-            Physics::Dynamic => 10.0,
-        }
-    }
-}
 
 /// One member (a lone robot: the only one) during an episode: its state, its score so far,
 /// its watchers and its noise.
@@ -60,15 +38,6 @@ pub(super) struct Member<'t> {
     pub(super) readings: Vec<f32>,
     stagnation: Option<(StagnationWatch, f64)>,
     cycles: Option<(CycleWatch, &'t WallParams)>,
-}
-
-/// What a controller decides in a step: the returned terminal(s) (one per output), or (a
-/// network under differential drive) the two wheel speeds, which the control mode then
-/// does not read from the terminals.
-#[derive(Clone, Copy, Debug, Default)]
-pub(crate) struct Decision {
-    pub(crate) out: [u16; 2],
-    pub(crate) wheels: Option<[f32; 2]>,
 }
 
 /// What a member does in a step: the command, the gene that chose it, and the velocities

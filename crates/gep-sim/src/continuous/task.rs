@@ -8,18 +8,17 @@ use serde::{Deserialize, Serialize};
 
 use super::behaviour::{Diagram, behaviour_key, diagram};
 use super::control::ControlMode;
+use super::control::Decision;
 use super::geometry::Geometry;
 use super::noise::{Aggregate, Noise, NoiseDraw, NoiseKey};
+use super::robot::Physics;
 use super::robot::{Body, KinematicBody, RobotParams, RobotState};
-use super::scoring::{
-    Cap, Coordinates, MAX_LATTICE_CELLS, MeasuredFrom, Scorer, ScoringMask, WallPoints,
-    lattice_cells,
-};
+use super::scoring::{Cap, Coordinates, MeasuredFrom, Scorer, ScoringMask, WallPoints};
 use super::semantics::{DualPrimitives, Terminals};
 use super::sensors::{SampledSensors, Sensors};
 use super::stagnation::Stagnation;
-use super::stepper::{Decision, Physics};
 use super::team_config::Team;
+use super::world::{MAX_LATTICE_CELLS, lattice_cells};
 use super::world::{Pose, World};
 use crate::error::SimError;
 

@@ -11,8 +11,8 @@ use gep_core::Phenotype;
 use gep_core::coevolution::PartnerChoice;
 
 use super::behaviour::{Diagram, diagram};
+use super::control::Decision;
 use super::noise::NoiseKey;
-use super::stepper::Decision;
 use super::task::{ContinuousTask, Sensing, TaskKind};
 use super::team_config::{Team, TeamControl};
 use crate::error::SimError;

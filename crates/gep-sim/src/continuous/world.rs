@@ -127,8 +127,8 @@ impl World {
             ));
         }
         if let Some(side) = self.cell_size {
-            let cells = super::scoring::lattice_cells(self.width, self.height, side);
-            if !(side > 0.0 && cells <= super::scoring::MAX_LATTICE_CELLS) {
+            let cells = lattice_cells(self.width, self.height, side);
+            if !(side > 0.0 && cells <= MAX_LATTICE_CELLS) {
                 return err(format!(
                     "cell_size {side} must be a positive side in m that lays at most 2^26 cells over the floor (the study's 1.0)"
                 ));
@@ -200,4 +200,19 @@ impl World {
         all.extend_from_slice(&self.obstacles);
         all
     }
+}
+
+/// The most cells a lattice of visited coordinates may have in one episode (a team's members
+/// each hold one), and a wall room's scoring mask (one byte a cell): 2^26, so the lattices of
+/// an episode take at most 8 MiB and a mask 64 MiB.
+pub const MAX_LATTICE_CELLS: f64 = (1u64 << 26) as f64;
+
+/// The cells of a lattice of `side` (m) over a floor of `width` × `height` m, as
+/// the lattice of an episode lays them out (infinite for a side that is not a positive number).
+pub fn lattice_cells(width: f32, height: f32, side: f32) -> f64 {
+    if !(side > 0.0 && side.is_finite()) {
+        return f64::INFINITY;
+    }
+    let n = |len: f32| f64::from((len / side).ceil()) + 1.0;
+    n(width) * n(height)
 }
