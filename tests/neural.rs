@@ -40,11 +40,24 @@ fn runs_only(f: &Path) -> std::collections::BTreeMap<String, Vec<String>> {
 #[test]
 fn neural_runs_are_the_same_bytes_on_any_thread_count_and_resume_identically() {
     let dir = scratch("neural-threads");
-    for (name, set) in [
-        ("openai", "neural.optimiser=\"openai-es\""),
-        ("cma", "neural.optimiser=\"cma-es\""),
+    // a grid room's generations score each move table once: the same bytes all the same
+    for (name, cfg, set) in [
+        (
+            "openai",
+            "configs/neural-oa.toml",
+            "neural.optimiser=\"openai-es\"",
+        ),
+        (
+            "cma",
+            "configs/neural-oa.toml",
+            "neural.optimiser=\"cma-es\"",
+        ),
+        (
+            "grid",
+            "configs/neural-grid.toml",
+            "neural.optimiser=\"openai-es\"",
+        ),
     ] {
-        let cfg = "configs/neural-oa.toml";
         let run = |file: &str, extra: &[&str]| {
             let base = ["--runs", "2", "--population", "12", "--set", set];
             evolve_fixed_clock(cfg, &dir.join(file), &[&base[..], extra].concat())

@@ -14,7 +14,9 @@ mod task;
 pub use controller::{GridController, RegulatorReading, genome, genome_with};
 pub use episode::GridEpisode;
 pub use heading::{BackMove, Heading, HeadingModel};
-pub use neural::{NETWORK_INPUTS, NETWORK_OUTPUTS, network_controller, network_input};
+pub use neural::{
+    NETWORK_INPUTS, NETWORK_OUTPUTS, network_controller, network_input, network_moves,
+};
 pub use render::{render_ascii, render_room_svg};
 pub use room::{BUILTIN_ROOMS, Room, Start};
 pub use semantics::{ACTIONS, FUNCTIONS, GridPrimitives, GridValue, Move, SENSORS, alphabet};

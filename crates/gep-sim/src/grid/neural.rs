@@ -17,13 +17,17 @@ pub fn network_input(mask: u8) -> [f64; NETWORK_INPUTS] {
     std::array::from_fn(|i| f64::from((mask >> i) & 1))
 }
 
-/// A network as a grid controller: its move for every mask.
-pub fn network_controller(net: &Network) -> GridController<'static> {
+/// A network's move for every sensor mask (a [`super::Move`] as its index): all of what it
+/// does in a grid room, so two networks of one table score the same.
+pub fn network_moves(net: &Network) -> [u8; 256] {
     let mut hidden = vec![0.0; net.hidden()];
     let mut out = vec![0.0; net.outputs()];
-    let moves: Vec<u8> = (0..=255u8)
-        .map(|m| net.choose(&network_input(m), &mut hidden, &mut out) as u8)
-        .collect();
+    std::array::from_fn(|m| net.choose(&network_input(m as u8), &mut hidden, &mut out) as u8)
+}
+
+/// A network as a grid controller: its move for every mask.
+pub fn network_controller(net: &Network) -> GridController<'static> {
+    let moves = network_moves(net);
     GridController::of_moves(|m| moves[m as usize])
 }
 
@@ -43,7 +47,14 @@ impl WallFollowing {
 
     /// The fitness of eq. 4.1 of a network.
     pub fn network_fitness(&self, net: &Network) -> f64 {
-        let outcomes = self.run_controlled(network_controller(net), |_, _| {});
+        self.moves_fitness(&network_moves(net))
+    }
+
+    /// The fitness of eq. 4.1 of the controller that makes move `moves[mask]` on each sensor
+    /// mask (a network's [`network_moves`]).
+    pub fn moves_fitness(&self, moves: &[u8; 256]) -> f64 {
+        let controller = GridController::of_moves(|m| moves[m as usize]);
+        let outcomes = self.run_controlled(controller, |_, _| {});
         outcomes.iter().map(|o| o.fitness).sum()
     }
 }

@@ -80,18 +80,44 @@ impl Search {
 }
 
 /// The fitness of each candidate of generation `generation` of the run seeded `seed`, in
-/// order (on the threads of the current pool: the values do not depend on how many).
+/// order (on the threads of the current pool: the values do not depend on how many), and
+/// how many episodes that took: in a grid room a network is its move table (no noise, one
+/// episode per start), so candidates of one table are scored once, as GEP's behaviour cache
+/// scores one behaviour once.
 pub fn evaluate(
     exp: &Experiment,
     spec: &NeuralSpec,
     candidates: &[Vec<f64>],
     (seed, generation): (u64, u64),
-) -> anyhow::Result<Vec<f64>> {
+) -> anyhow::Result<(Vec<f64>, u64)> {
     let key = NoiseKey { seed, generation };
-    candidates
-        .par_iter()
-        .map(|w| Ok(fitness(&exp.task, &spec.network(w.clone())?, key)))
-        .collect()
+    let nets = (candidates.par_iter())
+        .map(|w| spec.network(w.clone()))
+        .collect::<anyhow::Result<Vec<Network>>>()?;
+    let crate::experiment::Task::Grid(room) = &exp.task else {
+        let f: Vec<f64> = nets
+            .par_iter()
+            .map(|n| fitness(&exp.task, n, key))
+            .collect();
+        return Ok((f, candidates.len() as u64));
+    };
+    let tables: Vec<[u8; 256]> = nets.par_iter().map(gep_sim::grid::network_moves).collect();
+    // each table once, in candidate order
+    let mut first: std::collections::HashMap<&[u8; 256], usize> = Default::default();
+    let mut unique: Vec<&[u8; 256]> = Vec::new();
+    let slot: Vec<usize> = (tables.iter())
+        .map(|t| {
+            *first.entry(t).or_insert_with(|| {
+                unique.push(t);
+                unique.len() - 1
+            })
+        })
+        .collect();
+    let scores: Vec<f64> = unique.par_iter().map(|t| room.moves_fitness(t)).collect();
+    Ok((
+        slot.iter().map(|&u| scores[u]).collect(),
+        unique.len() as u64,
+    ))
 }
 
 /// The description of a network in a generation record (its `best_expression`).
@@ -183,7 +209,7 @@ pub fn evolve_one(
                 g.generation,
                 (g.best, &weights),
                 &pop.fitness,
-                g.evaluations,
+                (g.evaluations, g.computed),
                 g.successes,
             ));
         }
@@ -194,6 +220,7 @@ pub fn evolve_one(
     let mut shown = f64::NEG_INFINITY;
     let tick = std::time::Instant::now();
     let mut evaluations = next as u64 * spec.population as u64;
+    let mut computed = last.as_ref().map_or(0, |l| l.computed);
     for g in next..exp.engine.generations {
         if stop.requested()
             || last
@@ -203,8 +230,9 @@ pub fn evolve_one(
             break;
         }
         let candidates = search.ask(seed, g as u64);
-        let f = evaluate(exp, spec, &candidates, (seed, g as u64))?;
+        let (f, scored) = evaluate(exp, spec, &candidates, (seed, g as u64))?;
         evaluations += candidates.len() as u64;
+        computed += scored;
         let (i, &top) = f
             .iter()
             .enumerate()
@@ -215,7 +243,7 @@ pub fn evolve_one(
         }
         let (b, w) = best.as_ref().expect("a best after a generation");
         let successes = f.iter().filter(|&&v| v >= success).count();
-        let r = record_of(spec, g, (*b, w), &f, evaluations, successes);
+        let r = record_of(spec, g, (*b, w), &f, (evaluations, computed), successes);
         writer.generation(k, seed, &r)?;
         if let Some(o) = observe {
             o(k, &r);
@@ -276,7 +304,7 @@ fn record_of(
     g: usize,
     (best, weights): (f64, &[f64]),
     f: &[f64],
-    evaluations: u64,
+    (evaluations, computed): (u64, u64),
     successes: usize,
 ) -> GenerationRecord {
     use gep_core::stats::{mean, median};
@@ -299,7 +327,7 @@ fn record_of(
         mean_size: spec.weights() as f64,
         terminal_roots: 0,
         evaluations,
-        computed: evaluations,
+        computed,
         successes,
         linker_usage: Vec::new(),
         linker_usage_successful: Vec::new(),
@@ -310,4 +338,50 @@ fn record_of(
 /// The network a recorded best holds, for its experiment.
 pub fn network_of(spec: &NeuralSpec, c: &gep_core::Chromosome) -> anyhow::Result<Network> {
     spec.network_of(c)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::Config;
+
+    fn experiment(name: &str) -> Experiment {
+        let configs = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs");
+        let text = std::fs::read_to_string(configs.join(format!("{name}.toml"))).unwrap();
+        crate::resolve::resolve(&Config::parse(&text).unwrap(), &configs).unwrap()
+    }
+
+    /// Grid candidates of one move table are scored once, each with the fitness it has alone.
+    #[test]
+    fn a_grid_generation_scores_each_move_table_once() {
+        let exp = experiment("neural-grid");
+        let spec = exp.neural.clone().unwrap();
+        let mut search = Search::new(&spec, 7);
+        let mut candidates = search.ask(7, 0);
+        // the first sample twice more
+        candidates.push(candidates[0].clone());
+        candidates.push(candidates[0].clone());
+        let (f, computed) = evaluate(&exp, &spec, &candidates, (7, 0)).unwrap();
+        for (w, &v) in candidates.iter().zip(&f) {
+            assert_eq!(
+                v,
+                fitness(
+                    &exp.task,
+                    &spec.network(w.clone()).unwrap(),
+                    NoiseKey::default()
+                )
+            );
+        }
+        let tables: std::collections::BTreeSet<[u8; 256]> = (candidates.iter())
+            .map(|w| gep_sim::grid::network_moves(&spec.network(w.clone()).unwrap()))
+            .collect();
+        assert_eq!(computed, tables.len() as u64);
+        assert!(computed <= candidates.len() as u64 - 2);
+        // in a continuous world every candidate is an episode of its own
+        let oa = experiment("neural-oa");
+        let spec = oa.neural.clone().unwrap();
+        let candidates = Search::new(&spec, 7).ask(7, 0);
+        let (_, computed) = evaluate(&oa, &spec, &candidates, (7, 0)).unwrap();
+        assert_eq!(computed, candidates.len() as u64);
+    }
 }
