@@ -45,6 +45,16 @@ def drive(env, policy, **reset):
             return total, steps
 
 
+def recorded_return(run, best, every_start):
+    """The return of a run's best driven by its own `act` through its world's env, from
+    every start of the world when its fitness sums them (wall following), else from one."""
+    env = gepbot.make_env(best)
+    seed = run.generations(as_dicts=True)[0]["seed"]
+    starts = env.unwrapped.spec_info["starts"] if every_start else 1
+    options = {"generation": best.generation}
+    return sum(drive(env, best.act, seed=seed, options=dict(options, start=s))[0] for s in range(starts))
+
+
 @pytest.mark.parametrize("env_id", ENV_IDS)
 def test_every_registered_environment_passes_gymnasiums_checker(env_id):
     env = gymnasium.make(env_id, render_mode="rgb_array")
@@ -78,14 +88,7 @@ CASES = [
 @pytest.mark.parametrize("name,overrides", CASES)
 def test_a_recorded_controller_driven_through_the_env_returns_its_recorded_fitness(name, overrides):
     run, best = evolved(name, overrides)
-    seed = run.generations(as_dicts=True)[0]["seed"]
-    env = gepbot.make_env(best)
-    # a wall-following fitness is the sum over the world's starts; the others' is one start
-    starts = env.unwrapped.spec_info["starts"] if "WallFollowing" in name else 1
-    total = 0.0
-    for s in range(starts):
-        ret, _ = drive(env, best.act, seed=seed, options={"start": s, "generation": best.generation})
-        total += ret
+    total = recorded_return(run, best, every_start="WallFollowing" in name)
     assert total == best.fitness, (name, total, best.fitness)
 
 
@@ -321,13 +324,7 @@ def test_a_network_run_replays_evaluates_and_drives_the_env_to_its_recorded_fitn
     assert best.replay()["fitness"] == best.fitness
     actions = best.replay()["action"]
     assert ((actions >= -1) & (actions < len(best.replay()["action_names"]))).all()
-    env = gepbot.make_env(best)
-    seed = run.generations(as_dicts=True)[0]["seed"]
-    starts = env.unwrapped.spec_info["starts"] if "wall" in name or grid else 1
-    total = 0.0
-    for s in range(starts):
-        ret, _ = drive(env, best.act, seed=seed, options={"start": s, "generation": best.generation})
-        total += ret
+    total = recorded_return(run, best, every_start="wall" in name or grid)
     assert total == best.fitness, (name, total, best.fitness)
 
 
