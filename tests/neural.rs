@@ -511,6 +511,32 @@ fn the_study_sets_the_network_arms_beside_the_gep_arms() {
         );
     }
     assert!(report.contains("network"), "{report}");
+    // where the networks win, said in one paragraph over every comparison of a network arm
+    let wins = report
+        .split("### Where the networks win\n\n")
+        .nth(1)
+        .and_then(|s| s.split("\n\n").next())
+        .unwrap_or_else(|| panic!("no verdict on the networks:\n{report}"));
+    assert!(wins.contains("of 20 comparisons"), "{wins}");
+    // sizes (a network's weights, GEP's nodes) and the time per run this study measured
+    let row = |set: &str| {
+        let line = report
+            .lines()
+            .filter(|l| l.starts_with(&format!("| `{set}` | ")))
+            .find(|l| l.contains(" | weights | ") || l.contains(" | nodes | "))
+            .unwrap_or_else(|| panic!("no size row of {set}:\n{report}"));
+        line.split(" | ").map(str::to_string).collect::<Vec<_>>()
+    };
+    let net = row("neural-oa");
+    // 8 readings, 10 hidden units, 8 actions: (8 + 1) × 10 + (10 + 1) × 8 weights
+    assert_eq!(net[2], "weights");
+    assert!(net[3].starts_with("178.0 "), "{net:?}");
+    let gep = row("oa-ug-h4");
+    assert_eq!(gep[2], "nodes");
+    for r in [&net, &gep] {
+        let seconds: f64 = r[4].trim_end_matches(" |").parse().unwrap();
+        assert!(seconds > 0.0, "{r:?}");
+    }
 }
 
 /// A Python interpreter with numpy and cma: python3 if it has them, else the one of a

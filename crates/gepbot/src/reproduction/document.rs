@@ -607,6 +607,7 @@ fn experiment(out: &mut String, r: &StudyResults, k: usize, e: &ExperimentResult
         &rows,
     );
     generalize_tables(out, e);
+    network_wins(out, e);
     sizes_table(out, e);
     for gap in &e.reality_gap {
         reality_gap_tables(out, gap);
@@ -651,6 +652,41 @@ fn experiment(out: &mut String, r: &StudyResults, k: usize, e: &ExperimentResult
         out,
         "Tables as CSV: `{}` (generations.csv, runs.csv, tests.csv).\n",
         e.csv
+    );
+}
+
+/// Where a network arm is set beside GEP: the comparisons each side wins, said plainly.
+fn network_wins(out: &mut String, e: &ExperimentResults) {
+    let networks: Vec<&str> = (e.sizes.iter())
+        .filter(|s| s.unit == "weights")
+        .map(|s| s.run_set.as_str())
+        .collect();
+    let Some(t) = e.arms.last().filter(|_| !networks.is_empty()) else {
+        return;
+    };
+    let (mut won, mut lost, mut neither) = (Vec::new(), Vec::new(), Vec::new());
+    for p in t.pairs.iter().filter(|p| networks.contains(&p.a.as_str())) {
+        let pair = format!("`{}` against `{}`", p.a, p.b);
+        match &p.better {
+            Some(b) if *b == p.a => won.push(pair),
+            Some(_) => lost.push(pair),
+            None => neither.push(pair),
+        }
+    }
+    let list = |v: &[String]| match v.len() {
+        0 => "none".to_string(),
+        _ => v.join(", "),
+    };
+    let total = won.len() + lost.len() + neither.len();
+    let _ = writeln!(
+        out,
+        "### Where the networks win\n\nBy Mann-Whitney U on each run's average best fitness (two-tailed p < 0.05), of {total} comparisons the network arm is better in {}: {}. GEP is better in {}: {}. Neither is significantly better in {}: {}.\n",
+        won.len(),
+        list(&won),
+        lost.len(),
+        list(&lost),
+        neither.len(),
+        list(&neither)
     );
 }
 
