@@ -2,7 +2,7 @@
 
 import os
 import tempfile
-import tomllib
+import json
 
 import numpy as np
 import pytest
@@ -26,7 +26,7 @@ def evolved(env_id, overrides=None):
     """A tiny run of the shipped config of a registered id, with its keys and `overrides`
     set (one run, 3 generations of 12): its run file and best."""
     name, keys = IDS[env_id]
-    sets = {k: tomllib.loads(f"v = {v}")["v"] for k, v in (s.split("=", 1) for s in keys)}
+    sets = {k: json.loads(v) for k, v in (s.split("=", 1) for s in keys)}
     sets.update({"evolution.population": 12}, **(overrides or {}))
     out = os.path.join(tmp_dir(), "r.mcap")
     run = gepbot.evolve(name, runs=1, seed=5, generations=3, out=out, overrides=sets)
@@ -69,7 +69,7 @@ def test_every_registered_environment_passes_gymnasiums_checker(env_id):
 @pytest.mark.parametrize("env_id", list(IDS))
 def test_each_id_is_the_shipped_config_it_names(env_id):
     name, keys = IDS[env_id]
-    overrides = {k: tomllib.loads(f"v = {v}")["v"] for k, v in (s.split("=", 1) for s in keys)}
+    overrides = {k: json.loads(v) for k, v in (s.split("=", 1) for s in keys)}
     shipped = os.path.join(os.path.dirname(__file__), "..", "..", "configs", f"{name}.toml")
     registered = gepbot.make_env(env_id).unwrapped.spec_info
     assert registered == gepbot.make_env(shipped, overrides=overrides).unwrapped.spec_info
