@@ -50,7 +50,8 @@ fixture() {
 
 fixture "$old" old
 fixture "$new" new
-if diff -rq "$root/old" "$root/new"; then
+# a study's runs/NAME.timing.toml holds its machine's clock, never a result
+if diff -rq -x '*.timing.toml' "$root/old" "$root/new"; then
   echo "identical ($(find "$root/new" -type f | wc -l) files)"
 else
   exit 1
