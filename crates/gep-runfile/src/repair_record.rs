@@ -8,7 +8,7 @@ use serde::Deserialize;
 use crate::scan::{Cut, Damage};
 
 /// What a repaired file records of its repair (the end metadata `gepbot_end`), read back as
-/// [`RunFile::repaired`].
+/// [`crate::RunFile::repaired`].
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct RepairRecord {
     /// Whether the input ended early (a killed run).

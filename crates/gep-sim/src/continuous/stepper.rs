@@ -13,7 +13,9 @@ use super::cycle::{Cycle, CycleWatch};
 #[cfg(feature = "dynamic")]
 use super::dynamic::{DynamicBody, DynamicTeam};
 use super::noise::{NoiseDraw, NoiseKey};
-use super::robot::{Advance, Body, KinematicBody, Physics, RobotState, wrap};
+#[cfg(feature = "dynamic")]
+use super::robot::Physics;
+use super::robot::{Advance, Body, KinematicBody, RobotState, wrap};
 use super::scoring::Scorer;
 use super::stagnation::StagnationWatch;
 use super::task::{
