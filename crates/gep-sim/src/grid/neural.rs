@@ -47,12 +47,27 @@ impl WallFollowing {
 
     /// The fitness of eq. 4.1 of a network.
     pub fn network_fitness(&self, net: &Network) -> f64 {
-        self.moves_fitness(&network_moves(net))
+        self.network_key_fitness(&self.network_key(net))
     }
 
-    /// The fitness of eq. 4.1 of the controller that makes move `moves[mask]` on each sensor
-    /// mask (a network's [`network_moves`]).
-    pub fn moves_fitness(&self, moves: &[u8; 256]) -> f64 {
+    /// A key of a network's behaviour in this room: its move on each mask the room can show
+    /// (any free cell, any heading), as a program's [`moves_key`](Self::moves_key) is;
+    /// networks of one key take the same moves everywhere, so they score the same.
+    pub fn network_key(&self, net: &Network) -> Vec<u8> {
+        let mut hidden = vec![0.0; net.hidden()];
+        let mut out = vec![0.0; net.outputs()];
+        (self.masks.iter())
+            .map(|&m| net.choose(&network_input(m), &mut hidden, &mut out) as u8)
+            .collect()
+    }
+
+    /// The fitness of eq. 4.1 of the network whose [`network_key`](Self::network_key) is
+    /// `key`: its moves read from the key, so the network is not run again.
+    pub fn network_key_fitness(&self, key: &[u8]) -> f64 {
+        let mut moves = [0u8; 256];
+        for (&m, &code) in self.masks.iter().zip(key) {
+            moves[m as usize] = code;
+        }
         let controller = GridController::of_moves(|m| moves[m as usize]);
         let outcomes = self.run_controlled(controller, |_, _| {});
         outcomes.iter().map(|o| o.fitness).sum()
@@ -63,6 +78,33 @@ impl WallFollowing {
 mod tests {
     use super::*;
     use crate::grid::{Move, Room};
+
+    /// A network scores from its key (its moves on the masks the room shows) what it scores
+    /// with its whole move table: the room shows no other mask.
+    #[test]
+    fn a_networks_key_is_all_of_its_behaviour() {
+        let mut seed = 1u64;
+        let mut next = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+        };
+        for room in ["room1", "room2", "room3", "room4", "room5"] {
+            let task = WallFollowing::new(Room::builtin(room).unwrap());
+            for _ in 0..20 {
+                let n = crate::network::weight_count(NETWORK_INPUTS, 5, NETWORK_OUTPUTS);
+                let w: Vec<f64> = (0..n).map(|_| 2.0 * next()).collect();
+                let net = Network::new(NETWORK_INPUTS, 5, NETWORK_OUTPUTS, w).unwrap();
+                let whole = task.run_controlled(network_controller(&net), |_, _| {});
+                let whole: f64 = whole.iter().map(|o| o.fitness).sum();
+                let key = task.network_key(&net);
+                assert!(key.len() < 256, "{room}: {} masks", key.len());
+                assert_eq!(task.network_key_fitness(&key), whole, "{room}");
+                assert_eq!(task.network_fitness(&net), whole, "{room}");
+            }
+        }
+    }
 
     #[test]
     fn a_network_that_always_moves_forward_scores_as_its_table() {

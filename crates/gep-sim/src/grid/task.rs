@@ -126,7 +126,7 @@ pub(super) struct Walk {
 pub struct WallFollowing {
     room: Room,
     params: GridParams,
-    masks: Vec<u8>,
+    pub(super) masks: Vec<u8>,
 }
 
 impl WallFollowing {

@@ -81,9 +81,9 @@ impl Search {
 
 /// The fitness of each candidate of generation `generation` of the run seeded `seed`, in
 /// order (on the threads of the current pool: the values do not depend on how many), and
-/// how many episodes that took: in a grid room a network is its move table (no noise, one
-/// episode per start), so candidates of one table are scored once, as GEP's behaviour cache
-/// scores one behaviour once.
+/// how many episodes that took: in a grid room a network is its moves on the masks the room
+/// shows (no noise), so candidates of the same moves are scored once, as GEP's programs of
+/// one moves key are.
 pub fn evaluate(
     exp: &Experiment,
     spec: &NeuralSpec,
@@ -101,19 +101,22 @@ pub fn evaluate(
             .collect();
         return Ok((f, candidates.len() as u64));
     };
-    let tables: Vec<[u8; 256]> = nets.par_iter().map(gep_sim::grid::network_moves).collect();
-    // each table once, in candidate order
-    let mut first: std::collections::HashMap<&[u8; 256], usize> = Default::default();
-    let mut unique: Vec<&[u8; 256]> = Vec::new();
-    let slot: Vec<usize> = (tables.iter())
-        .map(|t| {
-            *first.entry(t).or_insert_with(|| {
-                unique.push(t);
+    let keys: Vec<Vec<u8>> = nets.par_iter().map(|n| room.network_key(n)).collect();
+    // each behaviour (the moves on the masks the room shows) once, in candidate order
+    let mut first: std::collections::HashMap<&[u8], usize> = Default::default();
+    let mut unique: Vec<&[u8]> = Vec::new();
+    let slot: Vec<usize> = (keys.iter())
+        .map(|k| {
+            *first.entry(k).or_insert_with(|| {
+                unique.push(k);
                 unique.len() - 1
             })
         })
         .collect();
-    let scores: Vec<f64> = unique.par_iter().map(|t| room.moves_fitness(t)).collect();
+    let scores: Vec<f64> = unique
+        .par_iter()
+        .map(|k| room.network_key_fitness(k))
+        .collect();
     Ok((
         slot.iter().map(|&u| scores[u]).collect(),
         unique.len() as u64,
@@ -351,7 +354,8 @@ mod tests {
         crate::resolve::resolve(&Config::parse(&text).unwrap(), &configs).unwrap()
     }
 
-    /// Grid candidates of one move table are scored once, each with the fitness it has alone.
+    /// Grid candidates of the same moves on the room's masks are scored once, each with the
+    /// fitness it has alone.
     #[test]
     fn a_grid_generation_scores_each_move_table_once() {
         let exp = experiment("neural-grid");
@@ -372,10 +376,13 @@ mod tests {
                 )
             );
         }
-        let tables: std::collections::BTreeSet<[u8; 256]> = (candidates.iter())
-            .map(|w| gep_sim::grid::network_moves(&spec.network(w.clone()).unwrap()))
+        let crate::experiment::Task::Grid(room) = &exp.task else {
+            panic!("a grid config")
+        };
+        let behaviours: std::collections::BTreeSet<Vec<u8>> = (candidates.iter())
+            .map(|w| room.network_key(&spec.network(w.clone()).unwrap()))
             .collect();
-        assert_eq!(computed, tables.len() as u64);
+        assert_eq!(computed, behaviours.len() as u64);
         assert!(computed <= candidates.len() as u64 - 2);
         // in a continuous world every candidate is an episode of its own
         let oa = experiment("neural-oa");

@@ -191,6 +191,8 @@ pub struct Timing {
 struct Pending<'a> {
     set: &'a RunSet,
     resume: Option<PathBuf>,
+    /// The runs its partial file holds finished (what this study does not time).
+    finished_before: usize,
     /// Its planned cost: control steps (runs × generations × population × starts × steps),
     /// each weighted by what a step of its kind costs ([`crate::limits::cost_per_run`]).
     work: f64,
@@ -285,6 +287,15 @@ pub fn duration(s: f64) -> String {
     }
 }
 
+/// The runs a partial file holds finished (0 when it cannot be read: its resume says why).
+fn finished_runs(partial: &Path) -> usize {
+    RunFile::read(partial).map_or(0, |f| {
+        (f.runs.iter())
+            .filter(|r| r.summary.as_ref().is_some_and(|s| !s.interrupted))
+            .count()
+    })
+}
+
 /// Runs every run set the experiments need that is not finished under `runs`, side by side on
 /// the process's threads; the timings per experiment and the wall time of the whole, or the
 /// exit code when a signal stopped it.
@@ -304,9 +315,11 @@ pub fn run_all(
             State::Missing => None,
         };
         let work = f.set.runs as f64 * crate::limits::cost_per_run(&f.exp);
+        let finished_before = resume.as_deref().map_or(0, finished_runs);
         pending.push(Pending {
             set: f.set,
             resume,
+            finished_before,
             work,
         });
     }
@@ -349,7 +362,7 @@ pub fn run_all(
             runs,
             &p.set.name,
             &super::timing::SetTiming {
-                runs: p.set.runs,
+                runs: p.set.runs - p.finished_before,
                 core_seconds: share * threads as f64,
                 threads,
                 resumed: p.resume.is_some(),

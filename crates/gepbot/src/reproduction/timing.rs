@@ -9,13 +9,14 @@ use serde::{Deserialize, Serialize};
 /// What one `gepbot study` measured of a run set it ran.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SetTiming {
-    /// The runs it ran.
+    /// The runs it ran (of a resumed set, those its partial file did not hold finished).
     pub runs: usize,
     /// The seconds its runs held one of the study's compute slots (one per core), summed.
     pub core_seconds: f64,
     /// The study's compute slots (its threads).
     pub threads: usize,
-    /// Whether it continued a partial file: the time is then only the part run last.
+    /// Whether it continued a partial file: the time is then that of the runs it ran, one
+    /// of which may have been begun before.
     pub resumed: bool,
 }
 
