@@ -338,11 +338,6 @@ fn record_of(
     }
 }
 
-/// The network a recorded best holds, for its experiment.
-pub fn network_of(spec: &NeuralSpec, c: &gep_core::Chromosome) -> anyhow::Result<Network> {
-    spec.network_of(c)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
