@@ -310,7 +310,10 @@ pub fn run_all(
     let mut pending = Vec::new();
     for f in survey(sets, runs, configs)? {
         let resume = match f.state {
-            State::Done(_) => continue,
+            State::Done(_) => {
+                super::timing::tidy(runs, &f.set.name);
+                continue;
+            }
             State::Partial(p) => Some(p),
             State::Missing => None,
         };
