@@ -25,6 +25,18 @@ fn n(v: Num, digits: usize) -> String {
     num(v.0, digits)
 }
 
+/// A duration in seconds to three significant figures (a fast run's milliseconds stay
+/// visible beside a slow run's minutes).
+fn seconds(v: Num) -> String {
+    let v = v.0;
+    if v.is_finite() && v > 0.0 {
+        let digits = (2 - v.log10().floor() as i32).clamp(0, 6) as usize;
+        format!("{v:.digits$}")
+    } else {
+        num(v, 0)
+    }
+}
+
 fn mean_sd(m: &MeanSd) -> String {
     format!("{} ± {}", n(m.mean, 1), n(m.sd, 1))
 }
@@ -694,7 +706,7 @@ fn network_wins(out: &mut String, e: &ExperimentResults) {
 fn sizes_table(out: &mut String, e: &ExperimentResults) {
     let rows: Vec<Vec<String>> = (e.sizes.iter())
         .map(|s| {
-            let time = n(s.seconds_per_run, 2);
+            let time = seconds(s.seconds_per_run);
             vec![
                 format!("`{}`", s.run_set),
                 s.algorithm.clone(),
@@ -796,4 +808,21 @@ pub fn write(dir: &Path, r: &StudyResults) -> anyhow::Result<PathBuf> {
     let path = dir.join("REPORT.md");
     gep_runfile::files::write_new(&path, render(r).as_bytes(), &[], true)?;
     Ok(path)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn seconds_keep_three_significant_figures() {
+        let s = |v: f64| seconds(Num(v));
+        assert_eq!(s(0.003_141_59), "0.00314");
+        assert_eq!(s(0.07), "0.0700");
+        assert_eq!(s(3.1), "3.10");
+        assert_eq!(s(346.4), "346");
+        assert_eq!(s(2075.6), "2076");
+        assert_eq!(s(0.0), "0");
+        assert_eq!(s(f64::NAN), "–");
+    }
 }
