@@ -549,13 +549,6 @@ impl OutputLock {
     }
 }
 
-/// Removes what killed writers of `target` left beside its name (their hidden files and
-/// their lock), unless a live process holds the name: for an output a command does not
-/// write again, such as a note of a finished result.
-pub fn tidy(target: &Path) {
-    drop(OutputLock::acquire(target));
-}
-
 /// Opens and locks the lock file `path` of `target`: never through a link, and only an empty
 /// file of one name (what a gepbot lock is), so no other file is ever locked or removed.
 fn open_lock(target: &Path, path: &Path) -> anyhow::Result<std::fs::File> {

@@ -76,11 +76,12 @@ fn shards(runs: &Path, set: &RunSet) -> anyhow::Result<Option<(usize, Vec<PathBu
     Ok(Some((n, found.into_iter().map(|f| f.2).collect())))
 }
 
-/// Claims a finished file's names (it and its partial name) for a moment, so that the lock
-/// files of a writer killed between its last rename and its exit go (a name another process
-/// holds is left to it).
-fn sweep_claims(finished: &Path) {
-    for name in [finished.to_path_buf(), partial_path(finished)] {
+/// Claims a finished run set's names for a moment (each file, its partial name, and the set's
+/// timing file), so that the lock files of a writer killed between its last rename and its
+/// exit go (a name another process holds is left to it).
+fn sweep_claims(finished: &[PathBuf], timing: PathBuf) {
+    let partials = finished.iter().map(|f| partial_path(f));
+    for name in finished.iter().cloned().chain(partials).chain([timing]) {
         drop(gep_runfile::files::OutputLock::acquire(&name));
     }
 }
@@ -88,16 +89,17 @@ fn sweep_claims(finished: &Path) {
 /// What exists of `set` under `runs`, each file checked against the config it must hold.
 fn state(runs: &Path, set: &RunSet, config: &Config) -> anyhow::Result<State> {
     let t = target(runs, set);
+    let timing = super::timing::path(runs, &set.name);
     if t.exists() {
         check_recorded(&t, config)?;
-        sweep_claims(&t);
+        sweep_claims(std::slice::from_ref(&t), timing);
         return Ok(State::Done(vec![t]));
     }
     if let Some((_, files)) = shards(runs, set)? {
         for f in &files {
             check_recorded(f, config)?;
-            sweep_claims(f);
         }
+        sweep_claims(&files, timing);
         return Ok(State::Done(files));
     }
     let p = partial_path(&t);
@@ -310,10 +312,7 @@ pub fn run_all(
     let mut pending = Vec::new();
     for f in survey(sets, runs, configs)? {
         let resume = match f.state {
-            State::Done(_) => {
-                super::timing::tidy(runs, &f.set.name);
-                continue;
-            }
+            State::Done(_) => continue,
             State::Partial(p) => Some(p),
             State::Missing => None,
         };
@@ -430,6 +429,34 @@ pub fn run_all(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// What writers killed after a set finished leave (the run file's locks, and a timing
+    /// record's lock and hidden file) goes when the set is surveyed; the files stay.
+    #[test]
+    fn a_finished_sets_sweep_removes_what_killed_writers_left() {
+        let dir = std::env::temp_dir().join(format!("gepbot-sweep-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let finished = dir.join("x.mcap");
+        let timing = super::super::timing::path(&dir, "x");
+        std::fs::write(&finished, "run").unwrap();
+        std::fs::write(&timing, "runs = 1").unwrap();
+        let left = [
+            ".x.mcap.lock",
+            ".x.partial.mcap.lock",
+            ".x.timing.toml.lock",
+            ".x.timing.toml.Ab12Cd.tmp",
+        ]
+        .map(|n| dir.join(n));
+        for f in &left {
+            std::fs::write(f, "").unwrap();
+        }
+        sweep_claims(std::slice::from_ref(&finished), timing.clone());
+        for f in &left {
+            assert!(!f.exists(), "{} left", f.display());
+        }
+        assert!(finished.exists() && timing.exists());
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 
     /// Each run set's wall time and the study's elapsed time when it finished, in the order
     /// they finished, from a full `gepbot study` on 2 threads (18 min 10 s in all).

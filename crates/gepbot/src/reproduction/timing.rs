@@ -45,12 +45,6 @@ pub fn record(runs: &Path, name: &str, t: &SetTiming) {
     }
 }
 
-/// Removes what a killed `record` of run set `name` left (a study that finds the set finished
-/// does not record it again).
-pub fn tidy(runs: &Path, name: &str) {
-    gep_runfile::files::tidy(&path(runs, name));
-}
-
 /// The timing recorded for run set `name`, if any can be read (a timing file is a note,
 /// not a result: one that does not parse is left out of the report, never trusted).
 pub fn read(runs: &Path, name: &str) -> Option<SetTiming> {
@@ -85,16 +79,6 @@ mod tests {
         std::fs::write(path(&dir, "b"), "runs = 0\ncore_seconds = 1.0\n").unwrap();
         assert_eq!(read(&dir, "b"), None);
         assert_eq!(read(&dir, "missing"), None);
-        // what a record killed mid-write leaves: its lock and its hidden file
-        let lock = dir.join(".c.timing.toml.lock");
-        let hidden = dir.join(".c.timing.toml.Ab12Cd.tmp");
-        std::fs::write(&lock, "").unwrap();
-        std::fs::write(&hidden, "runs = ").unwrap();
-        tidy(&dir, "c");
-        assert!(!lock.exists() && !hidden.exists());
-        assert!(path(&dir, "a").exists(), "a finished timing file is kept");
-        tidy(&dir, "a");
-        assert_eq!(read(&dir, "a").map(|t| t.runs), Some(4));
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }
