@@ -346,8 +346,7 @@ pub fn network_vectors(task: &Task, net: &Network, count: usize) -> String {
     let mut o = vec![0.0; net.outputs()];
     match task {
         Task::Grid(_) => {
-            for m in 0..=255u8 {
-                let k = net.choose(&gep_sim::grid::network_input(m), &mut hidden, &mut o);
+            for (m, k) in gep_sim::grid::network_moves(net).iter().enumerate() {
                 let _ = writeln!(out, "{m};{k}");
             }
         }
