@@ -387,6 +387,13 @@ impl World {
         }
     }
 
+    /// The wheel speeds an action may give under differential drive: 0 to the sensors'
+    /// reach, or from −reach when `signed` (a network's).
+    fn wheel_range(t: &ContinuousTask, signed: bool) -> (f32, f32) {
+        let reach = t.sensors().reach;
+        (if signed { -reach } else { 0.0 }, reach)
+    }
+
     /// The command of a continuous world's `action`, checked against its space (wheel
     /// speeds from −reach when `signed`: a network's).
     pub(crate) fn command(
@@ -404,8 +411,7 @@ impl World {
                     )));
                 }
             };
-            let reach = t.sensors().reach;
-            let low = if signed { -reach } else { 0.0 };
+            let (low, reach) = World::wheel_range(t, signed);
             if v.len() != 2 || v.iter().any(|s| !(low as f64..=reach as f64).contains(s)) {
                 return Err(PyValueError::new_err(format!(
                     "action {v:?} is outside the action space: two wheel speeds [left, right] in {low}..={reach} m/s"
@@ -518,13 +524,9 @@ impl World {
                         .collect();
                     d.set_item("actions", names)?;
                 }
-                d.set_item("wheel_max", t.sensors().reach)?;
-                let low = if self.signed_wheels {
-                    -t.sensors().reach
-                } else {
-                    0.0
-                };
+                let (low, high) = World::wheel_range(t, self.signed_wheels);
                 d.set_item("wheel_min", low)?;
+                d.set_item("wheel_max", high)?;
                 d.set_item("starts", t.world().starts.len())?;
                 d.set_item("steps", t.task().steps())?;
                 d.set_item("noise", t.noise().is_on())?;
@@ -648,7 +650,14 @@ pub(crate) fn act<'py>(
 ) -> PyResult<Bound<'py, PyAny>> {
     let network = controller.controller.network();
     // a network's chromosome holds its weights and expresses no program
-    let program = || -> Phenotype { controller.controller.phenotype() };
+    let program: Phenotype;
+    let brain = match &network {
+        Some(net) => gep_sim::network::Controller::Network(net),
+        None => {
+            program = controller.controller.phenotype();
+            gep_sim::network::Controller::Program(&program)
+        }
+    };
     match &controller.controller.exp.task {
         Task::Grid(_) => {
             if obs.len() != 8 || obs.iter().any(|&b| b != 0.0 && b != 1.0) {
@@ -657,9 +666,11 @@ pub(crate) fn act<'py>(
                 )));
             }
             let mask = (obs.iter().enumerate()).fold(0u8, |m, (i, &b)| m | ((b as u8) << i));
-            let (m, _) = match &network {
-                Some(net) => gep_sim::grid::network_controller(net).decide(mask),
-                None => GridController::new(&program()).decide(mask),
+            let (m, _) = match brain {
+                gep_sim::network::Controller::Network(net) => {
+                    gep_sim::grid::network_controller(net).decide(mask)
+                }
+                gep_sim::network::Controller::Program(p) => GridController::new(p).decide(mask),
             };
             Ok(m.map_or(4, |m| m as usize).into_pyobject(py)?.into_any())
         }
@@ -675,16 +686,12 @@ pub(crate) fn act<'py>(
                 )));
             }
             let readings: Vec<f32> = obs[..n].iter().map(|&x| x as f32).collect();
-            if let Some(net) = &network {
-                return match t.network_command(net, &readings) {
-                    Command::Wheels(l, r) => {
-                        Ok(PyArray1::from_vec(py, vec![l as f64, r as f64]).into_any())
-                    }
-                    Command::Terminals(out) => Ok((out[0] as usize).into_pyobject(py)?.into_any()),
-                };
-            }
-            let mut out = [0u16; 2];
-            t.decide(&program(), &readings, &mut out);
+            let out = match t.controller_command(brain, &readings) {
+                Command::Wheels(l, r) => {
+                    return Ok(PyArray1::from_vec(py, vec![l as f64, r as f64]).into_any());
+                }
+                Command::Terminals(out) => out,
+            };
             if dd {
                 let wheel = |k: usize, kept: f64| {
                     if (out[k] as usize) < 8 {

@@ -85,11 +85,15 @@ impl ContinuousTask {
         names
     }
 
-    /// What `net` commands on `readings` (the readings of a step, as a program reads them):
-    /// the terminal it chooses, or the wheel speeds under differential drive; the decision
-    /// an episode's step takes.
-    pub fn network_command(&self, net: &Network, readings: &[f32]) -> super::Command {
-        let mut brain = self.brains(&[Controller::Network(net)]).remove(0);
+    /// What `controller` commands on `readings` (the readings of a step): the terminal(s) it
+    /// returns, or a network's wheel speeds under differential drive; the decision an
+    /// episode's step takes.
+    pub fn controller_command(
+        &self,
+        controller: Controller<'_>,
+        readings: &[f32],
+    ) -> super::Command {
+        let mut brain = self.brains(&[controller]).remove(0);
         let mut d = Decision {
             out: [0; 2],
             wheels: None,
@@ -241,7 +245,7 @@ mod tests {
         let top = ControlMode::DifferentialDrive.top_speed(&t.robot);
         let speed = (0.5f64.tanh() * top as f64) as f32;
         assert_eq!(
-            t.network_command(&net, &[0.5; 8]),
+            t.controller_command(Controller::Network(&net), &[0.5; 8]),
             super::super::Command::Wheels(speed, speed)
         );
     }
@@ -266,7 +270,7 @@ mod tests {
             &[Controller::Network(&net)],
             NoiseKey::default(),
             |_, _, r| {
-                let want = t.network_command(&net, &r.readings);
+                let want = t.controller_command(Controller::Network(&net), &r.readings);
                 assert_eq!(super::super::Command::Terminals(r.action), want);
                 seen[usize::from(r.action[0] == 0)] = true;
             },
