@@ -1002,19 +1002,16 @@ fn evolve_one(
         }
         // the live view plays the best controller's episode again whenever the best improves
         // (and to a client that has just connected)
-        if let Some((l, prefix)) = live {
-            if !l.watched() {
-                shown = f64::NEG_INFINITY;
-            } else if r.best > shown {
-                shown = r.best;
-                let best = engine.express(&r.best_chromosome);
-                let key = NoiseKey {
-                    seed,
-                    generation: r.generation as u64,
-                };
-                let best = gep_sim::network::Controller::Program(&best);
-                l.show_best(&format!("{prefix}{}", run_prefix(k)), &exp.task, best, key)?;
-            }
+        if let Some((l, prefix)) = live
+            && crate::live::improves(l, &mut shown, r.best)
+        {
+            let best = engine.express(&r.best_chromosome);
+            let key = NoiseKey {
+                seed,
+                generation: r.generation as u64,
+            };
+            let best = gep_sim::network::Controller::Program(&best);
+            l.show_best(&format!("{prefix}{}", run_prefix(k)), &exp.task, best, key)?;
         }
         if first_success.is_none() && r.best >= success {
             first_success = Some((r.generation, r.evaluations));

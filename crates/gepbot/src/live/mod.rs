@@ -17,6 +17,21 @@ pub use server::{EpisodeSink, Live};
 /// Where `--live` listens when given no address.
 pub const DEFAULT_ADDR: &str = "127.0.0.1:8765";
 
+/// Whether a run's best of fitness `best` is to be played in the live view: it beats the
+/// best `shown` last (which it then becomes), or a client has connected since (`shown` falls
+/// back while no one watches, so a newcomer sees the next best).
+pub fn improves(live: &Live, shown: &mut f64, best: f64) -> bool {
+    if !live.watched() {
+        *shown = f64::NEG_INFINITY;
+        return false;
+    }
+    let better = best > *shown;
+    if better {
+        *shown = best;
+    }
+    better
+}
+
 /// A run's sink that also hands every message to the live view, under `prefix` (the study's
 /// run set; empty for `evolve`): the file gets the same bytes as without `--live`.
 pub struct LiveTee<'a, S: Sink> {

@@ -132,32 +132,21 @@ pub fn describe(spec: &NeuralSpec) -> String {
     )
 }
 
-/// Plays the episode of the best network `w` (fitness `b`) of run `k`'s generation `g` in
-/// the live view when it beats the one `shown` (or a client has just connected); the fitness
-/// now shown.
-fn show_improved(
+/// Plays the episode of the best network `w` of run `k`'s generation `g` in the live view.
+fn show_network(
     l: &crate::live::Live,
     (prefix, k): (&str, usize),
-    exp: &Experiment,
-    spec: &NeuralSpec,
-    (b, w): (&f64, &Vec<f64>),
+    (exp, spec): (&Experiment, &NeuralSpec),
+    w: &[f64],
     (seed, g): (u64, usize),
-    shown: f64,
-) -> anyhow::Result<f64> {
-    if !l.watched() {
-        return Ok(f64::NEG_INFINITY);
-    }
-    if *b <= shown {
-        return Ok(shown);
-    }
-    let net = spec.network(w.clone())?;
+) -> anyhow::Result<()> {
+    let net = spec.network(w.to_vec())?;
     let key = NoiseKey {
         seed,
         generation: g as u64,
     };
     let at = format!("{prefix}{}", run_prefix(k));
-    l.show_best(&at, &exp.task, Controller::Network(&net), key)?;
-    Ok(*b)
+    l.show_best(&at, &exp.task, Controller::Network(&net), key)
 }
 
 /// Evolves neural run `k` with its seed into `writer`, continuing `prior` if given.
@@ -251,8 +240,10 @@ pub fn evolve_one(
         if let Some(o) = observe {
             o(k, &r);
         }
-        if let Some((l, prefix)) = live {
-            shown = show_improved(l, (prefix, k), exp, spec, (b, w), (seed, g), shown)?;
+        if let Some((l, prefix)) = live
+            && crate::live::improves(l, &mut shown, *b)
+        {
+            show_network(l, (prefix, k), (exp, spec), w, (seed, g))?;
         }
         if first_success.is_none() && r.best >= success {
             first_success = Some((r.generation, r.evaluations));
