@@ -291,6 +291,7 @@ pub const BEST_NETWORKS: &str = "each run's best network (a network run's final 
 
 /// Controllers scored in a test world: their training and test fitness, their sizes and
 /// what tells two apart.
+#[derive(Default)]
 struct Tested {
     train: Vec<f64>,
     tested: Vec<f64>,
@@ -301,12 +302,7 @@ struct Tested {
 /// Every controller of the final populations of `runs` scored in `test`.
 fn final_populations(runs: &[gep_runfile::RunData], exp: &Experiment, test: &Task) -> Tested {
     let linkers = LinkerPrograms::new(&exp.genome);
-    let mut t = Tested {
-        train: Vec::new(),
-        tested: Vec::new(),
-        sizes: Vec::new(),
-        expressions: Vec::new(),
-    };
+    let mut t = Tested::default();
     for run in runs {
         let Some(pop) = &run.population else { continue };
         let results: Vec<(f64, usize, String)> = pop
